@@ -1,0 +1,21 @@
+"""gradelib: the tested code behind the robot grasping and manipulation course.
+
+Each module is one concept and says in its docstring which lesson teaches it.
+
+=====================  ===========================================  =========
+module                 concept                                      lesson
+=====================  ===========================================  =========
+``validation``         argument checks with clear ``ValueError``     all
+``geometry``           cross matrix, wrench, contact frames          01
+``closure``            cone edges, form/force closure LPs            01-03
+``planar``             graphical planar method (CoR regions)         02-03
+``plotting``           course style, ``save_figure`` to figures/     all
+``checks``             exercise checks with student-facing hints     01-03
+``course``             build, execute and render the notebooks       --
+=====================  ===========================================  =========
+
+Conventions (lesson 00): forces act on the object, normals point into it, a wrench is
+(force, torque) about the object-frame origin, SI units.
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,454 @@
+"""Exercise checks: run a learner's function on reference cases and report with hints.
+
+Used by the exercise cells of lessons 01-03: ``checks.check_wrench(wrench)`` and so on. Each
+check runs visible cases (their expected values may be shown on failure) and hidden cases (their
+expected values are stored only as salted hashes or random projections in
+:mod:`gradelib._sealed`, never as plain numbers, and are never printed). A failed case prints a
+hint that points at the likely mistake. A function that still raises ``NotImplementedError`` is
+reported as "not attempted" and the notebook keeps running.
+
+The returned :class:`CheckResult` shows the table as its representation, so the last line of a
+notebook cell displays it; ``result.score`` and ``result.total`` hold the marks.
+
+Regenerate the sealed values after changing a hidden case: ``python -m gradelib.checks
+--regenerate`` (a test fails when they are stale).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from . import closure
+from .geometry import contact_frame
+
+__all__ = [
+    "Case",
+    "CheckResult",
+    "run_check",
+    "check_wrench",
+    "check_cone_edges",
+    "check_form_closure",
+    "check_force_closure",
+    "check_two_contact",
+    "check_min_friction_square",
+    "TRIANGLE",
+    "CUBE7",
+]
+
+NOT_ATTEMPTED = "not attempted"
+
+# ----------------------------------------------------------------------------- fixed grasps
+TRIANGLE = {
+    "vertices": np.array([[-2.0, -2.0], [-2.0, 4.0], [4.0, -2.0]]),
+    "points": np.array([[-2.0, 1.0], [-1.0, -2.0], [-1.0, 3.0], [3.0, -1.0], [4.0, -2.0]]),
+    "normals": np.array(
+        [
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [-1.0 / np.sqrt(2.0), -1.0 / np.sqrt(2.0)],
+            [-1.0 / np.sqrt(2.0), -1.0 / np.sqrt(2.0)],
+            [-np.sin(np.pi / 8), np.cos(np.pi / 8)],
+        ]
+    ),
+}
+"""The homework's right triangle with five fingers (centre of mass at the origin), lesson 02."""
+
+CUBE7 = {
+    "points": np.array(
+        [[-1, 0.5, 0], [1, 0, 0.5], [0.5, -0.5, -1], [-0.5, 1, 0.5], [0.5, 0, 1], [-0.5, 0, -1], [0, -1, -0.5]], float
+    ),
+    "normals": np.array([[1, 0, 0], [-1, 0, 0], [0, 0, 1], [0, -1, 0], [0, 0, -1], [0, 0, 1], [0, 1, 0]], float),
+}
+"""Seven frictionless contacts holding the cube [-1, 1]^3 in form closure, lesson 02."""
+
+
+def square_grasp(h: float, c: float):
+    """The unit square of the homework's figure 2 (origin at f1), lesson 03.
+
+    Returns ``(forces, points)``: f1 at (0, 0) pushing up, f2 at (c, 1) pushing down,
+    f3 at (1/2, h) pushing left.
+    """
+    forces = np.array([[0.0, 1.0], [0.0, -1.0], [-1.0, 0.0]])
+    points = np.array([[0.0, 0.0], [c, 1.0], [0.5, h]])
+    return forces, points
+
+
+# ----------------------------------------------------------------------------- framework
+@dataclass(frozen=True)
+class Case:
+    """One reference case of a check.
+
+    ``kind`` says how results are compared and sealed: "array", "edges" (rows in any order),
+    "bool", "bools" (one verdict per grasp) or "scalar". Visible cases carry ``expected`` or a
+    property ``judge``; hidden cases carry a ``reference`` used only to regenerate the seal.
+    """
+
+    id: str
+    label: str
+    args: tuple
+    hint: str
+    kind: str = "array"
+    expected: Any = None
+    judge: Callable[[Any], bool] | None = None
+    hidden: bool = False
+    reference: Callable[[], Any] | None = None
+
+
+@dataclass
+class CheckResult:
+    """Outcome of a check: per-case rows, score and total; its repr is the report table."""
+
+    title: str
+    rows: list = field(default_factory=list)  # (label, status, message)
+
+    @property
+    def score(self) -> int:
+        return sum(status == "passed" for _, status, _ in self.rows)
+
+    @property
+    def total(self) -> int:
+        return len(self.rows)
+
+    @property
+    def attempted(self) -> bool:
+        return not any(status == NOT_ATTEMPTED for _, status, _ in self.rows)
+
+    def __repr__(self) -> str:
+        width = max([len(label) for label, _, _ in self.rows] + [4])
+        lines = [f"{self.title}: score {self.score}/{self.total}"]
+        for label, status, message in self.rows:
+            line = f"  {label:<{width}}  {status:<13}"
+            if message:
+                line += f"  {message}"
+            lines.append(line.rstrip())
+        if not self.attempted:
+            lines.append("  (replace the `raise NotImplementedError` line with your code, then run this cell again)")
+        return "\n".join(lines)
+
+
+def _canonical(kind: str, value) -> Any:
+    if kind == "bool":
+        arr = np.asarray(value)
+        if arr.size != 1:
+            raise TypeError(f"expected a single True/False, got an array of shape {arr.shape}")
+        return bool(arr.item())
+    if kind == "bools":
+        return tuple(bool(v) for v in np.asarray(value, dtype=bool).ravel())
+    if kind == "scalar":
+        return np.array([float(np.asarray(value, dtype=float).item())])
+    arr = np.asarray(value, dtype=float)
+    if kind == "edges":
+        arr = np.atleast_2d(arr)
+        order = np.lexsort(np.round(arr, 9).T[::-1])
+        return arr[order]
+    return arr
+
+
+def _seed(case_id: str) -> int:
+    return int(hashlib.sha256(case_id.encode()).hexdigest()[:8], 16)
+
+
+def seal(case: Case, value) -> dict:
+    """Sealed form of an expected value: a salted hash (verdicts) or projections (numbers)."""
+    canon = _canonical(case.kind, value)
+    if case.kind in ("bool", "bools"):
+        return {"hash": hashlib.sha256(f"gradelib|{case.id}|{canon}".encode()).hexdigest()[:24]}
+    x = np.asarray(canon, float)
+    R = np.random.default_rng(_seed(case.id)).normal(size=(3, x.size))
+    return {"shape": list(x.shape), "proj": [round(float(v), 10) for v in R @ x.ravel()]}
+
+
+def _matches_seal(case: Case, value, sealed: dict) -> bool:
+    if case.kind in ("bool", "bools"):
+        return seal(case, value)["hash"] == sealed["hash"]
+    got = seal(case, value)
+    if got["shape"] != sealed["shape"]:
+        return False
+    tol = 1e-6 * (1.0 + np.abs(sealed["proj"]).max())
+    return bool(np.allclose(got["proj"], sealed["proj"], atol=tol))
+
+
+def _matches(case: Case, value) -> bool:
+    if case.judge is not None:
+        return bool(case.judge(value))
+    if case.hidden:
+        from ._sealed import SEALED
+
+        return _matches_seal(case, value, SEALED[case.id])
+    got, want = _canonical(case.kind, value), _canonical(case.kind, case.expected)
+    if case.kind in ("bool", "bools"):
+        return got == want
+    return got.shape == want.shape and bool(np.allclose(got, want, atol=1e-8, rtol=1e-6))
+
+
+def _short(value) -> str:
+    text = np.array2string(np.asarray(value), precision=4, suppress_small=True, separator=", ")
+    text = " ".join(text.split())
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
+    """Run ``fn(*case.args)`` on every case and collect a :class:`CheckResult`."""
+    result = CheckResult(title)
+    hidden_count = itertools.count(1)
+    for case in cases:
+        label = f"hidden case {next(hidden_count)}" if case.hidden else case.label
+        try:
+            value = fn(*[np.copy(a) if isinstance(a, np.ndarray) else a for a in case.args])
+        except NotImplementedError:
+            result.rows.append((label, NOT_ATTEMPTED, ""))
+            continue
+        except Exception as exc:  # the learner's code may raise anything; report it, keep going
+            result.rows.append((label, "error", f"{type(exc).__name__}: {exc}. Hint: {case.hint}"))
+            continue
+        try:
+            ok = _matches(case, value)
+        except Exception as exc:
+            ok, message = False, f"could not read the result ({exc}). Hint: {case.hint}"
+        else:
+            message = "" if ok else case.hint
+            if not ok and not case.hidden and case.judge is None:
+                message = f"expected {_short(case.expected)}, got {_short(value)}. Hint: {case.hint}"
+        result.rows.append((label, "passed" if ok else "FAILED", message))
+    return result
+
+
+# ----------------------------------------------------------------------------- lesson 01
+def _wrench_cases() -> list:
+    rng = np.random.default_rng(101)
+    f2, p2 = rng.normal(size=2).round(3), rng.normal(size=2).round(3)
+    f3, p3 = rng.normal(size=3).round(3), rng.normal(size=3).round(3)
+    return [
+        Case("wrench/torque-sign", "planar torque sign", (np.array([0.0, -1.0]), np.array([1.0, 0.0])),
+             "tau = p x f = p_x f_y - p_y f_x; check the order of the cross product (p x f, not f x p)",
+             expected=[0.0, -1.0, -1.0]),
+        Case("wrench/spatial-layout", "spatial layout", (np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])),
+             "a spatial wrench is (f, p x f): force first, then torque, 6 entries",
+             expected=[0.0, 0.0, 1.0, 0.0, -1.0, 0.0]),
+        Case("wrench/lists", "lists as input", ([1.0, 2.0], [3.0, 4.0]),
+             "convert inputs with np.asarray; a planar wrench has 3 entries (fx, fy, tau)",
+             expected=[1.0, 2.0, 2.0]),
+        Case("wrench/planar-random", "", (f2, p2), "planar case: (fx, fy, p_x f_y - p_y f_x)", hidden=True,
+             reference=lambda: closure.wrench(f2, p2)),
+        Case("wrench/spatial-random", "", (f3, p3), "spatial case: concatenate f and np.cross(p, f)", hidden=True,
+             reference=lambda: closure.wrench(f3, p3)),
+    ]
+
+
+def check_wrench(fn) -> CheckResult:
+    """Check ``fn(f, p)`` -> wrench (lesson 01, exercise 1)."""
+    return run_check("check_wrench", fn, _wrench_cases())
+
+
+def _pyramid_judge(f, mu, m):
+    f = np.asarray(f, float)
+
+    def judge(edges):
+        E = np.asarray(edges, float)
+        if E.shape != (m, 3):
+            return False
+        n = f / np.linalg.norm(f)
+        normal = E @ n
+        tangential = E - normal[:, None] * n
+        if not (np.allclose(normal, np.linalg.norm(f)) and np.allclose(np.linalg.norm(tangential, axis=1), mu * np.linalg.norm(f))):
+            return False
+        x = contact_frame(n)[:, 0]
+        angles = np.sort(np.arctan2(tangential @ np.cross(n, x), tangential @ x))
+        gaps = np.diff(np.concatenate([angles, angles[:1] + 2 * np.pi]))
+        return bool(np.allclose(gaps, 2 * np.pi / m, atol=1e-6))
+
+    return judge
+
+
+def _cone_cases() -> list:
+    rng = np.random.default_rng(102)
+    f2, mu2 = rng.normal(size=2).round(3), 0.7
+    return [
+        Case("cone/frictionless", "mu = 0", (np.array([0.0, 0.0, 1.0]), 0.0),
+             "with mu = 0 the cone is the ray of f alone: return f as a single edge, shape (1, d)",
+             kind="edges", expected=[[0.0, 0.0, 1.0]]),
+        Case("cone/planar", "planar edges", (np.array([0.0, 2.0]), 0.5),
+             "planar edges are f +- mu*|f|*t with t the unit tangent: scale the tangent by |f|",
+             kind="edges", expected=[[1.0, 2.0], [-1.0, 2.0]]),
+        Case("cone/on-cone", "spatial edges on the cone", (np.array([0.0, 0.0, 2.0]), 0.5),
+             "cone edges not on the cone: each edge needs normal part f and tangential part of length mu*|f|",
+             judge=_pyramid_judge([0.0, 0.0, 2.0], 0.5, 4)),
+        Case("cone/tilted", "tilted force, 4 edges", (np.array([1.0, 1.0, 1.0]), 0.3),
+             "use 4 evenly spaced tangent directions (cos a x + sin a y, a = 2 pi j / 4) perpendicular to f",
+             judge=_pyramid_judge([1.0, 1.0, 1.0], 0.3, 4)),
+        Case("cone/planar-random", "", (f2, mu2), "planar edges f +- mu*|f|*t, t perpendicular to f",
+             kind="edges", hidden=True, reference=lambda: closure.cone_edges(f2, mu2)),
+    ]
+
+
+def check_cone_edges(fn) -> CheckResult:
+    """Check ``fn(f, mu)`` -> (k, d) cone edges, 4 pyramid edges in 3-D (lesson 01, exercise 2)."""
+    return run_check("check_cone_edges", fn, _cone_cases())
+
+
+# ----------------------------------------------------------------------------- lesson 02
+def _form_cases() -> list:
+    T = TRIANGLE
+    cases = [
+        Case("form/triangle-all", "triangle, five fingers", (T["normals"], T["points"]),
+             "build F from the columns wrench(n_i, p_i) and solve min 1'k s.t. F k = 0, k >= 1",
+             kind="bool", expected=True),
+        Case("form/three", "three planar contacts", (T["normals"][:3], T["points"][:3]),
+             "three wrenches can never positively span R^3: planar form closure needs at least 4",
+             kind="bool", expected=False),
+        Case("form/rank", "collinear opposed fingers", (np.array([[1.0, 0], [-1, 0], [1, 0], [-1, 0]]), np.array([[0.0, 0], [1, 0], [2, 0], [3, 0]])),
+             "missing rank test: these columns satisfy F k = 0 with k >= 1 but cannot resist a torque; check rank(F) == rows",
+             kind="bool", expected=False),
+        Case("form/cube7", "cube, seven contacts", (CUBE7["normals"], CUBE7["points"]),
+             "spatial case: 6-D wrenches (n, p x n); the same LP and rank test",
+             kind="bool", expected=True),
+    ]
+    for drop in range(5):
+        keep = [i for i in range(5) if i != drop]
+        cases.append(Case(f"form/triangle-drop{drop + 1}", "", (T["normals"][keep], T["points"][keep]),
+                          "triangle with one finger removed: compare with the graphical method of the lesson",
+                          kind="bool", hidden=True,
+                          reference=lambda keep=keep: closure.is_in_form_closure(T["normals"][keep], T["points"][keep])))
+    cases.append(Case("form/cube6", "", (CUBE7["normals"][:6], CUBE7["points"][:6]),
+                      "six wrenches never positively span R^6: spatial form closure needs at least 7",
+                      kind="bool", hidden=True, reference=lambda: False))
+    return cases
+
+
+def check_form_closure(fn) -> CheckResult:
+    """Check ``fn(normals, points)`` -> bool, first-order form closure (lesson 02)."""
+    return run_check("check_form_closure", fn, _form_cases())
+
+
+# ----------------------------------------------------------------------------- lesson 03
+def _force_cases() -> list:
+    rng = np.random.default_rng(103)
+    fs, ps, ms = rng.normal(size=(3, 2)).round(3), rng.normal(size=(3, 2)).round(3), rng.uniform(0.1, 1.0, 3).round(3)
+    sq_f, sq_p = square_grasp(0.5, 0.25)
+    angles = 2 * np.pi * np.arange(3) / 3
+    ring = np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+    antipodal = (np.array([[1.0, 0], [-1, 0]]), np.array([[-1.0, 0], [1, 0]]))
+    return [
+        Case("force/antipodal", "antipodal pair, mu = 0.5", (*antipodal, 0.5),
+             "use the cone edges of every contact as the columns of F, then the form-closure LP",
+             kind="bool", expected=True),
+        Case("force/frictionless", "antipodal pair, mu = 0", (*antipodal, 0.0),
+             "a frictionless contact contributes only its normal; two normals cannot resist a sideways force",
+             kind="bool", expected=False),
+        Case("force/square-06", "square, mu = 0.6", (sq_f, sq_p, np.array([0.6, 0.0, 0.0])),
+             "only f1 has friction here: frictionless contacts keep one column each",
+             kind="bool", expected=True),
+        Case("force/square-boundary", "square, mu at threshold", (sq_f, sq_p, np.array([0.5, 0.0, 0.0])),
+             "closure is strict: with k >= 1 (not k >= 0) the boundary case is infeasible",
+             kind="bool", expected=False),
+        Case("force/3d-two-hard", "", (np.array([[1.0, 0, 0], [-1, 0, 0]]), np.array([[-1.0, 0, 0], [1, 0, 0]]), 1.0),
+             "two hard point contacts are never force closure in 3-D (no torque about their line)",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 1.0)),
+        Case("force/3d-ring", "", (-ring, ring, 0.3),
+             "spatial case: 4-edge pyramids, 6-D wrenches (f, p x f)",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure(-ring, ring, 0.3)),
+        Case("force/planar-random", "", (fs, ps, ms), "planar case with friction on every contact",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure(fs, ps, ms)),
+    ]
+
+
+def check_force_closure(fn) -> CheckResult:
+    """Check ``fn(forces, points, friction_coeffs)`` -> bool (lesson 03)."""
+    return run_check("check_force_closure", fn, _force_cases())
+
+
+def _two_contact_cases() -> list:
+    rng = np.random.default_rng(104)
+    P = rng.normal(size=(20, 2, 2)).round(3)
+    N = (-P + 0.6 * rng.normal(size=(20, 2, 2))).round(3)
+    MU = rng.uniform(0.1, 1.0, (20, 2)).round(3)
+    line = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    tilt = np.array([[np.cos(0.6), np.sin(0.6)], [-1.0, 0.0]])
+    batch_p = np.stack([line, line, line])
+    batch_n = np.stack([[[1.0, 0], [-1, 0]], tilt, [[-1.0, 0], [1, 0]]])
+    soft_p = np.array([[0.0, 0.0, -1.0], [0.0, 0.1, 1.0]])
+    return [
+        Case("two/squeeze", "squeezing pair", (line, np.array([[1.0, 0], [-1, 0]]), 0.2),
+             "squeezing: the unit vector from contact 0 to 1 must lie inside cone 0, its opposite inside cone 1",
+             kind="bools", expected=True),
+        Case("two/expand", "expanding pair", (line, np.array([[-1.0, 0], [1, 0]]), 0.2),
+             "expanding grasp (fingers push apart, as inside a ring): test the opposite directions too",
+             kind="bools", expected=True),
+        Case("two/outside", "line outside one cone", (line, tilt, 0.5),
+             "compare the angle between normal and line with atan(mu), not with mu itself",
+             kind="bools", expected=False),
+        Case("two/frictionless", "mu = 0", (line, np.array([[1.0, 0], [-1, 0]]), 0.0),
+             "strict inequality: with mu = 0 the cone is a ray and two frictionless fingers are never force closure",
+             kind="bools", expected=False),
+        Case("two/batch", "stack of three grasps", (batch_p, batch_n, 0.5),
+             "accept stacks of grasps, shape (..., 2, d), and return one verdict per grasp",
+             kind="bools", expected=[True, False, True]),
+        Case("two/soft-3d", "", (soft_p, np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]), 0.3),
+             "the same test in 3-D (soft fingers): nothing in it is planar-only",
+             kind="bools", hidden=True, reference=lambda: closure.two_contact_force_closure(soft_p, [[0, 0, 1.0], [0, 0, -1.0]], 0.3)),
+        Case("two/random", "", (P, N, MU), "compare with the LP is_in_force_closure on random planar pairs",
+             kind="bools", hidden=True, reference=lambda: closure.two_contact_force_closure(P, N, MU)),
+    ]
+
+
+def check_two_contact(fn) -> CheckResult:
+    """Check ``fn(points, normals, friction_coeffs)`` -> verdicts of the two-finger test (lesson 03)."""
+    return run_check("check_two_contact", fn, _two_contact_cases())
+
+
+def _min_friction_cases() -> list:
+    return [
+        Case("mu/example", "h = 1, c = 1/2", (1.0, 0.5),
+             "f2 and f3 meet at (c, h); f1's cone must contain the line from f1 to that point",
+             kind="scalar", expected=0.5),
+        Case("mu/homework", "", (0.5, 0.25), "evaluate your formula at the homework's values",
+             kind="scalar", hidden=True, reference=lambda: 0.25 / 0.5),
+        Case("mu/ratio", "", (0.8, 0.2), "is your ratio inverted (h / c instead of c / h)?",
+             kind="scalar", hidden=True, reference=lambda: 0.2 / 0.8),
+        Case("mu/large", "", (0.25, 0.5), "when c > h the grasp needs mu > 1",
+             kind="scalar", hidden=True, reference=lambda: 0.5 / 0.25),
+    ]
+
+
+def check_min_friction_square(fn) -> CheckResult:
+    """Check ``fn(h, c)`` -> the minimum friction coefficient of the square grasp (lesson 03)."""
+    return run_check("check_min_friction_square", fn, _min_friction_cases())
+
+
+# ----------------------------------------------------------------------------- sealing
+ALL_CASES = {
+    "check_wrench": _wrench_cases,
+    "check_cone_edges": _cone_cases,
+    "check_form_closure": _form_cases,
+    "check_force_closure": _force_cases,
+    "check_two_contact": _two_contact_cases,
+    "check_min_friction_square": _min_friction_cases,
+}
+
+
+def sealed_source() -> str:
+    """Source of :mod:`gradelib._sealed`, recomputed from the reference implementations."""
+    lines = ['"""Sealed expected values of hidden check cases. Generated by', "", "    python -m gradelib.checks --regenerate", "", 'Do not edit by hand."""', "", "SEALED = {"]
+    for make in ALL_CASES.values():
+        for case in make():
+            if case.hidden:
+                lines.append(f"    {case.id!r}: {seal(case, case.reference())!r},")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] == ["--regenerate"]:
+        path = Path(__file__).with_name("_sealed.py")
+        path.write_text(sealed_source())
+        print(f"wrote {path}")
+    else:
+        print("usage: python -m gradelib.checks --regenerate")

@@ -1,0 +1,393 @@
+"""Form and force closure as linear programs (homework problem 1).
+
+Taught in lessons ``01_wrenches_and_friction_cones`` (wrenches, cone edges),
+``02_form_closure`` (the LP and the rank test) and ``03_force_closure`` (friction cones, the
+two-contact test).
+
+Conventions are those of :mod:`gradelib.geometry`: forces act on the object, normals point into
+it, planar wrench ``(fx, fy, tau_z)``, spatial wrench ``(f, p x f)`` about the object origin.
+
+Closure is **strict** everywhere in this module: a grasp on the boundary (a line exactly on a
+cone edge, a friction coefficient exactly at its threshold, three concurrent normal lines) can
+resist some wrenches only with zero contact force, and is reported as *not* in closure.
+
+The linear programs are solved with HiGHS through :func:`scipy.optimize.linprog`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+from scipy.optimize import linprog
+
+from .geometry import contact_frame, wrench
+from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
+
+__all__ = [
+    "ClosureSolverError",
+    "wrench",
+    "cone_edges",
+    "grasp_wrench_matrix",
+    "form_closure_program",
+    "is_in_form_closure",
+    "is_in_force_closure",
+    "is_in_force_closure_batch",
+    "two_contact_force_closure",
+]
+
+
+class ClosureSolverError(RuntimeError):
+    """The LP solver returned neither "optimal" nor "infeasible" (numerical trouble)."""
+
+
+def _check_num_edges(num_edges) -> int:
+    if int(num_edges) != num_edges or num_edges < 3:
+        raise ValueError(f"num_edges must be an integer >= 3, got {num_edges!r}")
+    return int(num_edges)
+
+
+def _edges(f: np.ndarray, mu: np.ndarray, num_edges: int) -> np.ndarray:
+    """Cone edges for stacks: f (..., d) non-zero, mu (...) -> (..., k, d), k = 2 or num_edges.
+
+    A zero friction coefficient gives k copies of f (duplicate columns do not change a cone).
+    """
+    d = f.shape[-1]
+    frame = contact_frame(f)  # (..., d, d): tangents first, normal last
+    scale = (mu * np.linalg.norm(f, axis=-1))[..., None, None]
+    if d == 2:
+        signs = np.array([1.0, -1.0])[:, None]  # (2, 1)
+        tangents = signs * frame[..., None, :, 0]  # (..., 2, 2)
+    else:
+        angles = 2.0 * np.pi * np.arange(num_edges) / num_edges
+        tangents = (
+            np.cos(angles)[:, None] * frame[..., None, :, 0] + np.sin(angles)[:, None] * frame[..., None, :, 1]
+        )  # (..., m, 3)
+    return f[..., None, :] + scale * tangents
+
+
+def cone_edges(f, mu, num_edges: int = 4) -> np.ndarray:
+    """Edge forces of the friction cone around the contact force ``f``.
+
+    Parameters
+    ----------
+    f : array_like, shape (d,)
+        Contact force (along the inward normal), d = 2 or 3, non-zero.
+    mu : float
+        Coulomb friction coefficient, ``mu >= 0``.
+    num_edges : int
+        Number of edges of the inscribed pyramid in 3-D (ignored in 2-D).
+
+    Returns
+    -------
+    ndarray, shape (k, d)
+        ``mu == 0``: ``f`` alone (k = 1). Planar: the two edges ``f +- mu |f| t`` (k = 2).
+        Spatial: ``num_edges`` edges ``f + mu |f| (cos a_j x + sin a_j y)``, ``a_j = 2 pi j / m``,
+        with x, y the tangent axes of :func:`gradelib.geometry.contact_frame`: each edge lies on
+        the cone surface and has the same normal component as ``f``. The inscribed pyramid keeps
+        only ``mu cos(pi / m)`` of the friction in its worst direction.
+
+    Examples
+    --------
+    >>> cone_edges([0.0, 2.0], 0.5)
+    array([[ 1.,  2.],
+           [-1.,  2.]])
+    >>> cone_edges([0.0, 0.0, 1.0], 0.0)
+    array([[0., 0., 1.]])
+    """
+    f = as_vectors(f, "f", ndim=1)
+    as_unit_vectors(f, "f")  # rejects a zero force
+    mu = float(as_coefficients(mu, "mu", ()))
+    num_edges = _check_num_edges(num_edges)
+    if mu == 0.0:
+        return f[None, :].copy()
+    return _edges(f, np.asarray(mu), num_edges)
+
+
+def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4) -> np.ndarray:
+    """Matrix F whose columns are the wrenches of every contact's cone edges.
+
+    Parameters
+    ----------
+    forces : array_like, shape (M, d)
+        Contact forces (inward normals, any positive length), d = 2 or 3.
+    points : array_like, shape (M, d)
+        Contact points in the object frame.
+    friction_coeffs : float or array_like, shape (M,)
+        Friction coefficient per contact; a frictionless contact contributes one column.
+    num_edges : int
+        Pyramid edges per frictional contact in 3-D.
+
+    Returns
+    -------
+    ndarray, shape (3, j) planar or (6, j) spatial.
+    """
+    forces = as_unit_vectors(forces, "forces", ndim=2)
+    points = as_vectors(points, "points", ndim=2)
+    if points.shape != forces.shape:
+        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (forces.shape[0],))
+    columns = [wrench(cone_edges(f, mu, num_edges), p) for f, p, mu in zip(forces, points, mus)]
+    return np.concatenate(columns, axis=0).T
+
+
+def form_closure_program(F) -> bool:
+    """First-order closure test of the wrench columns of ``F`` (the homework's LP (1)).
+
+    True when ``rank(F)`` equals its number of rows and the LP
+    ``min 1'k  s.t.  F k = 0,  k >= 1`` is feasible, i.e. the columns positively span the wrench
+    space. Strict: columns that span only with some zero coefficient give False.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, j)
+        Columns are wrenches (n = 3 planar, 6 spatial).
+
+    Examples
+    --------
+    >>> form_closure_program([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0]])
+    True
+    >>> form_closure_program([[1.0, -1.0]])
+    True
+    >>> form_closure_program([[1.0, 0.0], [0.0, 1.0]])
+    False
+    """
+    F = as_float_array(F, "F")
+    if F.ndim != 2 or F.shape[1] == 0:
+        raise ValueError(f"F must be a 2-D array with one wrench per column, got shape {F.shape}")
+    n, j = F.shape
+    if np.linalg.matrix_rank(F) < n:
+        return False
+    res = linprog(np.ones(j), A_eq=F, b_eq=np.zeros(n), bounds=(1, None), method="highs")
+    if res.status == 0:
+        return True
+    if res.status == 2:
+        return False
+    raise ClosureSolverError(f"LP solver status {res.status}: {res.message}")
+
+
+def is_in_form_closure(normals, points) -> bool:
+    """First-order form closure of frictionless contacts.
+
+    Parameters
+    ----------
+    normals : array_like, shape (M, d)
+        Inward contact normals (non-zero; normalised here), d = 2 or 3.
+    points : array_like, shape (M, d)
+        Contact points in the object frame.
+
+    Examples
+    --------
+    >>> is_in_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, 0], [1, 0], [0, -1], [0, 1]])
+    False
+    >>> is_in_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, -0.5], [1, 0.5], [-0.5, -1], [0.5, 1]])
+    True
+    """
+    return form_closure_program(grasp_wrench_matrix(normals, points, 0.0))
+
+
+def is_in_force_closure(forces, points, friction_coeffs, num_edges: int = 4) -> bool:
+    """Force closure of point contacts with Coulomb friction (cones, or pyramids in 3-D).
+
+    Parameters
+    ----------
+    forces : array_like, shape (M, d)
+        Contact forces along the inward normals (any positive length), d = 2 or 3.
+    points : array_like, shape (M, d)
+        Contact points in the object frame.
+    friction_coeffs : float or array_like, shape (M,)
+        Friction coefficients, ``>= 0``; frictionless contacts contribute one column.
+    num_edges : int
+        In 3-D the cones are replaced by inscribed pyramids with this many edges, so the test is
+        conservative: True implies closure with the true cones.
+
+    Examples
+    --------
+    >>> is_in_force_closure([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.5)
+    True
+    >>> is_in_force_closure([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.0)
+    False
+    """
+    return form_closure_program(grasp_wrench_matrix(forces, points, friction_coeffs, num_edges))
+
+
+def _phase_one_simplex(F: np.ndarray, max_pivots: int = 60, tol: float = 1e-9):
+    """Is ``{k >= 1 : F_b k = 0}`` non-empty, for every grasp b of the stack F (B, n, c)?
+
+    The homework's LP, decided by phase 1 of the simplex method run on all grasps at once: with
+    ``k = 1 + s`` the question is whether ``F s = -F 1`` has a solution ``s >= 0``; artificial
+    variables start as the basis, Dantzig's rule picks the entering column, the ratio test the
+    leaving row, and every pivot is one numpy operation over the whole batch. A grasp is feasible
+    when the phase-1 optimum (the sum of the artificials) is zero.
+
+    Returns
+    -------
+    feasible, finished : ndarray of bool, shape (B,)
+        ``finished`` is False for grasps still pivoting after ``max_pivots`` (degenerate cycling
+        is possible with Dantzig's rule); the caller decides those with HiGHS.
+    """
+    B, m, c = F.shape
+    rhs = -F.sum(axis=2)
+    sign = np.where(rhs < 0, -1.0, 1.0)  # rows flipped so that the right-hand side is >= 0
+    eye = np.broadcast_to(np.eye(m), (B, m, m))
+    T = np.concatenate([F * sign[:, :, None], eye, (rhs * sign)[:, :, None]], axis=2)
+    obj = -T.sum(axis=1)  # reduced costs of phase 1 and, last, minus the objective
+    obj[:, c : c + m] = 0.0
+    feasible = np.zeros(B, dtype=bool)
+    finished = np.zeros(B, dtype=bool)
+    active = np.arange(B)
+    for pivot in range(max_pivots + 1):
+        j = obj[:, :-1].argmin(axis=1)
+        rows = np.arange(active.size)
+        optimal = obj[rows, j] >= -tol
+        if optimal.any():
+            done = active[optimal]
+            finished[done] = True
+            scale = 1.0 + np.abs(T[optimal][:, :, -1]).sum(axis=1)
+            feasible[done] = -obj[optimal, -1] <= tol * scale
+            keep = ~optimal
+            active, T, obj, j = active[keep], T[keep], obj[keep], j[keep]
+            rows = np.arange(active.size)
+        if active.size == 0 or pivot == max_pivots:
+            break
+        col = T[rows, :, j]  # entering column, (b, m)
+        usable = col > tol
+        ratio = np.where(usable, T[:, :, -1] / np.where(usable, col, 1.0), np.inf)
+        i = ratio.argmin(axis=1)  # leaving row
+        prow = T[rows, i, :] / col[rows, i][:, None]
+        T = T - col[:, :, None] * prow[:, None, :]
+        T[rows, i, :] = prow
+        obj = obj - obj[rows, j][:, None] * prow
+    return feasible, finished
+
+
+def _positive_span_lp(F: np.ndarray) -> np.ndarray:
+    """Positive-span test of a stack F (B, n, c) of full-rank matrices with one sparse LP.
+
+    Grasp b gets variables (s_b, t_b) with k_b = t_b 1 + s_b: maximise sum t_b subject to
+    F_b s_b + t_b F_b 1 = 0, s_b >= 0, 0 <= t_b <= 1. The blocks are independent, so the optimum
+    has t_b = 1 exactly when grasp b positively spans, and t_b = 0 otherwise.
+    """
+    B, n, c = F.shape
+    G = np.concatenate([F, F.sum(axis=2, keepdims=True)], axis=2)  # (B, n, c + 1)
+    rows = (np.arange(B)[:, None, None] * n + np.arange(n)[None, :, None]) + np.zeros((1, 1, c + 1), int)
+    cols = (np.arange(B)[:, None, None] * (c + 1) + np.arange(c + 1)[None, None, :]) + np.zeros((1, n, 1), int)
+    A = sparse.csr_array((G.ravel(), (rows.ravel(), cols.ravel())), shape=(B * n, B * (c + 1)))
+    cost = np.zeros((B, c + 1))
+    cost[:, -1] = -1.0
+    upper = np.full((B, c + 1), np.inf)
+    upper[:, -1] = 1.0
+    bounds = np.stack([np.zeros(B * (c + 1)), upper.ravel()], axis=1)
+    res = linprog(cost.ravel(), A_eq=A, b_eq=np.zeros(B * n), bounds=bounds, method="highs")
+    if res.status != 0:
+        raise ClosureSolverError(f"batch LP solver status {res.status}: {res.message}")
+    return res.x.reshape(B, c + 1)[:, -1] > 0.5
+
+
+def is_in_force_closure_batch(
+    forces, points, friction_coeffs, num_edges: int = 4, max_pivots: int = 60, chunk: int = 1000
+) -> np.ndarray:
+    """Force closure of many grasps at once, with the verdicts of :func:`is_in_force_closure`.
+
+    Parameters
+    ----------
+    forces : array_like, shape (N, M, d)
+        Contact forces of N grasps with M contacts each (inward normals), d = 2 or 3.
+    points : array_like, shape (N, M, d)
+    friction_coeffs : float or array_like, shape (N, M)
+    num_edges : int
+        Pyramid edges in 3-D.
+    max_pivots : int
+        Simplex pivots before a grasp is handed to HiGHS (0 sends every grasp to HiGHS).
+    chunk : int
+        Grasps per sparse HiGHS LP (memory and solver-time trade-off).
+
+    Returns
+    -------
+    ndarray of bool, shape (N,)
+
+    Notes
+    -----
+    Exact, in three stages: rank-deficient grasps are rejected by a batched SVD (as in
+    :func:`form_closure_program`); planar two-contact grasps use the closed form of
+    :func:`two_contact_force_closure`; every other grasp is decided by the homework's LP, solved
+    by a phase-1 simplex vectorised over the batch (``_phase_one_simplex``). Grasps still pivoting
+    after ``max_pivots`` go into block-diagonal HiGHS LPs in which each grasp has its own slack
+    ``t_b`` (``_positive_span_lp``), so one grasp's infeasibility cannot spoil another's answer.
+    """
+    forces = as_unit_vectors(forces, "forces", ndim=3)
+    points = as_vectors(points, "points", ndim=3)
+    if points.shape != forces.shape:
+        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    N, M, d = forces.shape
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (N, M))
+    num_edges = _check_num_edges(num_edges)
+    if N == 0:
+        return np.zeros(0, dtype=bool)
+    if d == 2 and M == 2:
+        return two_contact_force_closure(points, forces, mus)
+    n = 3 if d == 2 else 6
+    edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
+    W = wrench(edges, points[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
+    F = np.swapaxes(W, 1, 2)  # (N, n, c)
+    verdict = np.zeros(N, dtype=bool)
+    if F.shape[2] <= n:  # n or fewer columns never positively span R^n
+        return verdict
+    candidates = np.flatnonzero(np.linalg.matrix_rank(F) == n)
+    feasible, finished = _phase_one_simplex(F[candidates], max_pivots=max_pivots)
+    verdict[candidates] = feasible
+    rest = candidates[~finished]
+    for start in range(0, rest.size, int(chunk)):
+        idx = rest[start : start + int(chunk)]
+        verdict[idx] = _positive_span_lp(F[idx])
+    return verdict
+
+
+def two_contact_force_closure(points, normals, friction_coeffs) -> np.ndarray:
+    """Two-finger force-closure test: the contact line lies strictly inside both friction cones.
+
+    With ``u`` the unit vector from contact 0 to contact 1 and ``alpha = atan(mu)`` the cone
+    half-angle, the grasp is force closure when either
+    ``angle(n0, u) < alpha0 and angle(n1, -u) < alpha1`` (squeezing) or
+    ``angle(n0, -u) < alpha0 and angle(n1, u) < alpha1`` (expanding, fingers pushing outward),
+    tested as ``n . u > cos(alpha) = 1 / sqrt(1 + mu^2)``.
+
+    In the plane this equals the LP of :func:`is_in_force_closure` (Nguyen 1988). In 3-D it is the
+    right test only for **soft fingers** (torsional friction): two hard point contacts can never
+    be force closure in 3-D, since every contact force meets the line through both contacts and so
+    no torque about that line can be resisted.
+
+    Parameters
+    ----------
+    points : array_like, shape (..., 2, d)
+    normals : array_like, shape (..., 2, d)
+        Inward contact normals, d = 2 or 3.
+    friction_coeffs : float or array_like, shape (..., 2)
+
+    Returns
+    -------
+    bool or ndarray of bool, shape (...)
+        Coincident contacts give False.
+
+    Examples
+    --------
+    >>> bool(two_contact_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.1))
+    True
+    >>> bool(two_contact_force_closure([[-1, 0], [1, 0]], [[1, 1], [-1, 0]], 0.5))
+    False
+    """
+    points = as_vectors(points, "points")
+    normals = as_unit_vectors(normals, "normals")
+    if points.ndim < 2 or points.shape[-2] != 2:
+        raise ValueError(f"points must have shape (..., 2, d), got {points.shape}")
+    if normals.shape != points.shape:
+        raise ValueError(f"normals must have the shape of points {points.shape}, got {normals.shape}")
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", points.shape[:-1])
+    line = points[..., 1, :] - points[..., 0, :]
+    length = np.linalg.norm(line, axis=-1)
+    u = line / np.where(length > 0, length, 1.0)[..., None]
+    cos0 = np.sum(normals[..., 0, :] * u, axis=-1)
+    cos1 = np.sum(normals[..., 1, :] * u, axis=-1)
+    limit = 1.0 / np.sqrt(1.0 + mus**2)  # cos(atan(mu))
+    squeeze = (cos0 > limit[..., 0]) & (-cos1 > limit[..., 1])
+    expand = (-cos0 > limit[..., 0]) & (cos1 > limit[..., 1])
+    return (length > 1e-12) & (squeeze | expand)

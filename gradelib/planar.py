@@ -1,0 +1,262 @@
+"""The graphical planar method: centres of rotation and Mason's moment labelling, done exactly.
+
+Taught in lessons ``02_form_closure`` (centres of rotation of frictionless contacts) and
+``03_force_closure`` (moment labelling of friction cones). Reference: Mason, *Mechanics of
+Robotic Manipulation*, ch. 5; Kao, Lynch and Burdick, Springer Handbook of Robotics (2016),
+ch. 37 (the homework's [1], sec. "graphical planar method").
+
+Theory, in the conventions of :mod:`gradelib.geometry`
+------------------------------------------------------
+A planar twist ``t = (vx, vy, omega)`` moves the object point ``p`` with velocity
+``v + omega z x p``; its power against a wrench ``w = (f, p x f)`` is ``w . t``. A contact wrench
+``w`` (a normal for form closure, a cone edge for force closure) forbids the motions with
+``w . t < 0`` and allows those with ``w . t >= 0``. The allowed twists form the polyhedral cone
+``K = {t : W^T t >= 0}``; the grasp is first-order closure exactly when ``K = {0}`` (Farkas'
+lemma: then the columns of ``W`` positively span the wrench space, the LP's criterion).
+
+A twist with ``omega != 0`` is a rotation about its centre of rotation (CoR)
+``c = (-vy, vx) / omega``, labelled ``+`` (counter-clockwise) or ``-`` (clockwise); ``omega = 0``
+is a translation, a CoR "at infinity". For ``omega = +1`` the condition ``w . t >= 0`` reads
+``(p - c) x f >= 0``: **c lies left of the directed line of action of f** (or on it). So each
+wrench keeps the ``+`` CoRs in its left closed half-plane and the ``-`` CoRs in its right one; for
+a friction cone the two edges together give Mason's labelling (``+`` left of both edges, ``-``
+right of both). The feasible CoRs are the intersection of these half-planes over all contacts.
+
+The verdict is exact: ``K`` is pointed when ``rank W = 3``, and a pointed cone in R^3 other than
+``{0}`` has an extreme ray on two independent constraint planes, ``t = +-(w_i x w_j)``. So the
+vertices of the labelled regions (and their directions at infinity) are found by checking every
+pair; no pixel grid. Boundary cases (a single feasible point, concurrent lines) count as motion,
+so closure is strict, as in :mod:`gradelib.closure`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from .closure import grasp_wrench_matrix
+from .validation import as_float_array
+
+__all__ = [
+    "CoRRegions",
+    "feasible_cor_regions",
+    "region_polygon",
+    "graphical_form_closure",
+    "graphical_force_closure",
+    "plot_cor_regions",
+]
+
+
+@dataclass(frozen=True)
+class CoRRegions:
+    """Exact description of the feasible centres of rotation of a planar grasp.
+
+    Attributes
+    ----------
+    plus : ndarray, shape (k, 2)
+        Vertices of the region of feasible counter-clockwise CoRs (``+``).
+    minus : ndarray, shape (k, 2)
+        Vertices of the region of feasible clockwise CoRs (``-``).
+    translations : ndarray, shape (k, 2)
+        Unit velocities of feasible pure translations (CoRs at infinity in the perpendicular
+        direction); the ``+`` and ``-`` regions are unbounded exactly when this is non-empty.
+    full_rank : bool
+        False when the wrenches span less than the plane's 3-D wrench space: then a whole line
+        of twists is feasible and no vertex list describes it.
+    """
+
+    plus: np.ndarray
+    minus: np.ndarray
+    translations: np.ndarray
+    full_rank: bool
+
+    @property
+    def closure(self) -> bool:
+        """True when no CoR at all, finite or at infinity, is feasible."""
+        return self.full_rank and len(self.plus) == 0 and len(self.minus) == 0 and len(self.translations) == 0
+
+
+def _as_wrenches(wrenches) -> np.ndarray:
+    W = as_float_array(wrenches, "wrenches")
+    if W.ndim != 2 or W.shape[0] != 3:
+        raise ValueError(f"wrenches must have shape (3, j), one planar wrench per column, got {W.shape}")
+    return W
+
+
+def _unique_rows(X: np.ndarray, tol: float) -> np.ndarray:
+    out = []
+    for x in X:
+        if not any(np.linalg.norm(x - y) <= tol * (1.0 + np.linalg.norm(y)) for y in out):
+            out.append(x)
+    return np.array(out).reshape(-1, X.shape[1] if X.ndim == 2 else 2)
+
+
+def feasible_cor_regions(wrenches, tol: float = 1e-9) -> CoRRegions:
+    """Feasible centres of rotation allowed by the planar wrenches (columns of ``wrenches``).
+
+    Parameters
+    ----------
+    wrenches : array_like, shape (3, j)
+        Contact wrenches ``(fx, fy, tau)``: normals for form closure, cone edges for force
+        closure (see :func:`gradelib.closure.grasp_wrench_matrix`).
+    tol : float
+        Relative tolerance of the sign test ``w . t >= 0``.
+
+    Examples
+    --------
+    Two opposed frictionless fingers on a line leave every rotation about a point of that line:
+
+    >>> r = feasible_cor_regions([[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]])
+    >>> r.full_rank, r.closure
+    (False, False)
+    """
+    W = _as_wrenches(wrenches)
+    Wn = W / np.linalg.norm(W, axis=0, keepdims=True)
+    if np.linalg.matrix_rank(Wn) < 3:
+        empty = np.zeros((0, 2))
+        return CoRRegions(empty, empty, empty, False)
+    rays = []
+    for i, j in combinations(range(Wn.shape[1]), 2):
+        t = np.cross(Wn[:, i], Wn[:, j])
+        norm = np.linalg.norm(t)
+        if norm <= 1e-12:
+            continue
+        t = t / norm
+        for s in (t, -t):
+            if np.all(Wn.T @ s >= -tol):
+                rays.append(s)
+    rays = np.array(rays).reshape(-1, 3)
+    omega = rays[:, 2]
+    rot = np.abs(omega) > tol
+    centres = np.stack([-rays[rot, 1], rays[rot, 0]], axis=1) / omega[rot, None]
+    plus = _unique_rows(centres[omega[rot] > 0], 1e-9)
+    minus = _unique_rows(centres[omega[rot] < 0], 1e-9)
+    v = rays[~rot, :2]
+    v = v / np.linalg.norm(v, axis=1, keepdims=True) if len(v) else v.reshape(0, 2)
+    return CoRRegions(plus, minus, _unique_rows(v, 1e-9), True)
+
+
+def region_polygon(wrenches, sign: int, box) -> np.ndarray:
+    """Polygon of the ``sign`` (+1 or -1) CoR region clipped to ``box = (xmin, xmax, ymin, ymax)``.
+
+    Half-plane clipping (Sutherland-Hodgman) of the box by ``sign * ((p - c) x f) >= 0`` for each
+    wrench; exact inside the box. Returns the vertices (k, 2) in order; empty when the region
+    misses the box (or is a point or segment, which has no area to draw).
+    """
+    W = _as_wrenches(wrenches)
+    if sign not in (1, -1):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    xmin, xmax, ymin, ymax = (float(b) for b in box)
+    poly = [np.array(v, float) for v in [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)]]
+    for fx, fy, tau in W.T:
+        # (p - c) x f = tau - (c_x fy - c_y fx) >= 0 for sign +1
+        def value(c):
+            return sign * (tau - (c[0] * fy - c[1] * fx))
+
+        out = []
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            va, vb = value(a), value(b)
+            if va >= 0:
+                out.append(a)
+            if (va >= 0) != (vb >= 0):
+                out.append(a + (b - a) * va / (va - vb))
+        poly = out
+        if not poly:
+            break
+    return np.array(poly).reshape(-1, 2)
+
+
+def graphical_form_closure(normals, points) -> bool:
+    """Form closure by the graphical method: True when no centre of rotation is feasible.
+
+    Parameters
+    ----------
+    normals : array_like, shape (M, 2)
+        Inward contact normals.
+    points : array_like, shape (M, 2)
+
+    Examples
+    --------
+    >>> graphical_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, -0.5], [1, 0.5], [-0.5, -1], [0.5, 1]])
+    True
+    """
+    return feasible_cor_regions(_planar_wrenches(normals, points, 0.0)).closure
+
+
+def graphical_force_closure(forces, points, friction_coeffs) -> bool:
+    """Force closure by Mason's moment labelling: True when no point gets a common label.
+
+    Parameters
+    ----------
+    forces : array_like, shape (M, 2)
+        Inward contact forces (normals).
+    points : array_like, shape (M, 2)
+    friction_coeffs : float or array_like, shape (M,)
+
+    Examples
+    --------
+    >>> graphical_force_closure([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.5)
+    True
+    """
+    return feasible_cor_regions(_planar_wrenches(forces, points, friction_coeffs)).closure
+
+
+def _planar_wrenches(forces, points, friction_coeffs) -> np.ndarray:
+    forces = as_float_array(forces, "forces")
+    if forces.ndim != 2 or forces.shape[1] != 2:
+        raise ValueError(f"forces must have shape (M, 2) for the planar method, got {forces.shape}")
+    return grasp_wrench_matrix(forces, points, friction_coeffs)
+
+
+def plot_cor_regions(ax, forces, points, friction_coeffs=0.0, outline=None, box=None, title=None, arrow=0.8):
+    """Draw a planar grasp and its labelled CoR regions on the matplotlib axes ``ax``.
+
+    Draws the object ``outline`` (polygon vertices, optional), each contact with its inward normal
+    (frictionless) or its two cone edges, the dashed lines of action, the ``+`` region (blue) and
+    ``-`` region (red) clipped to ``box``, their exact vertices, and the verdict in the title.
+
+    Returns
+    -------
+    CoRRegions
+        The exact regions, so a caller can print or test what is drawn.
+    """
+    W = _planar_wrenches(forces, points, friction_coeffs)
+    forces = np.asarray(forces, float)
+    points = np.asarray(points, float)
+    regions = feasible_cor_regions(W)
+    if box is None:
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        pad = 0.6 * max(hi - lo) + 1.0
+        box = (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad)
+    if outline is not None:
+        o = np.asarray(outline, float)
+        ax.fill(o[:, 0], o[:, 1], facecolor="0.9", edgecolor="0.3", lw=1.2, zorder=1)
+    for sign, colour, name in ((1, "tab:blue", "+"), (-1, "tab:red", "\N{MINUS SIGN}")):
+        poly = region_polygon(W, sign, box)
+        if len(poly) >= 3:
+            ax.fill(poly[:, 0], poly[:, 1], facecolor=colour, alpha=0.25, edgecolor=colour, zorder=2)
+            cx, cy = poly.mean(axis=0)
+            ax.text(cx, cy, name, color=colour, fontsize=18, ha="center", va="center", weight="bold", zorder=5)
+        verts = regions.plus if sign == 1 else regions.minus
+        if len(verts):
+            ax.plot(verts[:, 0], verts[:, 1], "o", color=colour, ms=4, zorder=4)
+    mus = np.broadcast_to(np.asarray(friction_coeffs, float), (len(points),))
+    col = 0
+    for k, (p, mu) in enumerate(zip(points, mus)):
+        ncols = 1 if mu == 0 else 2
+        for f in W[:2, col : col + ncols].T:
+            u = f / np.linalg.norm(f)
+            ends = np.array([p - 20 * u, p + 20 * u])
+            ax.plot(ends[:, 0], ends[:, 1], ls="--", lw=0.7, color="0.45", zorder=2)
+            ax.annotate("", xy=p, xytext=p - arrow * u, arrowprops=dict(arrowstyle="->", lw=1.6, color="k"), zorder=6)
+        col += ncols
+        ax.plot(*p, "ko", ms=4, zorder=6)
+        ax.annotate(str(k + 1), p, textcoords="offset points", xytext=(6, 6), fontsize=10, zorder=6)
+    ax.set_xlim(box[0], box[1])
+    ax.set_ylim(box[2], box[3])
+    ax.set_aspect("equal")
+    verdict = "closure" if regions.closure else "not closure"
+    ax.set_title(f"{title}: {verdict}" if title else verdict)
+    return regions

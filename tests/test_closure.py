@@ -1,0 +1,307 @@
+"""gradelib.closure against hand derivations, closed forms and a convex-hull second method."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull, QhullError
+
+from gradelib.checks import CUBE7, TRIANGLE, square_grasp
+from gradelib.closure import (
+    cone_edges,
+    form_closure_program,
+    grasp_wrench_matrix,
+    is_in_force_closure,
+    is_in_force_closure_batch,
+    is_in_form_closure,
+    two_contact_force_closure,
+)
+from gradelib.geometry import contact_frame, cross_matrix, rotation_2d
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def hull_margin(F):
+    """Signed radius of the largest ball about 0 inside conv(normalised columns) (Qhull).
+
+    Positive exactly when the columns positively span R^n (0 interior to their hull): a second
+    method, independent of the LP.
+    """
+    W = (F / np.linalg.norm(F, axis=0)).T
+    try:
+        hull = ConvexHull(W)
+    except QhullError:  # flat hull: 0 is not interior
+        return -1.0
+    return float(np.min(-hull.equations[:, -1]))
+
+
+def random_grasp(rng, M, d, mu_max=1.0):
+    points = rng.normal(size=(M, d))
+    forces = -points + 0.7 * rng.normal(size=(M, d))
+    return forces, points, rng.uniform(0.0, mu_max, M)
+
+
+# ------------------------------------------------------------------ cone edges
+def test_cone_edges_planar_hand_values():
+    np.testing.assert_allclose(cone_edges([0.0, 2.0], 0.5), [[1.0, 2.0], [-1.0, 2.0]])
+    np.testing.assert_array_equal(cone_edges([0.0, 0.0, 3.0], 0.0), [[0.0, 0.0, 3.0]])
+
+
+@pytest.mark.parametrize("m", [3, 4, 8, 16])
+def test_cone_edges_spatial_on_cone_and_inscribed(m):
+    f = np.array([1.0, -2.0, 0.5])
+    mu = 0.7
+    E = cone_edges(f, mu, num_edges=m)
+    n = f / np.linalg.norm(f)
+    normal = E @ n
+    tangential = np.linalg.norm(E - normal[:, None] * n, axis=1)
+    np.testing.assert_allclose(normal, np.linalg.norm(f))
+    np.testing.assert_allclose(tangential, mu * np.linalg.norm(f))
+    np.testing.assert_allclose(E.mean(axis=0), f, atol=1e-12)
+    # worst direction: the inscribed polygon's inradius is mu cos(pi/m) |f|
+    T = contact_frame(f)
+    tang2d = (E - f) @ T[:, :2]
+    angles = np.linspace(0, 2 * np.pi, 2881)  # 0.125 degree steps hit every edge midpoint
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    # support of the polygon in direction u = max over vertices of u . v
+    support = (dirs @ tang2d.T).max(axis=1)
+    assert np.isclose(support.min(), mu * np.linalg.norm(f) * np.cos(np.pi / m), rtol=1e-4)
+
+
+def test_pyramid_losses_quoted_in_lesson_01():
+    losses = [1 - np.cos(np.pi / m) for m in (4, 8, 16)]
+    np.testing.assert_allclose(np.round(losses, 3), [0.293, 0.076, 0.019])
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [(([0.0, 0.0], 0.5), "f must not contain zero"), (([0.0, 1.0], -0.1), "mu must be non-negative"),
+     (([0.0, 1.0, 0.0, 0.0], 0.1), "f must have vectors"), (([0.0, 0.0, 1.0], 0.3, 2), "num_edges")],
+)
+def test_cone_edges_bad_input(args, match):
+    with pytest.raises(ValueError, match=match):
+        cone_edges(*args)
+
+
+# ------------------------------------------------------------------ form closure
+def test_form_closure_program_small_cases():
+    assert form_closure_program([[1.0, -1.0]])
+    assert not form_closure_program([[1.0, 0.0], [0.0, 1.0]])
+    # LP feasible but rank deficient
+    assert not form_closure_program([[1.0, -1.0], [0.0, 0.0]])
+    with pytest.raises(ValueError, match="F must be a 2-D"):
+        form_closure_program([1.0, 2.0])
+
+
+def test_triangle_subsets_hand_derived():
+    """Lesson 02: the homework's triangle, derived by hand with centres of rotation.
+
+    Lines of the normals: L1 y = 1, L2 x = -1, L3 y = x + 4, L4 y = x - 4, L5 through (4, -2)
+    along n5 = (-s, c), s = sin 22.5, c = cos 22.5. A + CoR must lie left of every directed line.
+    * without 1: v = (-1, 0) has v . n >= 0 for 2, 3, 4, 5, a free translation.
+    * without 3: the - region y <= 1, x >= -1, y >= x - 4, s (y + 2) + c (x - 4) >= 0 contains (5, 1).
+    * without 4: the + region y >= 1, x <= -1, y <= x + 4, s (y + 2) + c (x - 4) <= 0 contains (-1, 1).
+    * without 2: + needs y >= 1 and y <= x - 4, so x >= 5, but then L5 fails; - needs x <= -3, and L5
+      fails again; n1, n3, n5 positively span the plane, so no translation: closure.
+    * without 5: + needs y >= 1, x <= -1, y <= x - 4 (empty); - needs x >= -1, y <= 1, y >= x + 4
+      (empty); n1, n2, n3 positively span: closure.
+    """
+    n, p = TRIANGLE["normals"], TRIANGLE["points"]
+    assert is_in_form_closure(n, p)
+    verdicts = {drop + 1: is_in_form_closure(np.delete(n, drop, 0), np.delete(p, drop, 0)) for drop in range(5)}
+    assert verdicts == {1: False, 2: True, 3: False, 4: False, 5: True}
+
+
+def test_cube_seven_and_six():
+    assert is_in_form_closure(CUBE7["normals"], CUBE7["points"])
+    for drop in range(7):
+        assert not is_in_form_closure(np.delete(CUBE7["normals"], drop, 0), np.delete(CUBE7["points"], drop, 0))
+
+
+def test_form_closure_matches_convex_hull_on_random_grasps():
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(300):
+        d = rng.choice([2, 3])
+        M = rng.integers(4, 9) if d == 2 else rng.integers(7, 12)
+        normals, points, _ = random_grasp(rng, M, d)
+        F = grasp_wrench_matrix(normals, points)
+        margin = hull_margin(F)
+        if abs(margin) < 1e-7:
+            continue
+        assert is_in_form_closure(normals, points) == (margin > 0)
+        agree += 1
+    assert agree > 280
+
+
+# ------------------------------------------------------------------ force closure
+def test_square_minimum_friction_is_c_over_h():
+    """Lesson 03: mu_min = c / h, strictly (the boundary is not closure)."""
+    for h, c in [(0.5, 0.25), (0.8, 0.2), (0.3, 0.45)]:
+        forces, points = square_grasp(h, c)
+        mu_min = c / h
+        assert not is_in_force_closure(forces, points, [mu_min, 0, 0])
+        assert is_in_force_closure(forces, points, [mu_min * 1.001, 0, 0])
+        assert not is_in_force_closure(forces, points, [mu_min * 0.999, 0, 0])
+    forces, points = square_grasp(0.5, -0.25)  # f2 left of the centre line: never
+    assert not is_in_force_closure(forces, points, [10.0, 0, 0])
+
+
+def test_two_hard_contacts_never_force_closure_in_3d():
+    rng = np.random.default_rng(6)
+    for _ in range(50):
+        p = rng.normal(size=(2, 3))
+        n = np.array([p[1] - p[0], p[0] - p[1]])  # perfectly antipodal
+        assert not is_in_force_closure(n, p, 5.0)
+        assert np.linalg.matrix_rank(grasp_wrench_matrix(n, p, 5.0)) <= 5
+
+
+def test_force_closure_matches_convex_hull_on_random_grasps():
+    rng = np.random.default_rng(7)
+    checked = positives = 0
+    for _ in range(300):
+        d = rng.choice([2, 3])
+        M = rng.integers(2, 5) if d == 2 else rng.integers(3, 5)
+        forces, points, mus = random_grasp(rng, M, d)
+        margin = hull_margin(grasp_wrench_matrix(forces, points, mus))
+        if abs(margin) < 1e-7:
+            continue
+        verdict = is_in_force_closure(forces, points, mus)
+        assert verdict == (margin > 0)
+        checked += 1
+        positives += verdict
+    assert checked > 280 and 30 < positives < checked - 30
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (([[1, 0], [0, 1]], [[0, 0]], 0.5), "points must have the shape"),
+        (([[1, 0], [0, 0]], [[0, 0], [1, 1]], 0.5), "forces must not contain zero"),
+        (([[1, 0], [0, 1]], [[0, 0], [1, 1]], -1.0), "friction_coeffs must be non-negative"),
+        (([[1, 0], [0, 1]], [[0, 0], [1, 1]], [0.1, 0.2, 0.3]), "friction_coeffs must be a scalar or have shape"),
+        (([[1, 0], [0, 1]], [[0, np.inf], [1, 1]], 0.5), "points must be finite"),
+        (([[1, 0, 0, 0]], [[0, 0, 0, 0]], 0.5), "forces must have vectors"),
+    ],
+)
+def test_force_closure_bad_input(args, match):
+    with pytest.raises(ValueError, match=match):
+        is_in_force_closure(*args)
+
+
+# ------------------------------------------------------------------ batch
+@pytest.mark.parametrize("d, M", [(3, 3), (3, 4), (2, 3), (2, 2), (2, 5)])
+def test_batch_equals_single(d, M):
+    rng = np.random.default_rng(10 * d + M)
+    N = 300
+    forces = np.empty((N, M, d))
+    points = rng.normal(size=(N, M, d))
+    forces[:] = -points + 0.6 * rng.normal(size=(N, M, d))
+    mus = rng.uniform(0.0, 1.0, (N, M)) * (rng.random((N, M)) < 0.85)
+    batch = is_in_force_closure_batch(forces, points, mus)
+    single = np.array([is_in_force_closure(forces[i], points[i], mus[i]) for i in range(N)])
+    np.testing.assert_array_equal(batch, single)
+    assert 0 < batch.sum() < N  # both verdicts occur, so the comparison means something
+
+
+def test_batch_highs_fallback_equals_simplex():
+    rng = np.random.default_rng(11)
+    points = rng.normal(size=(200, 3, 3))
+    forces = -points + 0.4 * rng.normal(size=points.shape)
+    mus = rng.uniform(0.2, 1.0, (200, 3))
+    fast = is_in_force_closure_batch(forces, points, mus)
+    highs = is_in_force_closure_batch(forces, points, mus, max_pivots=0, chunk=64)
+    np.testing.assert_array_equal(fast, highs)
+    assert fast.any()
+
+
+def test_batch_shapes_and_errors():
+    assert is_in_force_closure_batch(np.zeros((0, 3, 3)) + 1, np.zeros((0, 3, 3)), 0.5).shape == (0,)
+    with pytest.raises(ValueError, match="forces must be a 3-D"):
+        is_in_force_closure_batch(np.ones((3, 3)), np.ones((3, 3)), 0.5)
+    with pytest.raises(ValueError, match="friction_coeffs must be a scalar or have shape"):
+        is_in_force_closure_batch(np.ones((2, 3, 3)), np.ones((2, 3, 3)), np.ones(3))
+
+
+# ------------------------------------------------------------------ two-contact test
+def test_two_contact_equals_lp_in_the_plane():
+    rng = np.random.default_rng(12)
+    P = rng.normal(size=(2000, 2, 2))
+    N = -P + 0.8 * rng.normal(size=P.shape)
+    MU = rng.uniform(0.0, 1.2, (2000, 2))
+    closed = two_contact_force_closure(P, N, MU)
+    lp = np.array([is_in_force_closure(N[i], P[i], MU[i]) for i in range(len(P))])
+    np.testing.assert_array_equal(closed, lp)
+    assert 200 < closed.sum() < 1800
+
+
+def test_two_contact_cases():
+    line = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    assert two_contact_force_closure(line, [[1, 0], [-1, 0]], 0.01)  # squeeze
+    assert two_contact_force_closure(line, [[-1, 0], [1, 0]], 0.01)  # expand
+    assert not two_contact_force_closure(line, [[1, 0], [1, 0]], 0.5)  # both push +x
+    assert not two_contact_force_closure(line, [[1, 0], [-1, 0]], 0.0)  # frictionless
+    # the line at angle a from the normal: closure iff tan(a) < mu, strictly
+    a = 0.4
+    n0 = [np.cos(a), np.sin(a)]
+    assert two_contact_force_closure(line, [n0, [-1, 0]], np.tan(a) * 1.0001)
+    assert not two_contact_force_closure(line, [n0, [-1, 0]], np.tan(a) * 0.9999)
+    assert not two_contact_force_closure([[0, 0], [0, 0]], [[1, 0], [-1, 0]], 1.0)  # coincident
+    with pytest.raises(ValueError, match="points must have shape"):
+        two_contact_force_closure(np.zeros((3, 2)), np.ones((3, 2)), 0.5)
+
+
+# ------------------------------------------------------------------ properties
+def _margin_ok(F):
+    return abs(hull_margin(F)) > 1e-4
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]), theta=st.floats(-np.pi, np.pi),
+       shift=st.lists(st.floats(-3, 3), min_size=3, max_size=3), scale=st.floats(0.05, 20.0))
+def test_closure_invariant_under_rigid_motion_and_scaling(seed, d, theta, shift, scale):
+    rng = np.random.default_rng(seed)
+    M = int(rng.integers(2, 5)) if d == 2 else 3
+    forces, points, mus = random_grasp(rng, M, d)
+    assume(_margin_ok(grasp_wrench_matrix(forces, points, mus)))
+    if d == 2:
+        R = rotation_2d(theta)
+    else:
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        K = cross_matrix(axis)
+        R = np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K
+    moved_points = points @ R.T + np.asarray(shift[:d])
+    moved_forces = scale * forces @ R.T
+    assert is_in_force_closure(moved_forces, moved_points, mus) == is_in_force_closure(forces, points, mus)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]))
+def test_adding_a_contact_never_breaks_closure(seed, d):
+    rng = np.random.default_rng(seed)
+    M = int(rng.integers(3, 5))
+    forces, points, mus = random_grasp(rng, M + 1, d)
+    assume(_margin_ok(grasp_wrench_matrix(forces[:M], points[:M], mus[:M])))
+    if is_in_force_closure(forces[:M], points[:M], mus[:M]):
+        assert is_in_force_closure(forces, points, mus)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]), mu=st.floats(0.0, 2.0))
+def test_form_closure_implies_force_closure(seed, d, mu):
+    rng = np.random.default_rng(seed)
+    M = 5 if d == 2 else 8
+    normals, points, _ = random_grasp(rng, M, d)
+    assume(_margin_ok(grasp_wrench_matrix(normals, points)))
+    if is_in_form_closure(normals, points):
+        assert is_in_force_closure(normals, points, mu)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]))
+def test_too_few_frictionless_contacts_never_form_closure(seed, d):
+    rng = np.random.default_rng(seed)
+    M = 3 if d == 2 else 6
+    normals, points, _ = random_grasp(rng, M, d)
+    assert not is_in_form_closure(normals, points)

@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+
+from gradelib.geometry import contact_frame, cross2, cross_matrix, rotation_2d, wrench
+
+
+def test_cross_matrix_matches_np_cross():
+    rng = np.random.default_rng(0)
+    p, f = rng.normal(size=(2, 10, 3))
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", cross_matrix(p), f), np.cross(p, f), atol=1e-14)
+    S = cross_matrix([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(S, -S.T)
+
+
+def test_wrench_hand_values():
+    # planar: force -y at (1, 0) turns clockwise
+    np.testing.assert_array_equal(wrench([0, -1], [1, 0]), [0, -1, -1])
+    # spatial: force +z at (1, 0, 0): torque p x f = (0, -1, 0)
+    np.testing.assert_array_equal(wrench([0, 0, 1], [1, 0, 0]), [0, 0, 1, 0, -1, 0])
+    assert wrench([[1.0, 0.0]] * 4, [[0.0, 1.0]] * 4).shape == (4, 3)
+
+
+def test_wrench_planar_is_spatial_restricted():
+    rng = np.random.default_rng(1)
+    f, p = rng.normal(size=(2, 2))
+    w3 = wrench(np.r_[f, 0.0], np.r_[p, 0.0])
+    np.testing.assert_allclose(wrench(f, p), w3[[0, 1, 5]])
+    assert np.allclose(w3[[2, 3, 4]], 0.0)
+    assert np.isclose(cross2(p, f), w3[5])
+
+
+@pytest.mark.parametrize("bad, match", [([1.0], "length 2 or 3"), ([np.nan, 1.0], "finite"), ("ab", "numeric")])
+def test_wrench_rejects_bad_force(bad, match):
+    with pytest.raises(ValueError, match="f "):
+        wrench(bad, [0.0, 0.0])
+    with pytest.raises(ValueError, match=match):
+        wrench(bad, [0.0, 0.0])
+
+
+def test_wrench_rejects_mixed_dimensions():
+    with pytest.raises(ValueError, match="same dimension"):
+        wrench([1.0, 0.0], [0.0, 0.0, 1.0])
+
+
+def test_contact_frame_is_rotation_with_normal_last():
+    rng = np.random.default_rng(2)
+    for d in (2, 3):
+        n = rng.normal(size=(50, d))
+        T = contact_frame(n)
+        np.testing.assert_allclose(np.einsum("nij,nik->njk", T, T), np.broadcast_to(np.eye(d), (50, d, d)), atol=1e-12)
+        np.testing.assert_allclose(np.linalg.det(T), 1.0, atol=1e-12)
+        np.testing.assert_allclose(T[..., -1], n / np.linalg.norm(n, axis=1, keepdims=True), atol=1e-12)
+    # 2-D: tangent first, (n_y, -n_x)
+    np.testing.assert_allclose(contact_frame([0.0, 1.0]), [[1.0, 0.0], [0.0, 1.0]])
+    # deterministic: same normal, same frame, any length
+    np.testing.assert_allclose(contact_frame([1.0, 2.0, 3.0]), contact_frame([2.0, 4.0, 6.0]))
+
+
+def test_contact_frame_rejects_zero_normal():
+    with pytest.raises(ValueError, match="normal must not contain zero"):
+        contact_frame([0.0, 0.0, 0.0])
+
+
+def test_rotation_2d():
+    np.testing.assert_allclose(rotation_2d(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)
