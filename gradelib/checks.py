@@ -369,7 +369,7 @@ def _two_contact_cases() -> list:
     N = (-P + 0.6 * rng.normal(size=(20, 2, 2))).round(3)
     MU = rng.uniform(0.1, 1.0, (20, 2)).round(3)
     line = np.array([[-1.0, 0.0], [1.0, 0.0]])
-    tilt = np.array([[np.cos(0.6), np.sin(0.6)], [-1.0, 0.0]])
+    tilt = np.array([[np.cos(0.48), np.sin(0.48)], [-1.0, 0.0]])  # between atan(0.5) and 0.5 rad
     batch_p = np.stack([line, line, line])
     batch_n = np.stack([[[1.0, 0], [-1, 0]], tilt, [[-1.0, 0], [1, 0]]])
     soft_p = np.array([[0.0, 0.0, -1.0], [0.0, 0.1, 1.0]])

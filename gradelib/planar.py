@@ -210,12 +210,15 @@ def _planar_wrenches(forces, points, friction_coeffs) -> np.ndarray:
     return grasp_wrench_matrix(forces, points, friction_coeffs)
 
 
-def plot_cor_regions(ax, forces, points, friction_coeffs=0.0, outline=None, box=None, title=None, arrow=0.8):
+def plot_cor_regions(
+    ax, forces, points, friction_coeffs=0.0, outline=None, box=None, title=None, labels=None, arrow=0.8
+):
     """Draw a planar grasp and its labelled CoR regions on the matplotlib axes ``ax``.
 
     Draws the object ``outline`` (polygon vertices, optional), each contact with its inward normal
     (frictionless) or its two cone edges, the dashed lines of action, the ``+`` region (blue) and
     ``-`` region (red) clipped to ``box``, their exact vertices, and the verdict in the title.
+    ``labels`` names the contacts (default 1, 2, ...); ``arrow`` is the drawn force length.
 
     Returns
     -------
@@ -243,6 +246,7 @@ def plot_cor_regions(ax, forces, points, friction_coeffs=0.0, outline=None, box=
         if len(verts):
             ax.plot(verts[:, 0], verts[:, 1], "o", color=colour, ms=4, zorder=4)
     mus = np.broadcast_to(np.asarray(friction_coeffs, float), (len(points),))
+    labels = [str(k + 1) for k in range(len(points))] if labels is None else [str(x) for x in labels]
     col = 0
     for k, (p, mu) in enumerate(zip(points, mus)):
         ncols = 1 if mu == 0 else 2
@@ -253,7 +257,7 @@ def plot_cor_regions(ax, forces, points, friction_coeffs=0.0, outline=None, box=
             ax.annotate("", xy=p, xytext=p - arrow * u, arrowprops=dict(arrowstyle="->", lw=1.6, color="k"), zorder=6)
         col += ncols
         ax.plot(*p, "ko", ms=4, zorder=6)
-        ax.annotate(str(k + 1), p, textcoords="offset points", xytext=(6, 6), fontsize=10, zorder=6)
+        ax.annotate(labels[k], p, textcoords="offset points", xytext=(6, 6), fontsize=10, zorder=6)
     ax.set_xlim(box[0], box[1])
     ax.set_ylim(box[2], box[3])
     ax.set_aspect("equal")

@@ -1,0 +1,17 @@
+"""The examples in gradelib's docstrings are run as tests (ModernRobotics style: input and output)."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["geometry", "closure", "planar", "validation"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    module = importlib.import_module(f"gradelib.{name}")
+    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+    if name != "validation":
+        assert result.attempted > 0
