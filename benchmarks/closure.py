@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import per_call_seconds, write_results  # noqa: E402
 
 from gradelib.closure import is_in_force_closure, is_in_force_closure_batch  # noqa: E402
+from gradelib.geometry import contact_frame  # noqa: E402
 
 BASELINE = "cvxpy LP built per call (homework approach, Clarabel)"
 
@@ -36,10 +37,8 @@ def homework_force_closure(forces, points, mus, num_edges=4):
             t = np.array([f[1], -f[0]])
             edges = [f] if mu == 0 else [f + mu * t, f - mu * t]
         else:
-            a = np.array([1.0, 0, 0]) if abs(f[0]) < 0.9 else np.array([0, 1.0, 0])
-            x = np.cross(f, a)
-            x /= np.linalg.norm(x)
-            y = np.cross(f, x)
+            T = contact_frame(f)  # same pyramid orientation as gradelib, so the same LP is posed
+            x, y = T[:, 0], T[:, 1]
             edges = [f] if mu == 0 else [f + mu * (np.cos(q) * x + np.sin(q) * y) for q in 2 * np.pi * np.arange(num_edges) / num_edges]
         for e in edges:
             tau = p[0] * e[1] - p[1] * e[0] if len(p) == 2 else np.cross(p, e)
