@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "validation"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation"]
 
 
 @pytest.mark.parametrize("name", MODULES)

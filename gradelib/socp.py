@@ -1,0 +1,405 @@
+"""Grasp-force optimisation as a second-order cone program (homework problem 2).
+
+Taught in lesson ``04_grasp_force_optimization``. Conventions as in :mod:`gradelib.geometry`:
+normals point into the object, wrench = (force, torque) about the object origin, local contact
+frames from :func:`gradelib.geometry.contact_frame` (3-D: x, y tangent, z the inward normal;
+2-D: tangent first, normal second).
+
+The problem: find contact forces ``f^(i)`` (local frames, stacked in ``f``) that balance the
+external wrench, ``Phi f + w_ext = 0``, stay inside their friction cones
+``||f_t^(i)|| <= mu_i f_n^(i)``, and minimise the largest force norm ``max_i ||f^(i)||``. With the
+epigraph variable ``s >= ||f^(i)||`` for every ``i`` and ``x = [f; s]`` it is the SOCP
+
+    min h'x  s.t.  ||A_i x + b_i|| <= c_i'x + d_i  (i = 1..2M),   F x = g,
+
+with ``h = e_s``; cones ``1..M`` the friction cones (``A_i`` picks the tangential components of
+contact ``i``, ``c_i = mu_i`` times its normal component), cones ``M+1..2M`` the epigraph cones
+(``A_i`` picks all of ``f^(i)``, ``c_i = e_s``); all ``b_i = 0``, ``d_i = 0``; ``F = [Phi 0]``,
+``g = -w_ext``.
+
+Three solvers of the same problem:
+
+* :func:`grasp_optimization_cvxpy`: the readable cvxpy model of the lesson (built per call);
+* :func:`solve_socp_canonical`: Clarabel called directly on the canonical data;
+* :func:`grasp_optimization`: the fast path. It keeps one Clarabel solver per problem shape
+  (contact count, dimension) and only updates its numbers on later calls, so repeated calls
+  neither rebuild nor re-analyse the problem.
+
+An infeasible grasp raises :class:`InfeasibleGraspError`, which carries the solver status.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+
+from .geometry import contact_frame, cross_matrix
+from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
+
+__all__ = [
+    "InfeasibleGraspError",
+    "SOCPData",
+    "grasp_map",
+    "socp_canonical_form",
+    "solve_socp_canonical",
+    "grasp_optimization",
+    "grasp_optimization_cvxpy",
+    "precompute_force_closure",
+    "unit_wrenches",
+]
+
+
+class InfeasibleGraspError(RuntimeError):
+    """No contact forces inside the friction cones balance the external wrench.
+
+    Attributes
+    ----------
+    status : str
+        The solver's status (for example ``"PrimalInfeasible"``) or a reason.
+    """
+
+    def __init__(self, message: str, status: str):
+        super().__init__(f"{message} (solver status: {status})")
+        self.status = status
+
+
+@dataclass(frozen=True)
+class SOCPData:
+    """Canonical SOCP data ``min h'x s.t. ||A_i x + b_i|| <= c_i'x + d_i, F x = g``.
+
+    ``A``, ``b``, ``c``, ``d`` are lists with one entry per cone: friction cones first (contact
+    order), then the epigraph cones. ``x = [f; s]``, ``f`` the local-frame forces stacked contact
+    by contact.
+    """
+
+    h: np.ndarray
+    A: list
+    b: list
+    c: list
+    d: list
+    F: np.ndarray
+    g: np.ndarray
+
+    @property
+    def num_contacts(self) -> int:
+        return len(self.A) // 2
+
+    @property
+    def dim(self) -> int:
+        """Force dimension per contact (2 planar, 3 spatial)."""
+        return self.A[-1].shape[0]
+
+
+def _grasp_inputs(grasp_normals, points, friction_coeffs=None):
+    normals = as_unit_vectors(grasp_normals, "grasp_normals", ndim=2)
+    points = as_vectors(points, "points", ndim=2)
+    if points.shape != normals.shape:
+        raise ValueError(f"points must have the shape of grasp_normals {normals.shape}, got {points.shape}")
+    if friction_coeffs is None:
+        return normals, points
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (normals.shape[0],))
+    return normals, points, mus
+
+
+def _wrench_input(wrench_ext, dim: int) -> np.ndarray:
+    w = as_float_array(wrench_ext, "wrench_ext")
+    n = 3 if dim == 2 else 6
+    if w.shape != (n,):
+        raise ValueError(f"wrench_ext must have shape ({n},) for {'planar' if dim == 2 else 'spatial'} contacts, got {w.shape}")
+    return w
+
+
+def grasp_map(normals, points) -> np.ndarray:
+    """The grasp map Phi: ``Phi f`` is the wrench of the local-frame contact forces ``f``.
+
+    ``Phi = [T_1 ... T_M; [p_1]x T_1 ... [p_M]x T_M]`` in 3-D (6 x 3M), and in the plane the
+    torque row of contact ``i`` is ``p_i x (T_i f_i)`` (3 x 2M). ``T_i`` is the contact frame of
+    normal ``i``. Equilibrium with an external wrench is ``Phi f + w_ext = 0``.
+
+    Parameters
+    ----------
+    normals : array_like, shape (M, d)
+        Inward contact normals.
+    points : array_like, shape (M, d)
+        Contact points in the object frame.
+
+    Examples
+    --------
+    >>> grasp_map([[0.0, 1.0]], [[1.0, 0.0]])
+    array([[ 1.,  0.],
+           [-0.,  1.],
+           [-0.,  1.]])
+    """
+    normals, points = _grasp_inputs(normals, points)
+    T = contact_frame(normals)  # (M, d, d)
+    if normals.shape[1] == 2:
+        torque = points[:, 0, None] * T[:, 1, :] - points[:, 1, None] * T[:, 0, :]  # (M, 2): p x (column of T)
+        blocks = np.concatenate([T, torque[:, None, :]], axis=1)  # (M, 3, 2)
+    else:
+        blocks = np.concatenate([T, cross_matrix(points) @ T], axis=1)  # (M, 6, 3)
+    return np.concatenate(list(blocks), axis=1)
+
+
+def socp_canonical_form(grasp_normals, points, friction_coeffs, wrench_ext) -> SOCPData:
+    """Canonical SOCP data of the min-max-force problem (see the module docstring).
+
+    Parameters
+    ----------
+    grasp_normals : array_like, shape (M, d)
+        Inward contact normals, d = 2 or 3.
+    points : array_like, shape (M, d)
+    friction_coeffs : float or array_like, shape (M,)
+    wrench_ext : array_like, shape (3,) or (6,)
+        External wrench acting on the object (force, torque).
+
+    Returns
+    -------
+    SOCPData
+        With ``n = M d + 1`` variables, ``2M`` cones and ``3`` or ``6`` equality rows.
+    """
+    normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
+    M, d = normals.shape
+    w = _wrench_input(wrench_ext, d)
+    n = M * d + 1
+    eye = np.eye(n)
+    A, b, c, dd = [], [], [], []
+    for i in range(M):  # friction cones: ||f_t|| <= mu f_n
+        A.append(eye[i * d : i * d + d - 1])
+        b.append(np.zeros(d - 1))
+        c.append(mus[i] * eye[i * d + d - 1])
+        dd.append(0.0)
+    for i in range(M):  # epigraph cones: ||f^(i)|| <= s
+        A.append(eye[i * d : (i + 1) * d])
+        b.append(np.zeros(d))
+        c.append(eye[-1])
+        dd.append(0.0)
+    Phi = grasp_map(normals, points)
+    F = np.hstack([Phi, np.zeros((Phi.shape[0], 1))])
+    return SOCPData(h=eye[-1].copy(), A=A, b=b, c=c, d=dd, F=F, g=-w)
+
+
+def _clarabel_matrices(data: SOCPData):
+    """Clarabel's ``A x + s = b, s in K`` form of the canonical data, with its cone list."""
+    import clarabel
+
+    rows, rhs, cones = [data.F], [data.g], [clarabel.ZeroConeT(data.F.shape[0])]
+    for Ai, bi, ci, di in zip(data.A, data.b, data.c, data.d):
+        rows.append(-np.vstack([ci, Ai]))  # s = (c'x + d, A x + b) in the second-order cone
+        rhs.append(np.concatenate([[di], bi]))
+        cones.append(clarabel.SecondOrderConeT(Ai.shape[0] + 1))
+    return np.vstack(rows), np.concatenate(rhs), cones
+
+
+def _settings():
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.presolve_enable = False  # keeps the data updatable (fast repeated solves)
+    settings.chordal_decomposition_enable = False
+    return settings
+
+
+def _status_name(solution) -> str:
+    return str(solution.status).split(".")[-1]
+
+
+def _check_solution(solution, x: np.ndarray) -> np.ndarray:
+    status = _status_name(solution)
+    if status in ("Solved", "AlmostSolved"):
+        return x
+    if "Infeasible" in status:
+        raise InfeasibleGraspError("no contact forces in the friction cones balance wrench_ext", status)
+    raise InfeasibleGraspError("the SOCP solver did not converge", status)
+
+
+def solve_socp_canonical(data: SOCPData) -> np.ndarray:
+    """Solve canonical SOCP data with Clarabel (a new solver each call) and return ``x``.
+
+    Raises :class:`InfeasibleGraspError` when the program is infeasible or does not converge.
+    """
+    import clarabel
+
+    A, b, cones = _clarabel_matrices(data)
+    n = A.shape[1]
+    solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), data.h, sparse.csc_matrix(A), b, cones, _settings())
+    solution = solver.solve()
+    return _check_solution(solution, np.asarray(solution.x))
+
+
+def _fixed_pattern(M: int, d: int):
+    """(rows, cols) of every entry the Clarabel matrix of an (M, d) problem may hold.
+
+    The grasp-map block is stored dense and each cone row keeps its entry even when it is zero
+    (mu = 0), so new normals, points or friction change values, never the sparsity pattern.
+    """
+    m_eq = 3 if d == 2 else 6
+    mask = np.zeros((m_eq + M * d + M * (d + 1), M * d + 1), dtype=bool)
+    mask[:m_eq, :-1] = True
+    row = m_eq
+    for i in range(M):  # friction cone rows: (mu f_n, f_t)
+        mask[row, i * d + d - 1] = True
+        for k in range(d - 1):
+            mask[row + 1 + k, i * d + k] = True
+        row += d
+    for i in range(M):  # epigraph rows: (s, f)
+        mask[row, -1] = True
+        for k in range(d):
+            mask[row + 1 + k, i * d + k] = True
+        row += d + 1
+    return np.nonzero(mask)
+
+
+class _FastSolver:
+    """One Clarabel solver per problem shape (M, d), updated in place on later calls.
+
+    A call with the grasp of the previous call (same normals, points and friction) only changes
+    the external wrench, i.e. the right-hand side ``b``; a new grasp of the same shape changes the
+    values of ``A`` within its fixed pattern. Neither rebuilds nor re-analyses the solver.
+    """
+
+    def __init__(self):
+        self._entries = {}  # (M, d) -> dict(solver, pattern, grasp)
+
+    def solve(self, normals, points, mus, w) -> np.ndarray:
+        import clarabel
+
+        key = normals.shape
+        grasp = (normals.tobytes(), points.tobytes(), mus.tobytes())
+        entry = self._entries.get(key)
+        if entry is not None and entry["grasp"] == grasp:
+            b = np.zeros(entry["rows"])
+            b[: w.size] = -w
+            entry["solver"].update(b=b)
+        else:
+            data = socp_canonical_form(normals, points, mus, w)
+            A, b, cones = _clarabel_matrices(data)
+            pattern = _fixed_pattern(*key)
+            A_fixed = sparse.csc_matrix((A[pattern], pattern), shape=A.shape)
+            if entry is None:
+                n = A.shape[1]
+                solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), data.h, A_fixed, b, cones, _settings())
+                entry = self._entries[key] = {"solver": solver, "rows": A.shape[0]}
+            else:
+                entry["solver"].update(A=A_fixed, b=b)
+            entry["grasp"] = grasp
+        solution = entry["solver"].solve()
+        return _check_solution(solution, np.asarray(solution.x))
+
+
+_FAST = _FastSolver()
+
+
+def _world_forces(x: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    M, d = normals.shape
+    local = x[: M * d].reshape(M, d)
+    return np.einsum("mij,mj->mi", contact_frame(normals), local)
+
+
+def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np.ndarray:
+    """Contact forces that resist ``wrench_ext`` with the smallest largest force norm.
+
+    Parameters
+    ----------
+    grasp_normals : array_like, shape (M, d)
+        Inward contact normals, d = 2 or 3.
+    points : array_like, shape (M, d)
+        Contact points in the object frame (metres).
+    friction_coeffs : float or array_like, shape (M,)
+    wrench_ext : array_like, shape (3,) or (6,)
+        External wrench on the object (N, N m).
+
+    Returns
+    -------
+    ndarray, shape (M, d)
+        Contact forces in the object (world) frame, acting on the object (N).
+
+    Raises
+    ------
+    InfeasibleGraspError
+        When no admissible forces balance the wrench.
+
+    Examples
+    --------
+    Two opposed fingers, mu = 1, a unit downward force: each finger carries 1/2 by friction.
+
+    >>> f = grasp_optimization([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 1.0, [0.0, -1.0, 0.0])
+    >>> np.round(f, 4) + 0.0
+    array([[ 0.5,  0.5],
+           [-0.5,  0.5]])
+    """
+    normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
+    w = _wrench_input(wrench_ext, normals.shape[1])
+    return _world_forces(_FAST.solve(normals, points, mus, w), normals)
+
+
+def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext) -> np.ndarray:
+    """The same problem written in cvxpy as in the lesson (built per call, Clarabel)."""
+    import cvxpy as cp
+
+    normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
+    M, d = normals.shape
+    w = _wrench_input(wrench_ext, d)
+    Phi = grasp_map(normals, points)
+    f = cp.Variable(M * d)
+    s = cp.Variable()
+    constraints = [Phi @ f + w == 0]
+    for i in range(M):
+        fi = f[i * d : (i + 1) * d]
+        constraints += [cp.norm(fi[: d - 1]) <= mus[i] * fi[d - 1], cp.norm(fi) <= s]
+    problem = cp.Problem(cp.Minimize(s), constraints)
+    problem.solve(solver=cp.CLARABEL)
+    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise InfeasibleGraspError("no contact forces in the friction cones balance wrench_ext", problem.status)
+    x = np.concatenate([f.value, [s.value]])
+    return _world_forces(x, normals)
+
+
+def unit_wrenches(dim: int) -> np.ndarray:
+    """The signed unit wrenches ``+e_1, -e_1, ..., +e_n, -e_n`` (6 planar, 12 spatial), rows."""
+    n = 3 if dim == 2 else 6
+    return np.repeat(np.eye(n), 2, axis=0) * np.tile([1.0, -1.0], n)[:, None]
+
+
+def precompute_force_closure(grasp_normals, points, friction_coeffs):
+    """Precompute optimal forces for the signed unit wrenches; return ``force_closure(wrench_ext)``.
+
+    ``force_closure(w)`` returns ``sum_j (w_j)_+ f_j^+ + (w_j)_- f_j^-`` (world frame, (M, d)): a
+    positive combination of admissible solutions, so it satisfies equilibrium and the friction
+    cones (cones are convex and closed under positive scaling), but is in general not optimal.
+    Unit wrenches the grasp cannot resist are recorded in ``force_closure.unresisted`` (indices
+    into :func:`unit_wrenches`); a query that needs one of them raises
+    :class:`InfeasibleGraspError`, and any other query is still answered.
+    """
+    normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
+    d = normals.shape[1]
+    units = unit_wrenches(d)
+    solutions, unresisted = [], []
+    for j, u in enumerate(units):
+        try:
+            solutions.append(grasp_optimization(normals, points, mus, u))
+        except InfeasibleGraspError:
+            solutions.append(np.full(normals.shape, np.nan))
+            unresisted.append(j)
+    stack = np.array(solutions)  # (2n, M, d)
+    flat = np.nan_to_num(stack).reshape(len(units), -1)
+    plus, minus = flat[0::2], flat[1::2]  # solutions for +e_j and -e_j, (n, M d) each
+    n_w = len(units) // 2
+    shape = normals.shape
+
+    def force_closure(wrench_ext) -> np.ndarray:
+        w = np.asarray(wrench_ext, dtype=float)
+        if w.shape != (n_w,) or not np.isfinite(w).all():
+            _wrench_input(wrench_ext, d)  # raises the ValueError naming the problem
+        if unresisted:
+            needed = [j for j in unresisted if (w[j // 2] > 0 if j % 2 == 0 else w[j // 2] < 0)]
+            if needed:
+                names = ", ".join(("+" if j % 2 == 0 else "-") + f"e{j // 2 + 1}" for j in needed)
+                raise InfeasibleGraspError(f"wrench_ext needs unit wrenches the grasp cannot resist: {names}", "unresisted unit wrench")
+        return (np.maximum(w, 0.0) @ plus + np.maximum(-w, 0.0) @ minus).reshape(shape)
+
+    force_closure.unresisted = tuple(unresisted)
+    force_closure.solutions = stack
+    return force_closure
