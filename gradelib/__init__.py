@@ -9,8 +9,9 @@ module                 concept                                      lesson
 ``geometry``           cross matrix, wrench, contact frames          01
 ``closure``            cone edges, form/force closure LPs            01-03
 ``planar``             graphical planar method (CoR regions)         02-03
+``socp``               grasp map, SOCP grasp-force optimisation      04
 ``plotting``           course style, ``save_figure`` to figures/     all
-``checks``             exercise checks with student-facing hints     01-03
+``checks``             exercise checks with student-facing hints     01-04
 ``course``             build, execute and render the notebooks       --
 =====================  ===========================================  =========
 

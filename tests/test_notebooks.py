@@ -10,7 +10,13 @@ from gradelib.course import lessons, notebook_problems
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = lessons(ROOT / "notebooks")
-EXPECTED = ["00_course_map", "01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure"]
+EXPECTED = [
+    "00_course_map",
+    "01_wrenches_and_friction_cones",
+    "02_form_closure",
+    "03_force_closure",
+    "04_grasp_force_optimization",
+]
 
 
 def test_lessons_present_in_order():
