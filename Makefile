@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval-lax --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: env course test lab refresh bench clean
+.PHONY: env course test lab refresh bench student clean
 
 env: $(STAMP)
 
@@ -30,6 +30,10 @@ lab: $(STAMP)
 ## Maintainers: re-execute the committed notebooks in place to refresh their stored outputs.
 refresh: $(STAMP)
 	$(PY) -m gradelib.course refresh
+
+## Student copies: solutions replaced by stubs, outputs cleared, into build/student/.
+student: $(STAMP)
+	$(PY) -m gradelib.release
 
 ## Full benchmarks (minutes); results go to benchmarks/results/.
 bench: $(STAMP)

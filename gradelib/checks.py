@@ -16,8 +16,11 @@ Regenerate the sealed values after changing a hidden case: ``python -m gradelib.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
+import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -41,6 +44,7 @@ __all__ = [
     "check_canonical_form",
     "check_grasp_optimization",
     "check_precompute",
+    "quiz",
     "TRIANGLE",
     "CUBE7",
 ]
@@ -134,6 +138,24 @@ class CheckResult:
         if not self.attempted:
             lines.append("  (replace the `raise NotImplementedError` line with your code, then run this cell again)")
         return "\n".join(lines)
+
+
+def _recorded(check):
+    """Append the score of every call to the JSON-lines file named by ``GRADELIB_SCORES``.
+
+    The grader (:mod:`gradelib.grade`) sets it for each submission; unset, nothing is written.
+    """
+
+    @functools.wraps(check)
+    def wrapper(fn):
+        result = check(fn)
+        target = os.environ.get("GRADELIB_SCORES")
+        if target:
+            with open(target, "a") as fh:
+                fh.write(json.dumps({"check": check.__name__, "score": result.score, "total": result.total}) + "\n")
+        return result
+
+    return wrapper
 
 
 def _canonical(kind: str, value) -> Any:
@@ -245,6 +267,7 @@ def _wrench_cases() -> list:
     ]
 
 
+@_recorded
 def check_wrench(fn) -> CheckResult:
     """Check ``fn(f, p)`` -> wrench (lesson 01, exercise 1)."""
     return run_check("check_wrench", fn, _wrench_cases())
@@ -291,6 +314,7 @@ def _cone_cases() -> list:
     ]
 
 
+@_recorded
 def check_cone_edges(fn) -> CheckResult:
     """Check ``fn(f, mu)`` -> (k, d) cone edges, 4 pyramid edges in 3-D (lesson 01, exercise 2)."""
     return run_check("check_cone_edges", fn, _cone_cases())
@@ -325,6 +349,7 @@ def _form_cases() -> list:
     return cases
 
 
+@_recorded
 def check_form_closure(fn) -> CheckResult:
     """Check ``fn(normals, points)`` -> bool, first-order form closure (lesson 02)."""
     return run_check("check_form_closure", fn, _form_cases())
@@ -362,6 +387,7 @@ def _force_cases() -> list:
     ]
 
 
+@_recorded
 def check_force_closure(fn) -> CheckResult:
     """Check ``fn(forces, points, friction_coeffs)`` -> bool (lesson 03)."""
     return run_check("check_force_closure", fn, _force_cases())
@@ -401,6 +427,7 @@ def _two_contact_cases() -> list:
     ]
 
 
+@_recorded
 def check_two_contact(fn) -> CheckResult:
     """Check ``fn(points, normals, friction_coeffs)`` -> verdicts of the two-finger test (lesson 03)."""
     return run_check("check_two_contact", fn, _two_contact_cases())
@@ -420,6 +447,7 @@ def _min_friction_cases() -> list:
     ]
 
 
+@_recorded
 def check_min_friction_square(fn) -> CheckResult:
     """Check ``fn(h, c)`` -> the minimum friction coefficient of the square grasp (lesson 03)."""
     return run_check("check_min_friction_square", fn, _min_friction_cases())
@@ -474,6 +502,7 @@ def _grasp_map_cases() -> list:
     ]
 
 
+@_recorded
 def check_grasp_map(fn) -> CheckResult:
     """Check ``fn(normals, points)`` -> the grasp map Phi (lesson 04, exercise 1)."""
     return run_check("check_grasp_map", fn, _grasp_map_cases())
@@ -527,6 +556,7 @@ def _canonical_cases() -> list:
     ]
 
 
+@_recorded
 def check_canonical_form(fn) -> CheckResult:
     """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> canonical SOCP data.
 
@@ -575,6 +605,7 @@ def _optimization_cases() -> list:
     ]
 
 
+@_recorded
 def check_grasp_optimization(fn) -> CheckResult:
     """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> (M, d) forces (lesson 04)."""
     cases = _optimization_cases()
@@ -620,6 +651,7 @@ def _precompute_cases() -> list:
     ]
 
 
+@_recorded
 def check_precompute(fn) -> CheckResult:
     """Check ``fn(grasp_normals, points, friction_coeffs)`` -> ``force_closure(wrench_ext)`` (lesson 04)."""
     cases = _precompute_cases()
@@ -631,6 +663,86 @@ def check_precompute(fn) -> CheckResult:
         return built["fc"]
 
     return run_check("check_precompute", run, cases)
+
+
+# ----------------------------------------------------------------------------- knowledge checks
+QUIZZES = {
+    "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
+             {"a": "+1", "b": "-1", "c": "0"},
+             "tau = p x f = p_x f_y - p_y f_x = 1 * (-1) - 0 * 0 = -1: a downward push right of the origin turns the object clockwise."),
+    "01.2": ("An inscribed 4-edge pyramid with mu = 1 guarantees how much friction in every tangential direction?",
+             {"a": "1", "b": "cos(pi/4), about 0.71", "c": "1 / cos(pi/4), about 1.41"},
+             "The pyramid's cross-section is the square inscribed in the unit disc; midway between two edges its side is at distance cos(pi/4): a 29% loss."),
+    "02.1": ("A grasp is in force closure. Is it in form closure?",
+             {"a": "always", "b": "not necessarily", "c": "never"},
+             "Form closure implies force closure, not the converse: two fingers with friction can be force closure, while planar form closure needs at least 4 contacts."),
+    "02.2": ("Why does the form-closure LP ask for k >= 1 rather than k > 0?",
+             {"a": "LP solvers need closed constraints, and scaling k makes k >= 1 equivalent to k > 0",
+              "b": "k >= 1 is a stricter notion of closure than k > 0",
+              "c": "it replaces the rank test"},
+             "If F k = 0 with k > 0 then F (t k) = 0 for every t > 0, so some multiple has k >= 1; the rank test is still needed."),
+    "03.1": ("Can two hard point contacts with large friction hold a 3-D object in force closure?",
+             {"a": "yes, if they are antipodal", "b": "never", "c": "only if mu > 1"},
+             "Every contact force meets the line through the two contacts, so no torque about that line can be resisted. Soft fingers (torsional friction) fix this."),
+    "03.2": ("The square of figure 2 needs mu > c / h. What is the verdict at mu = c / h exactly?",
+             {"a": "force closure", "b": "not force closure", "c": "it depends on the solver"},
+             "At the threshold the only balancing combination has a zero coefficient on one cone edge: a boundary case, not closure (closure is strict)."),
+    "04.1": ("Why introduce the epigraph variable s with ||f_i|| <= s?",
+             {"a": "to turn the max-norm objective into a linear objective with second-order cone constraints",
+              "b": "to make the problem a linear program",
+              "c": "to enforce the friction cones"},
+             "min max_i ||f_i|| equals min s subject to ||f_i|| <= s: a linear objective and M more second-order cones."),
+    "04.2": ("The precomputed unit-wrench combination f(w) = sum (w_j)+ f_j^+ + (w_j)- f_j^- is...",
+             {"a": "optimal", "b": "admissible (balances w inside the cones) but generally suboptimal", "c": "generally infeasible"},
+             "A non-negative combination of admissible solutions is admissible (linear equilibrium, convex cones), but the largest force of a sum is usually above the optimum."),
+}
+"""Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
+
+
+def _quiz_hash(qid: str, answer: str) -> str:
+    return hashlib.sha256(f"gradelib|quiz|{qid}|{answer}".encode()).hexdigest()[:24]
+
+
+def quiz(qid: str, answer_fn) -> CheckResult:
+    """Knowledge check ``qid``: ``answer_fn()`` returns an option letter; prints the explanation.
+
+    Examples
+    --------
+    >>> quiz("01.1", lambda: "b").score
+    1
+    """
+    question, options, explanation = QUIZZES[qid]
+    result = CheckResult(f"quiz {qid}: {question}")
+    try:
+        answer = str(answer_fn()).strip().lower()
+    except NotImplementedError:
+        result.rows.append(("answer", NOT_ATTEMPTED, "options: " + "; ".join(f"{k}) {v}" for k, v in options.items())))
+        return result
+    if answer not in options:
+        result.rows.append(("answer", "FAILED", f"answer with one of {sorted(options)}"))
+    elif _quiz_hash(qid, answer) == QUIZ_ANSWERS[qid]:
+        result.rows.append(("answer", "passed", f"right: {explanation}"))
+    else:
+        result.rows.append(("answer", "FAILED", f"not quite ({answer}) {options[answer]}. {explanation}"))
+    target = os.environ.get("GRADELIB_SCORES")
+    if target:
+        with open(target, "a") as fh:
+            fh.write(json.dumps({"check": f"quiz {qid}", "score": result.score, "total": 1}) + "\n")
+    return result
+
+
+QUIZ_ANSWERS = {
+    '01.1': '6c2672d7d4f01beca7da8357',
+    '01.2': '4913b3bd482c1c11d88f8731',
+    '02.1': 'df63a7843574bc5bd25b0906',
+    '02.2': '6c080e43cfbf9bb893b7bcf8',
+    '03.1': '588a477f2fd7deb1c854ee78',
+    '03.2': '959ab073b1009c10d2538464',
+    '04.1': '6615a6005a60fb0b752552da',
+    '04.2': '659e45a6c59045fdf2a46aeb',
+}
+"""Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
+
 
 
 # ----------------------------------------------------------------------------- sealing

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release"]
 
 
 @pytest.mark.parametrize("name", MODULES)
