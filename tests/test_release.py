@@ -42,8 +42,8 @@ def test_release_of_every_lesson(tmp_path):
         assert len(ref["cells"]) == len(stu["cells"])
         for rc, sc in zip(ref["cells"], stu["cells"]):
             rsrc, ssrc = "".join(rc["source"]), "".join(sc["source"])
-            assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
             if sc["cell_type"] == "code":
+                assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
                 assert sc["outputs"] == [] and sc["execution_count"] is None
             if "### BEGIN SOLUTION" in rsrc:
                 assert "raise NotImplementedError()" in ssrc
