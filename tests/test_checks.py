@@ -158,8 +158,7 @@ def force_frictionless_gets_edges(forces, points, mus):
 def test_force_closure_mistakes_get_their_hints():
     assert failed_with(checks.check_force_closure(force_ignores_friction), "antipodal pair, mu = 0.5", "cone edges")
     assert failed_with(checks.check_force_closure(force_k_nonnegative_tolerance), "square, mu at threshold", "strict")
-    r = checks.check_force_closure(force_frictionless_gets_edges)
-    assert r.score < r.total
+    assert failed_with(checks.check_force_closure(force_frictionless_gets_edges), "antipodal pair, mu = 0", "only its normal")
 
 
 def two_uses_mu_as_angle(points, normals, mus):
@@ -202,6 +201,10 @@ def test_min_friction_mistakes():
     assert inverted.score == 0
     assert "inverted" in rows(inverted)["hidden case 2"][1]
     assert checks.check_min_friction_square(lambda h, c: c / (2 * h)).score == 0
+    as_angle = checks.check_min_friction_square(lambda h, c: np.arctan(c / h))  # an angle, not a coefficient
+    assert failed_with(as_angle, "h = 1, c = 1/2", "the line from f1")
+    half = checks.check_min_friction_square(lambda h, c: c / (2 * h))
+    assert failed_with(half, "h = 1, c = 1/2", "meet at (c, h)")
 
 
 # ---------------------------------------------------------------- lesson 04
@@ -289,7 +292,12 @@ def optimization_sum_norms(n, p, mu, w):
     return np.einsum("mij,mj->mi", socp.contact_frame(n), f.value.reshape(M, d))
 
 
+def optimization_wrong_sign(n, p, mu, w):
+    return socp.grasp_optimization(n, p, mu, -np.asarray(w, float))  # solves Phi f = w_ext
+
+
 def test_grasp_optimization_mistakes():
+    assert failed_with(checks.check_grasp_optimization(optimization_wrong_sign), "equilibrium and cones (3-D)", "Phi f + w_ext = 0")
     assert failed_with(checks.check_grasp_optimization(optimization_local_frame), "homework planar case", "world-frame")
     assert failed_with(checks.check_grasp_optimization(optimization_sum_norms), "three fingers, min-max optimum", "max_i ||f_i||")
 
@@ -314,6 +322,12 @@ def precompute_abs(n, p, mu):
     return f
 
 
+def precompute_signed(n, p, mu):
+    fc = socp.precompute_force_closure(n, p, mu)
+    plus = fc.solutions[0::2]
+    return lambda w: np.einsum("j,jmd->md", np.asarray(w, float), plus)  # w_j f_j^+ with signed w_j
+
+
 def precompute_resolve_each(n, p, mu):
     return lambda w: socp.grasp_optimization(n, p, mu, w) * 1.0 + 0.0
 
@@ -321,5 +335,16 @@ def precompute_resolve_each(n, p, mu):
 def test_precompute_mistakes():
     assert failed_with(checks.check_precompute(precompute_positive_only), "negative components", "(x)- = max(0, -x)")
     assert failed_with(checks.check_precompute(precompute_abs), "balances random wrenches", "positive and negative parts")
+    assert failed_with(checks.check_precompute(precompute_signed), "negative components", "(x)- = max(0, -x)")
     # solving the SOCP every time is optimal, not the heuristic: it passes the bound and balance cases
     assert checks.check_precompute(precompute_resolve_each).score >= 3
+
+
+def test_every_quiz_has_exactly_one_right_option():
+    for qid, (question, options, explanation) in checks.QUIZZES.items():
+        right = [k for k in options if checks.quiz(qid, lambda k=k: k).score == 1]
+        assert len(right) == 1, qid
+        wrong = next(k for k in options if k != right[0])
+        result = checks.quiz(qid, lambda: wrong)
+        assert result.score == 0 and explanation in result.rows[0][2]
+    assert checks.quiz("01.1", lambda: "z").rows[0][1] == "FAILED"
