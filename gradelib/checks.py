@@ -12,6 +12,12 @@ notebook cell displays it; ``result.score`` and ``result.total`` hold the marks.
 
 Regenerate the sealed values after changing a hidden case: ``python -m gradelib.checks
 --regenerate`` (a test fails when they are stale).
+
+What sealing does and does not do: it keeps hidden answers out of every printed table and out of
+plain sight in the source. It is not secrecy: three projections of a 1- to 3-number answer can be
+solved for it, a verdict hash has two possible inputs, and the reference implementations are in
+gradelib itself. The checks are for learning; graded work should be run by the instructor
+(``gradelib.grade``) on submitted notebooks.
 """
 
 from __future__ import annotations
@@ -440,7 +446,7 @@ def _min_friction_cases() -> list:
              kind="scalar", expected=0.5),
         Case("mu/homework", "", (0.5, 0.25), "evaluate your formula at the homework's values",
              kind="scalar", hidden=True, reference=lambda: 0.25 / 0.5),
-        Case("mu/ratio", "", (0.8, 0.2), "is your ratio inverted (h / c instead of c / h)?",
+        Case("mu/ratio", "", (0.8, 0.2), "check which length goes on top of your ratio",
              kind="scalar", hidden=True, reference=lambda: 0.2 / 0.8),
         Case("mu/large", "", (0.25, 0.5), "when c > h the grasp needs mu > 1",
              kind="scalar", hidden=True, reference=lambda: 0.5 / 0.25),

@@ -11,6 +11,12 @@ Closure is **strict** everywhere in this module: a grasp on the boundary (a line
 cone edge, a friction coefficient exactly at its threshold, three concurrent normal lines) can
 resist some wrenches only with zero contact force, and is reported as *not* in closure.
 
+Floating point: the verdicts of the different methods here (the LP, the batch simplex, the
+graphical method, the two-contact closed form) agree except inside a band of about 1e-9 to 1e-6
+relative distance from a closure threshold, where solver tolerances decide. Contact points are
+centred and scaled to unit RMS radius before the LPs (closure is invariant under both), so the
+band does not depend on the object's size or position.
+
 The linear programs are solved with HiGHS through :func:`scipy.optimize.linprog`.
 """
 
@@ -41,9 +47,22 @@ class ClosureSolverError(RuntimeError):
 
 
 def _check_num_edges(num_edges) -> int:
-    if int(num_edges) != num_edges or num_edges < 3:
+    if isinstance(num_edges, bool) or not isinstance(num_edges, (int, np.integer)) or num_edges < 3:
         raise ValueError(f"num_edges must be an integer >= 3, got {num_edges!r}")
     return int(num_edges)
+
+
+def _normalised_points(points: np.ndarray) -> np.ndarray:
+    """Points centred on their centroid and divided by their RMS radius (along the last two axes).
+
+    Closure is invariant under both (each is an invertible linear map of wrench space), and the
+    solvers' absolute tolerances then mean the same thing for a 1 mm part and a 10 m beam.
+    """
+    if points.shape[-2] == 0:
+        return points
+    centred = points - points.mean(axis=-2, keepdims=True)
+    rms = np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=-1))[..., None, None]
+    return centred / np.where(rms > 0, rms, 1.0)
 
 
 def _edges(f: np.ndarray, mu: np.ndarray, num_edges: int) -> np.ndarray:
@@ -103,7 +122,7 @@ def cone_edges(f, mu, num_edges: int = 4) -> np.ndarray:
     return _edges(f, np.asarray(mu), num_edges)
 
 
-def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4) -> np.ndarray:
+def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4, names=("forces", "points")) -> np.ndarray:
     """Matrix F whose columns are the wrenches of every contact's cone edges.
 
     Parameters
@@ -116,15 +135,20 @@ def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4)
         Friction coefficient per contact; a frictionless contact contributes one column.
     num_edges : int
         Pyramid edges per frictional contact in 3-D.
+    names : (str, str)
+        Argument names used in error messages (callers pass ``("normals", "points")``).
 
     Returns
     -------
     ndarray, shape (3, j) planar or (6, j) spatial.
     """
-    forces = as_unit_vectors(forces, "forces", ndim=2)
-    points = as_vectors(points, "points", ndim=2)
+    fname, pname = names
+    forces = as_unit_vectors(forces, fname, ndim=2)
+    points = as_vectors(points, pname, ndim=2)
+    if forces.shape[0] == 0:
+        raise ValueError(f"{fname} must hold at least one contact, got shape {forces.shape}")
     if points.shape != forces.shape:
-        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+        raise ValueError(f"{pname} must have the shape of {fname} {forces.shape}, got {points.shape}")
     mus = as_coefficients(friction_coeffs, "friction_coeffs", (forces.shape[0],))
     columns = [wrench(cone_edges(f, mu, num_edges), p) for f, p, mu in zip(forces, points, mus)]
     return np.concatenate(columns, axis=0).T
@@ -152,7 +176,7 @@ def form_closure_program(F) -> bool:
     False
     """
     F = as_float_array(F, "F")
-    if F.ndim != 2 or F.shape[1] == 0:
+    if F.ndim != 2 or F.shape[0] == 0 or F.shape[1] == 0:
         raise ValueError(f"F must be a 2-D array with one wrench per column, got shape {F.shape}")
     n, j = F.shape
     if np.linalg.matrix_rank(F) < n:
@@ -162,7 +186,12 @@ def form_closure_program(F) -> bool:
         return True
     if res.status == 2:
         return False
-    raise ClosureSolverError(f"LP solver status {res.status}: {res.message}")
+    # Numerical trouble (HiGHS status 4 within ~1e-5 of a closure threshold): the same LP by the
+    # phase-1 simplex below, then the bounded LP (always feasible) decide instead.
+    feasible, finished = _phase_one_simplex(F[None], max_pivots=500)
+    if finished[0]:
+        return bool(feasible[0])
+    return bool(_positive_span_lp(F[None])[0])
 
 
 def is_in_form_closure(normals, points) -> bool:
@@ -182,7 +211,9 @@ def is_in_form_closure(normals, points) -> bool:
     >>> is_in_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, -0.5], [1, 0.5], [-0.5, -1], [0.5, 1]])
     True
     """
-    return form_closure_program(grasp_wrench_matrix(normals, points, 0.0))
+    as_vectors(normals, "normals", ndim=2)
+    points = as_vectors(points, "points", ndim=2)
+    return form_closure_program(grasp_wrench_matrix(normals, _normalised_points(points), 0.0, names=("normals", "points")))
 
 
 def is_in_force_closure(forces, points, friction_coeffs, num_edges: int = 4) -> bool:
@@ -198,7 +229,9 @@ def is_in_force_closure(forces, points, friction_coeffs, num_edges: int = 4) -> 
         Friction coefficients, ``>= 0``; frictionless contacts contribute one column.
     num_edges : int
         In 3-D the cones are replaced by inscribed pyramids with this many edges, so the test is
-        conservative: True implies closure with the true cones.
+        conservative: True implies closure with the true cones. The pyramid's orientation about
+        each normal is fixed by :func:`gradelib.geometry.contact_frame` (the world axes), so
+        rotating a whole grasp can change a verdict that only the pyramid's corners decide.
 
     Examples
     --------
@@ -207,7 +240,9 @@ def is_in_force_closure(forces, points, friction_coeffs, num_edges: int = 4) -> 
     >>> is_in_force_closure([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.0)
     False
     """
-    return form_closure_program(grasp_wrench_matrix(forces, points, friction_coeffs, num_edges))
+    as_vectors(forces, "forces", ndim=2)
+    points = as_vectors(points, "points", ndim=2)
+    return form_closure_program(grasp_wrench_matrix(forces, _normalised_points(points), friction_coeffs, num_edges))
 
 
 def _phase_one_simplex(F: np.ndarray, max_pivots: int = 60, tol: float = 1e-9):
@@ -228,6 +263,7 @@ def _phase_one_simplex(F: np.ndarray, max_pivots: int = 60, tol: float = 1e-9):
     B, m, c = F.shape
     rhs = -F.sum(axis=2)
     sign = np.where(rhs < 0, -1.0, 1.0)  # rows flipped so that the right-hand side is >= 0
+    stuck = np.zeros(B, dtype=bool)
     eye = np.broadcast_to(np.eye(m), (B, m, m))
     T = np.concatenate([F * sign[:, :, None], eye, (rhs * sign)[:, :, None]], axis=2)
     obj = -T.sum(axis=1)  # reduced costs of phase 1 and, last, minus the objective
@@ -251,12 +287,21 @@ def _phase_one_simplex(F: np.ndarray, max_pivots: int = 60, tol: float = 1e-9):
             break
         col = T[rows, :, j]  # entering column, (b, m)
         usable = col > tol
-        ratio = np.where(usable, T[:, :, -1] / np.where(usable, col, 1.0), np.inf)
+        none = ~usable.any(axis=1)  # cannot happen in exact arithmetic (phase 1 is bounded)
+        if none.any():
+            stuck[active[none]] = True
+            keep = ~none
+            active, T, obj, j, col, usable = active[keep], T[keep], obj[keep], j[keep], col[keep], usable[keep]
+            rows = np.arange(active.size)
+            if active.size == 0:
+                break
+        ratio = np.where(usable, np.maximum(T[:, :, -1], 0.0) / np.where(usable, col, 1.0), np.inf)
         i = ratio.argmin(axis=1)  # leaving row
         prow = T[rows, i, :] / col[rows, i][:, None]
         T = T - col[:, :, None] * prow[:, None, :]
         T[rows, i, :] = prow
         obj = obj - obj[rows, j][:, None] * prow
+    finished[stuck] = False
     return feasible, finished
 
 
@@ -321,13 +366,19 @@ def is_in_force_closure_batch(
     N, M, d = forces.shape
     mus = as_coefficients(friction_coeffs, "friction_coeffs", (N, M))
     num_edges = _check_num_edges(num_edges)
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    if isinstance(max_pivots, bool) or not isinstance(max_pivots, (int, np.integer)) or max_pivots < 0:
+        raise ValueError(f"max_pivots must be a non-negative integer, got {max_pivots!r}")
     if N == 0:
         return np.zeros(0, dtype=bool)
+    if M == 0:
+        raise ValueError(f"forces must hold at least one contact per grasp, got shape {forces.shape}")
     if d == 2 and M == 2:
         return two_contact_force_closure(points, forces, mus)
     n = 3 if d == 2 else 6
     edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
-    W = wrench(edges, points[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
+    W = wrench(edges, _normalised_points(points)[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
     F = np.swapaxes(W, 1, 2)  # (N, n, c)
     verdict = np.zeros(N, dtype=bool)
     if F.shape[2] <= n:  # n or fewer columns never positively span R^n
@@ -338,7 +389,10 @@ def is_in_force_closure_batch(
     rest = candidates[~finished]
     for start in range(0, rest.size, int(chunk)):
         idx = rest[start : start + int(chunk)]
-        verdict[idx] = _positive_span_lp(F[idx])
+        try:
+            verdict[idx] = _positive_span_lp(F[idx])
+        except ClosureSolverError:  # decide this chunk grasp by grasp, so one cannot spoil the rest
+            verdict[idx] = [form_closure_program(F[i]) for i in idx]
     return verdict
 
 

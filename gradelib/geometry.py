@@ -89,7 +89,10 @@ def wrench(f, p) -> np.ndarray:
     p = as_vectors(p, "p")
     if f.shape[-1] != p.shape[-1]:
         raise ValueError(f"f and p must have the same dimension, got {f.shape[-1]} and {p.shape[-1]}")
-    f, p = np.broadcast_arrays(f, p)
+    try:
+        f, p = np.broadcast_arrays(f, p)
+    except ValueError:
+        raise ValueError(f"f and p must have broadcastable shapes, got {f.shape} and {p.shape}") from None
     if f.shape[-1] == 2:
         return np.concatenate([f, cross2(p, f)[..., None]], axis=-1)
     return np.concatenate([f, np.cross(p, f)], axis=-1)

@@ -61,7 +61,8 @@ class CoRRegions:
         Vertices of the region of feasible clockwise CoRs (``-``).
     translations : ndarray, shape (k, 2)
         Unit velocities of feasible pure translations (CoRs at infinity in the perpendicular
-        direction); the ``+`` and ``-`` regions are unbounded exactly when this is non-empty.
+        direction); each non-empty ``+`` or ``-`` region is unbounded exactly when this is
+        non-empty.
     full_rank : bool
         False when the wrenches span less than the plane's 3-D wrench space: then a whole line
         of twists is feasible and no vertex list describes it.
@@ -113,7 +114,10 @@ def feasible_cor_regions(wrenches, tol: float = 1e-9) -> CoRRegions:
     (False, False)
     """
     W = _as_wrenches(wrenches)
-    Wn = W / np.linalg.norm(W, axis=0, keepdims=True)
+    norms = np.linalg.norm(W, axis=0, keepdims=True)
+    if np.any(norms == 0):
+        raise ValueError("wrenches must not contain zero columns")
+    Wn = W / norms
     if np.linalg.matrix_rank(Wn) < 3:
         empty = np.zeros((0, 2))
         return CoRRegions(empty, empty, empty, False)
@@ -148,7 +152,10 @@ def region_polygon(wrenches, sign: int, box) -> np.ndarray:
     W = _as_wrenches(wrenches)
     if sign not in (1, -1):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
-    xmin, xmax, ymin, ymax = (float(b) for b in box)
+    box = as_float_array(box, "box")
+    if box.shape != (4,) or box[0] >= box[1] or box[2] >= box[3]:
+        raise ValueError(f"box must be (xmin, xmax, ymin, ymax) with xmin < xmax and ymin < ymax, got {box.tolist()}")
+    xmin, xmax, ymin, ymax = box
     poly = [np.array(v, float) for v in [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)]]
     for fx, fy, tau in W.T:
         # (p - c) x f = tau - (c_x fy - c_y fx) >= 0 for sign +1
@@ -182,7 +189,7 @@ def graphical_form_closure(normals, points) -> bool:
     >>> graphical_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, -0.5], [1, 0.5], [-0.5, -1], [0.5, 1]])
     True
     """
-    return feasible_cor_regions(_planar_wrenches(normals, points, 0.0)).closure
+    return feasible_cor_regions(_planar_wrenches(normals, points, 0.0, names=("normals", "points"))).closure
 
 
 def graphical_force_closure(forces, points, friction_coeffs) -> bool:
@@ -203,11 +210,11 @@ def graphical_force_closure(forces, points, friction_coeffs) -> bool:
     return feasible_cor_regions(_planar_wrenches(forces, points, friction_coeffs)).closure
 
 
-def _planar_wrenches(forces, points, friction_coeffs) -> np.ndarray:
-    forces = as_float_array(forces, "forces")
+def _planar_wrenches(forces, points, friction_coeffs, names=("forces", "points")) -> np.ndarray:
+    forces = as_float_array(forces, names[0])
     if forces.ndim != 2 or forces.shape[1] != 2:
-        raise ValueError(f"forces must have shape (M, 2) for the planar method, got {forces.shape}")
-    return grasp_wrench_matrix(forces, points, friction_coeffs)
+        raise ValueError(f"{names[0]} must have shape (M, 2) for the planar method, got {forces.shape}")
+    return grasp_wrench_matrix(forces, points, friction_coeffs, names=names)
 
 
 def plot_cor_regions(

@@ -199,7 +199,7 @@ def test_two_contact_mistakes_get_their_hints():
 def test_min_friction_mistakes():
     inverted = checks.check_min_friction_square(lambda h, c: h / c)
     assert inverted.score == 0
-    assert "inverted" in rows(inverted)["hidden case 2"][1]
+    assert "which length goes on top" in rows(inverted)["hidden case 2"][1]
     assert checks.check_min_friction_square(lambda h, c: c / (2 * h)).score == 0
     as_angle = checks.check_min_friction_square(lambda h, c: np.arctan(c / h))  # an angle, not a coefficient
     assert failed_with(as_angle, "h = 1, c = 1/2", "the line from f1")

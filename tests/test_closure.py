@@ -69,7 +69,14 @@ def test_cone_edges_spatial_on_cone_and_inscribed(m):
 
 
 def test_pyramid_losses_quoted_in_lesson_01():
-    losses = [1 - np.cos(np.pi / m) for m in (4, 8, 16)]
+    """29%, 7.6%, 1.9%: the worst-direction friction of gradelib's pyramids, brute force."""
+    angles = np.linspace(0, 2 * np.pi, 2881)
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    losses = []
+    for m in (4, 8, 16):
+        E = cone_edges([0.0, 0.0, 1.0], 1.0, num_edges=m)
+        tangential = E[:, :2] @ contact_frame([0.0, 0.0, 1.0])[:2, :2]
+        losses.append(1 - (dirs @ tangential.T).max(axis=1).min())
     np.testing.assert_allclose(np.round(losses, 3), [0.293, 0.076, 0.019])
 
 
@@ -260,18 +267,25 @@ def _margin_ok(F):
 @given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]), theta=st.floats(-np.pi, np.pi),
        shift=st.lists(st.floats(-3, 3), min_size=3, max_size=3), scale=st.floats(0.05, 20.0))
 def test_closure_invariant_under_rigid_motion_and_scaling(seed, d, theta, shift, scale):
+    """Planar cones: any rigid motion and scaling. Spatial: the inscribed pyramid's orientation
+    follows the world frame (contact_frame), so a rotation may change a pyramid verdict; there
+    rotations are tested on frictionless contacts (form closure) and translations with friction."""
     rng = np.random.default_rng(seed)
-    M = int(rng.integers(2, 5)) if d == 2 else 3
+    M = int(rng.integers(2, 5)) if d == 2 else int(rng.integers(3, 9))
     forces, points, mus = random_grasp(rng, M, d)
+    if d == 3 and M >= 7:
+        mus = np.zeros(M)
     assume(_margin_ok(grasp_wrench_matrix(forces, points, mus)))
     if d == 2:
         R = rotation_2d(theta)
-    else:
+    elif M >= 7:
         axis = rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         K = cross_matrix(axis)
         R = np.eye(3) + np.sin(theta) * K + (1 - np.cos(theta)) * K @ K
-    moved_points = points @ R.T + np.asarray(shift[:d])
+    else:
+        R = np.eye(3)
+    moved_points = scale * points @ R.T + np.asarray(shift[:d])  # rigid motion and uniform scaling
     moved_forces = scale * forces @ R.T
     assert is_in_force_closure(moved_forces, moved_points, mus) == is_in_force_closure(forces, points, mus)
 
@@ -305,3 +319,69 @@ def test_too_few_frictionless_contacts_never_form_closure(seed, d):
     M = 3 if d == 2 else 6
     normals, points, _ = random_grasp(rng, M, d)
     assert not is_in_form_closure(normals, points)
+
+
+# ------------------------------------------------------------------ review findings: robustness
+def test_bisection_near_threshold_never_raises():
+    """Close to a closure threshold HiGHS may report status 4; the bounded LP then decides."""
+    rng = np.random.default_rng(7)
+    P = rng.normal(size=(30, 3, 3))
+    N = -P + 0.5 * rng.normal(size=P.shape)
+    for forces, points in zip(N, P):
+        if not is_in_force_closure(forces, points, 5.0):
+            continue
+        lo, hi = 0.0, 5.0
+        for _ in range(45):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if is_in_force_closure(forces, points, mid) else (mid, hi)
+        assert is_in_force_closure(forces, points, hi * (1 + 1e-4))
+        assert not is_in_force_closure(forces, points, lo * (1 - 1e-4))
+
+
+def test_near_threshold_agreement_outside_the_tolerance_band():
+    """Batch, single and graphical agree at 1e-4 relative distance from the square's threshold."""
+    for h, c in [(0.3, 0.45), (0.5, 0.25), (0.7, 0.1)]:
+        forces, points = square_grasp(h, c)
+        for factor, expected in [(1 + 1e-4, True), (1 - 1e-4, False)]:
+            mus = np.array([c / h * factor, 0.0, 0.0])
+            assert is_in_force_closure(forces, points, mus) == expected
+            assert is_in_force_closure_batch(forces[None], points[None], mus[None])[0] == expected
+            from gradelib.planar import graphical_force_closure
+
+            assert graphical_force_closure(forces, points, mus) == expected
+
+
+@pytest.mark.parametrize("scale", [1e-8, 1e-4, 1.0, 1e4, 1e6])
+def test_verdicts_do_not_depend_on_object_size(scale):
+    rng = np.random.default_rng(14)
+    P = rng.normal(size=(400, 3, 3))
+    N = -P + 0.5 * rng.normal(size=P.shape)
+    mus = rng.uniform(0.2, 1.0, (400, 3))
+    ref = is_in_force_closure_batch(N, P, mus)
+    np.testing.assert_array_equal(is_in_force_closure_batch(N, scale * P + 3.0 * scale, mus), ref)
+    single = [is_in_force_closure(N[i], scale * P[i], mus[i]) for i in range(0, 400, 8)]
+    np.testing.assert_array_equal(single, ref[::8])
+
+
+def test_batch_fallback_survives_solver_trouble():
+    rng = np.random.default_rng(9)
+    P = rng.normal(size=(300, 3, 3))
+    N = -P + 0.5 * rng.normal(size=P.shape)
+    mus = rng.uniform(0.2, 1.0, (300, 3))
+    np.testing.assert_array_equal(is_in_force_closure_batch(N, P, mus, max_pivots=0, chunk=1000), is_in_force_closure_batch(N, P, mus))
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: is_in_form_closure([[0, 0], [1, 0]], [[0, 0], [1, 0]]), "normals must not contain zero"),
+        (lambda: is_in_force_closure(np.zeros((0, 2)), np.zeros((0, 2)), 0.5), "forces must hold at least one contact"),
+        (lambda: cone_edges([0, 0, 1.0], 0.5, num_edges=None), "num_edges"),
+        (lambda: cone_edges([0, 0, 1.0], 0.5, num_edges=np.inf), "num_edges"),
+        (lambda: is_in_force_closure_batch(np.ones((2, 3, 3)), np.ones((2, 3, 3)), 0.5, chunk=0), "chunk must be"),
+        (lambda: form_closure_program(np.zeros((0, 3))), "F must be a 2-D"),
+    ],
+)
+def test_more_bad_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
