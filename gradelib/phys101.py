@@ -1,0 +1,355 @@
+"""Physics 101 ramp data: the real course layout, and the course's own synthetic ramp scenes.
+
+Taught in lesson ``05_learning_intuitive_physics``. No TensorFlow here (numpy and Pillow only).
+
+Three sources of (image, angle, acceleration) examples:
+
+* :func:`load_course_layout` reads the homework's layout: videos keyed as
+  ``phys101/scenarios/ramp/<object>/<angle>_<surface>/<trial>/Camera_1.mp4``, their first frames
+  as ``frames/<that path with / replaced by - and .mp4 by .jpg>``, and labels in an
+  ``accelerations.log`` of ``<path>\\t<acceleration>`` lines (pixels/frame^2).
+* :func:`generate_synthetic` renders ramp scenes deterministically from a seed: 15 materials as
+  in Physics 101 (the material is the object-name prefix), several objects each, labels from
+  ``a = g max(0, sin(theta) - mu cos(theta))`` with known per-material ``mu`` (every material
+  slides at 20 degrees) and Gaussian noise of known size on sliding clips. The default dataset
+  is committed as ``data/phys101_synthetic.npz`` (``python -m gradelib.phys101``).
+* :func:`real_label_dataset` keeps the objects, angles and measured accelerations of a real
+  ``accelerations.log`` and renders each clip's image synthetically from its object, so learning
+  carries the real label noise without the videos.
+
+Angles are degrees in paths and radians in arrays (``theta``); accelerations are m/s^2 for the
+synthetic data and pixels/frame^2 for the real labels.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "MATERIALS",
+    "RampData",
+    "parse_clip_path",
+    "read_accelerations_log",
+    "frame_path",
+    "load_course_layout",
+    "generate_synthetic",
+    "real_label_dataset",
+    "homework_split",
+    "render_scene",
+    "DEFAULT_DATA",
+]
+
+MATERIALS = (
+    "cardboard", "dough", "foam", "h_rubber", "h_wood", "m_coin", "m_pole", "p_block",
+    "p_doll", "p_ring", "p_toy", "porcelain", "rubber", "w_block", "w_pole",
+)
+"""The 15 Physics 101 materials (object-name prefixes of the ramp scenario)."""
+
+DEFAULT_DATA = Path(__file__).resolve().parents[1] / "data" / "phys101_synthetic.npz"
+
+_PATH = re.compile(r"^phys101/scenarios/ramp/(?P<object>[a-z_]+_\d+)/(?P<angle>\d+)_(?P<surface>\d+)/(?P<trial>\d+)/Camera_1\.mp4$")
+
+
+@dataclass
+class RampData:
+    """A set of ramp clips: arrays of equal length N.
+
+    Attributes: ``images`` (N, H, W, 3) uint8; ``theta`` (N,) radians; ``accel`` (N,) labels;
+    ``material`` (N,) int index into :data:`MATERIALS`; ``object`` (N,) int object id;
+    ``trial`` (N,) int; ``units`` of ``accel``; ``info`` free-form metadata (ground truth).
+    """
+
+    images: np.ndarray
+    theta: np.ndarray
+    accel: np.ndarray
+    material: np.ndarray
+    object: np.ndarray
+    trial: np.ndarray
+    units: str = "m/s^2"
+    info: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.accel)
+
+    def subset(self, index) -> "RampData":
+        index = np.asarray(index)
+        return RampData(self.images[index], self.theta[index], self.accel[index], self.material[index],
+                        self.object[index], self.trial[index], self.units, self.info)
+
+    def angle_deg(self) -> np.ndarray:
+        return np.round(np.rad2deg(self.theta)).astype(int)
+
+
+def parse_clip_path(path: str) -> dict:
+    """Fields of a clip path: object, material, angle (deg), surface, trial.
+
+    Examples
+    --------
+    >>> parse_clip_path("phys101/scenarios/ramp/p_block_03/20_01/02/Camera_1.mp4")["material"]
+    'p_block'
+    """
+    m = _PATH.match(path.strip())
+    if not m:
+        raise ValueError(f"path must look like phys101/scenarios/ramp/<object>/<angle>_<surface>/<trial>/Camera_1.mp4, got {path!r}")
+    obj = m["object"]
+    material = obj.rsplit("_", 1)[0]
+    if material not in MATERIALS:
+        raise ValueError(f"unknown material {material!r} in path {path!r}")
+    return {"object": obj, "material": material, "angle": int(m["angle"]), "surface": int(m["surface"]), "trial": int(m["trial"])}
+
+
+def read_accelerations_log(path) -> list[tuple[str, float]]:
+    """``(clip path, acceleration)`` pairs of an ``accelerations.log``; errors name the file and line."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"accelerations log not found: {path}")
+    pairs = []
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        parts = line.split("\t")
+        try:
+            clip, value = parts[0], float(parts[1])
+            parse_clip_path(clip)
+        except (IndexError, ValueError) as exc:
+            raise ValueError(f"{path}, line {number}: expected '<clip path>\\t<acceleration>' ({exc})") from None
+        if not np.isfinite(value):
+            raise ValueError(f"{path}, line {number}: acceleration must be finite, got {value}")
+        pairs.append((clip, value))
+    return pairs
+
+
+def frame_path(clip: str) -> str:
+    """The homework's first-frame file name of a clip path.
+
+    Examples
+    --------
+    >>> frame_path("phys101/scenarios/ramp/foam_01/10_01/01/Camera_1.mp4")
+    'frames/phys101-scenarios-ramp-foam_01-10_01-01-Camera_1.jpg'
+    """
+    return "frames/" + clip.replace("/", "-").replace(".mp4", ".jpg")
+
+
+def _object_ids(objects) -> dict:
+    return {name: i for i, name in enumerate(sorted(set(objects)))}
+
+
+def load_course_layout(root, surface: int = 1, size: int = 64, log_name: str = "accelerations.log") -> RampData:
+    """Load the homework's folder layout (``root/accelerations.log`` and ``root/frames/``).
+
+    Parameters
+    ----------
+    root : path
+        Folder holding the log and the ``frames`` folder.
+    surface : int
+        Ramp surface to keep (1 or 2).
+    size : int
+        Images are resized to ``size x size`` RGB.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        Naming the missing or unreadable file.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    root = Path(root)
+    if surface not in (1, 2):
+        raise ValueError(f"surface must be 1 or 2, got {surface!r}")
+    pairs = [(c, a) for c, a in read_accelerations_log(root / log_name) if parse_clip_path(c)["surface"] == surface]
+    if not pairs:
+        raise ValueError(f"{root / log_name} has no clips on surface {surface}")
+    ids = _object_ids(parse_clip_path(c)["object"] for c, _ in pairs)
+    images, rows = [], []
+    for clip, accel in pairs:
+        f = root / frame_path(clip)
+        if not f.is_file():
+            raise FileNotFoundError(f"first frame missing for {clip}: {f}")
+        try:
+            with Image.open(f) as im:
+                images.append(np.asarray(im.convert("RGB").resize((size, size)), dtype=np.uint8))
+        except (UnidentifiedImageError, OSError) as exc:
+            raise ValueError(f"corrupt image file {f}: {exc}") from None
+        fields = parse_clip_path(clip)
+        rows.append((np.deg2rad(fields["angle"]), accel, MATERIALS.index(fields["material"]), ids[fields["object"]], fields["trial"]))
+    theta, accel, material, obj, trial = (np.array(col) for col in zip(*rows))
+    return RampData(np.stack(images), theta.astype(np.float32), accel.astype(np.float32), material, obj, trial,
+                    units="pixels/frame^2", info={"objects": sorted(ids, key=ids.get), "surface": surface})
+
+
+def homework_split(data: RampData, batch_size: int = 32, val_batches: int = 4, seed: int = 0):
+    """The homework's split: shuffle with a fixed seed, the first batches are validation.
+
+    Returns ``(train, val)``.
+    """
+    order = np.random.default_rng(seed).permutation(len(data))
+    n_val = min(batch_size * val_batches, len(data) // 2)
+    return data.subset(order[n_val:]), data.subset(order[:n_val])
+
+
+# ----------------------------------------------------------------------------- rendering
+_SHAPES = ("box", "disc", "ring", "pole", "blob")
+
+
+def _material_style(material: int):
+    """Shape, base colour (RGB 0-1) and texture frequency of a material: fixed by its index."""
+    hue = (material * 0.618034) % 1.0
+    import colorsys
+
+    colour = np.array(colorsys.hsv_to_rgb(hue, 0.55 + 0.3 * (material % 3) / 2, 0.75 + 0.2 * (material % 2)))
+    return _SHAPES[material % len(_SHAPES)], colour, 0.4 + 0.25 * (material % 4)
+
+
+def render_scene(theta: float, material: int, object_id: int, rng: np.random.Generator, size: int = 64) -> np.ndarray:
+    """One ramp scene as a (size, size, 3) uint8 image.
+
+    The incline is drawn at ``theta`` (radians); the object's shape, colour and texture come from
+    its material, its size, tint and texture phase from ``object_id``; pose along the ramp,
+    lighting, background and pixel noise are nuisances drawn from ``rng``.
+    """
+    shape, colour, freq = _material_style(material)
+    obj_rng = np.random.default_rng(1000 + 37 * object_id + material)  # fixed per object
+    scale = obj_rng.uniform(0.8, 1.2)
+    tint = obj_rng.uniform(-0.05, 0.05, 3)
+    phase = obj_rng.uniform(0, 2 * np.pi)
+    yy, xx = np.mgrid[0:size, 0:size].astype(float) / size
+    y = 1.0 - yy  # y up
+    top, bottom = rng.uniform(0.5, 1.0, 3), rng.uniform(0.3, 0.8, 3)
+    img = bottom * (1 - y[..., None]) + top * y[..., None]
+    x0, y0 = rng.uniform(0.02, 0.12), rng.uniform(0.08, 0.18)  # foot of the ramp
+    c, s = np.cos(theta), np.sin(theta)
+    u = (xx - x0) * c + (y - y0) * s  # along the slope
+    v = -(xx - x0) * s + (y - y0) * c  # normal to the slope, positive above it
+    ramp_colour = np.array([0.45, 0.38, 0.3]) + rng.uniform(-0.05, 0.05, 3)
+    img = np.where((v < 0)[..., None], ramp_colour, img)
+    u0 = rng.uniform(0.3, 0.65)
+    half = 0.15 * scale
+    if shape == "box":
+        mask = (np.abs(u - u0) < half) & (v >= 0) & (v < 1.4 * half)
+    elif shape == "disc":
+        mask = (u - u0) ** 2 + (v - half) ** 2 < half**2
+    elif shape == "ring":
+        d2 = (u - u0) ** 2 + (v - half) ** 2
+        mask = (d2 < half**2) & (d2 > (0.55 * half) ** 2)
+    elif shape == "pole":
+        mask = (np.abs(u - u0) < 2.2 * half) & (v >= 0) & (v < 0.6 * half)
+    else:
+        mask = ((u - u0) / (1.5 * half)) ** 2 + ((v - 0.7 * half) / (0.7 * half)) ** 2 < 1
+    texture = 1.0 + 0.18 * np.sin(2 * np.pi * (u * 18 * freq + v * 9 * freq) + phase)
+    obj_colour = np.clip(colour + tint, 0, 1)
+    img = np.where(mask[..., None], obj_colour * texture[..., None], img)
+    img = img * rng.uniform(0.85, 1.15) + rng.normal(0, 0.015, img.shape)
+    return (np.clip(img, 0, 1) * 255).astype(np.uint8)
+
+
+def _law(theta, mu, g):
+    return g * np.maximum(0.0, np.sin(theta) - mu * np.cos(theta))
+
+
+def generate_synthetic(seed: int = 0, objects_per_material: int = 4, trials: int = 6, angles=(10, 20),
+                       size: int = 64, g: float = 9.81, noise: float = 0.1) -> RampData:
+    """Deterministic synthetic ramp clips (see the module docstring).
+
+    Per-material ground-truth friction ``mu`` lies in [0.08, 0.33], below tan(20 deg) = 0.364, so
+    every material slides at 20 degrees; those above tan(10 deg) = 0.176 do not slide at 10
+    degrees (label exactly 0). Sliding labels get Gaussian noise of standard deviation ``noise``.
+    ``info`` records ``mu`` per material, ``g`` and ``noise``.
+    """
+    rng = np.random.default_rng(seed)
+    mu_true = np.linspace(0.08, 0.33, len(MATERIALS))[np.random.default_rng(7).permutation(len(MATERIALS))]
+    rows, images = [], []
+    for m in range(len(MATERIALS)):
+        for k in range(objects_per_material):
+            obj = m * objects_per_material + k
+            for angle in angles:
+                th = np.deg2rad(angle)
+                for t in range(trials):
+                    clean = _law(th, mu_true[m], g)
+                    label = clean + (rng.normal(0, noise) if clean > 0 else 0.0)
+                    images.append(render_scene(th, m, obj, rng, size))
+                    rows.append((th, max(label, 0.0), m, obj, t + 1))
+    theta, accel, material, obj, trial = (np.array(col) for col in zip(*rows))
+    return RampData(np.stack(images), theta.astype(np.float32), accel.astype(np.float32), material, obj, trial,
+                    units="m/s^2", info={"mu": mu_true, "g": g, "noise": noise, "seed": seed})
+
+
+def real_label_dataset(log_path, surface: int = 1, size: int = 64, seed: int = 0) -> RampData:
+    """Real objects, angles and accelerations from ``log_path``, images rendered synthetically."""
+    pairs = [(c, a) for c, a in read_accelerations_log(log_path) if parse_clip_path(c)["surface"] == surface]
+    if not pairs:
+        raise ValueError(f"{log_path} has no clips on surface {surface}")
+    ids = _object_ids(parse_clip_path(c)["object"] for c, _ in pairs)
+    rng = np.random.default_rng(seed)
+    rows, images = [], []
+    for clip, accel in pairs:
+        f = parse_clip_path(clip)
+        th = np.deg2rad(f["angle"])
+        m = MATERIALS.index(f["material"])
+        images.append(render_scene(th, m, ids[f["object"]], rng, size))
+        rows.append((th, accel, m, ids[f["object"]], f["trial"]))
+    theta, accel, material, obj, trial = (np.array(col) for col in zip(*rows))
+    return RampData(np.stack(images), theta.astype(np.float32), accel.astype(np.float32), material, obj, trial,
+                    units="pixels/frame^2", info={"objects": sorted(ids, key=ids.get), "surface": surface, "source": str(log_path)})
+
+
+def save(data: RampData, path) -> None:
+    """Write a dataset (images, labels, ground truth) to a compressed ``.npz``."""
+    np.savez_compressed(path, images=data.images, theta=data.theta, accel=data.accel, material=data.material,
+                        object=data.object, trial=data.trial, units=data.units,
+                        mu=np.asarray(data.info.get("mu", [])), g=data.info.get("g", np.nan), noise=data.info.get("noise", np.nan),
+                        seed=data.info.get("seed", -1))
+
+
+def load(path=DEFAULT_DATA) -> RampData:
+    """Read a dataset written by :func:`save` (default: the committed synthetic data)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"dataset not found: {path} (make it with: python -m gradelib.phys101)")
+    z = np.load(path)
+    info = {"mu": z["mu"], "g": float(z["g"]), "noise": float(z["noise"]), "seed": int(z["seed"])}
+    return RampData(z["images"], z["theta"], z["accel"], z["material"], z["object"], z["trial"], str(z["units"]), info)
+
+
+def default_datasets():
+    """The committed course data: ``(train_val, held_out_30deg)``."""
+    train_val = load(DEFAULT_DATA)
+    held = load(DEFAULT_DATA.with_name("phys101_synthetic_30deg.npz"))
+    return train_val, held
+
+
+if __name__ == "__main__":
+    DEFAULT_DATA.parent.mkdir(exist_ok=True)
+    save(generate_synthetic(seed=0), DEFAULT_DATA)
+    save(generate_synthetic(seed=1, trials=2, angles=(30,)), DEFAULT_DATA.with_name("phys101_synthetic_30deg.npz"))
+    print(f"wrote {DEFAULT_DATA} and {DEFAULT_DATA.with_name('phys101_synthetic_30deg.npz')}")
+
+
+def constant_predictions(train: RampData, target: RampData, by: str = "material") -> np.ndarray:
+    """Predictions for ``target`` of the best constant per group, fitted on ``train``.
+
+    ``by`` is ``"angle"`` (mean label per angle), ``"material"`` (per material and angle) or
+    ``"object"`` (per object and angle). The mean minimises the squared error of a constant, so
+    these are the floors an image model reaches if it recognises angle, material or object and
+    nothing more. Groups unseen in ``train`` fall back to the mean per angle.
+    """
+    keys = {"angle": lambda d: d.angle_deg(),
+            "material": lambda d: d.angle_deg() * 1000 + d.material,
+            "object": lambda d: d.angle_deg() * 100000 + d.object}
+    if by not in keys:
+        raise ValueError(f"by must be one of {sorted(keys)}, got {by!r}")
+    fallback = constant_predictions(train, target, "angle") if by != "angle" else None
+    k_train, k_target = keys[by](train), keys[by](target)
+    means = {k: train.accel[k_train == k].mean() for k in np.unique(k_train)}
+    out = np.array([means.get(k, np.nan) for k in k_target], dtype=float)
+    if fallback is not None:
+        out = np.where(np.isnan(out), fallback, out)
+    return np.nan_to_num(out, nan=float(train.accel.mean()))
+
+
+def noise_floor(data: RampData, sigma: float, batch_size: int = 32) -> float:
+    """Expected batch L2 error of a perfect model: ``sigma sqrt(batch_size * fraction sliding)``."""
+    return float(sigma * np.sqrt(batch_size * np.mean(data.accel > 0)))

@@ -1,0 +1,260 @@
+"""A physics-informed friction network and its plain baseline (homework problem 3).
+
+Taught in lesson ``05_learning_intuitive_physics``. The only gradelib module (besides nothing
+else) that imports TensorFlow / Keras, and only when one of its models or layers is first used:
+``import gradelib.physics`` itself is cheap.
+
+The physics net predicts a material distribution ``p`` (softmax layer ``p_class``) from the first
+frame of a ramp clip, the friction ``mu = sum_i p_i mu_i`` (layer ``mu``, whose weights are the
+per-class coefficients), and the acceleration with the law ``a = g (sin(theta) - mu cos(theta))``
+(layer ``a``, :class:`AccelerationLaw`, with ``g`` a trainable weight). The baseline shares the
+trunk up to ``p_class`` and predicts the acceleration directly from the features and the angle.
+
+**The law and static friction.** The homework writes ``a = g (sin theta - mu cos theta)``. For an
+object that static friction holds (``mu > tan theta``) that is negative, while the measured label
+is 0: the object does not move. ``AccelerationLaw(static=True)`` (the default here) returns
+``g max(0, sin theta - mu cos theta)``; ``static=False`` is the homework's formula.
+
+**The loss.** :func:`loss` is the handout's L2 norm of the batch error,
+``sqrt(sum_i (y_i - y_hat_i)^2)``. It is not ``tf.nn.l2_loss``, which is ``sum(t^2) / 2`` (half the
+squared norm, no square root).
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+
+__all__ = ["AccelerationLaw", "loss", "build_model", "build_baseline_model", "train", "batch_l2", "quiet_tensorflow"]
+
+
+def quiet_tensorflow() -> None:
+    """Silence TensorFlow's C++ and Python logging before it is imported (idempotent)."""
+    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
+    os.environ.setdefault("TF_ENABLE_ONEDNN_OPTS", "0")
+    os.environ.setdefault("KERAS_BACKEND", "tensorflow")
+
+
+@lru_cache(maxsize=None)
+def _keras():
+    quiet_tensorflow()
+    import absl.logging
+
+    absl.logging.set_verbosity(absl.logging.ERROR)
+    import keras
+    import tensorflow as tf
+
+    tf.get_logger().setLevel("ERROR")
+    return keras, tf
+
+
+@lru_cache(maxsize=None)
+def _layer_class():
+    keras, _ = _keras()
+    ops = keras.ops
+
+    @keras.saving.register_keras_serializable(package="gradelib")
+    class AccelerationLaw(keras.layers.Layer):
+        """Keras layer ``[mu, theta] -> g (sin theta - mu cos theta)``, theta in radians.
+
+        Parameters
+        ----------
+        g_init : float
+            Initial value of the trainable weight ``g`` (9.81 for m/s^2; the real labels are in
+            pixels/frame^2, so there ``g`` is learned from the data).
+        static : bool
+            True: ``g max(0, ...)``, an object held by static friction does not move.
+        """
+
+        def __init__(self, g_init: float = 9.81, static: bool = True, **kwargs):
+            super().__init__(**kwargs)
+            self.g_init = float(g_init)
+            self.static = bool(static)
+
+        def build(self, input_shape):
+            self.g = self.add_weight(name="g", shape=(), initializer=keras.initializers.Constant(self.g_init), trainable=True)
+
+        def call(self, inputs):
+            mu, theta = inputs
+            a = self.g * (ops.sin(theta) - mu * ops.cos(theta))
+            return ops.relu(a) if self.static else a
+
+        def get_config(self):
+            return {**super().get_config(), "g_init": self.g_init, "static": self.static}
+
+    return AccelerationLaw
+
+
+def __getattr__(name):
+    if name == "AccelerationLaw":
+        return _layer_class()
+    raise AttributeError(name)
+
+
+def loss(y, y_hat):
+    """L2 norm of the batch error, ``sqrt(sum (y - y_hat)^2)`` (the handout's loss)."""
+    keras, _ = _keras()
+    ops = keras.ops
+    diff = ops.reshape(ops.cast(y, "float32"), (-1,)) - ops.reshape(ops.cast(y_hat, "float32"), (-1,))
+    return ops.sqrt(ops.sum(ops.square(diff)) + 1e-12)
+
+
+def _inputs(image_shape):
+    keras, _ = _keras()
+    img = keras.Input(shape=image_shape, name="img")
+    th = keras.Input(shape=(1,), name="th")
+    return img, th
+
+
+def _trunk(x, trunk):
+    keras, _ = _keras()
+    L = keras.layers
+    if trunk is not None:
+        return trunk(x)
+    x = L.Rescaling(1.0 / 255.0)(x)
+    x = L.Conv2D(16, 3, activation="relu", padding="same")(x)
+    x = L.MaxPooling2D(2)(x)
+    x = L.Conv2D(32, 3, activation="relu", padding="same")(x)
+    x = L.MaxPooling2D(2)(x)
+    x = L.Conv2D(32, 3, activation="relu", padding="same")(x)
+    x = L.MaxPooling2D(2)(x)
+    x = L.Flatten()(x)  # keeps where things are: global average pooling loses the small object
+    return L.Dense(64, activation="relu")(x)
+
+
+def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonneg_mu: bool = False,
+                g_init: float = 9.81, static: bool = True, mu_range=(0.0, 0.5), seed: int = 0):
+    """The physics net: inputs ``img`` and ``th``; layers ``p_class``, ``mu``, ``a``.
+
+    Parameters
+    ----------
+    num_classes : int
+        Size of the softmax ``p_class`` (32 as in the homework; more than the 15 materials).
+    image_shape : tuple
+        (H, W, 3) uint8 images.
+    trunk : callable, optional
+        Keras layer or model from images to features; default a small 3-layer CNN.
+    nonneg_mu : bool
+        Constrain every per-class coefficient ``mu_i >= 0`` (the answer to the handout's question).
+    g_init, static
+        See :class:`AccelerationLaw`.
+    mu_range : (float, float)
+        The ``mu_i`` start evenly spread over this range. Equal starting values would be a saddle:
+        with every ``mu_i`` the same, ``mu`` does not depend on ``p`` and ``p_class`` gets no gradient.
+    """
+    keras, _ = _keras()
+    keras.utils.set_random_seed(seed)
+    L = keras.layers
+    img, th = _inputs(image_shape)
+    p = L.Dense(num_classes, activation="softmax", name="p_class")(_trunk(img, trunk))
+    constraint = keras.constraints.NonNeg() if nonneg_mu else None
+    import numpy as np
+
+    spread = np.linspace(mu_range[0], mu_range[1], num_classes, dtype="float32").reshape(num_classes, 1)
+    mu = L.Dense(1, use_bias=False, name="mu", kernel_initializer=keras.initializers.Constant(spread),
+                 kernel_constraint=constraint)(p)
+    a = _layer_class()(g_init=g_init, static=static, name="a")([mu, th])
+    return keras.Model(inputs={"img": img, "th": th}, outputs=a, name="physics_net")
+
+
+def build_baseline_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, seed: int = 0):
+    """The baseline: the same trunk up to ``p_class``, then the acceleration from features and angle."""
+    keras, _ = _keras()
+    keras.utils.set_random_seed(seed)
+    L = keras.layers
+    img, th = _inputs(image_shape)
+    p = L.Dense(num_classes, activation="relu", name="p_class")(_trunk(img, trunk))
+    a = L.Dense(1, name="a")(L.Concatenate()([p, th]))
+    return keras.Model(inputs={"img": img, "th": th}, outputs=a, name="baseline_net")
+
+
+def _arrays(data):
+    import numpy as np
+
+    return {"img": data.images, "th": data.theta.reshape(-1, 1).astype(np.float32)}, data.accel.reshape(-1, 1).astype(np.float32)
+
+
+def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
+          seed: int = 0, verbose=None):
+    """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
+
+    ``verbose=None`` shows a progress bar in an interactive session and nothing otherwise
+    (tests, nbval, scripts). Seeds are fixed and TensorFlow's op determinism is enabled.
+    """
+    import sys
+
+    keras, tf = _keras()
+    keras.utils.set_random_seed(seed)
+    try:
+        tf.config.experimental.enable_op_determinism()
+    except Exception:  # already enabled
+        pass
+    if verbose is None:
+        verbose = 1 if (hasattr(sys, "ps1") and "NBVAL" not in os.environ and "PYTEST_CURRENT_TEST" not in os.environ) else 0
+    x, y = _arrays(train_data)
+    steps = epochs * -(-len(y) // batch_size)
+    schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
+    model.compile(optimizer=keras.optimizers.Adam(schedule), loss=loss)
+    val = _arrays(val_data) if val_data is not None else None
+    history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose)
+    return history.history
+
+
+def predict(model, data):
+    """Predicted accelerations (N,) for a :class:`gradelib.phys101.RampData`."""
+    x, _ = _arrays(data)
+    return model.predict(x, batch_size=256, verbose=0).ravel()
+
+
+def batch_l2(y, y_hat, batch_size: int = 32) -> float:
+    """Mean over consecutive batches of ``batch_size`` of the batch L2 error norm (numpy)."""
+    import numpy as np
+
+    y, y_hat = np.asarray(y, float).ravel(), np.asarray(y_hat, float).ravel()
+    n = (len(y) // batch_size) * batch_size
+    if n == 0:
+        raise ValueError(f"need at least batch_size={batch_size} samples, got {len(y)}")
+    err = (y[:n] - y_hat[:n]).reshape(-1, batch_size)
+    return float(np.sqrt((err**2).sum(axis=1)).mean())
+
+
+def evaluate_layer(layer, *inputs):
+    """Call a Keras layer eagerly on numpy inputs and return a numpy array (used by the checks)."""
+    import numpy as np
+
+    keras, _ = _keras()
+    tensors = [keras.ops.convert_to_tensor(np.asarray(x, dtype="float32")) for x in inputs]
+    out = layer(tensors if len(tensors) > 1 else tensors[0])
+    return np.asarray(keras.ops.convert_to_numpy(out))
+
+
+def evaluate_loss(fn, y, y_hat) -> float:
+    """Call a loss function on float32 tensors and return a float (used by the checks)."""
+    import numpy as np
+
+    keras, _ = _keras()
+    value = fn(keras.ops.convert_to_tensor(np.asarray(y, "float32")), keras.ops.convert_to_tensor(np.asarray(y_hat, "float32")))
+    return float(np.asarray(keras.ops.convert_to_numpy(value)).reshape(-1)[0]) if np.size(keras.ops.convert_to_numpy(value)) == 1 else float("nan")
+
+
+def trainable_weight_names(layer) -> list:
+    """Names of a layer's trainable weights (after it was built)."""
+    return [w.name.split("/")[-1].split(":")[0] for w in layer.trainable_weights]
+
+
+def layer_outputs(model, data, names=("p_class", "mu")) -> dict:
+    """Outputs of the named layers of ``model`` on ``data`` (numpy arrays)."""
+    keras, _ = _keras()
+    probe = keras.Model(model.inputs, [model.get_layer(n).output for n in names])
+    x, _ = _arrays(data)
+    outs = probe.predict(x, batch_size=256, verbose=0)
+    outs = outs if isinstance(outs, (list, tuple)) else [outs]
+    return {n: o for n, o in zip(names, outs)}
+
+
+def learned_mu_per_material(model, data, num_materials: int = 15):
+    """Mean predicted ``mu = sum_i p_i mu_i`` over the images of each material, shape (num_materials,)."""
+    import numpy as np
+
+    mu = layer_outputs(model, data, ("mu",))["mu"].ravel()
+    return np.array([mu[data.material == m].mean() if np.any(data.material == m) else np.nan for m in range(num_materials)])
