@@ -10,8 +10,12 @@ module                 concept                                      lesson
 ``closure``            cone edges, form/force closure LPs            01-03
 ``planar``             graphical planar method (CoR regions)         02-03
 ``socp``               grasp map, SOCP grasp-force optimisation      04
+``phys101``            ramp data: real layout, synthetic scenes      05
+``physics``            physics net and baseline (TensorFlow, lazy)   05
 ``plotting``           course style, ``save_figure`` to figures/     all
-``checks``             exercise checks with student-facing hints     01-04
+``checks``             exercise checks and quizzes with hints        01-05
+``release``            student copies (solutions replaced by stubs)  00
+``grade``              grade a folder of submitted notebooks         00
 ``course``             build, execute and render the notebooks       --
 =====================  ===========================================  =========
 

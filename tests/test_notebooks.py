@@ -16,6 +16,7 @@ EXPECTED = [
     "02_form_closure",
     "03_force_closure",
     "04_grasp_force_optimization",
+    "05_learning_intuitive_physics",
 ]
 
 

@@ -1,0 +1,125 @@
+"""Physics net vs baseline: training time, validation error against the floors, mu recovery,
+extrapolation to an unseen incline angle; and the same on the real Physics 101 labels.
+
+Baseline: ``gradelib.physics.build_baseline_model`` (the same trunk and inputs, no law). Floors
+(batch L2 error per 32 clips): the label-noise floor ``sigma sqrt(32 f)`` (synthetic), the best
+constant per (object, angle), per (material, angle) and per angle (fitted on the training clips).
+Real labels (surface 1) run only when ``../shared/data/phys101_ramp_accelerations.log`` exists.
+
+    python benchmarks/physics.py            # full run (minutes), results/physics.{json,md}
+    python benchmarks/physics.py --smoke    # seconds
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import write_results  # noqa: E402
+
+from gradelib import phys101, physics  # noqa: E402
+
+BASELINE = "build_baseline_model (same trunk and inputs, direct acceleration output)"
+REAL_LOG = Path(__file__).resolve().parents[2] / "shared" / "data" / "phys101_ramp_accelerations.log"
+
+
+def fit(build, train, val, epochs):
+    model = build()
+    start = time.perf_counter()
+    history = physics.train(model, train, val, epochs=epochs, verbose=0)
+    seconds = time.perf_counter() - start
+    return model, history, seconds / epochs
+
+
+def epochs_to(history, target):
+    hits = [i + 1 for i, v in enumerate(history["val_loss"]) if v <= target]
+    return hits[0] if hits else None
+
+
+def run_synthetic(epochs, smoke):
+    data, held = phys101.default_datasets()
+    train, val = phys101.homework_split(data)
+    if smoke:
+        train, held = train.subset(np.arange(64)), held.subset(np.arange(32))
+    floor = phys101.noise_floor(val, data.info["noise"])
+    phys, h_phys, t_phys = fit(physics.build_model, train, val, epochs)
+    base, h_base, t_base = fit(physics.build_baseline_model, train, val, epochs)
+    learned = physics.learned_mu_per_material(phys, data)
+    e_phys = physics.batch_l2(held.accel, physics.predict(phys, held))
+    e_base = physics.batch_l2(held.accel, physics.predict(base, held))
+    target = 1.5 * floor
+    return {
+        "epochs": epochs,
+        "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
+        "epochs_to_1.5x_noise_floor": {"physics": epochs_to(h_phys, target), "baseline": epochs_to(h_base, target)},
+        "val_batch_l2": {
+            "physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
+            "baseline": physics.batch_l2(val.accel, physics.predict(base, val)),
+            "best_constant_per_object": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "object")),
+            "best_constant_per_material": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "material")),
+            "mean_per_angle": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "angle")),
+            "noise_floor": floor,
+        },
+        "mu_abs_error_per_material": np.abs(learned - data.info["mu"]).round(4).tolist(),
+        "unseen_30deg_batch_l2": {"physics": e_phys, "baseline": e_base, "ratio_baseline_over_physics": e_base / e_phys},
+    }
+
+
+def run_real(epochs, smoke):
+    data = phys101.real_label_dataset(REAL_LOG, surface=1)
+    train, val = phys101.homework_split(data)
+    if smoke:
+        train = train.subset(np.arange(64))
+    g0 = float(np.percentile(data.accel[data.angle_deg() == 20], 95) / np.sin(np.deg2rad(20)))
+    phys, _, t_phys = fit(lambda: physics.build_model(g_init=g0), train, val, epochs)
+    base, _, t_base = fit(physics.build_baseline_model, train, val, epochs)
+    return {
+        "clips": len(data), "g_init": g0, "g_learned": float(phys.get_layer("a").get_weights()[0]),
+        "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
+        "val_batch_l2": {
+            "physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
+            "baseline": physics.batch_l2(val.accel, physics.predict(base, val)),
+            "best_constant_per_object": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "object")),
+            "best_constant_per_material": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "material")),
+            "mean_per_angle": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "angle")),
+        },
+        "documented_in_sample_floors": {"per_object": 1.08, "per_material": 1.67, "per_angle": 3.73},
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true")
+    args = parser.parse_args(argv)
+    epochs = 1 if args.smoke else 60
+    results = {"baseline": BASELINE, "synthetic": run_synthetic(epochs, args.smoke)}
+    if REAL_LOG.is_file():
+        results["real_labels_surface_1"] = run_real(epochs, args.smoke)
+    s = results["synthetic"]
+    v, u = s["val_batch_l2"], s["unseen_30deg_batch_l2"]
+    lines = [f"# Physics net benchmark ({epochs} epochs, 2 cores)", "", f"Baseline: {BASELINE}.", "",
+             "| data | physics | baseline | per object | per material | per angle | noise floor |", "|---|---|---|---|---|---|---|",
+             f"| synthetic, validation | {v['physics']:.3f} | {v['baseline']:.3f} | {v['best_constant_per_object']:.3f} | "
+             f"{v['best_constant_per_material']:.3f} | {v['mean_per_angle']:.3f} | {v['noise_floor']:.3f} |"]
+    if "real_labels_surface_1" in results:
+        r = results["real_labels_surface_1"]["val_batch_l2"]
+        lines.append(f"| real labels, surface 1, validation | {r['physics']:.3f} | {r['baseline']:.3f} | {r['best_constant_per_object']:.3f} | "
+                     f"{r['best_constant_per_material']:.3f} | {r['mean_per_angle']:.3f} | -- |")
+    lines += ["", f"Unseen 30 degrees (synthetic): physics {u['physics']:.3f}, baseline {u['baseline']:.3f}, "
+              f"ratio {u['ratio_baseline_over_physics']:.1f}x. Physics net / noise floor: {v['physics'] / v['noise_floor']:.2f}x.",
+              f"Seconds per epoch: physics {s['seconds_per_epoch']['physics']:.2f}, baseline {s['seconds_per_epoch']['baseline']:.2f}; "
+              f"epochs to 1.5x the noise floor: {s['epochs_to_1.5x_noise_floor']}.",
+              f"mu recovery error per material: median {np.median(s['mu_abs_error_per_material']):.3f}, worst {max(s['mu_abs_error_per_material']):.3f}."]
+    markdown = "\n".join(lines) + "\n"
+    path = write_results("physics", results, args.smoke, markdown)
+    print(markdown)
+    print(f"written: {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,116 @@
+"""gradelib.phys101: the real layout loader on fixtures, the synthetic generator, real labels."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import SHARED_DATA
+from gradelib import phys101
+
+LOG = SHARED_DATA / "phys101_ramp_accelerations.log"
+
+
+def make_layout(root, clips, corrupt=None, missing=None):
+    lines = []
+    (root / "frames").mkdir(parents=True)
+    for clip, accel in clips:
+        lines.append(f"{clip}\t{accel}")
+        target = root / phys101.frame_path(clip)
+        if clip == missing:
+            continue
+        if clip == corrupt:
+            target.write_bytes(b"not a jpeg")
+        else:
+            Image.fromarray(np.full((90, 120, 3), 100, np.uint8)).save(target)
+    (root / "accelerations.log").write_text("\n".join(lines) + "\n")
+
+
+CLIPS = [
+    ("phys101/scenarios/ramp/foam_01/10_01/01/Camera_1.mp4", 0.0),
+    ("phys101/scenarios/ramp/foam_01/20_01/01/Camera_1.mp4", 4.5),
+    ("phys101/scenarios/ramp/m_coin_02/20_01/03/Camera_1.mp4", 7.25),
+    ("phys101/scenarios/ramp/m_coin_02/20_02/01/Camera_1.mp4", 6.0),
+]
+
+
+def test_parse_and_frame_path():
+    f = phys101.parse_clip_path(CLIPS[2][0])
+    assert f == {"object": "m_coin_02", "material": "m_coin", "angle": 20, "surface": 1, "trial": 3}
+    assert phys101.frame_path(CLIPS[0][0]) == "frames/phys101-scenarios-ramp-foam_01-10_01-01-Camera_1.jpg"
+    with pytest.raises(ValueError, match="path must look like"):
+        phys101.parse_clip_path("ramp/foam_01/x.mp4")
+    with pytest.raises(ValueError, match="unknown material 'glass'"):
+        phys101.parse_clip_path("phys101/scenarios/ramp/glass_01/10_01/01/Camera_1.mp4")
+
+
+def test_load_course_layout_on_fixture(tmp_path):
+    make_layout(tmp_path, CLIPS)
+    data = phys101.load_course_layout(tmp_path, surface=1, size=32)
+    assert len(data) == 3 and data.images.shape == (3, 32, 32, 3) and data.units == "pixels/frame^2"
+    np.testing.assert_allclose(np.rad2deg(data.theta), [10, 20, 20], atol=1e-5)
+    np.testing.assert_allclose(data.accel, [0.0, 4.5, 7.25])
+    assert [phys101.MATERIALS[m] for m in data.material] == ["foam", "foam", "m_coin"]
+    assert len(phys101.load_course_layout(tmp_path, surface=2, size=32)) == 1
+
+
+def test_loader_errors_name_the_file(tmp_path):
+    make_layout(tmp_path / "a", CLIPS, missing=CLIPS[1][0])
+    with pytest.raises(FileNotFoundError, match="foam_01-20_01-01-Camera_1.jpg"):
+        phys101.load_course_layout(tmp_path / "a")
+    make_layout(tmp_path / "b", CLIPS, corrupt=CLIPS[0][0])
+    with pytest.raises(ValueError, match="corrupt image file .*foam_01-10_01-01"):
+        phys101.load_course_layout(tmp_path / "b")
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "accelerations.log").write_text(CLIPS[0][0] + "\tfast\n")
+    with pytest.raises(ValueError, match="accelerations.log, line 1"):
+        phys101.load_course_layout(tmp_path / "c")
+    with pytest.raises(FileNotFoundError, match="accelerations log not found"):
+        phys101.load_course_layout(tmp_path / "nowhere")
+    with pytest.raises(ValueError, match="surface must be 1 or 2"):
+        phys101.load_course_layout(tmp_path / "a", surface=3)
+
+
+def test_generator_is_reproducible_and_matches_committed_data():
+    a = phys101.generate_synthetic(seed=0, objects_per_material=1, trials=1)
+    b = phys101.generate_synthetic(seed=0, objects_per_material=1, trials=1)
+    c = phys101.generate_synthetic(seed=5, objects_per_material=1, trials=1)
+    np.testing.assert_array_equal(a.images, b.images)
+    np.testing.assert_array_equal(a.accel, b.accel)
+    assert not np.array_equal(a.images, c.images)
+    committed, held = phys101.default_datasets()
+    fresh = phys101.generate_synthetic(seed=0)
+    np.testing.assert_array_equal(committed.images, fresh.images)
+    np.testing.assert_array_equal(committed.accel, fresh.accel)
+    assert len(held) == 120 and set(held.angle_deg()) == {30}
+
+
+def test_synthetic_labels_follow_the_law():
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=3, noise=0.0)
+    mu = d.info["mu"][d.material]
+    expected = 9.81 * np.maximum(0, np.sin(d.theta) - mu * np.cos(d.theta))
+    np.testing.assert_allclose(d.accel, expected, atol=1e-5)
+    assert np.all(d.info["mu"] < np.tan(np.deg2rad(20)))  # every material slides at 20 degrees
+    assert 0 < np.mean(d.accel[d.angle_deg() == 10] > 0) < 1
+    noisy = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=3, noise=0.1)
+    assert np.all(noisy.accel[expected == 0] == 0)  # zero exactly when the object does not slide
+    resid = (noisy.accel - expected)[expected > 0]
+    assert 0.05 < resid.std() < 0.15
+
+
+def test_floors_and_split():
+    data, _ = phys101.default_datasets()
+    train, val = phys101.homework_split(data)
+    assert len(val) == 128 and len(train) + len(val) == len(data)
+    assert phys101.noise_floor(val, 0.1) == pytest.approx(0.1 * np.sqrt(32 * np.mean(val.accel > 0)))
+    with pytest.raises(ValueError, match="by must be one of"):
+        phys101.constant_predictions(train, val, "colour")
+
+
+@pytest.mark.skipif(not LOG.is_file(), reason="reference data ../shared/data not present")
+def test_real_labels_reproduce_the_documented_floors():
+    d = phys101.real_label_dataset(LOG, surface=1)
+    assert len(d) == 895 and d.units == "pixels/frame^2"
+    floors = {by: np.sqrt(32 * np.mean((d.accel - phys101.constant_predictions(d, d, by)) ** 2)) for by in ("angle", "material", "object")}
+    assert floors["angle"] == pytest.approx(3.73, abs=0.01)
+    assert floors["material"] == pytest.approx(1.67, abs=0.01)
+    assert floors["object"] == pytest.approx(1.08, abs=0.01)

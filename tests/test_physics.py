@@ -1,0 +1,98 @@
+"""gradelib.physics: the law layer, the loss, model structure, saving, and a short training run."""
+
+import numpy as np
+import pytest
+
+from gradelib import phys101, physics
+
+
+def test_law_against_closed_form():
+    th = np.deg2rad([[20.0], [10.0], [30.0]]).astype("float32")
+    mu = np.array([[0.2], [0.05], [0.3]], "float32")
+    out = physics.evaluate_layer(physics.AccelerationLaw(g_init=9.81), mu, th).ravel()
+    np.testing.assert_allclose(out, 9.81 * (np.sin(th) - mu * np.cos(th)).ravel(), rtol=1e-6)
+    assert out[0] == pytest.approx(1.5115, abs=1e-4)  # theta = 20 deg, mu = 0.2, g = 9.81
+
+
+def test_static_friction_and_homework_formula():
+    th = np.deg2rad([[20.0]]).astype("float32")
+    assert physics.evaluate_layer(physics.AccelerationLaw(), [[0.5]], th).item() == 0.0
+    raw = physics.evaluate_layer(physics.AccelerationLaw(static=False), [[0.5]], th).item()
+    assert raw == pytest.approx(9.81 * (np.sin(np.deg2rad(20)) - 0.5 * np.cos(np.deg2rad(20))), rel=1e-5) and raw < 0
+
+
+def test_loss_is_the_norm_not_l2_loss():
+    y, yh = np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 0.0])
+    assert physics.evaluate_loss(physics.loss, y, yh) == pytest.approx(np.sqrt(14), rel=1e-5)
+    assert physics.evaluate_loss(physics.loss, y[:, None], yh[:, None]) == pytest.approx(np.sqrt(14), rel=1e-5)
+    assert physics.batch_l2(np.ones(64), np.zeros(64)) == pytest.approx(np.sqrt(32))
+
+
+def test_model_structure():
+    m = physics.build_model()
+    names = [layer.name for layer in m.layers]
+    assert {"img", "th", "p_class", "mu", "a"} <= set(names)
+    assert m.get_layer("p_class").get_config()["activation"] == "softmax" and m.get_layer("p_class").units == 32
+    assert m.get_layer("mu").get_weights()[0].shape == (32, 1) and not m.get_layer("mu").use_bias
+    assert physics.trainable_weight_names(m.get_layer("a")) == ["g"]
+    b = physics.build_baseline_model()
+    assert {"img", "th", "p_class", "a"} <= {layer.name for layer in b.layers}
+    assert [tuple(t.shape) for t in b.inputs] == [tuple(t.shape) for t in m.inputs]
+    nn = physics.build_model(nonneg_mu=True)
+    assert nn.get_layer("mu").kernel_constraint is not None
+
+
+def test_mu_equals_weighted_class_sum():
+    data, _ = phys101.default_datasets()
+    small = data.subset(np.arange(8))
+    m = physics.build_model()
+    out = physics.layer_outputs(m, small)
+    w = m.get_layer("mu").get_weights()[0]
+    np.testing.assert_allclose(out["mu"], out["p_class"] @ w, rtol=1e-5, atol=1e-6)
+    a = physics.predict(m, small)
+    g = float(m.get_layer("a").get_weights()[0])
+    np.testing.assert_allclose(a, g * np.maximum(0, np.sin(small.theta) - out["mu"].ravel() * np.cos(small.theta)), rtol=1e-4, atol=1e-5)
+
+
+def test_save_and_reload_give_identical_predictions(tmp_path):
+    keras, _ = physics._keras()
+    data, _ = phys101.default_datasets()
+    small = data.subset(np.arange(16))
+    m = physics.build_model(g_init=3.0)
+    path = tmp_path / "physics_net.keras"
+    m.save(path)
+    again = keras.models.load_model(path, compile=False)
+    np.testing.assert_array_equal(physics.predict(m, small), physics.predict(again, small))
+    assert float(again.get_layer("a").get_weights()[0]) == 3.0 and again.get_layer("a").static
+
+
+def test_short_training_lowers_the_loss():
+    data, _ = phys101.default_datasets()
+    train, val = phys101.homework_split(data)
+    train = train.subset(np.arange(192))
+    m = physics.build_model()
+    before = physics.batch_l2(val.accel, physics.predict(m, val))
+    history = physics.train(m, train, val, epochs=4)
+    after = physics.batch_l2(val.accel, physics.predict(m, val))
+    assert after < before and history["loss"][-1] < history["loss"][0]
+
+
+def test_training_is_deterministic():
+    data, _ = phys101.default_datasets()
+    train = data.subset(np.arange(64))
+    runs = []
+    for _ in range(2):
+        m = physics.build_model(seed=3)
+        physics.train(m, train, epochs=1, seed=3)
+        runs.append(m.get_layer("mu").get_weights()[0])
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_importing_gradelib_does_not_load_tensorflow():
+    import subprocess
+    import sys
+
+    code = ("import sys, gradelib.physics, gradelib.phys101, gradelib.checks, gradelib.closure, gradelib.socp; "
+            "print('tensorflow' in sys.modules or 'keras' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
