@@ -53,6 +53,10 @@ __all__ = [
     "check_acceleration_law",
     "check_loss",
     "check_model",
+    "check_impedance_law",
+    "check_contact_metrics",
+    "check_interaction_matrix",
+    "check_ibvs_step",
     "quiz",
     "TRIANGLE",
     "CUBE7",
@@ -794,6 +798,140 @@ def check_model(build_fn) -> CheckResult:
     return run_check("check_model", model, _model_cases())
 
 
+# ----------------------------------------------------------------------------- lesson 09
+def _impedance_cases() -> list:
+    from . import control
+
+    def law_value(args, expected):
+        return lambda fn: bool(np.isclose(float(fn(*args)), expected, rtol=1e-9, atol=1e-9))
+
+    def steady(fn):
+        ctrl = lambda t, x, v, f, x_d, dt: fn(x, v, f, x_d, 1.0, 60.0, 500.0, 3.0)  # noqa: E731
+        run = control.simulate_1d(ctrl, control.Wall(0.0, 5000.0), 0.01, T=1.0, m=3.0)
+        return bool(abs(run["f"][-1] - 500 * 5000 / 5500 * 0.01) < 1e-3)
+
+    ref = lambda x, v, f, x_d, M, B, K, m: m * ((-f - B * v - K * (x - x_d)) / M) + f  # noqa: E731
+    return [
+        Case("imp/free", "free space, behind x_d", (), "the stiffness pulls x toward x_d: -K_d (x - x_d), not -K_d (x_d - x)",
+             judge=law_value((0.0, 0.0, 0.0, 0.01, 1.0, 20.0, 500.0, 1.0), ref(0.0, 0.0, 0.0, 0.01, 1.0, 20.0, 500.0, 1.0))),
+        Case("imp/damping", "moving, free space", (), "the damper opposes the measured velocity: -B_d xdot",
+             judge=law_value((0.0, 0.3, 0.0, 0.0, 1.0, 20.0, 500.0, 1.0), ref(0.0, 0.3, 0.0, 0.0, 1.0, 20.0, 500.0, 1.0))),
+        Case("imp/contact", "in contact", (), "F_ext = -f_meas: the sensor reports the force on the wall; cancel F_ext with -F_ext",
+             judge=law_value((0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 1.0), ref(0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 1.0))),
+        Case("imp/mass", "a heavier robot", (), "u = m a_ref - F_ext: scale the reference acceleration by the robot's mass m",
+             judge=law_value((0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0), ref(0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0))),
+        Case("imp/steady", "steady force in simulation", (), "in contact the steady force must be K_d k_e / (K_d + k_e) (x_d - x_e)",
+             judge=steady),
+    ]
+
+
+def check_impedance_law(fn) -> CheckResult:
+    """Check ``fn(x, v, f_meas, x_d, M_d, B_d, K_d, m)`` -> control force (lesson 09)."""
+    return run_check("check_impedance_law", lambda: fn, _impedance_cases())
+
+
+def _contact_metric_cases() -> list:
+    def metric(index, args, expected, rtol=1e-9):
+        return lambda fn: bool(np.isclose(float(fn(*args)[index]), expected, rtol=rtol))
+
+    a = (1.0, 60.0, 500.0, 5000.0, 0.01, 0.0)
+    b = (2.0, 40.0, 300.0, 500.0, 0.004, 0.001)
+    return [
+        Case("cm/zeta", "damping ratio", (), "zeta = B_d / (2 sqrt(M_d (K_d + k_e))): the wall's stiffness adds to K_d",
+             judge=metric(0, a, 60.0 / (2 * np.sqrt(5500.0)))),
+        Case("cm/wn", "natural frequency", (), "w_n = sqrt((K_d + k_e) / M_d)", judge=metric(1, a, np.sqrt(5500.0))),
+        Case("cm/force", "steady contact force", (), "springs in series: f = K_d k_e / (K_d + k_e) (x_d - x_e)",
+             judge=metric(2, a, 500 * 5000 / 5500 * 0.01)),
+        Case("cm/offset", "", b, "use x_d - x_e, not x_d alone", kind="scalar", hidden=True,
+             reference=lambda: 300 * 500 / 800 * 0.003),
+    ]
+
+
+def check_contact_metrics(fn) -> CheckResult:
+    """Check ``fn(M_d, B_d, K_d, k_e, x_d, x_e)`` -> ``(zeta, w_n, f_ss)`` (lesson 09)."""
+    cases = _contact_metric_cases()
+    visible = [c for c in cases if not c.hidden]
+    result = run_check("check_contact_metrics", lambda: fn, visible)
+    result.rows += run_check("", lambda *args: fn(*args)[2], [c for c in cases if c.hidden]).rows
+    return result
+
+
+# ----------------------------------------------------------------------------- lesson 10
+def _interaction_cases() -> list:
+    from . import servo
+
+    def matrix(args, expected):
+        return lambda fn: bool(np.allclose(np.asarray(fn(*args), float), expected, atol=1e-9))
+
+    rng = np.random.default_rng(110)
+    x, y, Z = rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(0.5, 3.0)
+    return [
+        Case("L/centre", "feature at the image centre", (), "translation rows: -1/Z on v_x (v_y), x/Z and y/Z on v_z",
+             judge=matrix((0.0, 0.0, 2.0), servo.interaction_matrix(0.0, 0.0, 2.0))),
+        Case("L/published", "the published case (normalised)", (),
+             "rotation columns carry no 1/Z: x y, -(1 + x^2), y and 1 + y^2, -x y, -x (the textbook divides them by Z)",
+             judge=matrix((-0.375, -0.25, 2.0), servo.interaction_matrix(-0.375, -0.25, 2.0))),
+        Case("L/shape", "shape (2, 6)", (), "return a 2 x 6 array: rows (xdot, ydot), columns (v_x, v_y, v_z, w_x, w_y, w_z)",
+             judge=lambda fn: np.shape(fn(0.1, 0.2, 1.0)) == (2, 6)),
+        Case("L/random", "", (x, y, Z), "check your matrix against finite differences of the projection", hidden=True,
+             reference=lambda: servo.interaction_matrix(x, y, Z)),
+    ]
+
+
+def check_interaction_matrix(fn) -> CheckResult:
+    """Check ``fn(x, y, Z)`` -> the (2, 6) interaction matrix in normalised coordinates (lesson 10)."""
+    cases = _interaction_cases()
+    visible = [c for c in cases if not c.hidden]
+    result = run_check("check_interaction_matrix", lambda: fn, visible)
+    result.rows += run_check("", fn, [c for c in cases if c.hidden]).rows
+    return result
+
+
+def _ibvs_cases() -> list:
+    from . import servo
+
+    P_W = np.array([[0.1, 0.1, 0], [-0.1, 0.05, 0], [0.0, -0.12, 0], [0.1, -0.1, 0]])
+    X_star = servo.pose((np.pi, 0, 0), (0, 0, 1.0))
+    X0 = X_star @ servo.pose((0.05, -0.05, 0.3), (0.03, 0.02, -0.05))
+
+    def camera(X):
+        Xi = np.linalg.inv(X)
+        return P_W @ Xi[:3, :3].T + Xi[:3, 3]
+
+    P0, Ps = camera(X0), camera(X_star)
+    s, s_star = servo.project(P0), servo.project(Ps)
+
+    def decreases(fn):
+        twist = np.asarray(fn(s, s_star, P0[:, 2], 1.0), float)
+        L = np.vstack([servo.interaction_matrix(x, y, z) for (x, y), z in zip(s, P0[:, 2])])
+        return twist.shape == (6,) and float((s - s_star).ravel() @ (L @ twist)) < 0
+
+    def gain(fn):
+        a = np.asarray(fn(s, s_star, P0[:, 2], 1.0), float)
+        b = np.asarray(fn(s, s_star, P0[:, 2], 2.0), float)
+        return bool(np.allclose(b, 2 * a))
+
+    def converges(fn):
+        X = X0.copy()
+        for _ in range(400):
+            P = camera(X)
+            X = X @ servo.twist_exp(np.asarray(fn(servo.project(P), s_star, P[:, 2], 1.0), float), 0.02)
+        return float(np.abs(servo.project(camera(X)) - s_star).max()) < 1e-4
+
+    return [
+        Case("ibvs/sign", "the error shrinks", (), "e = s - s*, v = -gain L^+ e (the textbook's e = s* - s with this sign drives the error up)",
+             judge=decreases),
+        Case("ibvs/gain", "proportional to the gain", (), "the twist is linear in the gain lambda", judge=gain),
+        Case("ibvs/converges", "four points converge", (), "stack one 2 x 6 matrix per point and use the pseudo-inverse np.linalg.pinv",
+             judge=converges),
+    ]
+
+
+def check_ibvs_step(fn) -> CheckResult:
+    """Check ``fn(s, s_star, Z, gain)`` -> camera twist (6,) of IBVS (lesson 10)."""
+    return run_check("check_ibvs_step", lambda: fn, _ibvs_cases())
+
+
 # ----------------------------------------------------------------------------- knowledge checks
 QUIZZES = {
     "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
@@ -831,6 +969,21 @@ QUIZZES = {
              {"a": "it has more parameters", "b": "the law a = g (sin theta - mu cos theta) is built in, so only mu must be recognised",
               "c": "it was trained on that angle"},
              "The baseline must learn how a depends on theta from two angles and extrapolates a guess; the physics net knows the dependence."),
+    "09.1": ("Why use impedance control rather than pure position control for contact tasks?",
+             {"a": "it is faster",
+              "b": "it sets how force responds to position error, so contact forces stay bounded when the environment is not where the model says",
+              "c": "it needs no force sensor ever"},
+             "A stiff position loop turns a 1 mm error against a stiff wall into a huge force; impedance control chooses the stiffness K_d."),
+    "09.2": ("Impedance control with K_d = 500 N/m presses 10 mm into a wall of stiffness 5000 N/m. The steady force is about",
+             {"a": "5 N", "b": "4.5 N", "c": "50 N"},
+             "Springs in series: 500 * 5000 / 5500 * 0.01 = 4.55 N."),
+    "10.1": ("What does the image Jacobian (interaction matrix) relate?",
+             {"a": "joint velocities to end-effector velocities", "b": "the camera twist to the velocity of image features",
+              "c": "pixel coordinates to normalised coordinates"},
+             "sdot = L (v, omega): feature velocities from the camera's linear and angular velocity (and the point depth)."),
+    "10.2": ("Asked to rotate 180 degrees about its optical axis, IBVS with the current interaction matrix...",
+             {"a": "rotates in place", "b": "retreats along the optical axis instead of rotating", "c": "rotates the wrong way and stops"},
+             "The features move on straight lines through the image centre, which a pure backward translation produces: the camera runs away (Chaumette 1998)."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -878,6 +1031,10 @@ QUIZ_ANSWERS = {
     '04.2': '659e45a6c59045fdf2a46aeb',
     '05.1': '777b6cc2c2f4a5f483aa7db4',
     '05.2': 'ced99794658ee3f212b7a483',
+    '09.1': '59ce601fcbe778b8fafbb777',
+    '09.2': '935f84b9e3848ef297f4151a',
+    '10.1': '0053bb3b9aae0fc8a5345314',
+    '10.2': '2987c49b0cac6912d23fb0af',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
 
@@ -898,6 +1055,10 @@ ALL_CASES = {
     "check_acceleration_law": _law_cases,
     "check_loss": _loss_cases,
     "check_model": _model_cases,
+    "check_impedance_law": _impedance_cases,
+    "check_contact_metrics": _contact_metric_cases,
+    "check_interaction_matrix": _interaction_cases,
+    "check_ibvs_step": _ibvs_cases,
 }
 
 

@@ -188,7 +188,7 @@ def second_order_metrics(M: float, B: float, K: float) -> dict:
     Examples
     --------
     >>> r = second_order_metrics(1.0, 2.0, 100.0)
-    >>> round(r["zeta"], 3), round(r["wn"], 3)
+    >>> round(float(r["zeta"]), 3), round(float(r["wn"]), 3)
     (0.1, 10.0)
     """
     M, K = _positive(M, "M"), _positive(K, "K")

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "release"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "control", "servo", "phys101"]
 
 
 @pytest.mark.parametrize("name", MODULES)

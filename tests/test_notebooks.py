@@ -17,6 +17,8 @@ EXPECTED = [
     "03_force_closure",
     "04_grasp_force_optimization",
     "05_learning_intuitive_physics",
+    "09_force_and_impedance_control",
+    "10_visual_servoing",
 ]
 
 

@@ -55,6 +55,7 @@ def test_release_of_every_lesson(tmp_path):
 def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path):
     nb = student_notebook(nbformat.read(path, as_version=4), path.name)
     os.environ.setdefault("GRADELIB_FAST", "1")
+    os.environ["GRADELIB_SMOKE"] = "1"  # outputs are not compared here: lesson 05 trains 2 epochs
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     check_outputs = []
     for cell in nb.cells:
