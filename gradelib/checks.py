@@ -232,6 +232,16 @@ def _short(value) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
+def _is_stub(exc: BaseException) -> bool:
+    """True when ``exc`` is, or was raised from, a ``NotImplementedError`` (frameworks may wrap it)."""
+    seen = 0
+    while exc is not None and seen < 10:
+        if isinstance(exc, NotImplementedError):
+            return True
+        exc, seen = exc.__cause__ or exc.__context__, seen + 1
+    return False
+
+
 def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
     """Run ``fn(*case.args)`` on every case and collect a :class:`CheckResult`."""
     result = CheckResult(title)
@@ -240,16 +250,19 @@ def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
         label = f"hidden case {next(hidden_count)}" if case.hidden else case.label
         try:
             value = fn(*[np.copy(a) if isinstance(a, np.ndarray) else a for a in case.args])
-        except NotImplementedError:
-            result.rows.append((label, NOT_ATTEMPTED, ""))
-            continue
         except Exception as exc:  # the learner's code may raise anything; report it, keep going
+            if _is_stub(exc):
+                result.rows.append((label, NOT_ATTEMPTED, ""))
+                continue
             result.rows.append((label, "error", f"{type(exc).__name__}: {exc}. Hint: {case.hint}"))
             continue
         try:
             ok = _matches(case, value)
         except Exception as exc:
-            ok, message = False, f"could not read the result ({exc}). Hint: {case.hint}"
+            if _is_stub(exc):  # a stub reached while judging (a layer's build or call, a returned function)
+                result.rows.append((label, NOT_ATTEMPTED, ""))
+                continue
+            ok, message = False, f"could not read the result ({type(exc).__name__}: {exc}). Hint: {case.hint}"
         else:
             message = "" if ok else case.hint
             if not ok and not case.hidden and case.judge is None:

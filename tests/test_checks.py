@@ -481,3 +481,20 @@ def test_ibvs_mistakes():
         return -g * 50.0 * L.T @ (np.asarray(s) - np.asarray(ss)).ravel()  # a gradient step, badly scaled
 
     assert failed_with(checks.check_ibvs_step(transpose_not_pinv), "four points converge", "pseudo-inverse")
+
+
+def test_stub_layer_is_not_attempted():
+    keras, _ = physics._keras()
+
+    class Stub(keras.layers.Layer):
+        def __init__(self, g_init=9.81, **kw):
+            super().__init__(**kw)
+
+        def build(self, shape):
+            raise NotImplementedError()
+
+        def call(self, inputs):
+            raise NotImplementedError()
+
+    result = checks.check_acceleration_law(Stub)
+    assert result.score == 0 and not result.attempted and all(status == "not attempted" for _, status, _ in result.rows)
