@@ -178,8 +178,9 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
           seed: int = 0, verbose=None):
     """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
 
-    ``verbose=None`` shows a progress bar in an interactive session and nothing otherwise
-    (tests, nbval, scripts). Seeds are fixed and TensorFlow's op determinism is enabled.
+    ``verbose=None`` shows a progress bar in a terminal or Jupyter session and nothing otherwise
+    (tests, piped scripts); the lessons pass ``verbose=0`` so stored outputs hold no progress bars.
+    Seeds are fixed and TensorFlow's op determinism is enabled.
     """
     import sys
 
@@ -189,8 +190,9 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
         tf.config.experimental.enable_op_determinism()
     except Exception:  # already enabled
         pass
-    if verbose is None:
-        verbose = 1 if (hasattr(sys, "ps1") and "NBVAL" not in os.environ and "PYTEST_CURRENT_TEST" not in os.environ) else 0
+    if verbose is None:  # a progress bar for a person (terminal or Jupyter), silence for tests and scripts
+        interactive = sys.stdout.isatty() or "ipykernel" in sys.modules
+        verbose = 1 if interactive and "PYTEST_CURRENT_TEST" not in os.environ else 0
     x, y = _arrays(train_data)
     steps = epochs * -(-len(y) // batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
