@@ -546,6 +546,14 @@ def _as_socp_data(value) -> "socp.SOCPData":
     )
 
 
+def _solved_objective(data):
+    """Optimal value h'x of canonical data (any order of x), or None when it cannot be solved."""
+    try:
+        return float(data.h @ socp.solve_socp_canonical(data))
+    except socp.InfeasibleGraspError:
+        return None
+
+
 def _canonical_cases() -> list:
     hold = two_finger_hold(0.5, weight=2.0)
     ring_n, ring_p = ring_grasp()
@@ -555,16 +563,25 @@ def _canonical_cases() -> list:
         data = _as_socp_data(value)
         return data.h.shape == (7,) and data.F.shape == (6, 7) and len(data.A) == 4
 
-    def objective(value):
-        data = _as_socp_data(value)
-        return bool(np.allclose(data.h, np.eye(7)[-1]))
+    def objective(value):  # h picks one variable (s), in whatever position the learner put it
+        h = _as_socp_data(value).h
+        return bool(np.count_nonzero(h) == 1 and np.isclose(h.max(), 1.0))
 
-    def rhs_sign(value):
-        return bool(np.allclose(_as_socp_data(value).g, -hold[3]))
+    def rhs_sign(value):  # F x = g must say Phi f + w_ext = 0, for either overall sign of (F, g)
+        data = _as_socp_data(value)
+        w = hold[3]
+        sigma = -float(data.g @ w) / float(w @ w)  # F = sigma [Phi 0] (columns in any order), g = -sigma w
+        if not (np.isclose(abs(sigma), 1.0) and np.allclose(data.g, -sigma * w)):
+            return False
+        F_f = np.delete(data.F, int(np.argmax(data.h)), axis=1) / sigma
+        Phi = socp.grasp_map(hold[0], hold[1])
+        canon = lambda A: A[:, np.lexsort(np.round(A, 9)[::-1])]  # noqa: E731  columns in a fixed order
+        return F_f.shape == Phi.shape and bool(np.allclose(canon(F_f), canon(Phi), atol=1e-9))
 
     def optimum(args, expected):
         def judge(value):
-            return bool(np.isclose(socp.solve_socp_canonical(_as_socp_data(value))[-1], expected, rtol=1e-5))
+            value = _solved_objective(_as_socp_data(value))
+            return value is not None and bool(np.isclose(value, expected, rtol=1e-5))
 
         return judge
 
@@ -573,12 +590,12 @@ def _canonical_cases() -> list:
         Case("canon/shapes", "sizes for two contacts", hold,
              "x = [f; s] has M*d + 1 = 7 entries; F = [Phi, 0] is 6 x 7; 2M = 4 cones", judge=shapes),
         Case("canon/objective", "objective picks s", hold, "h = e_s: minimise only the epigraph variable s", judge=objective),
-        Case("canon/sign", "equality right-hand side", hold, "Phi f + w_ext = 0 means F x = g with g = -w_ext", judge=rhs_sign),
+        Case("canon/sign", "equality constraints", hold, "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext", judge=rhs_sign),
         Case("canon/optimum", "solves the two-finger hold", hold,
              "both cone families are needed: M friction cones ||f_t|| <= mu f_n and M epigraph cones ||f_i|| <= s",
              judge=optimum(hold, hold_best)),
         Case("canon/ring", "", ring, "three contacts: one friction cone and one epigraph cone per contact",
-             kind="scalar", hidden=True, reference=lambda: socp.solve_socp_canonical(socp.socp_canonical_form(*ring))[-1]),
+             kind="scalar", hidden=True, reference=lambda: _solved_objective(socp.socp_canonical_form(*ring))),
     ]
 
 
@@ -592,8 +609,8 @@ def check_canonical_form(fn) -> CheckResult:
     cases = _canonical_cases()
 
     def solved(*args):
-        value = fn(*args)
-        return socp.solve_socp_canonical(_as_socp_data(value))[-1]
+        value = _solved_objective(_as_socp_data(fn(*args)))
+        return np.nan if value is None else value
 
     visible = [c for c in cases if not c.hidden]
     hidden = [c for c in cases if c.hidden]
@@ -730,8 +747,8 @@ def _law_cases() -> list:
 def check_acceleration_law(layer_class) -> CheckResult:
     """Check a Keras layer class ``layer_class(g_init=...)`` computing the ramp law (lesson 05).
 
-    The layer takes ``[mu, theta]`` and returns ``g max(0, sin theta - mu cos theta)`` (the static
-    clip matters only for mu > tan theta, which the cases avoid except the batch one).
+    The layer takes ``[mu, theta]`` and returns ``g (sin theta - mu cos theta)``; every case has
+    ``mu < tan theta``, so the homework's law and the static-friction clip both pass.
     """
     cases = _law_cases()
     return run_check("check_acceleration_law", lambda: layer_class, cases)
@@ -768,10 +785,15 @@ def _model_cases() -> list:
         names = {layer.name for layer in model.layers}
         return {"p_class", "mu", "a"} <= names and {"img", "th"} <= set(model.input_names if hasattr(model, "input_names") else names)
 
-    def softmax_classes(model):
-        layer = model.get_layer("p_class")
-        cfg = layer.get_config()
-        return cfg.get("activation") == "softmax" and cfg.get("units") == 32
+    def softmax_classes(model):  # any layer named p_class whose 32 outputs are probabilities
+        from . import physics
+
+        rng = np.random.default_rng(1)
+        x = {"img": rng.integers(0, 255, (3, 64, 64, 3)).astype("uint8"), "th": np.deg2rad([[10.0], [20.0], [20.0]]).astype("float32")}
+        keras, _ = physics._keras()
+        probe = keras.Model(model.inputs, model.get_layer("p_class").output)
+        p = np.asarray(probe.predict(x, verbose=0))
+        return p.shape == (3, 32) and bool(np.all(p >= 0)) and bool(np.allclose(p.sum(axis=1), 1.0, atol=1e-5))
 
     def mu_is_weighted_sum(model):
         layer = model.get_layer("mu")
@@ -830,7 +852,7 @@ def _impedance_cases() -> list:
         Case("imp/damping", "moving, free space", (), "the damper opposes the measured velocity: -B_d xdot",
              judge=law_value((0.0, 0.3, 0.0, 0.0, 1.0, 20.0, 500.0, 1.0), ref(0.0, 0.3, 0.0, 0.0, 1.0, 20.0, 500.0, 1.0))),
         Case("imp/contact", "in contact", (), "F_ext = -f_meas: the sensor reports the force on the wall; cancel F_ext with -F_ext",
-             judge=law_value((0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 1.0), ref(0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 1.0))),
+             judge=law_value((0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 3.0), ref(0.002, 0.0, 10.0, 0.01, 1.0, 20.0, 500.0, 3.0))),
         Case("imp/mass", "a heavier robot", (), "u = m a_ref - F_ext: scale the reference acceleration by the robot's mass m",
              judge=law_value((0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0), ref(0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0))),
         Case("imp/steady", "steady force in simulation", (), "in contact the steady force must be K_d k_e / (K_d + k_e) (x_d - x_e)",

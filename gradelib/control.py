@@ -133,7 +133,9 @@ class PIDForceController:
         if not self.u_max > 0:
             raise ValueError(f"u_max must be positive, got {u_max!r}")
         self.tau_d = _positive(tau_d, "tau_d")
-        self.T_t = _positive(T_t, "T_t") if T_t is not None else (np.sqrt(kp / ki) if ki > 0 and kp > 0 else 1.0)
+        # default tracking time constant: T_t = T_i = kp / ki (the PI rule; sqrt(T_i T_d) with a D term)
+        T_i = kp / ki if ki > 0 and kp > 0 else 1.0
+        self.T_t = _positive(T_t, "T_t") if T_t is not None else (np.sqrt(T_i * kd / kp) if kd > 0 and kp > 0 else T_i)
         self.anti_windup = bool(anti_windup)
         self.bias = float(bias)
         self.integral = 0.0
@@ -197,7 +199,13 @@ def second_order_metrics(M: float, B: float, K: float) -> dict:
     wn = np.sqrt(K / M)
     zeta = B / (2 * np.sqrt(M * K))
     overshoot = float(np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))) if zeta < 1 else 0.0
-    return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": 4.0 / (zeta * wn) if zeta > 0 else np.inf,
+    if zeta <= 0:
+        settling = np.inf
+    elif zeta < 1:
+        settling = 4.0 / (zeta * wn)  # the envelope exp(-zeta w_n t) falls to 2%
+    else:
+        settling = 4.0 / float(np.min(np.abs(poles.real)))  # overdamped: the slow real pole dominates
+    return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": settling,
             "wd": wn * np.sqrt(max(0.0, 1 - zeta**2))}
 
 
@@ -288,10 +296,11 @@ def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: flo
                  noise: float = 0.01, controller=None, seed: int = 0):
     """One grasp episode: tangential load ``L(t) = load_rate t`` on an object held with normal force ``N``.
 
-    Each taxel sees normal ``n_i = w_i N`` and shear ``s_i``. While the grip holds (``L < mu N``)
-    the load is shared in proportion to the pressure and the rim taxels, where pressure is lowest,
-    reach their local limit ``s_i = mu n_i`` first (incipient slip: stuck taxels take the excess); gross
-    slip starts when ``L >= mu N``. ``controller(t, taxels)`` may return a new normal force ``N``
+    Each taxel sees normal ``n_i = w_i N`` and shear ``s_i``; the shears always sum to ``L``. The load
+    is spread more evenly than the pressure (``s_i`` proportional to ``w_i^0.3``), so the rim taxels,
+    lightly pressed, reach their local limit ``s_i = mu n_i`` first and pass their excess to the
+    stuck taxels (incipient slip, spreading inward); gross slip starts when ``L >= mu N``, when no
+    taxel is left stuck. ``controller(t, taxels)`` may return a new normal force ``N``
     (grip-force reaction); sensor noise is Gaussian, relative to ``N0``.
 
     Returns a dict: ``t``, ``N``, ``L``, ``shear`` (n_steps, taxels), ``normal``, ``slip`` (bool per
@@ -301,18 +310,21 @@ def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: flo
     rng = np.random.default_rng(seed)
     steps = int(round(T / dt))
     w = pad.weights
-    N = float(N0)
+    share = w**0.3 / np.sum(w**0.3)  # the load spreads more evenly than the pressure: rim taxels carry
+    N = float(N0)                    # more shear per unit normal force and reach their limit first
     rec = {k: [] for k in ("t", "N", "L", "shear", "normal", "slip")}
     for k in range(steps):
         t = k * dt
         L = load_rate * t
         normal = w * N
         cap = mu * normal
-        shear = np.minimum(w * L * 1.3, cap)  # rim taxels saturate first (1.3: load concentrates at the rim)
-        deficit = L - shear.sum()
-        stuck = shear < cap
-        if deficit > 0 and stuck.any():
-            shear[stuck] = np.minimum(cap[stuck], shear[stuck] + deficit * w[stuck] / w[stuck].sum())
+        shear = np.minimum(share * L, cap)
+        for _ in range(len(w)):  # slipping taxels pass their excess load to the stuck ones
+            deficit = L - shear.sum()
+            stuck = shear < cap - 1e-12
+            if deficit <= 1e-12 or not stuck.any():
+                break
+            shear[stuck] = np.minimum(cap[stuck], shear[stuck] + deficit * share[stuck] / share[stuck].sum())
         slipping = L >= mu * N
         meas_s = shear + rng.normal(0, noise * N0, shear.shape)
         meas_n = normal + rng.normal(0, noise * N0, normal.shape)

@@ -256,7 +256,9 @@ def generate_synthetic(seed: int = 0, objects_per_material: int = 4, trials: int
 
     Per-material ground-truth friction ``mu`` lies in [0.08, 0.33], below tan(20 deg) = 0.364, so
     every material slides at 20 degrees; those above tan(10 deg) = 0.176 do not slide at 10
-    degrees (label exactly 0). Sliding labels get Gaussian noise of standard deviation ``noise``.
+    degrees (label exactly 0). Sliding labels get Gaussian noise of standard deviation ``noise``,
+    unclipped (a slow slider's measured acceleration can come out slightly negative), so the noise
+    is exactly of the stated size.
     ``info`` records ``mu`` per material, ``g`` and ``noise``.
     """
     rng = np.random.default_rng(seed)
@@ -271,7 +273,7 @@ def generate_synthetic(seed: int = 0, objects_per_material: int = 4, trials: int
                     clean = _law(th, mu_true[m], g)
                     label = clean + (rng.normal(0, noise) if clean > 0 else 0.0)
                     images.append(render_scene(th, m, obj, rng, size))
-                    rows.append((th, max(label, 0.0), m, obj, t + 1))
+                    rows.append((th, label, m, obj, t + 1))  # noisy labels of sliding clips may dip below 0
     theta, accel, material, obj, trial = (np.array(col) for col in zip(*rows))
     return RampData(np.stack(images), theta.astype(np.float32), accel.astype(np.float32), material, obj, trial,
                     units="m/s^2", info={"mu": mu_true, "g": g, "noise": noise, "seed": seed})
@@ -351,5 +353,8 @@ def constant_predictions(train: RampData, target: RampData, by: str = "material"
 
 
 def noise_floor(data: RampData, sigma: float, batch_size: int = 32) -> float:
-    """Expected batch L2 error of a perfect model: ``sigma sqrt(batch_size * fraction sliding)``."""
-    return float(sigma * np.sqrt(batch_size * np.mean(data.accel > 0)))
+    """Expected batch L2 error of a perfect model: ``sigma sqrt(batch_size * fraction sliding)``.
+
+    Sliding clips are those with a non-zero label (non-sliding labels are exactly 0).
+    """
+    return float(sigma * np.sqrt(batch_size * np.mean(data.accel != 0)))

@@ -268,7 +268,7 @@ def canonical_friction_only_normal(*args):
 
 
 def test_canonical_form_mistakes():
-    assert failed_with(checks.check_canonical_form(canonical_wrong_sign), "equality right-hand side", "g = -w_ext")
+    assert failed_with(checks.check_canonical_form(canonical_wrong_sign), "equality constraints", "g = -w_ext")
     r = checks.check_canonical_form(canonical_no_epigraph)
     assert failed_with(r, "objective picks s", "h = e_s") and failed_with(r, "sizes for two contacts", "2M = 4 cones")
     assert failed_with(checks.check_canonical_form(canonical_friction_only_normal), "solves the two-finger hold", "friction cones")
@@ -498,3 +498,37 @@ def test_stub_layer_is_not_attempted():
 
     result = checks.check_acceleration_law(Stub)
     assert result.score == 0 and not result.attempted and all(status == "not attempted" for _, status, _ in result.rows)
+
+
+def test_canonical_form_accepts_valid_alternatives():
+    def s_first(*args):  # x = [s; f]
+        d = socp.socp_canonical_form(*args)
+        perm = np.r_[len(d.h) - 1, np.arange(len(d.h) - 1)]
+        return d.h[perm], [A[:, perm] for A in d.A], d.b, [c[perm] for c in d.c], d.d, d.F[:, perm], d.g
+
+    def negated_equality(*args):  # -F x = -g
+        d = socp.socp_canonical_form(*args)
+        return d.h, d.A, d.b, d.c, d.d, -d.F, -d.g
+
+    for fn in (s_first, negated_equality):
+        result = checks.check_canonical_form(fn)
+        assert result.score == result.total, repr(result)
+
+
+def test_impedance_contact_case_catches_a_missing_force_term():
+    no_force = lambda x, v, f, x_d, M, B, K, m: m * ((-B * v - K * (x - x_d)) / M)  # noqa: E731
+    assert failed_with(checks.check_impedance_law(no_force), "in contact", "F_ext = -f_meas")
+    wrong_sign = lambda x, v, f, x_d, M, B, K, m: m * ((f - B * v - K * (x - x_d)) / M) - f  # noqa: E731
+    assert failed_with(checks.check_impedance_law(wrong_sign), "in contact", "F_ext = -f_meas")
+
+
+def test_model_check_accepts_a_separate_softmax_layer():
+    keras, _ = physics._keras()
+    L = keras.layers
+    img = keras.Input((64, 64, 3), name="img")
+    th = keras.Input((1,), name="th")
+    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+    p = L.Softmax(name="p_class")(L.Dense(32)(x))
+    mu = L.Dense(1, use_bias=False, name="mu")(p)
+    model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+    assert checks.check_model(lambda: model).score == 4

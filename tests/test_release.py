@@ -1,7 +1,6 @@
 """The student release: stubs in place of solutions, and the student notebooks run cleanly."""
 
 import json
-import os
 
 import nbformat
 import pytest
@@ -52,10 +51,11 @@ def test_release_of_every_lesson(tmp_path):
 
 
 @pytest.mark.parametrize("path", [p for p in lessons() if p.stem != "00_course_map"], ids=lambda p: p.stem)
-def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path):
+def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path, monkeypatch):
     nb = student_notebook(nbformat.read(path, as_version=4), path.name)
-    os.environ.setdefault("GRADELIB_FAST", "1")
-    os.environ["GRADELIB_SMOKE"] = "1"  # outputs are not compared here: lesson 05 trains 2 epochs
+    monkeypatch.setenv("GRADELIB_FAST", "1")
+    monkeypatch.setenv("GRADELIB_SMOKE", "1")  # outputs are not compared here: lesson 05 trains 2 epochs
+    # (monkeypatch restores the environment: nbval kernels started later must not inherit SMOKE)
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     check_outputs = []
     for cell in nb.cells:

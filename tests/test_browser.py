@@ -1,0 +1,143 @@
+"""A newcomer's JupyterLab session in a real browser (headless Chromium driven by Playwright).
+
+Starts JupyterLab from the course environment on a loopback port with a token, in a temporary
+copy of the lessons (JupyterLab autosaves; the committed notebooks are never touched), opens
+lesson 03, runs all cells, waits for the kernel to go idle, asserts that no cell has an error
+output (by output type), moves the friction slider of the closure widget and asserts that the
+verdict and the figure changed, and takes a screenshot into build/browser/. Then it renders a
+lesson to HTML and asserts, in the browser, that every figure in the page loaded.
+
+Needs Debian's ``chromium`` (/usr/bin/chromium). When it is missing the test installs it with
+apt-get if it runs as root (as CI does), and otherwise skips with a message saying so.
+"""
+
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = Path("/usr/bin/chromium")
+SHOTS = ROOT / "build" / "browser"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+
+
+def ensure_chromium():
+    if CHROMIUM.exists():
+        return
+    if os.geteuid() != 0 or shutil.which("apt-get") is None:
+        pytest.skip("Debian's chromium is not installed and this user cannot apt-get install it")
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    subprocess.run(["apt-get", "update", "-qq"], check=False, capture_output=True, env=env, timeout=300)
+    done = subprocess.run(["apt-get", "install", "-y", "-qq", "chromium"], capture_output=True, text=True, env=env, timeout=600)
+    if done.returncode != 0 or not CHROMIUM.exists():
+        pytest.skip(f"could not install chromium with apt-get: {done.stderr[-300:]}")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    ensure_chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    work = tmp_path_factory.mktemp("lab")
+    for nb in (ROOT / "notebooks").glob("0[0-4]_*.ipynb"):
+        shutil.copy(nb, work)
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    sock.close()
+    token = secrets.token_hex(16)
+    jupyter = Path(sys.executable).with_name("jupyter")
+    log = open(work / "lab.log", "w")
+    proc = subprocess.Popen(
+        [str(jupyter), "lab", "--no-browser", "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}",
+         f"--IdentityProvider.token={token}", "--ServerApp.allow_root=True", "--LabApp.expose_app_in_browser=True",
+         f"--ServerApp.root_dir={work}", "--LabApp.news_url="],
+        stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ, GRADELIB_FAST="1"))
+    url = f"http://127.0.0.1:{port}"
+    for _ in range(120):
+        try:
+            urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=1)
+            break
+        except OSError:
+            time.sleep(0.25)
+    else:
+        proc.terminate()
+        pytest.fail("JupyterLab did not start: " + (work / "lab.log").read_text()[-1000:])
+    yield url, token
+    proc.terminate()
+    proc.wait(timeout=20)
+
+
+KERNEL_IDLE = ("() => { const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;"
+               " const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;"
+               " return !!k && k.status === 'idle'; }")
+ERRORS = """() => { const nb = window.jupyterapp.shell.currentWidget.content; let errors = 0, cells = 0, run = 0;
+  for (let i = 0; i < nb.model.cells.length; i++) { const c = nb.model.cells.get(i); if (c.type !== 'code') continue; cells++;
+    if (c.executionCount) run++;
+    for (let j = 0; j < c.outputs.length; j++) { if (c.outputs.get(j).type === 'error') errors++; } }
+  return {errors, cells, run}; }"""
+
+
+def test_lesson_runs_and_widget_reacts_in_jupyterlab(browser, lab):
+    url, token = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1100})
+    page.goto(f"{url}/lab/tree/03_force_closure.ipynb?token={token}")
+    page.wait_for_function(KERNEL_IDLE, timeout=90_000)
+    ok = page.evaluate("async () => await window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    page.wait_for_function(KERNEL_IDLE, timeout=180_000)
+    state = page.evaluate(ERRORS)
+    assert ok is True and state["errors"] == 0 and state["run"] == state["cells"] > 10, state
+    page.wait_for_function("() => [...document.querySelectorAll('.widget-html-content')].some(e => e.innerText.includes('closure'))",
+                           timeout=60_000)
+    widget = page.locator(".widget-vbox").filter(has=page.locator(".widget-slider")).first
+    widget.scroll_into_view_if_needed()
+    verdict = widget.locator(".widget-html-content").filter(has_text="closure").first
+    before_text = verdict.inner_text()
+    before_img = widget.locator("img").first.get_attribute("src")
+    assert "not force closure" in before_text  # three frictionless contacts
+    handle = widget.locator(".widget-slider").last.locator(".noUi-handle")
+    handle.focus()
+    for _ in range(60):  # mu from 0.00 to 0.60 in steps of 0.01
+        handle.press("ArrowRight")
+    page.wait_for_function("(t) => { const e = document.querySelectorAll('.widget-html-content'); return [...e].some(x => x.innerText !== t); }",
+                           arg=before_text, timeout=30_000)
+    page.wait_for_function(KERNEL_IDLE, timeout=60_000)
+    after_text = verdict.inner_text()
+    after_img = widget.locator("img").first.get_attribute("src")
+    assert after_text != before_text and after_text.startswith("force closure")
+    assert after_img and after_img != before_img
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "03_force_closure_jupyterlab.png"))
+    page.close()
+
+
+def test_rendered_html_page_loads_its_figures(browser, tmp_path):
+    lesson = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
+    out = subprocess.run([sys.executable, "-m", "nbconvert", "--to", "html", "--output-dir", str(tmp_path), str(lesson)],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-1000:]
+    page = browser.new_page()
+    page.goto((tmp_path / f"{lesson.stem}.html").as_uri())
+    page.wait_for_load_state("load")
+    images = page.evaluate("() => [...document.images].map(i => ({ok: i.complete && i.naturalWidth > 0}))")
+    assert len(images) >= 3 and all(i["ok"] for i in images), images
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "01_rendered_html.png"), full_page=False)
+    page.close()
