@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval-lax --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: env course test lab refresh bench student clean
+.PHONY: env course test browser-test lab refresh bench student clean
 
 env: $(STAMP)
 
@@ -22,6 +22,10 @@ course: $(STAMP)
 ## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs.
 test: $(STAMP)
 	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q
+
+## The real-browser test alone (JupyterLab + headless Chromium; installs Debian's chromium as root if missing).
+browser-test: $(STAMP)
+	GRADELIB_FAST=1 $(PY) -m pytest tests/test_browser.py -q
 
 ## Open the lessons in JupyterLab, in the course environment.
 lab: $(STAMP)

@@ -64,12 +64,20 @@ def lab(tmp_path_factory):
     sock.close()
     token = secrets.token_hex(16)
     jupyter = Path(sys.executable).with_name("jupyter")
+    # user settings for this server only: no news pop-up, and every cell in the DOM (JupyterLab 4
+    # otherwise renders only the cells in view, and the widget could not be found)
+    settings = work / "lab-settings"
+    for ext, name, body in [("@jupyterlab/apputils-extension", "notification", '{"fetchNews": "false", "checkForUpdates": false}'),
+                            ("@jupyterlab/notebook-extension", "tracker", '{"windowingMode": "none"}')]:
+        (settings / ext).mkdir(parents=True, exist_ok=True)
+        (settings / ext / f"{name}.jupyterlab-settings").write_text(body)
     log = open(work / "lab.log", "w")
     proc = subprocess.Popen(
         [str(jupyter), "lab", "--no-browser", "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}",
          f"--IdentityProvider.token={token}", "--ServerApp.allow_root=True", "--LabApp.expose_app_in_browser=True",
          f"--ServerApp.root_dir={work}", "--LabApp.news_url="],
-        stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ, GRADELIB_FAST="1"))
+        stdout=log, stderr=subprocess.STDOUT,
+        env=dict(os.environ, GRADELIB_FAST="1", JUPYTERLAB_SETTINGS_DIR=str(settings), JUPYTERLAB_WORKSPACES_DIR=str(work / "ws")))
     url = f"http://127.0.0.1:{port}"
     for _ in range(120):
         try:

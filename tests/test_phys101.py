@@ -101,7 +101,7 @@ def test_floors_and_split():
     data, _ = phys101.default_datasets()
     train, val = phys101.homework_split(data)
     assert len(val) == 128 and len(train) + len(val) == len(data)
-    assert phys101.noise_floor(val, 0.1) == pytest.approx(0.1 * np.sqrt(32 * np.mean(val.accel > 0)))
+    assert phys101.noise_floor(val, 0.1) == pytest.approx(0.1 * np.sqrt(32 * np.mean(val.accel != 0)))
     with pytest.raises(ValueError, match="by must be one of"):
         phys101.constant_predictions(train, val, "colour")
 
