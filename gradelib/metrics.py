@@ -54,10 +54,12 @@ def _contacts(forces, points, friction_coeffs):
     return normals, points, mus
 
 
-def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_scale=None):
+def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None):
     """Edge wrenches of unit normal force, torques divided by ``torque_scale``: (M, k, n).
 
-    ``torque_scale=None`` uses the largest contact distance from the origin.
+    ``torque_scale=None`` uses the largest contact distance from the origin. With ``gamma`` (3-D
+    soft fingers) every edge appears twice, with the torsional moment ``+-gamma n`` added (the
+    soft-finger set is the product of the friction cone and ``|tau| <= gamma f_z``): k = 2 num_edges.
     """
     normals, points, mus = _contacts(forces, points, friction_coeffs)
     d = normals.shape[1]
@@ -73,6 +75,10 @@ def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_sc
         tang = np.cos(a)[None, :, None] * T[:, None, :, 0] + np.sin(a)[None, :, None] * T[:, None, :, 1]
     edges = normals[:, None, :] + mus[:, None, None] * tang
     W = wrench(edges, points[:, None, :])
+    if gamma is not None and d == 3:
+        gamma = float(as_coefficients(gamma, "gamma", ()))
+        twist = np.concatenate([np.zeros_like(normals), gamma * normals], axis=1)[:, None, :]
+        W = np.concatenate([W + twist, W - twist], axis=1)
     W[..., d:] /= rho
     return W
 
@@ -89,8 +95,10 @@ def _epsilon(points: np.ndarray, dim: int) -> float:
     return float(max(0.0, offsets.min()))
 
 
-def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None) -> float:
+def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None, gamma=None) -> float:
     """Ferrari-Canny epsilon in the L1 or L-infinity norm (see the module docstring).
+
+    ``gamma`` switches to soft-finger contacts (3-D), for which two fingers can be force closure.
 
     Examples
     --------
@@ -99,7 +107,7 @@ def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: 
     >>> round(ferrari_canny([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 1.0), 6)
     0.57735
     """
-    W = edge_wrenches(forces, points, friction_coeffs, num_edges, torque_scale)
+    W = edge_wrenches(forces, points, friction_coeffs, num_edges, torque_scale, gamma)
     M, k, n = W.shape
     if norm == "L1":
         return _epsilon(W.reshape(-1, n), n)
