@@ -12,9 +12,12 @@ module                 concept                                      lesson
 ``socp``               grasp map, SOCP grasp-force optimisation      04
 ``phys101``            ramp data: real layout, synthetic scenes      05
 ``physics``            physics net and baseline (TensorFlow, lazy)   05
+``metrics``            Ferrari-Canny, grasp matrix, gravity, robust  06
+``planning``           parallel-jaw grasp frame                      06-07
 ``control``            impedance/admittance/force/hybrid, slip       09
 ``servo``              interaction matrix, IBVS, PBVS                10
 ``plotting``           course style, ``save_figure`` to figures/     all
+``widgets``            interactive views (ipywidgets)                03-05
 ``checks``             exercise checks and quizzes with hints        01-10
 ``release``            student copies (solutions replaced by stubs)  00
 ``grade``              grade a folder of submitted notebooks         00

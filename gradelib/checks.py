@@ -57,6 +57,7 @@ __all__ = [
     "check_contact_metrics",
     "check_interaction_matrix",
     "check_ibvs_step",
+    "check_ferrari_canny",
     "quiz",
     "TRIANGLE",
     "CUBE7",
@@ -967,6 +968,38 @@ def check_ibvs_step(fn) -> CheckResult:
     return run_check("check_ibvs_step", lambda: fn, _ibvs_cases())
 
 
+# ----------------------------------------------------------------------------- lesson 06
+def _ferrari_cases() -> list:
+    from . import metrics
+
+    rng = np.random.default_rng(106)
+    P = rng.normal(size=(3, 3)).round(3)
+    N = (-P + 0.3 * rng.normal(size=(3, 3))).round(3)
+
+    def value(args, expected):
+        return lambda fn: bool(np.isclose(float(fn(*args)), expected, rtol=1e-6, atol=1e-9))
+
+    pair = (np.array([[1.0, 0], [-1.0, 0]]), np.array([[-0.05, 0], [0.05, 0]]))
+    return [
+        Case("fc/closed-form", "planar antipodal pair", (), "epsilon is the distance from the origin to the nearest facet of the hull of the edge wrenches",
+             judge=value((*pair, 1.0, 0.05), 1 / np.sqrt(3.0))),
+        Case("fc/torque-scale", "torque scale 0.1 m", (), "divide every torque by torque_scale before taking the hull",
+             judge=value((*pair, 1.0, 0.1), 1 / np.sqrt(1 + 1 + 4.0))),
+        Case("fc/outside", "not force closure", (), "outside force closure the origin is not inside the hull: epsilon is 0, not negative",
+             judge=value((*pair, 0.0, 0.05), 0.0)),
+        Case("fc/spatial", "", (N, P, 0.8, 1.0), "spatial case: 8 pyramid edges of unit normal force per contact, 6-D hull",
+             kind="scalar", hidden=True, reference=lambda: metrics.ferrari_canny(N, P, 0.8, "L1", 8, 1.0)),
+    ]
+
+
+def check_ferrari_canny(fn) -> CheckResult:
+    """Check ``fn(forces, points, mu, torque_scale)`` -> L1 Ferrari-Canny epsilon, 8 edges in 3-D (lesson 06)."""
+    cases = _ferrari_cases()
+    result = run_check("check_ferrari_canny", lambda: fn, [c for c in cases if not c.hidden])
+    result.rows += run_check("", fn, [c for c in cases if c.hidden]).rows
+    return result
+
+
 # ----------------------------------------------------------------------------- knowledge checks
 QUIZZES = {
     "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
@@ -1019,6 +1052,14 @@ QUIZZES = {
     "10.2": ("Asked to rotate 180 degrees about its optical axis, IBVS with the current interaction matrix...",
              {"a": "rotates in place", "b": "retreats along the optical axis instead of rotating", "c": "rotates the wrong way and stops"},
              "The features move on straight lines through the image centre, which a pure backward translation produces: the camera runs away (Chaumette 1998)."),
+    "06.1": ("A grasp has a large minimum singular value of its grasp map. Is it in force closure?",
+             {"a": "yes, always", "b": "not necessarily: the grasp map ignores that contacts can only push and friction is bounded",
+              "c": "never"},
+             "sigma_min measures how well contact forces map to wrenches if any force were allowed; closure needs the cones."),
+    "06.2": ("Why can Ferrari-Canny epsilon change when the object is described in millimetres instead of metres?",
+             {"a": "it cannot", "b": "torques scale with length, so without a torque scale the force-torque balance changes",
+              "c": "qhull is not scale invariant"},
+             "Forces and torques have different units; dividing torques by a length (torque_scale) makes epsilon unit-consistent."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -1070,6 +1111,8 @@ QUIZ_ANSWERS = {
     '09.2': '935f84b9e3848ef297f4151a',
     '10.1': '0053bb3b9aae0fc8a5345314',
     '10.2': '2987c49b0cac6912d23fb0af',
+    '06.1': '16179b129aeaa244953c62fe',
+    '06.2': '98d39850d4edce5cd324daba',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
 
@@ -1094,6 +1137,7 @@ ALL_CASES = {
     "check_contact_metrics": _contact_metric_cases,
     "check_interaction_matrix": _interaction_cases,
     "check_ibvs_step": _ibvs_cases,
+    "check_ferrari_canny": _ferrari_cases,
 }
 
 

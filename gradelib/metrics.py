@@ -19,7 +19,8 @@ Definitions used here (each is one of several in the literature; the lesson comp
   volume (up to the unit ball's constant) of the wrenches produced by unit-norm stacked contact
   forces; the isotropy index ``sigma_min / sigma_max``.
 * **Soft fingers**: a contact transmits ``(f_x, f_y, f_z)`` in its frame and a torsional moment
-  ``tau`` about the normal, with ``||(f_x, f_y)|| <= mu f_z`` and ``|tau| <= gamma f_z``.
+  ``tau`` about the normal, with ``||(f_x, f_y)|| <= mu f_z`` and ``|tau| <= gamma f_z``; ``gamma``
+  is a length (metres), roughly the radius of the contact patch times its friction.
 """
 
 from __future__ import annotations

@@ -532,3 +532,27 @@ def test_model_check_accepts_a_separate_softmax_layer():
     mu = L.Dense(1, use_bias=False, name="mu")(p)
     model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
     assert checks.check_model(lambda: model).score == 4
+
+
+# ---------------------------------------------------------------- lesson 06
+from gradelib import metrics  # noqa: E402
+
+
+def test_ferrari_canny_check_and_mistakes():
+    ref = lambda f, p, mu, rho: metrics.ferrari_canny(f, p, mu, "L1", 8, rho)  # noqa: E731
+    assert checks.check_ferrari_canny(ref).score == 4
+    no_scale = lambda f, p, mu, rho: metrics.ferrari_canny(f, p, mu, "L1", 8, 1.0)  # noqa: E731
+    assert failed_with(checks.check_ferrari_canny(no_scale), "torque scale 0.1 m", "divide every torque")
+
+    def signed(f, p, mu, rho):  # returns the (negative) signed distance outside closure
+        W = metrics.edge_wrenches(f, p, mu, 8, rho).reshape(-1, 3 if np.shape(f)[1] == 2 else 6)
+        from scipy.spatial import ConvexHull
+
+        try:
+            return float((-ConvexHull(W).equations[:, -1]).min())
+        except Exception:
+            return -1.0
+
+    assert failed_with(checks.check_ferrari_canny(signed), "not force closure", "not negative")
+    centroid = lambda f, p, mu, rho: float(np.linalg.norm(metrics.edge_wrenches(f, p, mu, 8, rho).reshape(-1, np.shape(f)[1] + 1 if np.shape(f)[1] == 2 else 6).mean(axis=0)))  # noqa: E731
+    assert failed_with(checks.check_ferrari_canny(centroid), "planar antipodal pair", "nearest facet")

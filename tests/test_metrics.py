@@ -85,13 +85,14 @@ def test_soft_finger_basis_adds_torsion_about_the_normal():
 def test_gravity_resistance_closed_forms():
     n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
     p = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
-    m, mu, gamma = 0.25, 0.5, 0.1
+    m, mu = 0.25, 0.5
     W = 9.81 * m
     assert gravity_resistance(n, p, mu, m, [0, 0, 0]) == pytest.approx(W / (2 * mu), rel=1e-5)
-    off = [0.0, 0.01, 0.0]  # off the jaw axis: torque about it
-    assert gravity_resistance(n, p, mu, m, off) == np.inf  # hard fingers cannot
-    expected = max(W / (2 * mu), W * 0.01 / (2 * gamma))
-    assert gravity_resistance(n, p, mu, m, off, gamma=gamma, soft=True) == pytest.approx(expected, rel=1e-4)
+    for d, gamma in [(0.01, 0.1), (0.02, 0.005), (0.03, 0.002)]:  # both branches of the max
+        off = [0.0, d, 0.0]  # off the jaw axis: torque W d about it
+        assert gravity_resistance(n, p, mu, m, off) == np.inf  # hard fingers cannot
+        expected = max(W / (2 * mu), W * d / (2 * gamma))
+        assert gravity_resistance(n, p, mu, m, off, gamma=gamma, soft=True) == pytest.approx(expected, rel=1e-4)
 
 
 def test_two_contact_soft():

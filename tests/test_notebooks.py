@@ -17,6 +17,7 @@ EXPECTED = [
     "03_force_closure",
     "04_grasp_force_optimization",
     "05_learning_intuitive_physics",
+    "06_grasp_quality_metrics",
     "09_force_and_impedance_control",
     "10_visual_servoing",
 ]
