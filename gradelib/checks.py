@@ -272,6 +272,13 @@ def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
     return result
 
 
+def _run_split(title: str, cases: list, visible_fn: Callable, hidden_fn: Callable) -> CheckResult:
+    """Visible cases judged on ``visible_fn``'s result, hidden ones on ``hidden_fn``'s (one table)."""
+    result = run_check(title, visible_fn, [c for c in cases if not c.hidden])
+    result.rows += run_check("", hidden_fn, [c for c in cases if c.hidden]).rows
+    return result
+
+
 # ----------------------------------------------------------------------------- lesson 01
 def _wrench_cases() -> list:
     rng = np.random.default_rng(101)
@@ -607,17 +614,11 @@ def check_canonical_form(fn) -> CheckResult:
     The result may be a :class:`gradelib.socp.SOCPData`, a dict or a tuple
     ``(h, A, b, c, d, F, g)`` with lists ``A, b, c, d`` over the cones (lesson 04, exercise 2).
     """
-    cases = _canonical_cases()
-
     def solved(*args):
         value = _solved_objective(_as_socp_data(fn(*args)))
         return np.nan if value is None else value
 
-    visible = [c for c in cases if not c.hidden]
-    hidden = [c for c in cases if c.hidden]
-    result = run_check("check_canonical_form", fn, visible)
-    result.rows += run_check("", solved, hidden).rows
-    return result
+    return _run_split("check_canonical_form", _canonical_cases(), fn, solved)
 
 
 def _optimization_cases() -> list:
@@ -652,13 +653,8 @@ def _optimization_cases() -> list:
 @_recorded
 def check_grasp_optimization(fn) -> CheckResult:
     """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> (M, d) forces (lesson 04)."""
-    cases = _optimization_cases()
-    visible = [c for c in cases if not c.hidden]
-    hidden = [c for c in cases if c.hidden]
-    result = run_check("check_grasp_optimization", fn, visible)
     largest = lambda *args: float(np.linalg.norm(np.asarray(fn(*args), float), axis=1).max())  # noqa: E731
-    result.rows += run_check("", largest, hidden).rows
-    return result
+    return _run_split("check_grasp_optimization", _optimization_cases(), fn, largest)
 
 
 def _precompute_cases() -> list:
@@ -885,11 +881,7 @@ def _contact_metric_cases() -> list:
 
 def check_contact_metrics(fn) -> CheckResult:
     """Check ``fn(M_d, B_d, K_d, k_e, x_d, x_e)`` -> ``(zeta, w_n, f_ss)`` (lesson 09)."""
-    cases = _contact_metric_cases()
-    visible = [c for c in cases if not c.hidden]
-    result = run_check("check_contact_metrics", lambda: fn, visible)
-    result.rows += run_check("", lambda *args: fn(*args)[2], [c for c in cases if c.hidden]).rows
-    return result
+    return _run_split("check_contact_metrics", _contact_metric_cases(), lambda: fn, lambda *args: fn(*args)[2])
 
 
 # ----------------------------------------------------------------------------- lesson 10
@@ -916,11 +908,7 @@ def _interaction_cases() -> list:
 
 def check_interaction_matrix(fn) -> CheckResult:
     """Check ``fn(x, y, Z)`` -> the (2, 6) interaction matrix in normalised coordinates (lesson 10)."""
-    cases = _interaction_cases()
-    visible = [c for c in cases if not c.hidden]
-    result = run_check("check_interaction_matrix", lambda: fn, visible)
-    result.rows += run_check("", fn, [c for c in cases if c.hidden]).rows
-    return result
+    return _run_split("check_interaction_matrix", _interaction_cases(), lambda: fn, fn)
 
 
 def _ibvs_cases() -> list:
@@ -994,10 +982,7 @@ def _ferrari_cases() -> list:
 
 def check_ferrari_canny(fn) -> CheckResult:
     """Check ``fn(forces, points, mu, torque_scale)`` -> L1 Ferrari-Canny epsilon, 8 edges in 3-D (lesson 06)."""
-    cases = _ferrari_cases()
-    result = run_check("check_ferrari_canny", lambda: fn, [c for c in cases if not c.hidden])
-    result.rows += run_check("", fn, [c for c in cases if c.hidden]).rows
-    return result
+    return _run_split("check_ferrari_canny", _ferrari_cases(), lambda: fn, fn)
 
 
 # ----------------------------------------------------------------------------- knowledge checks
