@@ -76,6 +76,15 @@ def main(argv=None):
                      "seconds_vectorised": t_vec, "speedup": t_loop / t_vec, "eps_L1": e1, "eps_Linf": einf,
                      "ms_eps_L1": 1e3 * t_e1, "ms_eps_Linf": 1e3 * t_einf})
     speed = float(np.median([r["speedup"] for r in rows]))
+    from gradelib.planning import course_objects, sample_mesh_grasps
+
+    sampler = {}
+    for name, mesh in course_objects().items():
+        n = 100 if args.smoke else 2000
+        t0 = time.perf_counter()
+        contacts, _ = sample_mesh_grasps(mesh, n, width=(0.0, 0.075), seed=0)
+        dt = time.perf_counter() - t0
+        sampler[name] = {"samples": n, "candidates": int(len(contacts)), "candidates_per_second": len(contacts) / dt}
     lines = [f"# Robust force closure and epsilon ({grasps} grasps, {samples} samples each)", "", f"Baseline: {BASELINE}.", "",
              "| grasp | P loop | P vectorised (95% CI) | loop s | vectorised s | speed-up | eps L1 (ms) | eps Linf (ms) |",
              "|---|---|---|---|---|---|---|---|"]
@@ -83,9 +92,11 @@ def main(argv=None):
         lines.append(f"| {r['grasp']} | {r['p_loop']:.3f} | {r['p_vectorised']:.3f} ({r['ci'][0]:.3f}-{r['ci'][1]:.3f}) | {r['seconds_loop']:.2f} | "
                      f"{r['seconds_vectorised']:.3f} | {r['speedup']:.0f}x | {r['eps_L1']:.3f} ({r['ms_eps_L1']:.1f}) | {r['eps_Linf']:.3f} ({r['ms_eps_Linf']:.1f}) |")
     lines += ["", f"Median speed-up of the vectorised estimate: {speed:.0f}x (the two use different random draws; their "
-              "estimates agree within sampling error)."]
+              "estimates agree within sampling error).", "",
+              "Mesh grasp sampler (ray casting, opening 0-75 mm): " + ", ".join(
+                  f"{k} {v['candidates_per_second']:.0f}/s" for k, v in sampler.items()) + " candidates per second."]
     markdown = "\n".join(lines) + "\n"
-    path = write_results("metrics", {"baseline": BASELINE, "samples": samples, "grasps": rows, "median_speedup": speed}, args.smoke, markdown)
+    path = write_results("metrics", {"baseline": BASELINE, "samples": samples, "grasps": rows, "median_speedup": speed, "mesh_sampler": sampler}, args.smoke, markdown)
     print(markdown)
     print(f"written: {path}")
 

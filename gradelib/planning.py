@@ -13,7 +13,7 @@ import numpy as np
 
 from .validation import as_vectors
 
-__all__ = ["grasp_frame", "rotation_angle"]
+__all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "sample_mesh_grasps", "rank_grasps"]
 
 
 def grasp_frame(c1, c2, com) -> np.ndarray:
@@ -53,3 +53,99 @@ def rotation_angle(R1, R2) -> float:
     """Angle (radians) of the rotation ``R1^T R2``."""
     c = (np.trace(np.asarray(R1).T @ np.asarray(R2)) - 1) / 2
     return float(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+# ----------------------------------------------------------------------------- objects
+def _revolve(profile, sections=48):
+    """Solid of revolution about z from a (r, z) profile that starts and ends on the axis."""
+    import trimesh
+
+    mesh = trimesh.creation.revolve(np.asarray(profile, float), sections=sections)
+    mesh.fix_normals()
+    return mesh
+
+
+def course_objects() -> dict:
+    """The procedural objects of lesson 07 (metres, watertight trimesh meshes, density 1000 kg/m^3).
+
+    ``pawn`` (a chess pawn as a solid of revolution), ``nozzle`` (a tapered tube-like spout),
+    ``gear`` (an extruded 12-tooth gear), ``box`` and ``cylinder``.
+    """
+    import trimesh
+    from shapely.geometry import Polygon
+
+    pawn = _revolve([[0, 0], [0.022, 0], [0.022, 0.006], [0.016, 0.012], [0.009, 0.03], [0.007, 0.045],
+                     [0.012, 0.05], [0.008, 0.055], [0.011, 0.065], [0.009, 0.075], [0.0, 0.078]])
+    nozzle = _revolve([[0, 0], [0.018, 0], [0.018, 0.03], [0.01, 0.06], [0.006, 0.09], [0.0, 0.09]])
+    teeth, r_in, r_out = 12, 0.025, 0.031
+    angles = np.linspace(0, 2 * np.pi, 4 * teeth, endpoint=False)
+    radii = np.where((np.arange(4 * teeth) // 2) % 2 == 0, r_in, r_out)
+    gear = trimesh.creation.extrude_polygon(Polygon(np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)), 0.015)
+    objects = {"pawn": pawn, "nozzle": nozzle, "gear": gear,
+               "box": trimesh.creation.box((0.05, 0.03, 0.08)), "cylinder": trimesh.creation.cylinder(0.02, 0.1, sections=64)}
+    for mesh in objects.values():
+        mesh.density = 1000.0
+    return objects
+
+
+def load_mesh(path):
+    """Load a user mesh file (any format trimesh reads) as one triangle mesh; errors name the file."""
+    import trimesh
+
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as exc:
+        raise ValueError(f"could not read a mesh from {path}: {exc}") from None
+    if len(mesh.faces) == 0:
+        raise ValueError(f"{path} holds no triangles")
+    return mesh
+
+
+# ----------------------------------------------------------------------------- candidates
+def sample_mesh_grasps(mesh, count: int = 200, width=(0.0, 0.075), table_z=None, clearance: float = 0.01, seed: int = 0):
+    """Parallel-jaw grasp candidates on a mesh by ray casting through the object.
+
+    Samples ``count`` surface points; from each, a ray along the inward normal finds where it leaves
+    the object, the second contact. Pairs are kept when their distance is inside ``width`` (the
+    gripper's opening range, metres) and, with ``table_z``, both contacts are at least
+    ``clearance`` above the table.
+
+    Returns ``(contacts (K, 2, 3), outward_normals (K, 2, 3))`` (mesh normals point outward; flip
+    them before handing contacts to :mod:`gradelib.closure` or :mod:`gradelib.metrics`).
+    """
+    import trimesh
+
+    if int(count) != count or count < 1:
+        raise ValueError(f"count must be a positive integer, got {count!r}")
+    lo, hi = (float(w) for w in width)
+    if not 0 <= lo < hi:
+        raise ValueError(f"width must be (min, max) with 0 <= min < max, got {width!r}")
+    points, faces = trimesh.sample.sample_surface(mesh, int(count), seed=seed)
+    n1 = mesh.face_normals[faces]
+    origins = points - 1e-6 * n1
+    hits, ray_index, tri = mesh.ray.intersects_location(origins, -n1, multiple_hits=True)
+    contacts, normals = [], []
+    for i in range(len(points)):
+        sel = np.flatnonzero(ray_index == i)
+        if sel.size == 0:
+            continue
+        dist = np.linalg.norm(hits[sel] - points[i], axis=1)
+        ok = dist > 1e-5
+        if not ok.any():
+            continue
+        j = sel[ok][np.argmin(dist[ok])]  # the first exit along the ray
+        q, n2 = hits[j], mesh.face_normals[tri[j]]
+        w = np.linalg.norm(q - points[i])
+        if not lo <= w <= hi:
+            continue
+        if table_z is not None and min(points[i][2], q[2]) < table_z + clearance:
+            continue
+        contacts.append([points[i], q])
+        normals.append([n1[i], n2])
+    return np.array(contacts).reshape(-1, 2, 3), np.array(normals).reshape(-1, 2, 3)
+
+
+def rank_grasps(contacts, normals, metric) -> np.ndarray:
+    """Indices of the candidates sorted by ``metric(contacts_k, outward_normals_k)``, best first."""
+    scores = np.array([metric(c, n) for c, n in zip(contacts, normals)], float)
+    return np.argsort(-scores, kind="stable")

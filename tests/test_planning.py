@@ -43,3 +43,53 @@ def test_lab_poses_share_origin_and_jaw_axis_with_grasp_frame():
             ours, lab = grasp_frame(c1, c2, [0, 0, 0]), z["tip_poses"][g]
             assert np.linalg.norm(ours[:3, 3] - lab[:3, 3]) < 1e-3
             assert abs(ours[:3, 1] @ lab[:3, 1]) > 0.999
+
+
+from gradelib.planning import course_objects, load_mesh, rank_grasps, sample_mesh_grasps  # noqa: E402
+
+
+def test_course_objects_are_watertight_with_mass():
+    for name, mesh in course_objects().items():
+        assert mesh.is_watertight and mesh.mass > 0, name
+
+
+def test_box_candidates_are_the_known_antipodal_pairs():
+    box = course_objects()["box"]  # 0.05 x 0.03 x 0.08 m
+    contacts, normals = sample_mesh_grasps(box, 300, width=(0.0, 0.075), seed=1)
+    assert len(contacts) > 150
+    widths = np.linalg.norm(contacts[:, 1] - contacts[:, 0], axis=1)
+    assert np.all(np.isclose(widths, 0.05, atol=1e-6) | np.isclose(widths, 0.03, atol=1e-6))  # 0.08 is too wide
+    np.testing.assert_allclose(normals[:, 1], -normals[:, 0], atol=1e-9)  # opposite faces
+    u = (contacts[:, 1] - contacts[:, 0]) / widths[:, None]
+    np.testing.assert_allclose(u, -normals[:, 0], atol=1e-9)  # the line runs along the normal
+
+
+def test_cylinder_side_candidates_pass_through_the_axis():
+    cyl = course_objects()["cylinder"]  # radius 0.02, height 0.1
+    contacts, normals = sample_mesh_grasps(cyl, 300, width=(0.0, 0.075), seed=2)
+    widths = np.linalg.norm(contacts[:, 1] - contacts[:, 0], axis=1)
+    assert np.all(widths < 0.0401) and len(contacts) > 100  # caps (0.1 m apart) excluded
+    mid = contacts.mean(axis=1)
+    assert np.abs(np.linalg.norm(mid[:, :2], axis=1)).max() < 2e-3  # midpoints near the axis (64-gon)
+
+
+def test_table_clearance_and_ranking():
+    box = course_objects()["box"]
+    contacts, normals = sample_mesh_grasps(box, 300, width=(0.0, 0.075), table_z=-0.04, clearance=0.01, seed=3)
+    assert np.all(contacts[..., 2] >= -0.03 - 1e-9)
+    order = rank_grasps(contacts, normals, lambda c, n: -abs(c[:, 2].mean()))  # prefer grasps at mid-height
+    assert abs(contacts[order[0], :, 2].mean()) <= abs(contacts[order[-1], :, 2].mean())
+
+
+def test_bad_input_and_user_meshes(tmp_path):
+    box = course_objects()["box"]
+    with pytest.raises(ValueError, match="width must be"):
+        sample_mesh_grasps(box, 10, width=(0.1, 0.05))
+    with pytest.raises(ValueError, match="count must be"):
+        sample_mesh_grasps(box, 0)
+    path = tmp_path / "box.stl"
+    box.export(path)
+    assert len(load_mesh(path).faces) == len(box.faces)
+    (tmp_path / "bad.stl").write_text("not a mesh")
+    with pytest.raises(ValueError, match="bad.stl"):
+        load_mesh(tmp_path / "bad.stl")
