@@ -58,6 +58,7 @@ __all__ = [
     "check_interaction_matrix",
     "check_ibvs_step",
     "check_ferrari_canny",
+    "check_grasp_frame",
     "quiz",
     "TRIANGLE",
     "CUBE7",
@@ -985,6 +986,46 @@ def check_ferrari_canny(fn) -> CheckResult:
     return _run_split("check_ferrari_canny", _ferrari_cases(), lambda: fn, fn)
 
 
+# ----------------------------------------------------------------------------- lesson 07
+def _grasp_frame_cases() -> list:
+    from . import planning
+
+    rng = np.random.default_rng(107)
+    c1, c2, com = rng.normal(size=(3, 3)).round(3)
+
+    def frame(args, part, hint_value):
+        def judge(fn):
+            X = np.asarray(fn(*args), float)
+            ref = planning.grasp_frame(*args)
+            if X.shape != (4, 4):
+                return False
+            if part == "origin":
+                return bool(np.allclose(X[:3, 3], ref[:3, 3]))
+            if part == "y":
+                return bool(np.allclose(X[:3, 1], ref[:3, 1]))
+            if part == "z":
+                return bool(np.allclose(X[:3, 2], ref[:3, 2]))
+            return bool(np.allclose(X, ref) and np.isclose(np.linalg.det(X[:3, :3]), 1.0))
+
+        return judge
+
+    simple = (np.array([0.0, -0.02, 0.05]), np.array([0.0, 0.02, 0.05]), np.zeros(3))
+    return [
+        Case("frame/origin", "origin at the midpoint", (), "the frame's origin is the midpoint of the two contacts", judge=frame(simple, "origin", None)),
+        Case("frame/y", "y along the contact line", (), "y = (c2 - c1) / |c2 - c1|, from the first contact to the second", judge=frame(simple, "y", None)),
+        Case("frame/z", "z toward the centre of mass", (), "z points from the midpoint toward the centre of mass, with its y component removed",
+             judge=frame((c1, c2, com), "z", None)),
+        Case("frame/full", "a right-handed rotation", (), "x = y cross z (not z cross y): the rotation must have determinant +1",
+             judge=frame((c1, c2, com), "full", None)),
+    ]
+
+
+@_recorded
+def check_grasp_frame(fn) -> CheckResult:
+    """Check ``fn(c1, c2, com)`` -> the 4x4 parallel-jaw grasp frame (lesson 07)."""
+    return run_check("check_grasp_frame", lambda: fn, _grasp_frame_cases())
+
+
 # ----------------------------------------------------------------------------- knowledge checks
 QUIZZES = {
     "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
@@ -1045,6 +1086,10 @@ QUIZZES = {
              {"a": "it cannot", "b": "torques scale with length, so without a torque scale the force-torque balance changes",
               "c": "qhull is not scale invariant"},
              "Forces and torques have different units; dividing torques by a length (torque_scale) makes epsilon unit-consistent."),
+    "07.1": ("Why flip mesh normals before computing closure or metrics?",
+             {"a": "meshes store inward normals", "b": "mesh normals point outward; the course's contact normals point into the object",
+              "c": "it does not matter"},
+             "Forces act on the object along the inward normal; a mesh's face normals point out of the solid."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -1098,6 +1143,7 @@ QUIZ_ANSWERS = {
     '10.2': '2987c49b0cac6912d23fb0af',
     '06.1': '16179b129aeaa244953c62fe',
     '06.2': '98d39850d4edce5cd324daba',
+    '07.1': '89c2345c5f26c3490be3056a',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
 
@@ -1123,6 +1169,7 @@ ALL_CASES = {
     "check_interaction_matrix": _interaction_cases,
     "check_ibvs_step": _ibvs_cases,
     "check_ferrari_canny": _ferrari_cases,
+    "check_grasp_frame": _grasp_frame_cases,
 }
 
 

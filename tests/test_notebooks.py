@@ -18,6 +18,7 @@ EXPECTED = [
     "04_grasp_force_optimization",
     "05_learning_intuitive_physics",
     "06_grasp_quality_metrics",
+    "07_grasp_planning_on_meshes",
     "09_force_and_impedance_control",
     "10_visual_servoing",
 ]
