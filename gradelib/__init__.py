@@ -13,7 +13,7 @@ module                 concept                                      lesson
 ``phys101``            ramp data: real layout, synthetic scenes      05
 ``physics``            physics net and baseline (TensorFlow, lazy)   05
 ``metrics``            Ferrari-Canny, grasp matrix, gravity, robust  06
-``planning``           parallel-jaw grasp frame                      06-07
+``planning``           objects, mesh and point-cloud candidates      07-08
 ``control``            impedance/admittance/force/hybrid, slip       09
 ``servo``              interaction matrix, IBVS, PBVS                10
 ``plotting``           course style, ``save_figure`` to figures/     all

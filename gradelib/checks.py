@@ -59,6 +59,7 @@ __all__ = [
     "check_ibvs_step",
     "check_ferrari_canny",
     "check_grasp_frame",
+    "check_antipodal",
     "quiz",
     "TRIANGLE",
     "CUBE7",
@@ -1026,6 +1027,31 @@ def check_grasp_frame(fn) -> CheckResult:
     return run_check("check_grasp_frame", lambda: fn, _grasp_frame_cases())
 
 
+# ----------------------------------------------------------------------------- lesson 08
+def _antipodal_cases() -> list:
+    def verdict(args, expected):
+        return lambda fn: bool(fn(*args)) == expected
+
+    a = np.deg2rad(20.0)
+    side = ([-0.02, 0, 0], [0.02, 0, 0])
+    return [
+        Case("anti/box", "opposite box faces", (), "use inward normals: -n_out . u > cos(atan mu) at the first contact",
+             judge=verdict((*side, [-1, 0, 0], [1, 0, 0], 0.3), True)),
+        Case("anti/outward", "normals pointing at each other", (), "outward normals that point toward each other mean the line leaves the object: not antipodal",
+             judge=verdict((*side, [1, 0, 0], [-1, 0, 0], 0.3), False)),
+        Case("anti/cone", "20 degrees off, mu = 0.3", (), "the cone half-angle is atan(mu) = 16.7 deg here, not a fixed 60 deg",
+             judge=verdict((*side, [-np.cos(a), np.sin(a), 0], [1, 0, 0], 0.3), False)),
+        Case("anti/inside", "20 degrees off, mu = 0.5", (), "atan(0.5) = 26.6 deg: 20 deg is inside the cone",
+             judge=verdict((*side, [-np.cos(a), np.sin(a), 0], [1, 0, 0], 0.5), True)),
+    ]
+
+
+@_recorded
+def check_antipodal(fn) -> CheckResult:
+    """Check ``fn(p1, p2, n1_out, n2_out, mu)`` -> bool, the antipodal test with outward normals (lesson 08)."""
+    return run_check("check_antipodal", lambda: fn, _antipodal_cases())
+
+
 # ----------------------------------------------------------------------------- knowledge checks
 QUIZZES = {
     "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
@@ -1090,6 +1116,10 @@ QUIZZES = {
              {"a": "meshes store inward normals", "b": "mesh normals point outward; the course's contact normals point into the object",
               "c": "it does not matter"},
              "Forces act on the object along the inward normal; a mesh's face normals point out of the solid."),
+    "08.1": ("PCA gives a point cloud's normals up to sign. How does this lesson fix the sign?",
+             {"a": "it doesn't need to", "b": "it flips each normal to point away from an interior point (the centroid)",
+              "c": "it takes the sign from the friction coefficient"},
+             "An eigenvector has no preferred sign; orienting away from an interior point (or toward the sensor) makes normals outward."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -1144,6 +1174,7 @@ QUIZ_ANSWERS = {
     '06.1': '16179b129aeaa244953c62fe',
     '06.2': '98d39850d4edce5cd324daba',
     '07.1': '89c2345c5f26c3490be3056a',
+    '08.1': '7b747521d2ebfe232c8b8d8b',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
 
@@ -1170,6 +1201,7 @@ ALL_CASES = {
     "check_ibvs_step": _ibvs_cases,
     "check_ferrari_canny": _ferrari_cases,
     "check_grasp_frame": _grasp_frame_cases,
+    "check_antipodal": _antipodal_cases,
 }
 
 

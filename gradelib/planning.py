@@ -13,7 +13,8 @@ import numpy as np
 
 from .validation import as_vectors
 
-__all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "sample_mesh_grasps", "rank_grasps"]
+__all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "sample_mesh_grasps", "rank_grasps",
+           "estimate_normals", "antipodal_pairs", "accessible"]
 
 
 def grasp_frame(c1, c2, com) -> np.ndarray:
@@ -149,3 +150,94 @@ def rank_grasps(contacts, normals, metric) -> np.ndarray:
     """Indices of the candidates sorted by ``metric(contacts_k, outward_normals_k)``, best first."""
     scores = np.array([metric(c, n) for c, n in zip(contacts, normals)], float)
     return np.argsort(-scores, kind="stable")
+
+
+# ----------------------------------------------------------------------------- point clouds
+def estimate_normals(points, k: int = 16, interior=None) -> np.ndarray:
+    """Outward unit normals of a point cloud by local PCA over the ``k`` nearest neighbours.
+
+    The normal of each point is the direction of least variance of its neighbourhood (the
+    eigenvector of the smallest eigenvalue of the local covariance); PCA leaves its sign open, so
+    each normal is flipped to point away from ``interior`` (default: the cloud's centroid), which
+    is right for convex-ish objects seen from all sides.
+    """
+    from scipy.spatial import cKDTree
+
+    points = as_vectors(points, "points", dims=(3,), ndim=2)
+    if int(k) != k or not 3 <= k <= len(points):
+        raise ValueError(f"k must be an integer between 3 and the number of points, got {k!r}")
+    _, idx = cKDTree(points).query(points, k=int(k))
+    nb = points[idx] - points[idx].mean(axis=1, keepdims=True)  # (N, k, 3)
+    cov = np.einsum("nki,nkj->nij", nb, nb)
+    _, vecs = np.linalg.eigh(cov)
+    normals = vecs[:, :, 0]
+    centre = points.mean(axis=0) if interior is None else as_vectors(interior, "interior", dims=(3,), ndim=1)
+    flip = np.sum(normals * (points - centre), axis=1) < 0
+    normals[flip] *= -1
+    return normals
+
+
+def antipodal_pairs(points, outward_normals, mu: float, width=(0.0, 0.075), count: int = 500, seed: int = 0):
+    """Antipodal parallel-jaw contact pairs from a point cloud with outward normals.
+
+    A pair ``(i, j)`` squeezed by the jaws is antipodal when the line from ``p_i`` to ``p_j`` lies
+    strictly inside both friction cones: with inward normals ``n = -outward`` and ``u`` the unit
+    vector from ``p_i`` to ``p_j``, ``n_i . u > cos(atan mu)`` and ``n_j . (-u) > cos(atan mu)``.
+    Samples ``count`` first contacts at random and tests every partner within the opening range.
+
+    Returns index pairs (K, 2), each unordered pair once.
+    """
+    from scipy.spatial import cKDTree
+
+    points = as_vectors(points, "points", dims=(3,), ndim=2)
+    n_in = -as_vectors(outward_normals, "outward_normals", dims=(3,), ndim=2)
+    n_in /= np.linalg.norm(n_in, axis=1, keepdims=True)
+    lo, hi = (float(w) for w in width)
+    limit = 1.0 / np.sqrt(1.0 + float(mu) ** 2)
+    rng = np.random.default_rng(seed)
+    tree = cKDTree(points)
+    found = set()
+    for i in rng.choice(len(points), size=min(int(count), len(points)), replace=False):
+        js = np.array(tree.query_ball_point(points[i], hi), dtype=int)
+        if js.size == 0:
+            continue
+        d = points[js] - points[i]
+        dist = np.linalg.norm(d, axis=1)
+        keep = dist >= max(lo, 1e-9)
+        js, d, dist = js[keep], d[keep], dist[keep]
+        u = d / dist[:, None]
+        ok = (u @ n_in[i] > limit) & (np.sum(n_in[js] * -u, axis=1) > limit)
+        for j in js[ok]:
+            found.add((min(i, j), max(i, j)))
+    return np.array(sorted(found), dtype=int).reshape(-1, 2)
+
+
+def accessible(contacts, approach, cloud, finger_radius: float = 0.006, finger_length: float = 0.04,
+               workspace=None, exclude: float = 0.004, clearance: float = 0.001) -> bool:
+    """Can a parallel-jaw gripper reach these two contacts along ``approach`` without hitting the cloud?
+
+    Each finger is a cylinder of radius ``finger_radius`` whose axis runs through the point just
+    outside its contact (``finger_radius + clearance`` beyond it, away from the other contact),
+    swept back against the approach direction for ``finger_length``; any cloud point inside a swept
+    cylinder (beyond ``exclude`` behind the contact) blocks the grasp. With ``workspace = (lo, hi)``
+    (two 3-vectors) both contacts must also lie inside that box.
+    """
+    contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=2)
+    z = as_vectors(approach, "approach", dims=(3,), ndim=1)
+    z = z / np.linalg.norm(z)
+    cloud = as_vectors(cloud, "cloud", dims=(3,), ndim=2)
+    if workspace is not None:
+        lo, hi = (np.asarray(b, float) for b in workspace)
+        if np.any(contacts < lo) or np.any(contacts > hi):
+            return False
+    if contacts.shape != (2, 3):
+        raise ValueError(f"contacts must have shape (2, 3), got {contacts.shape}")
+    for c, other in ((contacts[0], contacts[1]), (contacts[1], contacts[0])):
+        out = (c - other) / np.linalg.norm(c - other)
+        rel = cloud - (c + (finger_radius + clearance) * out)
+        along = -(rel @ z)  # distance back along the approach (toward the gripper)
+        radial = np.linalg.norm(rel + along[:, None] * z, axis=1)
+        blocked = (along > exclude) & (along < finger_length) & (radial < finger_radius)
+        if blocked.any():
+            return False
+    return True

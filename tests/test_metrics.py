@@ -136,3 +136,26 @@ def test_edge_wrench_scaling_and_bad_input():
         edge_wrenches([[1, 0]], [[0, 2]], 0.5, torque_scale=0.0)
     with pytest.raises(ValueError, match="norm must be"):
         ferrari_canny([[1, 0]], [[0, 1]], 0.5, norm="L2")
+
+
+def test_metrics_invariant_under_rigid_motion_of_the_whole_grasp():
+    from gradelib.geometry import rotation_2d
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(3, 2))
+    N = -P + 0.3 * rng.normal(size=(3, 2))
+    R = rotation_2d(0.7)
+    for nrm in ("L1", "Linf"):  # planar cones are exact: any rotation about the torque origin
+        assert ferrari_canny(N @ R.T, P @ R.T, 0.6, nrm, torque_scale=1.0) == pytest.approx(ferrari_canny(N, P, 0.6, nrm, torque_scale=1.0), rel=1e-9)
+    P3 = rng.normal(size=(3, 3))
+    N3 = -P3 + 0.3 * rng.normal(size=(3, 3))
+    Q = Rotation.from_rotvec([0.3, -0.5, 0.9]).as_matrix()
+    a, b = grasp_matrix_measures(N3, P3), grasp_matrix_measures(N3 @ Q.T, P3 @ Q.T)
+    np.testing.assert_allclose(a["singular_values"], b["singular_values"], rtol=1e-9)
+    shift = np.array([0.1, -0.2, 0.05])  # moving the grasp and the centre of mass together changes nothing
+    n2 = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    p2 = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
+    g0 = gravity_resistance(n2, p2, 0.5, 0.2, [0, 0.004, 0], gamma=0.002, soft=True)
+    g1 = gravity_resistance(n2, p2 + shift, 0.5, 0.2, shift + [0, 0.004, 0], gamma=0.002, soft=True)
+    assert g0 == pytest.approx(g1, rel=1e-6)

@@ -19,6 +19,7 @@ EXPECTED = [
     "05_learning_intuitive_physics",
     "06_grasp_quality_metrics",
     "07_grasp_planning_on_meshes",
+    "08_antipodal_grasps_from_point_clouds",
     "09_force_and_impedance_control",
     "10_visual_servoing",
 ]

@@ -93,3 +93,49 @@ def test_bad_input_and_user_meshes(tmp_path):
     (tmp_path / "bad.stl").write_text("not a mesh")
     with pytest.raises(ValueError, match="bad.stl"):
         load_mesh(tmp_path / "bad.stl")
+
+
+from gradelib.planning import accessible, antipodal_pairs, estimate_normals  # noqa: E402
+
+
+def _cloud(mesh, n=2000, noise=0.0005, seed=0):
+    import trimesh
+
+    pts, faces = trimesh.sample.sample_surface(mesh, n, seed=seed)
+    return pts + noise * np.random.default_rng(seed).normal(size=pts.shape), mesh.face_normals[faces]
+
+
+def test_pca_normals_on_a_sphere_point_outward():
+    import trimesh
+
+    pts, _ = _cloud(trimesh.creation.icosphere(4, radius=0.03))
+    n = estimate_normals(pts, k=16)
+    radial = pts / np.linalg.norm(pts, axis=1, keepdims=True)
+    err = np.degrees(np.arccos(np.clip(np.sum(n * radial, axis=1), -1, 1)))
+    assert np.median(err) < 6 and np.all(np.sum(n * radial, axis=1) > 0)
+    with pytest.raises(ValueError, match="k must be"):
+        estimate_normals(pts, k=2)
+
+
+def test_antipodal_pairs_on_a_box_are_opposite_faces():
+    box = course_objects()["box"]
+    pts, true_normals = _cloud(box, 3000, noise=0.0)
+    pairs = antipodal_pairs(pts, true_normals, 0.2, width=(0.0, 0.075), count=400)
+    assert len(pairs) > 100
+    n1, n2 = true_normals[pairs[:, 0]], true_normals[pairs[:, 1]]
+    np.testing.assert_allclose(np.sum(n1 * n2, axis=1), -1.0, atol=1e-9)  # opposite faces only
+    u = pts[pairs[:, 1]] - pts[pairs[:, 0]]
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    assert np.all(np.abs(np.sum(u * n1, axis=1)) > 1 / np.sqrt(1 + 0.2**2))  # strictly inside the cones
+
+
+def test_accessibility_blocks_an_approach_through_the_table():
+    box = course_objects()["box"]
+    pts, _ = _cloud(box, 1000, noise=0.0)
+    table = np.stack(np.meshgrid(np.linspace(-0.1, 0.1, 41), np.linspace(-0.1, 0.1, 41)), -1).reshape(-1, 2)
+    table = np.c_[table, np.full(len(table), -0.045)]  # a table just under the box (bottom at -0.04)
+    cloud = np.vstack([pts, table])
+    contacts = np.array([[-0.025, 0.0, -0.035], [0.025, 0.0, -0.035]])  # low on the side faces
+    assert accessible(contacts, [0, 0, -1.0], cloud)  # from above: the fingers pass beside the box
+    assert not accessible(contacts, [0, 0, 1.0], cloud)  # from below: through the table
+    assert not accessible(contacts, [0, 0, -1.0], cloud, workspace=([-1, -1, 0.0], [1, 1, 1]))
