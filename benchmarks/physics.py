@@ -36,6 +36,15 @@ def fit(build, train, val, epochs):
     return model, history, seconds / epochs
 
 
+def validation_scores(phys, base, train, val) -> dict:
+    """Batch L2 error on the validation clips of both networks and of the constant predictors."""
+    scores = {"physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
+              "baseline": physics.batch_l2(val.accel, physics.predict(base, val))}
+    for name, by in (("best_constant_per_object", "object"), ("best_constant_per_material", "material"), ("mean_per_angle", "angle")):
+        scores[name] = physics.batch_l2(val.accel, phys101.constant_predictions(train, val, by))
+    return scores
+
+
 def epochs_to(history, target):
     hits = [i + 1 for i, v in enumerate(history["val_loss"]) if v <= target]
     return hits[0] if hits else None
@@ -57,14 +66,7 @@ def run_synthetic(epochs, smoke):
         "epochs": epochs,
         "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
         "epochs_to_1.5x_noise_floor": {"physics": epochs_to(h_phys, target), "baseline": epochs_to(h_base, target)},
-        "val_batch_l2": {
-            "physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
-            "baseline": physics.batch_l2(val.accel, physics.predict(base, val)),
-            "best_constant_per_object": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "object")),
-            "best_constant_per_material": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "material")),
-            "mean_per_angle": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "angle")),
-            "noise_floor": floor,
-        },
+        "val_batch_l2": {**validation_scores(phys, base, train, val), "noise_floor": floor},
         "mu_abs_error_per_material": np.abs(learned - data.info["mu"]).round(4).tolist(),
         "unseen_30deg_batch_l2": {"physics": e_phys, "baseline": e_base, "ratio_baseline_over_physics": e_base / e_phys},
     }
@@ -81,13 +83,7 @@ def run_real(epochs, smoke):
     return {
         "clips": len(data), "g_init": g0, "g_learned": float(phys.get_layer("a").get_weights()[0]),
         "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
-        "val_batch_l2": {
-            "physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
-            "baseline": physics.batch_l2(val.accel, physics.predict(base, val)),
-            "best_constant_per_object": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "object")),
-            "best_constant_per_material": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "material")),
-            "mean_per_angle": physics.batch_l2(val.accel, phys101.constant_predictions(train, val, "angle")),
-        },
+        "val_batch_l2": validation_scores(phys, base, train, val),
         "documented_in_sample_floors": {"per_object": 1.08, "per_material": 1.67, "per_angle": 3.73},
     }
 
