@@ -508,15 +508,12 @@ def ring_grasp(radius: float = 0.04):
 
 
 def _admissible(forces, normals, points, mu, w, tol=1e-5) -> bool:
+    """:func:`gradelib.socp.is_admissible` with a tolerance relative to the force and wrench sizes."""
     f = np.asarray(forces, float)
     if f.shape != np.shape(points):
         return False
-    residual = wrench(f, points).sum(axis=0) + w
-    n = np.asarray(normals, float) / np.linalg.norm(normals, axis=1, keepdims=True)
-    fn = np.sum(f * n, axis=1)
-    ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
     scale = 1.0 + np.abs(f).max() + np.abs(w).max()
-    return bool(np.abs(residual).max() <= tol * scale and np.all(ft <= mu * fn + tol * scale))
+    return socp.is_admissible(f, normals, points, mu, w, tol * scale)
 
 
 def _grasp_map_cases() -> list:

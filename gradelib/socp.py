@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import sparse
 
-from .geometry import contact_frame, cross_matrix
+from .geometry import contact_frame, cross_matrix, wrench
 from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
 
 __all__ = [
@@ -48,6 +48,7 @@ __all__ = [
     "grasp_optimization_cvxpy",
     "precompute_force_closure",
     "unit_wrenches",
+    "is_admissible",
 ]
 
 
@@ -355,6 +356,23 @@ def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext)
         raise InfeasibleGraspError("no contact forces in the friction cones balance wrench_ext", problem.status)
     x = np.concatenate([f.value, [s.value]])
     return _world_forces(x, normals)
+
+
+def is_admissible(forces, normals, points, friction_coeffs, wrench_ext, tol: float = 1e-6) -> bool:
+    """Do world-frame contact forces balance ``wrench_ext`` inside their friction cones?
+
+    Checked from first principles (no grasp map): ``|sum_i wrench(f_i, p_i) + w_ext| <= tol`` and
+    ``||f_t|| <= mu f_n + tol`` at every contact, with ``f_n`` along the inward normal. Used by the
+    lesson-04 cells and the exercise checks.
+    """
+    f = as_float_array(forces, "forces")
+    n = as_unit_vectors(normals, "normals", ndim=2)
+    points = as_vectors(points, "points", ndim=2)
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (n.shape[0],))
+    residual = wrench(f, points).sum(axis=0) + as_float_array(wrench_ext, "wrench_ext")
+    fn = np.sum(f * n, axis=1)
+    ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
+    return bool(np.abs(residual).max() <= tol and np.all(ft <= mus * fn + tol))
 
 
 def unit_wrenches(dim: int) -> np.ndarray:

@@ -191,3 +191,15 @@ def test_bad_input(args, match):
         grasp_optimization(*args)
     with pytest.raises(ValueError, match=match):
         socp_canonical_form(*args)
+
+
+def test_is_admissible_agrees_with_the_independent_check():
+    rng = np.random.default_rng(4)
+    n, p = closure_grasp(rng, 3, 3, 0.8)
+    w = rng.normal(size=6)
+    f = grasp_optimization(n, p, 0.8, w)
+    from gradelib.socp import is_admissible
+
+    assert is_admissible(f, n, p, 0.8, w)
+    assert not is_admissible(f, n, p, 0.8, -w)  # wrong wrench: equilibrium fails
+    assert not is_admissible(f, n, p, 0.1, w) or np.all(np.linalg.norm(f, axis=1) == 0)  # cones too narrow
