@@ -17,10 +17,19 @@ def failed_with(result, case_label, hint_fragment):
 
 
 def test_sealed_values_are_up_to_date():
+    """Hashes must match exactly; projections to 1e-8 (solver results differ in the last digits
+    depending on which problems the cached solver saw before; the checks compare to 1e-6)."""
     from gradelib import _sealed
 
-    path = _sealed.__file__
-    assert open(path).read() == checks.sealed_source(), "run: python -m gradelib.checks --regenerate"
+    fresh = {}
+    exec(checks.sealed_source(), fresh)
+    assert set(fresh["SEALED"]) == set(_sealed.SEALED), "run: python -m gradelib.checks --regenerate"
+    for key, value in fresh["SEALED"].items():
+        stored = _sealed.SEALED[key]
+        if "hash" in value:
+            assert stored == value, f"{key}: run python -m gradelib.checks --regenerate"
+        else:
+            assert stored["shape"] == value["shape"] and np.allclose(stored["proj"], value["proj"], rtol=0, atol=1e-8), key
 
 
 REFERENCE = {
