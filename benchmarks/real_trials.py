@@ -9,7 +9,7 @@ Metrics per grasp: soft-finger two-contact force closure, Ferrari-Canny (L1, sof
 gravity resistance (smallest largest normal force holding the weight, soft fingers; inf when
 impossible), robust force closure (Monte Carlo on the mesh: 2 mm position noise, friction
 multiplied by exp(N(0, 0.2^2))), the soft grasp map's minimum singular value, and the lever arm of
-the centre of mass about the jaw axis. Separation: Spearman rank correlation with the success
+gravity about the jaw axis (``gradelib.metrics.two_finger_metrics``). Separation: Spearman rank correlation with the success
 count, and ROC AUC over the 50 individual trials (a trial is positive when the lift succeeded;
 higher metric = predicted success; gravity resistance and lever arm are negated, lower is better).
 Baseline: the constant predictor (AUC 0.5). The lab's recorded gripper poses are compared with
@@ -29,39 +29,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
-from gradelib.metrics import ferrari_canny, gravity_resistance, robust_force_closure, soft_grasp_map, two_contact_soft  # noqa: E402
+from gradelib.metrics import roc_auc, two_finger_metrics  # noqa: E402
 from gradelib.planning import grasp_frame, rotation_angle  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 MU, GAMMA, MASS = 0.5, 0.1, 0.25
 BASELINE = "constant predictor (ROC AUC 0.5)"
-
-
-def auc(scores, labels):
-    """ROC AUC by the Mann-Whitney statistic, ties counted as 1/2."""
-    scores, labels = np.asarray(scores, float), np.asarray(labels, bool)
-    pos, neg = scores[labels], scores[~labels]
-    if len(pos) == 0 or len(neg) == 0:
-        return float("nan")
-    greater = (pos[:, None] > neg[None, :]).sum() + 0.5 * (pos[:, None] == neg[None, :]).sum()
-    return float(greater / (len(pos) * len(neg)))
-
-
-def grasp_metrics(mesh, contacts, outward, com, samples, seed):
-    inward = -outward / np.linalg.norm(outward, axis=1, keepdims=True)
-    rel = contacts - com  # torques about the centre of mass
-    radius = float(np.max(np.linalg.norm(mesh.vertices - com, axis=1)))
-    axis = (contacts[1] - contacts[0]) / np.linalg.norm(contacts[1] - contacts[0])
-    lever = float(np.linalg.norm(np.cross(com - contacts[0], axis)))
-    rfc = robust_force_closure(contacts, inward, MU, sigma_position=0.002, sigma_mu=0.2, samples=samples, gamma=GAMMA, mesh=mesh, seed=seed)
-    return {
-        "force_closure": float(two_contact_soft(contacts, inward, MU, GAMMA)),
-        "ferrari_canny_L1": ferrari_canny(inward, rel, MU, "L1", 8, radius, gamma=GAMMA),
-        "gravity_resistance_N": gravity_resistance(inward, rel, MU, MASS, [0, 0, 0], gamma=GAMMA, soft=True),
-        "robust_force_closure": rfc["p"],
-        "min_singular_value": float(np.linalg.svd(soft_grasp_map(inward, rel), compute_uv=False).min()),
-        "lever_arm_m": lever,
-    }
 
 
 def main(argv=None):
@@ -81,7 +54,8 @@ def main(argv=None):
         com = mesh.center_mass if mesh.is_watertight else mesh.vertices.mean(axis=0)
         z = np.load(DATA / f"{name}.npz")
         for g in range(len(z["results"])):
-            m = grasp_metrics(mesh, z["grasp_vertices"][g], z["normals"][g], com, samples, seed=g)
+            m = two_finger_metrics(z["grasp_vertices"][g], z["normals"][g], MU, GAMMA, MASS, com, mesh=mesh,
+                                   sigma_position=0.002, sigma_mu=0.2, samples=samples, seed=g)
             m.update(object=name, grasp=g, successes=int(z["results"][g].sum()), trials=z["results"][g].astype(int).tolist())
             rows.append(m)
             ours = grasp_frame(z["grasp_vertices"][g][0], z["grasp_vertices"][g][1], com)
@@ -101,7 +75,7 @@ def main(argv=None):
         values = np.array([r[n] for r in rows], float)
         scored = sign.get(n, 1.0) * np.where(np.isinf(values), 1e6, values)
         rho = spearmanr(scored, success).statistic if np.ptp(scored) > 0 else float("nan")
-        separation[n] = {"spearman_vs_successes": float(rho), "roc_auc_trials": auc(np.repeat(scored, 5), trial_labels)}
+        separation[n] = {"spearman_vs_successes": float(rho), "roc_auc_trials": roc_auc(np.repeat(scored, 5), trial_labels)}
     lines = ["# Grasp metrics vs real lift trials (10 grasps x 5 lifts, Baxter)", "", f"Baseline: {BASELINE}.", "",
              "| metric | Spearman vs successes | ROC AUC (50 trials) |", "|---|---|---|"]
     for n in names:

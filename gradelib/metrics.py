@@ -31,7 +31,7 @@ from scipy.spatial import ConvexHull, QhullError
 from .closure import is_in_force_closure_batch, two_contact_force_closure
 from .geometry import contact_frame, cross_matrix, wrench
 from .socp import grasp_map
-from .validation import as_coefficients, as_unit_vectors, as_vectors
+from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
 
 __all__ = [
     "edge_wrenches",
@@ -43,6 +43,9 @@ __all__ = [
     "two_contact_soft",
     "robust_force_closure",
     "wilson_interval",
+    "two_finger_metrics",
+    "roc_auc",
+    "bootstrap_auc",
 ]
 
 
@@ -276,3 +279,92 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
         ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges)
     k = int(np.sum(ok))
     return {"p": k / samples, "ci": wilson_interval(k, samples), "samples": int(samples)}
+
+
+def two_finger_metrics(contacts, outward_normals, mu: float, gamma: float, mass: float, com, mesh=None,
+                       sigma_position: float = 0.002, sigma_mu: float = 0.2, samples: int = 1000, seed: int = 0) -> dict:
+    """Every course metric of one parallel-jaw grasp, as used against lift trials.
+
+    Parameters
+    ----------
+    contacts : (2, 3) contact points, object frame, metres.
+    outward_normals : (2, 3) mesh normals at the contacts (outward; flipped here).
+    mu, gamma : friction coefficient and torsional friction length (m) of the fingers.
+    mass : kg. com : (3,) centre of mass, object frame. mesh : optional trimesh for robust closure.
+
+    Returns a dict: ``force_closure`` (soft two-contact test, 0 or 1), ``ferrari_canny_L1`` (soft,
+    torques over the object's radius about ``com``), ``gravity_resistance_N`` (smallest largest
+    normal force holding the weight, soft fingers, inf when impossible), ``robust_force_closure``
+    (Monte Carlo probability: ``sigma_position`` m on the mesh, friction times exp(N(0, sigma_mu^2))),
+    ``min_singular_value`` of the soft grasp map, ``lever_arm_m``: the moment arm of gravity about the
+    jaw axis, ``|(a x z) . (com - c1)|`` for jaw axis ``a`` and object-frame up ``z`` (the object
+    stands as in its mesh frame); gravity twists the grasp about the jaw axis with ``m g`` times it.
+    Taught in lessons 06 (the metrics) and 11 (scored against simulated trials).
+    """
+    contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=2)
+    outward = as_unit_vectors(outward_normals, "outward_normals", dims=(3,), ndim=2)
+    if contacts.shape != (2, 3) or outward.shape != (2, 3):
+        raise ValueError(f"contacts and outward_normals must have shape (2, 3), got {contacts.shape} and {outward.shape}")
+    com = as_vectors(com, "com", dims=(3,), ndim=1)
+    inward = -outward
+    rel = contacts - com  # torques about the centre of mass
+    radius = float(np.max(np.linalg.norm(mesh.vertices - com, axis=1))) if mesh is not None \
+        else float(np.max(np.linalg.norm(rel, axis=1)))
+    axis = (contacts[1] - contacts[0]) / np.linalg.norm(contacts[1] - contacts[0])
+    rfc = robust_force_closure(contacts, inward, mu, sigma_position=sigma_position, sigma_mu=sigma_mu, samples=samples,
+                               gamma=gamma, mesh=mesh, seed=seed)
+    return {
+        "force_closure": float(two_contact_soft(contacts, inward, mu, gamma)),
+        "ferrari_canny_L1": ferrari_canny(inward, rel, mu, "L1", 8, radius, gamma=gamma),
+        "gravity_resistance_N": gravity_resistance(inward, rel, mu, mass, [0, 0, 0], gamma=gamma, soft=True),
+        "robust_force_closure": rfc["p"],
+        "min_singular_value": float(np.linalg.svd(soft_grasp_map(inward, rel), compute_uv=False).min()),
+        "lever_arm_m": float(abs(np.cross(axis, [0.0, 0.0, 1.0]) @ (com - contacts[0]))),
+    }
+
+
+def roc_auc(scores, labels) -> float:
+    """ROC AUC of ``scores`` (higher = predicted success) against boolean ``labels``.
+
+    The Mann-Whitney statistic: the probability that a random positive scores above a random
+    negative, ties counted 1/2; nan when one class is empty.
+    """
+    from scipy.stats import rankdata
+
+    s = as_float_array(scores, "scores").ravel()
+    y = np.asarray(labels, bool).ravel()
+    if s.shape != y.shape:
+        raise ValueError(f"labels must have the shape of scores {s.shape}, got {y.shape}")
+    npos, nneg = int(y.sum()), int((~y).sum())
+    if npos == 0 or nneg == 0:
+        return float("nan")
+    r = rankdata(s)
+    return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
+
+
+def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0) -> dict:
+    """ROC AUC with a 95% percentile bootstrap interval, resampling whole ``groups``.
+
+    Repeats of one grasp share its metric value and are not independent; resampling grasps
+    (``groups``: one id per trial) rather than trials keeps the interval honest.
+    Returns ``{"auc", "ci": (low, high), "se"}``.
+    """
+    s = as_float_array(scores, "scores").ravel()
+    y = np.asarray(labels, bool).ravel()
+    g = np.arange(len(s)) if groups is None else np.asarray(groups).ravel()
+    if g.shape != s.shape:
+        raise ValueError(f"groups must have the shape of scores {s.shape}, got {g.shape}")
+    ids, inv = np.unique(g, return_inverse=True)
+    members = [np.flatnonzero(inv == i) for i in range(len(ids))]
+    rng = np.random.default_rng(seed)
+    values = []
+    for _ in range(int(resamples)):
+        pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
+        a = roc_auc(s[pick], y[pick])
+        if np.isfinite(a):
+            values.append(a)
+    auc = roc_auc(s, y)
+    if not values:
+        return {"auc": auc, "ci": (float("nan"), float("nan")), "se": float("nan")}
+    return {"auc": auc, "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),
+            "se": float(np.std(values))}

@@ -159,3 +159,46 @@ def test_metrics_invariant_under_rigid_motion_of_the_whole_grasp():
     g0 = gravity_resistance(n2, p2, 0.5, 0.2, [0, 0.004, 0], gamma=0.002, soft=True)
     g1 = gravity_resistance(n2, p2 + shift, 0.5, 0.2, shift + [0, 0.004, 0], gamma=0.002, soft=True)
     assert g0 == pytest.approx(g1, rel=1e-6)
+
+
+def test_roc_auc_equals_pairwise_count_with_ties():
+    from gradelib.metrics import roc_auc
+
+    rng = np.random.default_rng(3)
+    s = rng.integers(0, 5, 60).astype(float)
+    y = rng.random(60) < 0.4
+    pairs = [(a > b) + 0.5 * (a == b) for a in s[y] for b in s[~y]]
+    assert roc_auc(s, y) == pytest.approx(np.mean(pairs), abs=1e-12)
+    assert roc_auc([1, 2, 3], [False, False, True]) == 1.0 and roc_auc([3, 2, 1], [False, False, True]) == 0.0
+    assert np.isnan(roc_auc([1, 2], [True, True]))
+    with pytest.raises(ValueError, match="labels must have the shape"):
+        roc_auc([1, 2], [True])
+
+
+def test_bootstrap_auc_resamples_whole_groups():
+    from gradelib.metrics import bootstrap_auc
+
+    rng = np.random.default_rng(0)
+    score = rng.normal(size=40)
+    groups = np.repeat(np.arange(40), 5)  # 5 repeats per grasp
+    latent = 3 * score + 2 * rng.normal(size=40)  # what the metric misses is shared by a grasp's repeats
+    labels = rng.random(200) < 1 / (1 + np.exp(-latent[groups]))
+    grouped = bootstrap_auc(score[groups], labels, groups, resamples=400)
+    naive = bootstrap_auc(score[groups], labels, resamples=400)
+    assert grouped["ci"][0] < grouped["auc"] < grouped["ci"][1]
+    assert 0.55 < grouped["auc"] < 0.95
+    assert grouped["se"] > 1.3 * naive["se"]  # repeats are not independent: the honest interval is wider
+
+
+def test_two_finger_metrics_lever_arm_and_values():
+    from gradelib.metrics import two_finger_metrics
+
+    c = np.array([[0.03, -0.02, 0.05], [0.03, 0.02, 0.05]])  # jaw along y, 3 cm beside and 5 cm above the com
+    n = np.array([[0, -1.0, 0], [0, 1.0, 0]])  # outward
+    m = two_finger_metrics(c, n, 0.5, 0.001, 0.25, [0, 0, 0], samples=200)
+    assert m["lever_arm_m"] == pytest.approx(0.03)  # the height above the com does not twist the grasp
+    assert m["force_closure"] == 1.0 and m["robust_force_closure"] == 1.0
+    above = two_finger_metrics(c - [0.03, 0, 0], n, 0.5, 0.001, 0.25, [0, 0, 0], samples=50)
+    assert above["lever_arm_m"] == pytest.approx(0.0, abs=1e-12)
+    assert above["gravity_resistance_N"] == pytest.approx(0.25 * 9.81 / (2 * 0.5), rel=1e-3)  # m g / (2 mu)
+    assert m["gravity_resistance_N"] > above["gravity_resistance_N"]

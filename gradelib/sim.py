@@ -1,0 +1,725 @@
+"""Simulated grasp-and-lift trials in MuJoCo: a parallel-jaw gripper, a table and one object.
+
+Taught in lesson ``11_simulated_grasp_trials``. Conventions as in :mod:`gradelib.geometry` and
+:mod:`gradelib.planning`: metres, kilograms, seconds; an object's frame is its mesh frame; a grasp
+pose is the grasp frame ``X_OG`` of :func:`gradelib.planning.grasp_frame` (origin midway between
+the fingertips, ``y`` the jaw axis, ``z`` the approach direction, fingers reaching along ``+z``).
+Quaternions are MuJoCo's ``(w, x, y, z)`` (scalar first), converted with ``mujoco.mju_mat2Quat``
+rather than by hand (the textbook's ``(x, y, z, w)`` mix-up is lesson 10's).
+
+The contact model, stated because the trials are only as honest as it is:
+
+* MuJoCo collides every mesh as its **convex hull**. A non-convex object is therefore split into
+  convex parts (CoACD, :func:`convex_parts`) and each part is one collision geom; with the hull
+  alone, fingers touch faces that span the object's concavities ("invented contacts").
+* Contacts are **soft**: a constraint with a small penetration and a spring-damper reference
+  (MuJoCo's ``solref``/``solimp``). Friction is Coulomb with an elliptic cone, plus torsional
+  friction (condim 4) whose coefficient is a length: ``mu * patch_radius * 2/3``, the friction
+  torque of a uniform circular patch of that radius per newton of normal force.
+* The gripper's hand is a free body welded (a stiff equality constraint) to a mocap body that
+  follows the commanded pose: a mocap body moved by hand has no velocity, so friction would not
+  drag a held object along with it; the welded hand does move, with a velocity. Each
+  finger is a slide joint driven by a position actuator whose force is clipped to ``grip_force``,
+  so once the fingers close on the object each presses with exactly ``grip_force`` newtons. The
+  fingers are coupled (an equality constraint keeps them symmetric about the hand, as in the
+  usual single-motor gripper); independent fingers let a gripped object slide along a tilted
+  jaw axis until a finger hits its stop.
+* The approach is **not** simulated: the gripper appears at the grasp pose, open. A pose whose
+  fingers or palm would already overlap the object or the table is reported as ``"collision"``.
+
+Solver settings (:class:`Settings`), each chosen for a reason measured in lesson 11 and
+``benchmarks/sim.py``; :data:`MUJOCO_DEFAULTS` are MuJoCo's own, kept to show what they cost:
+
+* ``cone="elliptic"``: the Coulomb cone itself. The default pyramidal cone (4 edges) is a
+  linearisation whose softness makes a hold need about twice the friction and lets objects creep.
+* ``impratio=10``: frictional constraints ten times stiffer than normal ones, so a held object
+  does not slide slowly under gravity (MuJoCo's documentation recommends it with elliptic cones).
+* ``condim=4``: torsional friction, so a grasp resists twisting about the jaw axis a little, as
+  a real soft fingertip does (``condim=3`` resists none).
+* ``multiccd=True``: several contact points between two convex geoms (a flat pad on a flat face
+  touches along an area, not at one point); set explicitly because its default changed between
+  MuJoCo versions.
+* ``integrator="implicitfast"``: actuator and joint damping integrated implicitly, so the stiff
+  finger servos are stable at a 2 ms step.
+* ``timestep=0.002`` and ``noslip_iterations=10``: the noslip pass removes the residual tangential
+  slip that soft contacts allow, so "held" means held.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .validation import as_float_array
+
+__all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
+           "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "run_trial",
+           "run_trials"]
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+PARTS_FILE = DATA / "convex_parts.npz"
+
+
+# ----------------------------------------------------------------------------- settings
+@dataclass(frozen=True)
+class Settings:
+    """MuJoCo solver settings (see the module docstring for why each default was chosen)."""
+
+    cone: str = "elliptic"
+    impratio: float = 10.0
+    condim: int = 4
+    multiccd: bool = True
+    integrator: str = "implicitfast"
+    timestep: float = 0.002
+    noslip_iterations: int = 10
+
+    def __post_init__(self):
+        if self.cone not in ("elliptic", "pyramidal"):
+            raise ValueError(f"cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+        if self.condim not in (3, 4, 6):
+            raise ValueError(f"condim must be 3, 4 or 6, got {self.condim!r}")
+        if self.integrator not in ("Euler", "implicit", "implicitfast", "RK4"):
+            raise ValueError(f"integrator must be a MuJoCo integrator name, got {self.integrator!r}")
+        if not (np.isfinite(self.timestep) and 0 < self.timestep <= 0.01):
+            raise ValueError(f"timestep must be in (0, 0.01] seconds, got {self.timestep!r}")
+
+
+TUNED = Settings()
+MUJOCO_DEFAULTS = Settings(cone="pyramidal", impratio=1.0, condim=3, multiccd=False, integrator="Euler",
+                           timestep=0.002, noslip_iterations=0)
+
+
+@dataclass(frozen=True)
+class Gripper:
+    """A parallel-jaw gripper.
+
+    ``tip="sphere"``: spherical fingertips of ``tip_radius`` (the point contacts the metrics assume);
+    ``tip="pad"``: flat square pads ``pad_size`` wide (the jaw axis is their normal).
+    ``max_opening``: distance between the fingertip surfaces when open (metres).
+    ``patch_radius``: contact patch radius that sets torsional friction (see the module docstring).
+    """
+
+    tip: str = "sphere"
+    tip_radius: float = 0.005
+    pad_size: float = 0.02
+    max_opening: float = 0.085
+    finger_length: float = 0.05
+    finger_mass: float = 0.05
+    patch_radius: float = 0.002
+    close_speed: float = 0.1  # m/s of each finger's commanded position while closing
+
+    def __post_init__(self):
+        if self.tip not in ("sphere", "pad"):
+            raise ValueError(f"tip must be 'sphere' or 'pad', got {self.tip!r}")
+        for name in ("tip_radius", "pad_size", "max_opening", "finger_length", "finger_mass", "close_speed"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+
+    @property
+    def half_thickness(self) -> float:
+        """Distance from a finger's joint origin to its contact surface along the jaw axis."""
+        return self.tip_radius if self.tip == "sphere" else 0.002
+
+
+# ----------------------------------------------------------------------------- objects
+@dataclass(frozen=True, eq=False)
+class SimObject:
+    """An object for simulation: collision parts, mass properties, resting height.
+
+    ``parts``: list of ``(V (n, 3), F (m, 3))`` convex pieces in the object frame; ``mass`` kg;
+    ``com`` (3,) and ``inertia`` (3, 3) about the centre of mass, object frame; ``rest_z`` the
+    height of the object frame above the table when it stands on its lowest point (unrotated).
+    """
+
+    name: str
+    mesh: object
+    parts: tuple
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    rest_z: float
+    key: str = field(default="")
+
+
+def _mesh_digest(mesh) -> str:
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(np.round(mesh.vertices, 9), dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    return h.hexdigest()[:16]
+
+
+def _check_mesh(mesh, name="mesh"):
+    import trimesh
+
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise ValueError(f"{name} must be a trimesh.Trimesh, got {type(mesh).__name__}")
+    if len(mesh.faces) < 4 or not np.all(np.isfinite(mesh.vertices)):
+        raise ValueError(f"{name} must have at least 4 faces and finite vertices")
+    if not mesh.is_watertight:
+        raise ValueError(f"{name} must be watertight (a closed surface), so that it has a volume and a mass")
+    if mesh.volume <= 1e-12:
+        raise ValueError(f"{name} must enclose a positive volume (check the face orientation), got {mesh.volume:g} m^3")
+
+
+def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
+    """Convex decomposition of a watertight mesh: a list of ``(V, F)`` parts (CoACD).
+
+    A mesh whose volume is within 0.1% of its hull's is returned as its hull, one part. Otherwise
+    CoACD (Wei et al. 2022) splits it with concavity ``threshold`` (smaller: more, tighter parts)
+    and a fixed ``seed``. The parts are cached in ``cache_dir`` (default ``$GRADELIB_CACHE`` or
+    ``~/.cache/gradelib``) under the mesh's digest, so a user mesh is decomposed once; the course
+    objects' parts are committed in ``data/convex_parts.npz`` (see :func:`sim_object`).
+    """
+    _check_mesh(mesh)
+    if _is_convex(mesh):
+        return [_hull(mesh)]
+    key = f"{_mesh_digest(mesh)}-{threshold:g}-{seed}"
+    cache = Path(cache_dir or os.environ.get("GRADELIB_CACHE", Path.home() / ".cache" / "gradelib")) / "convex_parts"
+    path = cache / f"{key}.npz"
+    if path.is_file():
+        return _unpack(np.load(path), "")
+    parts = _decompose(mesh, threshold, seed)
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(tmp, **_pack(parts, ""))
+    os.replace(tmp, path)  # atomic: a half-written cache file is never read
+    return parts
+
+
+def _hull(mesh):
+    hull = mesh.convex_hull
+    return np.asarray(hull.vertices, float), np.asarray(hull.faces, np.int64)
+
+
+def _is_convex(mesh) -> bool:
+    return bool(mesh.volume >= 0.999 * mesh.convex_hull.volume)
+
+
+def _decompose(mesh, threshold, seed):
+    if _is_convex(mesh):
+        return [_hull(mesh)]
+    import coacd
+
+    coacd.set_log_level("error")
+    raw = coacd.run_coacd(coacd.Mesh(np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)),
+                          threshold=threshold, seed=seed)
+    return [(np.asarray(v, float), np.asarray(f, np.int64)) for v, f in raw]
+
+
+def _pack(parts, prefix):
+    out = {}
+    for i, (v, f) in enumerate(parts):
+        out[f"{prefix}v{i}"], out[f"{prefix}f{i}"] = v, f
+    return out
+
+
+def _unpack(z, prefix):
+    n = sum(1 for k in z.files if k.startswith(prefix + "v") and k[len(prefix) + 1:].isdigit())
+    return [(np.asarray(z[f"{prefix}v{i}"], float), np.asarray(z[f"{prefix}f{i}"], np.int64)) for i in range(n)]
+
+
+def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
+    """How well convex parts cover a mesh's volume, by sampling points inside the mesh.
+
+    Returns ``{"covered": fraction of interior points inside some part, "volume_ratio": total part
+    volume / mesh volume}`` (1 and 1 for an exact decomposition; hulls overlap a little).
+    """
+    import trimesh
+
+    rng = np.random.default_rng(seed)
+    lo, hi = mesh.bounds
+    P = lo + (hi - lo) * rng.random((samples, 3))
+    P = P[mesh.contains(P)]
+    inside = np.zeros(len(P), bool)
+    volume = 0.0
+    for v, f in parts:
+        hull = trimesh.Trimesh(v, f).convex_hull
+        volume += hull.volume
+        n = hull.face_normals
+        offset = np.sum(n * hull.vertices[hull.faces[:, 0]], axis=1)
+        inside |= np.all(P @ n.T - offset <= 1e-9, axis=1)
+    return {"covered": float(inside.mean()), "volume_ratio": float(volume / mesh.volume)}
+
+
+def _course_parts(name, mesh):
+    """Committed CoACD parts of a course object, checked against the mesh they were made from."""
+    if PARTS_FILE.is_file():
+        z = np.load(PARTS_FILE)
+        if f"{name}/digest" in z.files and str(z[f"{name}/digest"]) == _mesh_digest(mesh):
+            return _unpack(z, f"{name}/")
+    return convex_parts(mesh)
+
+
+def write_course_parts(path=PARTS_FILE):
+    """Regenerate ``data/convex_parts.npz`` from the course objects (``python -m gradelib.sim``)."""
+    from .planning import course_objects
+
+    out = {}
+    for name, mesh in course_objects().items():
+        out[f"{name}/digest"] = np.array(_mesh_digest(mesh))
+        out.update(_pack(_decompose(mesh, 0.05, 0), f"{name}/"))
+    np.savez_compressed(path, **out)
+    return path
+
+
+def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
+    """A :class:`SimObject` from a course-object name or a watertight trimesh mesh.
+
+    Parameters
+    ----------
+    obj : str or trimesh.Trimesh
+        A name from :func:`gradelib.planning.course_objects` (its committed convex parts are used)
+        or a user mesh (decomposed with :func:`convex_parts`, cached).
+    mass : float, optional
+        kg; default the mesh's own (density 1000 kg/m^3 for the course objects). The inertia is the
+        mesh's, scaled to this mass (uniform density).
+    decompose : bool
+        False collides the object as one convex hull, which is what MuJoCo does with a raw mesh.
+    """
+    from .planning import course_objects
+
+    if isinstance(obj, str):
+        objects = course_objects()
+        if obj not in objects:
+            raise ValueError(f"obj must be a course object name {sorted(objects)} or a mesh, got {obj!r}")
+        name, mesh = name or obj, objects[obj]
+        _check_mesh(mesh, "obj")
+        parts = _course_parts(obj, mesh) if decompose else None
+    else:
+        mesh = obj
+        _check_mesh(mesh, "obj")
+        name = name or "object"
+        parts = convex_parts(mesh) if decompose else None
+    if parts is None:
+        parts = [_hull(mesh)]
+    own = float(mesh.volume * (mesh.density if getattr(mesh, "density", None) else 1000.0))
+    m = own if mass is None else float(mass)
+    if not (np.isfinite(m) and m > 0):
+        raise ValueError(f"mass must be a positive finite number of kg, got {mass!r}")
+    props = mesh.mass_properties  # at the mesh's density
+    inertia = np.asarray(props["inertia"], float) * (m / props["mass"])
+    key = f"{name}-{_mesh_digest(mesh)}-{len(parts)}-{m:.9g}"
+    return SimObject(name, mesh, tuple(parts), m, np.asarray(props["center_mass"], float), inertia,
+                     float(-mesh.bounds[0][2]), key)
+
+
+def bar(mass: float = 0.5, size=(0.2, 0.03, 0.03)) -> SimObject:
+    """A rectangular bar along x (default 0.5 kg, 20 x 3 x 3 cm), for the hand-calculation checks."""
+    import trimesh
+
+    mesh = trimesh.creation.box(size)
+    return sim_object(mesh, mass=mass, name="bar")
+
+
+# ----------------------------------------------------------------------------- poses
+def approach_frame(c1, c2, approach=(0.0, 0.0, -1.0)) -> np.ndarray:
+    """Grasp frame ``X_OG`` with jaw axis ``c1 -> c2`` and approach as close as possible to ``approach``.
+
+    :func:`gradelib.planning.grasp_frame` approaches toward the centre of mass; a gripper on a
+    table usually comes from above, which is the default here (``approach`` is in the object frame).
+    """
+    c1, c2 = as_float_array(c1, "c1"), as_float_array(c2, "c2")
+    if c1.shape != (3,) or c2.shape != (3,):
+        raise ValueError(f"c1 and c2 must be 3-vectors, got shapes {c1.shape} and {c2.shape}")
+    y = c2 - c1
+    if np.linalg.norm(y) < 1e-9:
+        raise ValueError("c1 and c2 must be distinct contact points")
+    y /= np.linalg.norm(y)
+    z = as_float_array(approach, "approach").reshape(3)
+    z = z - (z @ y) * y
+    if np.linalg.norm(z) < 1e-9:
+        raise ValueError("approach must not be parallel to the jaw axis c1 -> c2")
+    z /= np.linalg.norm(z)
+    X = np.eye(4)
+    X[:3, :3] = np.stack([np.cross(y, z), y, z], axis=1)
+    X[:3, 3] = 0.5 * (c1 + c2)
+    return X
+
+
+def _check_pose(X, name="grasp_pose"):
+    X = as_float_array(X, name)
+    if X.shape != (4, 4):
+        raise ValueError(f"{name} must be a 4x4 homogeneous transform, got shape {X.shape}")
+    R = X[:3, :3]
+    if not np.allclose(X[3], [0, 0, 0, 1], atol=1e-9) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6) \
+            or np.linalg.det(R) < 0:
+        raise ValueError(f"{name} must be a rigid transform (orthonormal rotation with det +1, last row 0 0 0 1)")
+    return X
+
+
+# ----------------------------------------------------------------------------- scene
+def _fmt(a):
+    return " ".join(f"{x:.9g}" for x in np.ravel(a))
+
+
+def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_friction: float) -> str:
+    flags = f'multiccd="{"enable" if settings.multiccd else "disable"}"'
+    assets, geoms = [], []
+    for i, (v, f) in enumerate(obj.parts):
+        assets.append(f'<mesh name="part{i}" vertex="{_fmt(v)}" face="{_fmt(f)}"/>')
+        geoms.append(f'<geom name="obj{i}" type="mesh" mesh="part{i}" rgba="0.8 0.6 0.3 1" group="1" mass="0"/>')
+    I = obj.inertia
+    fullinertia = _fmt([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+    h, L = gripper.half_thickness, gripper.finger_length
+    if gripper.tip == "sphere":
+        tip = f'type="sphere" size="{gripper.tip_radius}"'
+    else:
+        s = gripper.pad_size / 2
+        tip = f'type="box" size="{s} {h} {s}"'
+    reach = gripper.max_opening / 2 + h + 0.01
+    fingers = []
+    for side, sign in (("left", -1), ("right", 1)):
+        fingers.append(f"""
+      <body name="{side}" pos="0 0 0" gravcomp="1">
+        <joint name="{side}" type="slide" axis="0 1 0" range="{-reach if sign < 0 else 0} {0 if sign < 0 else reach}"
+               damping="2" armature="0.01"/>
+        <geom name="{side}_tip" {tip} priority="1" condim="{settings.condim}" friction="0.5 0.001 0"
+              mass="{gripper.finger_mass / 2}" rgba="0.2 0.3 0.8 1"/>
+        <geom name="{side}_link" type="capsule" fromto="0 {sign * (h + 0.004)} {-0.012} 0 {sign * (h + 0.004)} {-L}"
+              size="0.004" mass="{gripper.finger_mass / 2}" rgba="0.3 0.3 0.3 1"/>
+      </body>""")
+    span = gripper.max_opening / 2 + 2 * h + 0.01
+    return f"""
+<mujoco model="grasp_trial">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{settings.timestep}" integrator="{settings.integrator}" cone="{settings.cone}"
+          impratio="{settings.impratio}" noslip_iterations="{settings.noslip_iterations}" gravity="0 0 -9.81">
+    <flag {flags}/>
+  </option>
+  <asset>{''.join(assets)}</asset>
+  <worldbody>
+    <geom name="table" type="box" size="0.5 0.5 0.02" pos="0 0 -0.02" friction="{table_friction} 0.001 0" rgba="0.7 0.7 0.7 1"/>
+    <body name="object" pos="0 0 {obj.rest_z}">
+      <freejoint name="object"/>
+      <inertial pos="{_fmt(obj.com)}" mass="{obj.mass}" fullinertia="{fullinertia}"/>
+      {''.join(geoms)}
+    </body>
+    <body name="target" mocap="true" pos="0 0 0.5"/>
+    <body name="hand" pos="0 0 0.5" gravcomp="1">
+      <freejoint name="hand"/>
+      <geom name="palm" type="box" size="0.01 {span} 0.006" pos="0 0 {-L - 0.006}" mass="0.3" rgba="0.3 0.3 0.3 1"/>
+      {''.join(fingers)}
+    </body>
+  </worldbody>
+  <equality>
+    <weld name="drive" body1="target" body2="hand" solref="0.01 1"/>
+    <joint name="coupling" joint1="right" joint2="left" polycoef="0 -1 0 0 0"/>
+  </equality>
+  <actuator>
+    <position name="left" joint="left" kp="3000" kv="25" forcelimited="true" forcerange="-10 10" ctrlrange="{-reach} {reach}"/>
+    <position name="right" joint="right" kp="3000" kv="25" forcelimited="true" forcerange="-10 10" ctrlrange="{-reach} {reach}"/>
+  </actuator>
+</mujoco>"""
+
+
+@lru_cache(maxsize=32)
+def _model(obj: SimObject, gripper: Gripper, settings: Settings, table_friction: float):
+    import mujoco
+
+    return mujoco.MjModel.from_xml_string(_scene_xml(obj, gripper, settings, table_friction))
+
+
+def build_scene(obj, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5):
+    """The compiled ``mujoco.MjModel`` of table, object and gripper (cached per arguments)."""
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    return _model(obj, gripper, settings, float(table_friction))
+
+
+# ----------------------------------------------------------------------------- trials
+@dataclass(frozen=True)
+class TrialNoise:
+    """Noise of one trial: grasp-pose position (m, per axis) and rotation (rad, about a random
+    axis) errors of the gripper, and friction multiplied by ``exp(N(0, friction^2))``."""
+
+    position: float = 0.0
+    rotation: float = 0.0
+    friction: float = 0.0
+
+    def __post_init__(self):
+        for name in ("position", "rotation", "friction"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"noise.{name} must be a non-negative finite number, got {value!r}")
+
+
+@dataclass
+class Trial:
+    """Outcome of one grasp-and-lift trial and its diagnostics.
+
+    ``success``: lifted with the gripper (rise at least ``lift - slip_limit``), in contact with both
+    fingers at the end, rotated in the grip by less than ``rotation_limit``. ``reason``: "lifted",
+    "collision" (the open gripper overlaps the object or table at the grasp pose), "missed" (a
+    finger never touched the object), "dropped", "slipped" or "rotated". ``slip`` (m) and
+    ``rotation`` (rad): motion of the object relative to the hand from the end of closing to the
+    end of the hold; ``contacts``: finger-object contact points at the end; ``rise`` (m).
+    """
+
+    success: bool
+    reason: str
+    slip: float
+    rotation: float
+    rise: float
+    contacts: int
+    friction: float
+
+
+_PHASES = {"settle": 0.1, "squeeze": 0.2, "lift": 1.2, "hold": 1.0}
+
+
+def _pose_of(d, body):
+    X = np.eye(4)
+    X[:3, :3] = d.xmat[body].reshape(3, 3)
+    X[:3, 3] = d.xpos[body]
+    return X
+
+
+def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, noise: TrialNoise | None = None,
+              seed: int = 0, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5,
+              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0),
+              _check_only: bool = False) -> Trial:
+    """Grasp ``obj`` at ``grasp_pose`` (``X_OG``, object frame), lift it by ``lift`` and hold it 1 s.
+
+    The object stands on the table (its frame ``rest_z`` above it). The open gripper is placed at
+    the (noisy) grasp pose, closes at ``gripper.close_speed`` until each finger presses with
+    ``grip_force`` newtons, squeezes 0.2 s, lifts along world ``+z`` in 1.2 s (a cosine profile,
+    peak acceleration 0.34 m/s^2 for 10 cm) and holds 1 s. ``friction`` is the finger-object
+    coefficient (the fingers take precedence in MuJoCo's contact mixing). Deterministic: the same
+    arguments give the same :class:`Trial` bit for bit.
+
+    Examples
+    --------
+    >>> b = bar()
+    >>> run_trial(b, approach_frame([0, -0.015, 0], [0, 0.015, 0]), friction=0.4).reason
+    'lifted'
+    """
+    import mujoco
+
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    X_OG = _check_pose(grasp_pose)
+    for name, value, lo in (("friction", friction, 0.0), ("grip_force", grip_force, 1e-9), ("lift", lift, 1e-9)):
+        if not (np.isfinite(value) and value >= lo):
+            raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
+    noise = noise or TrialNoise()
+    rng = np.random.default_rng(seed)
+    mu = float(friction) * float(np.exp(noise.friction * rng.normal())) if noise.friction else float(friction)
+    if noise.position or noise.rotation:
+        X_OG = X_OG.copy()
+        X_OG[:3, 3] += noise.position * rng.normal(size=3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = noise.rotation * rng.normal()
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        X_OG[:3, :3] = (np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K) @ X_OG[:3, :3]
+
+    model = build_scene(obj, gripper, settings, table_friction)
+    d = mujoco.MjData(model)
+    for side in ("left_tip", "right_tip"):
+        g = model.geom(side).id
+        model.geom_friction[g] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
+    for act in ("left", "right"):
+        model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
+
+    X_WO = np.eye(4)
+    X_WO[2, 3] = obj.rest_z
+    X_WG = X_WO @ X_OG
+    hand = model.body("hand").id
+    mocap = model.body_mocapid[model.body("target").id]
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, X_WG[:3, :3].ravel())
+    d.mocap_pos[mocap], d.mocap_quat[mocap] = X_WG[:3, 3], quat
+    a = model.joint("hand").qposadr[0]
+    d.qpos[a:a + 3], d.qpos[a + 3:a + 7] = X_WG[:3, 3], quat
+    h = gripper.half_thickness
+    open_q = gripper.max_opening / 2 + h
+    jl, jr = model.joint("left").qposadr[0], model.joint("right").qposadr[0]
+    d.qpos[jl], d.qpos[jr] = -open_q, open_q
+    d.ctrl[:] = [-open_q, open_q]
+    mujoco.mj_forward(model, d)
+
+    obj_body = model.body("object").id
+    obj_geoms = set(np.flatnonzero(model.geom_bodyid == obj_body))
+    gripper_bodies = {hand, model.body("left").id, model.body("right").id}
+    table = model.geom("table").id
+
+    def touching():
+        per_finger = {model.body("left").id: 0, model.body("right").id: 0}
+        n = 0
+        for c in d.contact[:d.ncon]:
+            pair = {c.geom1, c.geom2}
+            if pair & obj_geoms:
+                other = (pair - obj_geoms).pop() if len(pair - obj_geoms) == 1 else None
+                if other is not None and model.geom_bodyid[other] in per_finger:
+                    per_finger[model.geom_bodyid[other]] += 1
+                    n += 1
+        return n, per_finger
+
+    for c in d.contact[:d.ncon]:
+        bodies = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
+        if bodies & gripper_bodies and (bodies & {obj_body} or table in (c.geom1, c.geom2)) and c.dist < 0:
+            return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
+    if _check_only:
+        return Trial(False, "clear", 0.0, 0.0, 0.0, 0, mu)
+
+    dt = model.opt.timestep
+    close_time = open_q / gripper.close_speed + 0.05
+    overshoot = 0.03 + 2 * h  # commanded past the centre, so the servo saturates at grip_force
+    steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
+    steps["close"] = int(round(close_time / dt))
+    for _ in range(steps["settle"]):
+        mujoco.mj_step(model, d)
+    for i in range(steps["close"] + steps["squeeze"]):
+        q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
+        d.ctrl[:] = [-q, q]
+        mujoco.mj_step(model, d)
+    n, per_finger = touching()
+    if min(per_finger.values()) == 0:
+        return Trial(False, "missed", 0.0, 0.0, 0.0, n, mu)
+    X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
+    z0 = float(d.xpos[obj_body][2])
+    start = d.mocap_pos[mocap].copy()
+    for i in range(steps["lift"] + steps["hold"]):
+        s = min(1.0, (i + 1) / steps["lift"])
+        d.mocap_pos[mocap] = start + [0.0, 0.0, lift * 0.5 * (1 - np.cos(np.pi * s))]
+        mujoco.mj_step(model, d)
+    X_GO1 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
+    slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
+    rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
+    rise = float(d.xpos[obj_body][2]) - z0
+    n, per_finger = touching()
+    if min(per_finger.values()) == 0 or rise < lift / 2:
+        reason = "dropped"
+    elif rotation > rotation_limit:
+        reason = "rotated"
+    elif slip > slip_limit or rise < lift - slip_limit:
+        reason = "slipped"
+    else:
+        reason = "lifted"
+    return Trial(reason == "lifted", reason, slip, rotation, rise, n, mu)
+
+
+def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, **kwargs) -> list:
+    """``repeats`` noisy trials of each grasp pose (K, 4, 4): a list of K lists of :class:`Trial`.
+
+    Trial ``(k, r)`` uses the seed ``(seed, k, r)``, so adding grasps or repeats leaves the others
+    unchanged. Keyword arguments go to :func:`run_trial`.
+    """
+    poses = as_float_array(grasp_poses, "grasp_poses")
+    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+        raise ValueError(f"grasp_poses must have shape (K, 4, 4), got {poses.shape}")
+    if int(repeats) != repeats or repeats < 1:
+        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    out = []
+    for k, X in enumerate(poses):
+        row = []
+        for r in range(int(repeats)):
+            s = int(np.random.SeedSequence([seed, k, r]).generate_state(1)[0])
+            row.append(run_trial(obj, X, noise=noise, seed=s, **kwargs))
+        out.append(row)
+    return out
+
+
+# ----------------------------------------------------------------------------- studies
+METRICS = ("force_closure", "ferrari_canny_L1", "robust_force_closure", "gravity_resistance_N", "lever_arm_m")
+LOWER_IS_BETTER = ("gravity_resistance_N", "lever_arm_m")
+
+
+def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), approach=(0.0, 0.0, -1.0),
+                     gripper: Gripper = Gripper(), settings: Settings = TUNED) -> dict:
+    """Up to ``count`` collision-free top-down parallel-jaw candidates on a standing object.
+
+    Candidates come from :func:`gradelib.planning.sample_mesh_grasps` (contacts at least 1 cm above
+    the table); each gets the :func:`approach_frame` from ``approach``, and poses whose open
+    gripper would overlap the object or table are dropped (a planner would not try them).
+    Returns ``{"contacts" (K, 2, 3), "normals" (K, 2, 3) outward, "poses" (K, 4, 4), "sampled": n}``.
+    """
+    from .planning import sample_mesh_grasps
+
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    mesh = obj.mesh
+    C, N = sample_mesh_grasps(mesh, count=20 * int(count), width=width, table_z=float(mesh.bounds[0][2]),
+                              clearance=0.01, seed=seed)
+    keep_c, keep_n, poses = [], [], []
+    for c, n in zip(C, N):
+        y = (c[1] - c[0]) / np.linalg.norm(c[1] - c[0])
+        if abs(y @ np.asarray(approach, float)) > 0.95:  # jaw axis along the approach: not a top-down grasp
+            continue
+        X = approach_frame(c[0], c[1], approach)
+        if _collides(obj, X, gripper, settings):
+            continue
+        keep_c.append(c), keep_n.append(n), poses.append(X)
+        if len(poses) == count:
+            break
+    return {"contacts": np.array(keep_c).reshape(-1, 2, 3), "normals": np.array(keep_n).reshape(-1, 2, 3),
+            "poses": np.array(poses).reshape(-1, 4, 4), "sampled": len(C)}
+
+
+def _collides(obj, X_OG, gripper, settings) -> bool:
+    return run_trial(obj, X_OG, gripper=gripper, settings=settings, lift=1e-3, _check_only=True).reason == "collision"
+
+
+def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),
+                friction: float = 0.5, grip_force: float = 10.0, mass: float = 0.25, seed: int = 0,
+                gripper: Gripper = Gripper(), settings: Settings = TUNED, decompose: bool = True,
+                metrics: bool = True, samples: int = 500) -> list:
+    """Candidates on each object, noisy repeated trials, and every course metric per grasp.
+
+    Returns one dict per grasp: ``object``, ``grasp``, ``contacts``, ``normals``, ``pose``,
+    ``successes`` (of ``repeats``), ``outcomes`` (bool list), ``reasons``, and (with ``metrics``)
+    the values of :func:`gradelib.metrics.two_finger_metrics` with the trial's friction, the
+    fingers' torsional friction length, the mass and the noise sizes. Taught in lesson 11.
+    """
+    from .metrics import two_finger_metrics
+
+    gamma = friction * gripper.patch_radius * 2 / 3
+    rows = []
+    for name in objects:
+        obj = sim_object(name, mass=mass, decompose=decompose)
+        cand = candidate_grasps(obj, count, seed=seed, gripper=gripper, settings=settings)
+        trials = run_trials(obj, cand["poses"], repeats=repeats, noise=noise, seed=seed, friction=friction,
+                            grip_force=grip_force, gripper=gripper, settings=settings)
+        for k, row in enumerate(trials):
+            r = {"object": obj.name, "grasp": k, "contacts": cand["contacts"][k], "normals": cand["normals"][k],
+                 "pose": cand["poses"][k], "successes": sum(t.success for t in row),
+                 "outcomes": [t.success for t in row], "reasons": [t.reason for t in row]}
+            if metrics:
+                r.update(two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
+                                            mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
+                                            samples=samples, seed=k))
+            rows.append(r)
+    return rows
+
+
+def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -> dict:
+    """ROC AUC of each metric against the trials of :func:`grasp_study`, bootstrapped over grasps.
+
+    Every trial is one sample with its grasp's metric value (lower-is-better metrics negated,
+    infinities ranked last). Returns ``{name: {"auc", "ci", "se"}}`` (:func:`gradelib.metrics.bootstrap_auc`).
+    """
+    from .metrics import bootstrap_auc
+
+    labels = np.concatenate([r["outcomes"] for r in rows]).astype(bool)
+    groups = np.concatenate([[i] * len(r["outcomes"]) for i, r in enumerate(rows)])
+    out = {}
+    for name in names:
+        v = np.array([r[name] for r in rows], float)
+        v = np.where(np.isinf(v), np.sign(v) * 1e9, v)
+        if name in LOWER_IS_BETTER:
+            v = -v
+        out[name] = bootstrap_auc(v[groups], labels, groups, resamples=resamples, seed=seed)
+    return out
+
+
+if __name__ == "__main__":
+    print(f"written: {write_course_parts()}")

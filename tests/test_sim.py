@@ -1,0 +1,203 @@
+"""gradelib.sim: determinism, hand calculations, convex parts, clear errors."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import trimesh
+
+from gradelib import sim
+from gradelib.planning import course_objects
+
+CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, jaws across its width
+
+
+@pytest.fixture(scope="module")
+def bar():
+    return sim.bar()
+
+
+def threshold(obj, pose, settings=sim.TUNED, hi=3.0, steps=9, **kwargs):
+    """Smallest friction that lifts, by bisection on [0, hi] (None when hi fails)."""
+    if not sim.run_trial(obj, pose, friction=hi, settings=settings, **kwargs).success:
+        return None
+    lo = 0.0
+    for _ in range(steps):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if sim.run_trial(obj, pose, friction=mid, settings=settings, **kwargs).success else (mid, hi)
+    return hi
+
+
+def test_bar_threshold_matches_hand_calculation(bar):
+    """0.5 kg bar, 10 N per finger: mu >= m g / (2 F) = 0.245 at rest; the lift's peak acceleration
+    (pi^2/2 * 0.1 m / (1.2 s)^2 = 0.34 m/s^2) raises it by the factor 1 + a/g to 0.254."""
+    mu = threshold(bar, CENTRE, grip_force=10.0)
+    static = 0.5 * 9.81 / (2 * 10.0)
+    lifting = static * (1 + np.pi**2 / 2 * 0.1 / 1.2**2 / 9.81)
+    assert static == pytest.approx(0.245, abs=1e-3)
+    assert abs(mu - lifting) < 0.01 and abs(mu - static) < 0.02
+    assert not sim.run_trial(bar, CENTRE, friction=0.22).success
+    assert sim.run_trial(bar, CENTRE, friction=0.28).success
+
+
+def test_bar_threshold_scales_with_grip_force(bar):
+    """Doubling the grip force halves the friction needed."""
+    assert threshold(bar, CENTRE, grip_force=20.0, hi=1.0) == pytest.approx(threshold(bar, CENTRE, grip_force=10.0, hi=1.0) / 2, abs=0.01)
+
+
+@pytest.mark.parametrize("mu", [0.5, 1.0, 2.0])
+def test_off_centre_bar_pivots_at_any_friction(bar, mu):
+    """Gripped 8 cm from its middle, gravity twists the bar about the jaw axis with 0.39 N m; the
+    fingertips' torsional friction (mu * 2 mm * 2/3 per newton) resists at most 0.03 N m at mu = 2."""
+    t = sim.run_trial(bar, sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), friction=mu)
+    assert t.reason == "rotated" and t.rotation > np.radians(20)
+
+
+def test_mujoco_defaults_cannot_hold_what_tuned_settings_hold(bar):
+    """Without noslip and with impratio 1 the soft friction constraint lets the bar creep out at any
+    friction up to 3; pyramidal cones alone (noslip on) need about three times the friction."""
+    assert threshold(bar, CENTRE, settings=sim.MUJOCO_DEFAULTS) is None
+    pyramidal = dataclasses.replace(sim.TUNED, cone="pyramidal", impratio=1.0)
+    assert threshold(bar, CENTRE, settings=pyramidal) > 2 * threshold(bar, CENTRE)
+
+
+def test_trials_are_deterministic_bit_for_bit(bar):
+    noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
+    a = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
+    sim._model.cache_clear()  # a freshly compiled model gives the same numbers
+    b = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
+    assert a == b
+    assert sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=8).friction != a.friction
+
+
+def test_run_trials_seeds_do_not_depend_on_batch_size(bar):
+    poses = np.stack([CENTRE, sim.approach_frame([0.02, -0.015, 0], [0.02, 0.015, 0])])
+    noise = sim.TrialNoise(0.001, 0.0, 0.3)
+    small = sim.run_trials(bar, poses[:1], repeats=2, noise=noise, friction=0.3)
+    large = sim.run_trials(bar, poses, repeats=3, noise=noise, friction=0.3)
+    assert small[0] == large[0][:2] and len(large[1]) == 3
+
+
+def test_pose_inside_the_object_is_a_collision(bar):
+    along = sim.approach_frame([-0.01, 0, 0], [0.01, 0, 0])  # jaws along the 20 cm bar open only 8.5 cm
+    assert sim.run_trial(bar, along).reason == "collision"
+    low = CENTRE.copy()
+    low[2, 3] = -0.02  # fingertips 5 mm into the table
+    assert sim.run_trial(bar, low).reason == "collision"
+
+
+def test_pads_lift_a_cylinder_where_the_normals_say_no():
+    """Contacts 30 degrees off the antipodal line fail force closure at mu = 0.3; flat pads square the
+    cylinder up between them and lift it, point-like spheres do not hold the lift as reliably."""
+    cyl = sim.sim_object("cylinder", mass=0.25)
+    r, z = 0.02, 0.03
+    a = np.radians(30)
+    c1, c2 = [r * np.sin(a), -r * np.cos(a), z], [-r * np.sin(a), r * np.cos(a), z]
+    axis = np.subtract(c2, c1) / np.linalg.norm(np.subtract(c2, c1))
+    assert axis @ [0, 1, 0] < np.cos(np.arctan(0.3))  # outside the cone: no force closure at these points
+    pose = sim.approach_frame(c1, c2)
+    assert sim.run_trial(cyl, pose, friction=0.3, gripper=sim.Gripper(tip="pad")).success
+
+
+def test_course_parts_are_committed_and_current():
+    objects = course_objects()
+    z = np.load(sim.PARTS_FILE)
+    for name, mesh in objects.items():
+        assert str(z[f"{name}/digest"]) == sim._mesh_digest(mesh), f"{name}: rerun python -m gradelib.sim"
+    regenerated = sim._decompose(objects["pawn"], 0.05, 0)
+    stored = sim._unpack(z, "pawn/")
+    assert len(regenerated) == len(stored)
+    assert all(np.allclose(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(regenerated, stored))
+
+
+@pytest.mark.parametrize("name", ["pawn", "nozzle", "gear"])
+def test_decomposed_parts_cover_the_volume(name):
+    mesh = course_objects()[name]
+    parts = sim.sim_object(name).parts
+    cover = sim.parts_cover(mesh, parts, samples=8000)
+    hull = sim.parts_cover(mesh, [sim._hull(mesh)], samples=8000)
+    assert len(parts) > 1
+    assert cover["covered"] > 0.99 and 0.98 < cover["volume_ratio"] < 1.1
+    assert hull["covered"] == 1.0 and hull["volume_ratio"] > cover["volume_ratio"] + 0.05  # the hull invents volume
+
+
+def test_convex_parts_are_cached(tmp_path, monkeypatch):
+    mesh = course_objects()["nozzle"]
+    first = sim.convex_parts(mesh, cache_dir=tmp_path)
+    monkeypatch.setattr(sim, "_decompose", lambda *a: pytest.fail("decomposed again instead of reading the cache"))
+    second = sim.convex_parts(mesh, cache_dir=tmp_path)
+    assert len(list((tmp_path / "convex_parts").glob("*.npz"))) == 1
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(first, second))
+    box = trimesh.creation.box((0.1, 0.1, 0.1))
+    assert len(sim.convex_parts(box, cache_dir=tmp_path)) == 1  # convex: its hull, nothing cached
+
+
+def test_object_mass_properties():
+    box = trimesh.creation.box((0.1, 0.2, 0.3))
+    obj = sim.sim_object(box, mass=2.0)
+    assert obj.mass == 2.0 and obj.rest_z == pytest.approx(0.15)
+    assert np.allclose(np.diag(obj.inertia), 2.0 / 12 * np.array([0.2**2 + 0.3**2, 0.1**2 + 0.3**2, 0.1**2 + 0.2**2]))
+    assert sim.sim_object("pawn").mass == pytest.approx(course_objects()["pawn"].volume * 1000)
+
+
+def test_invalid_meshes_and_poses_give_clear_errors(bar):
+    open_box = trimesh.creation.box((0.1, 0.1, 0.1))
+    open_box.faces = open_box.faces[:-2]
+    with pytest.raises(ValueError, match="obj must be watertight"):
+        sim.sim_object(open_box)
+    with pytest.raises(ValueError, match="mesh must be watertight"):
+        sim.convex_parts(open_box)
+    with pytest.raises(ValueError, match="course object name"):
+        sim.sim_object("teapot")
+    with pytest.raises(ValueError, match="obj must be a trimesh"):
+        sim.sim_object(42)
+    with pytest.raises(ValueError, match="mass must be a positive"):
+        sim.sim_object("pawn", mass=-1)
+    with pytest.raises(ValueError, match="grasp_pose must be a 4x4"):
+        sim.run_trial(bar, np.eye(3))
+    skew = CENTRE.copy()
+    skew[:3, :3] *= 2
+    with pytest.raises(ValueError, match="grasp_pose must be a rigid transform"):
+        sim.run_trial(bar, skew)
+    with pytest.raises(ValueError, match="grasp_pose must be finite"):
+        sim.run_trial(bar, np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match="friction must be a non-negative"):
+        sim.run_trial(bar, CENTRE, friction=-0.1)
+    with pytest.raises(ValueError, match="grip_force must be a positive"):
+        sim.run_trial(bar, CENTRE, grip_force=0.0)
+    with pytest.raises(ValueError, match="noise.position"):
+        sim.TrialNoise(position=-1)
+    with pytest.raises(ValueError, match="tip must be"):
+        sim.Gripper(tip="suction")
+    with pytest.raises(ValueError, match="cone must be"):
+        sim.Settings(cone="round")
+    with pytest.raises(ValueError, match="approach must not be parallel"):
+        sim.approach_frame([0, 0, 0], [0, 0, 0.01])
+    with pytest.raises(ValueError, match=r"grasp_poses must have shape \(K, 4, 4\)"):
+        sim.run_trials(bar, CENTRE)
+
+
+def test_approach_frame_is_a_grasp_frame_from_above():
+    X = sim.approach_frame([0.01, -0.02, 0.03], [0.01, 0.02, 0.05])
+    R = X[:3, :3]
+    assert np.allclose(R.T @ R, np.eye(3)) and np.linalg.det(R) == pytest.approx(1)
+    assert np.allclose(R[:, 1], np.array([0, 0.04, 0.02]) / np.linalg.norm([0, 0.04, 0.02]))
+    assert R[:, 2] @ [0, 0, -1] == pytest.approx(np.sqrt(1 - R[:, 1][2] ** 2))  # as downward as the jaw axis allows
+    assert np.allclose(X[:3, 3], [0.01, 0.0, 0.04])
+
+
+def test_candidate_grasps_are_clear_and_top_down():
+    obj = sim.sim_object("box", mass=0.25)
+    cand = sim.candidate_grasps(obj, count=6, seed=1)
+    assert cand["poses"].shape == (6, 4, 4) and cand["contacts"].shape == (6, 2, 3)
+    for X in cand["poses"]:
+        assert sim.run_trial(obj, X, _check_only=True).reason == "clear"
+        assert X[:3, 2] @ [0, 0, -1] > 0.3
+
+
+def test_grasp_study_rows_and_aucs():
+    rows = sim.grasp_study(["cylinder"], count=4, repeats=2, samples=50)
+    assert len(rows) == 4 and all(len(r["outcomes"]) == 2 and r["successes"] == sum(r["outcomes"]) for r in rows)
+    assert set(sim.METRICS) <= set(rows[0])
+    aucs = sim.metric_aucs(rows, resamples=50)
+    assert set(aucs) == set(sim.METRICS)
