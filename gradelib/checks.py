@@ -60,6 +60,7 @@ __all__ = [
     "check_ferrari_canny",
     "check_grasp_frame",
     "check_antipodal",
+    "check_roc_auc",
     "quiz",
     "TRIANGLE",
     "CUBE7",
@@ -1049,6 +1050,32 @@ def check_antipodal(fn) -> CheckResult:
     return run_check("check_antipodal", lambda: fn, _antipodal_cases())
 
 
+# ----------------------------------------------------------------------------- lesson 11
+def _roc_auc_cases() -> list:
+    from . import metrics
+
+    rng = np.random.default_rng(111)
+    scores = rng.integers(0, 6, 40).astype(float)  # many ties, as with repeated trials of one grasp
+    labels = rng.random(40) < 0.2 + 0.12 * scores
+    return [
+        Case("auc/perfect", "positives score higher", ([1.0, 2.0, 3.0, 4.0], [False, False, True, True]),
+             "AUC = the fraction of (positive, negative) pairs in which the positive scores higher", kind="scalar", expected=1.0),
+        Case("auc/inverted", "positives score lower", ([4.0, 3.0, 2.0, 1.0], [False, False, True, True]),
+             "a metric that ranks failures first has AUC 0, not 1: do not take max(AUC, 1 - AUC), the direction is the point",
+             kind="scalar", expected=0.0),
+        Case("auc/ties", "a tie between a success and a failure", ([1.0, 1.0, 0.0], [True, False, False]),
+             "a tie between a positive and a negative counts 1/2 (a constant metric has AUC 0.5)", kind="scalar", expected=0.75),
+        Case("auc/hidden", "", (scores, labels), "many ties here: count each tied pair as 1/2",
+             kind="scalar", hidden=True, reference=lambda: metrics.roc_auc(scores, labels)),
+    ]
+
+
+@_recorded
+def check_roc_auc(fn) -> CheckResult:
+    """Check ``fn(scores, labels)`` -> ROC AUC, higher score = predicted success (lesson 11)."""
+    return run_check("check_roc_auc", fn, _roc_auc_cases())
+
+
 # ----------------------------------------------------------------------------- knowledge checks
 QUIZZES = {
     "01.1": ("What is tau_z of the force f = (0, -1) applied at p = (1, 0)?",
@@ -1117,6 +1144,14 @@ QUIZZES = {
              {"a": "it doesn't need to", "b": "it flips each normal to point away from an interior point (the centroid)",
               "c": "it takes the sign from the friction coefficient"},
              "An eigenvector has no preferred sign; orienting away from an interior point (or toward the sensor) makes normals outward."),
+    "11.1": ("Each grasp was tried 5 times. Why does the AUC's bootstrap resample grasps, not trials?",
+             {"a": "it is faster", "b": "a grasp's repeats share its metric value and much of its outcome, so they are not 5 independent samples",
+              "c": "resampling trials would bias the AUC itself"},
+             "Treating correlated repeats as independent shrinks the interval: the honest unit of evidence is the grasp."),
+    "11.2": ("A top-down grasp on a cylinder fails the two-contact force-closure test at the sampled points, yet lifts with flat pads. Why?",
+             {"a": "the simulator ignores friction", "b": "a flat pad touches where the surface normal is parallel to the jaw axis, so the object settles into an antipodal grasp",
+              "c": "pads add suction"},
+             "The metric scores the sampled points; a pad makes its own contacts, and on a curved object it rolls it into the antipodal pose."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -1172,6 +1207,8 @@ QUIZ_ANSWERS = {
     '06.2': '98d39850d4edce5cd324daba',
     '07.1': '89c2345c5f26c3490be3056a',
     '08.1': '7b747521d2ebfe232c8b8d8b',
+    '11.1': '64f867ef1e04a0a8a093fa7f',
+    '11.2': '6b1c643e3812c5ab0c7263e3',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
 
@@ -1199,6 +1236,7 @@ ALL_CASES = {
     "check_ferrari_canny": _ferrari_cases,
     "check_grasp_frame": _grasp_frame_cases,
     "check_antipodal": _antipodal_cases,
+    "check_roc_auc": _roc_auc_cases,
 }
 
 

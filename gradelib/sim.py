@@ -59,8 +59,8 @@ import numpy as np
 from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
-           "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "run_trial",
-           "run_trials"]
+           "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "run_trial", "friction_threshold",
+           "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "METRICS"]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
@@ -155,15 +155,18 @@ def _mesh_digest(mesh) -> str:
     return h.hexdigest()[:16]
 
 
-def _check_mesh(mesh, name="mesh"):
+def _check_mesh(mesh, name="mesh", closed: bool = True):
     import trimesh
 
     if not isinstance(mesh, trimesh.Trimesh):
         raise ValueError(f"{name} must be a trimesh.Trimesh, got {type(mesh).__name__}")
     if len(mesh.faces) < 4 or not np.all(np.isfinite(mesh.vertices)):
         raise ValueError(f"{name} must have at least 4 faces and finite vertices")
+    if not closed:
+        return
     if not mesh.is_watertight:
-        raise ValueError(f"{name} must be watertight (a closed surface), so that it has a volume and a mass")
+        raise ValueError(f"{name} must be watertight (a closed surface) to have a volume and a mass; "
+                         "for a scanned mesh with holes give its mass (its inertia then comes from the convex hull)")
     if mesh.volume <= 1e-12:
         raise ValueError(f"{name} must enclose a positive volume (check the face orientation), got {mesh.volume:g} m^3")
 
@@ -171,13 +174,13 @@ def _check_mesh(mesh, name="mesh"):
 def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     """Convex decomposition of a watertight mesh: a list of ``(V, F)`` parts (CoACD).
 
-    A mesh whose volume is within 0.1% of its hull's is returned as its hull, one part. Otherwise
+    A closed mesh whose volume is within 0.1% of its hull's is returned as its hull. Otherwise
     CoACD (Wei et al. 2022) splits it with concavity ``threshold`` (smaller: more, tighter parts)
     and a fixed ``seed``. The parts are cached in ``cache_dir`` (default ``$GRADELIB_CACHE`` or
     ``~/.cache/gradelib``) under the mesh's digest, so a user mesh is decomposed once; the course
     objects' parts are committed in ``data/convex_parts.npz`` (see :func:`sim_object`).
     """
-    _check_mesh(mesh)
+    _check_mesh(mesh, closed=False)  # CoACD's preprocessing repairs meshes with holes
     if _is_convex(mesh):
         return [_hull(mesh)]
     key = f"{_mesh_digest(mesh)}-{threshold:g}-{seed}"
@@ -199,7 +202,7 @@ def _hull(mesh):
 
 
 def _is_convex(mesh) -> bool:
-    return bool(mesh.volume >= 0.999 * mesh.convex_hull.volume)
+    return bool(mesh.is_watertight and mesh.volume >= 0.999 * mesh.convex_hull.volume)
 
 
 def _decompose(mesh, threshold, seed):
@@ -278,13 +281,16 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
         A name from :func:`gradelib.planning.course_objects` (its committed convex parts are used)
         or a user mesh (decomposed with :func:`convex_parts`, cached).
     mass : float, optional
-        kg; default the mesh's own (density 1000 kg/m^3 for the course objects). The inertia is the
-        mesh's, scaled to this mass (uniform density).
+        kg; default the volume at 1000 kg/m^3 (water; the course objects' density). The inertia is
+        the mesh's, scaled to this mass (uniform density). A mesh with holes (a scan) needs
+        ``mass``; its centre of mass and inertia then come from its convex hull, an approximation.
     decompose : bool
         False collides the object as one convex hull, which is what MuJoCo does with a raw mesh.
     """
     from .planning import course_objects
 
+    if mass is not None and not (np.isfinite(float(mass)) and float(mass) > 0):
+        raise ValueError(f"mass must be a positive finite number of kg, got {mass!r}")
     if isinstance(obj, str):
         objects = course_objects()
         if obj not in objects:
@@ -294,16 +300,14 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
         parts = _course_parts(obj, mesh) if decompose else None
     else:
         mesh = obj
-        _check_mesh(mesh, "obj")
+        _check_mesh(mesh, "obj", closed=mass is None)
         name = name or "object"
         parts = convex_parts(mesh) if decompose else None
     if parts is None:
         parts = [_hull(mesh)]
-    own = float(mesh.volume * (mesh.density if getattr(mesh, "density", None) else 1000.0))
-    m = own if mass is None else float(mass)
-    if not (np.isfinite(m) and m > 0):
-        raise ValueError(f"mass must be a positive finite number of kg, got {mass!r}")
-    props = mesh.mass_properties  # at the mesh's density
+    solid = mesh if mesh.is_watertight and mesh.volume > 1e-12 else mesh.convex_hull  # holes: the hull's inertia
+    m = float(solid.volume * 1000.0) if mass is None else float(mass)
+    props = solid.mass_properties
     inertia = np.asarray(props["inertia"], float) * (m / props["mass"])
     key = f"{name}-{_mesh_digest(mesh)}-{len(parts)}-{m:.9g}"
     return SimObject(name, mesh, tuple(parts), m, np.asarray(props["center_mass"], float), inertia,
@@ -459,7 +463,10 @@ class Trial:
     "collision" (the open gripper overlaps the object or table at the grasp pose), "missed" (a
     finger never touched the object), "dropped", "slipped" or "rotated". ``slip`` (m) and
     ``rotation`` (rad): motion of the object relative to the hand from the end of closing to the
-    end of the hold; ``contacts``: finger-object contact points at the end; ``rise`` (m).
+    end of the hold; ``contacts``: finger-object contact points at the end; ``rise`` (m);
+    ``points``: the finger-object contact points (object frame) when the squeeze ends, a tuple of
+    3-tuples (on a convex-hull model they can lie off the real surface: invented contacts);
+    ``seconds``: simulated time.
     """
 
     success: bool
@@ -469,6 +476,8 @@ class Trial:
     rise: float
     contacts: int
     friction: float
+    points: tuple = ()
+    seconds: float = 0.0
 
 
 _PHASES = {"settle": 0.1, "squeeze": 0.2, "lift": 1.2, "hold": 1.0}
@@ -552,15 +561,15 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
 
     def touching():
         per_finger = {model.body("left").id: 0, model.body("right").id: 0}
-        n = 0
+        points = []
         for c in d.contact[:d.ncon]:
             pair = {c.geom1, c.geom2}
             if pair & obj_geoms:
                 other = (pair - obj_geoms).pop() if len(pair - obj_geoms) == 1 else None
                 if other is not None and model.geom_bodyid[other] in per_finger:
                     per_finger[model.geom_bodyid[other]] += 1
-                    n += 1
-        return n, per_finger
+                    points.append(c.pos.copy())
+        return len(points), per_finger, points
 
     for c in d.contact[:d.ncon]:
         bodies = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
@@ -580,10 +589,12 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
         q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
         d.ctrl[:] = [-q, q]
         mujoco.mj_step(model, d)
-    n, per_finger = touching()
+    n, per_finger, points = touching()
+    X_WO0 = _pose_of(d, obj_body)
+    local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
     if min(per_finger.values()) == 0:
-        return Trial(False, "missed", 0.0, 0.0, 0.0, n, mu)
-    X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
+        return Trial(False, "missed", 0.0, 0.0, 0.0, n, mu, local, float(d.time))
+    X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
     z0 = float(d.xpos[obj_body][2])
     start = d.mocap_pos[mocap].copy()
     for i in range(steps["lift"] + steps["hold"]):
@@ -594,7 +605,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
     rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
     rise = float(d.xpos[obj_body][2]) - z0
-    n, per_finger = touching()
+    n, per_finger, _ = touching()
     if min(per_finger.values()) == 0 or rise < lift / 2:
         reason = "dropped"
     elif rotation > rotation_limit:
@@ -603,7 +614,26 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
         reason = "slipped"
     else:
         reason = "lifted"
-    return Trial(reason == "lifted", reason, slip, rotation, rise, n, mu)
+    return Trial(reason == "lifted", reason, slip, rotation, rise, n, mu, local, float(d.time))
+
+
+def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.005, **kwargs):
+    """Smallest finger friction coefficient that lifts ``obj``, by bisection on ``[0, hi]``.
+
+    Returns ``None`` when even ``hi`` fails (the grasp cannot be held by friction, or the settings
+    let it creep). Assumes success is monotone in friction. Keyword arguments go to :func:`run_trial`.
+    """
+    if not _lifts(obj, grasp_pose, hi, kwargs):
+        return None
+    lo = 0.0
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if _lifts(obj, grasp_pose, mid, kwargs) else (mid, hi)
+    return hi
+
+
+def _lifts(obj, grasp_pose, friction, kwargs) -> bool:
+    return run_trial(obj, grasp_pose, friction=friction, **kwargs).success
 
 
 def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, **kwargs) -> list:
@@ -698,6 +728,63 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
                                             mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
                                             samples=samples, seed=k))
             rows.append(r)
+    return rows
+
+
+def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
+          grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, decompose: bool = True,
+          gripper: Gripper = Gripper(), settings: Settings = TUNED) -> np.ndarray:
+    """Success counts (K,) of the poses of :func:`grasp_study` rows under another model variant.
+
+    The same grasps, seeds and noise as the study, but another gripper (pads), collision model
+    (``decompose=False``: the convex hull) or solver settings: the reality-gap experiments of lesson 11.
+    """
+    out = np.zeros(len(rows), int)
+    for name in dict.fromkeys(r["object"] for r in rows):
+        obj = sim_object(name, mass=mass, decompose=decompose)
+        idx = [i for i, r in enumerate(rows) if r["object"] == name]
+        poses = np.stack([rows[i]["pose"] for i in idx])
+        trials = run_trials(obj, poses, repeats=repeats, noise=noise, seed=seed, friction=friction,
+                            grip_force=grip_force, gripper=gripper, settings=settings)
+        out[idx] = [sum(t.success for t in row) for row in trials]
+    return out
+
+
+def lab_trials(folder, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
+               grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, objects=("pawn", "nozzle"),
+               gripper: Gripper = Gripper()) -> list:
+    """Simulate the lab report's recorded grasps and set them beside its real lift outcomes.
+
+    ``folder`` holds ``<name>.obj`` (mesh, metres) and ``<name>.npz`` (``tip_poses`` (K, 4, 4) in the
+    mesh frame, ``results`` (K, R) real lifts, 1 = success), as in ``../shared/data``. Lab values:
+    friction 0.5 and mass 0.25 kg; the grip force is not recorded (10 N assumed). The meshes are
+    scans with holes: convex parts by CoACD (cached after the first, slow, run) and the hull's inertia.
+    Returns one dict per grasp: ``object``, ``grasp``, ``real`` (successes), ``real_trials``, ``sim`` (successes of
+    ``repeats``), ``reasons``.
+    """
+    from .planning import load_mesh
+
+    folder = Path(folder)
+    rows = []
+    for name in objects:
+        mesh_path, npz_path = folder / f"{name}.obj", folder / f"{name}.npz"
+        for path in (mesh_path, npz_path):
+            if not path.is_file():
+                raise FileNotFoundError(f"lab data file not found: {path}")
+        obj = sim_object(load_mesh(mesh_path), mass=mass, name=name)
+        z = np.load(npz_path)
+        poses = []
+        for X in np.asarray(z["tip_poses"], float):
+            U, _, Vt = np.linalg.svd(X[:3, :3])  # recorded rotations are orthonormal to ~1e-5 only
+            X = X.copy()
+            X[:3, :3] = U @ Vt
+            poses.append(X)
+        trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, friction=friction,
+                            grip_force=grip_force, gripper=gripper)
+        for k, row in enumerate(trials):
+            real = np.asarray(z["results"][k]).astype(bool)
+            rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),
+                         "sim": sum(t.success for t in row), "reasons": [t.reason for t in row]})
     return rows
 
 

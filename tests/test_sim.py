@@ -17,15 +17,8 @@ def bar():
     return sim.bar()
 
 
-def threshold(obj, pose, settings=sim.TUNED, hi=3.0, steps=9, **kwargs):
-    """Smallest friction that lifts, by bisection on [0, hi] (None when hi fails)."""
-    if not sim.run_trial(obj, pose, friction=hi, settings=settings, **kwargs).success:
-        return None
-    lo = 0.0
-    for _ in range(steps):
-        mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if sim.run_trial(obj, pose, friction=mid, settings=settings, **kwargs).success else (mid, hi)
-    return hi
+def threshold(obj, pose, settings=sim.TUNED, hi=3.0, **kwargs):
+    return sim.friction_threshold(obj, pose, hi=hi, tol=0.005, settings=settings, **kwargs)
 
 
 def test_bar_threshold_matches_hand_calculation(bar):
@@ -145,8 +138,8 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
     open_box.faces = open_box.faces[:-2]
     with pytest.raises(ValueError, match="obj must be watertight"):
         sim.sim_object(open_box)
-    with pytest.raises(ValueError, match="mesh must be watertight"):
-        sim.convex_parts(open_box)
+    with pytest.raises(ValueError, match="mesh must be a trimesh"):
+        sim.convex_parts("pawn.obj")
     with pytest.raises(ValueError, match="course object name"):
         sim.sim_object("teapot")
     with pytest.raises(ValueError, match="obj must be a trimesh"):
