@@ -16,9 +16,10 @@ module                 concept                                      lesson
 ``planning``           objects, mesh and point-cloud candidates      07-08
 ``control``            impedance/admittance/force/hybrid, slip       09
 ``servo``              interaction matrix, IBVS, PBVS                10
+``sim``                MuJoCo grasp-and-lift trials, reality gap     11
 ``plotting``           course style, ``save_figure`` to figures/     all
 ``widgets``            interactive views (ipywidgets)                03-05
-``checks``             exercise checks and quizzes with hints        01-10
+``checks``             exercise checks and quizzes with hints        01-11
 ``release``            student copies (solutions replaced by stubs)  00
 ``grade``              grade a folder of submitted notebooks         00
 ``course``             build, execute and render the notebooks       --
