@@ -41,7 +41,7 @@ def test_bar_threshold_scales_with_grip_force(bar):
 @pytest.mark.parametrize("mu", [0.5, 1.0, 2.0])
 def test_off_centre_bar_pivots_at_any_friction(bar, mu):
     """Gripped 8 cm from its middle, gravity twists the bar about the jaw axis with 0.39 N m; the
-    fingertips' torsional friction (mu * 2 mm * 2/3 per newton) resists at most 0.03 N m at mu = 2."""
+    X"""
     t = sim.run_trial(bar, sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), friction=mu)
     assert t.reason == "rotated" and t.rotation > np.radians(20)
 
@@ -194,3 +194,22 @@ def test_grasp_study_rows_and_aucs():
     assert set(sim.METRICS) <= set(rows[0])
     aucs = sim.metric_aucs(rows, resamples=50)
     assert set(aucs) == set(sim.METRICS)
+
+
+def test_rerun_with_the_same_model_reproduces_the_study():
+    rows = sim.grasp_study(["box"], count=3, repeats=2, metrics=False)
+    assert list(sim.rerun(rows, repeats=2)) == [r["successes"] for r in rows]
+
+
+def test_lab_trials_on_a_fixture_folder(tmp_path):
+    box = trimesh.creation.box((0.05, 0.03, 0.08))
+    box.export(tmp_path / "box.obj")
+    poses = np.stack([sim.approach_frame([0, -0.015, 0.02], [0, 0.015, 0.02]),
+                      sim.approach_frame([-0.025, 0, 0.02], [0.025, 0, 0.02])])
+    poses[:, :3, :3] += 1e-6  # recorded rotations are not exactly orthonormal
+    np.savez(tmp_path / "box.npz", tip_poses=poses, results=np.array([[1, 1, 0], [0, 0, 0]]))
+    rows = sim.lab_trials(tmp_path, repeats=1, objects=("box",), noise=sim.TrialNoise())
+    assert [(r["grasp"], r["real"], r["real_trials"]) for r in rows] == [(0, 2, 3), (1, 0, 3)]
+    assert rows[0]["sim"] == 1 and rows[0]["reasons"] == ["lifted"]  # across the 3 cm width, centred
+    with pytest.raises(FileNotFoundError, match="pawn.obj"):
+        sim.lab_trials(tmp_path, objects=("pawn",))
