@@ -41,7 +41,7 @@ def test_bar_threshold_scales_with_grip_force(bar):
 @pytest.mark.parametrize("mu", [0.5, 1.0, 2.0])
 def test_off_centre_bar_pivots_at_any_friction(bar, mu):
     """Gripped 8 cm from its middle, gravity twists the bar about the jaw axis with 0.39 N m; the
-    X"""
+    fingertips' torsional friction resists at most 2 F mu (2 mm)(2/3) = 0.05 N m at mu = 2."""
     t = sim.run_trial(bar, sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), friction=mu)
     assert t.reason == "rotated" and t.rotation > np.radians(20)
 
