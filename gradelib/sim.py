@@ -59,8 +59,8 @@ import numpy as np
 from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
-           "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "run_trial", "friction_threshold",
-           "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "METRICS"]
+           "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
+           "run_trial", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "METRICS"]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
@@ -490,10 +490,88 @@ def _pose_of(d, body):
     return X
 
 
+def _check_trial_args(friction, grip_force, lift):
+    for name, value, lo in (("friction", friction, 0.0), ("grip_force", grip_force, 1e-9), ("lift", lift, 1e-9)):
+        if not (np.isfinite(value) and value >= lo):
+            raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
+
+
+def _perturbed(X_OG, friction, noise, seed):
+    """The noisy grasp pose and friction of one trial (rotation about a random axis, Rodrigues)."""
+    rng = np.random.default_rng(seed)
+    mu = float(friction) * float(np.exp(noise.friction * rng.normal())) if noise.friction else float(friction)
+    if noise.position or noise.rotation:
+        X_OG = X_OG.copy()
+        X_OG[:3, 3] += noise.position * rng.normal(size=3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = noise.rotation * rng.normal()
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        X_OG[:3, :3] = (np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K) @ X_OG[:3, :3]
+    return X_OG, mu
+
+
+def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.0):
+    """Model and data with the object on the table and the open gripper at ``X_OG`` (forward run)."""
+    import mujoco
+
+    model = build_scene(obj, gripper, settings, table_friction)
+    for side in ("left_tip", "right_tip"):  # per-trial values in the cached model
+        model.geom_friction[model.geom(side).id] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
+    for act in ("left", "right"):
+        model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
+    d = mujoco.MjData(model)
+    X_WG = X_OG.copy()
+    X_WG[2, 3] += obj.rest_z  # the object frame stands rest_z above the table (world z = 0)
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, X_WG[:3, :3].ravel())
+    mocap = model.body_mocapid[model.body("target").id]
+    d.mocap_pos[mocap], d.mocap_quat[mocap] = X_WG[:3, 3], quat
+    a = model.joint("hand").qposadr[0]
+    d.qpos[a:a + 3], d.qpos[a + 3:a + 7] = X_WG[:3, 3], quat
+    open_q = gripper.max_opening / 2 + gripper.half_thickness
+    d.qpos[model.joint("left").qposadr[0]], d.qpos[model.joint("right").qposadr[0]] = -open_q, open_q
+    d.ctrl[:] = [-open_q, open_q]
+    mujoco.mj_forward(model, d)
+    return model, d
+
+
+def _gripper_overlaps(model, d) -> bool:
+    """Does the gripper penetrate the object or the table?"""
+    gripper = {model.body(n).id for n in ("hand", "left", "right")}
+    others = {model.body("object").id, model.body("world").id}
+    for c in d.contact[:d.ncon]:
+        bodies = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
+        if c.dist < 0 and bodies & gripper and bodies & others:
+            return True
+    return False
+
+
+def _finger_contacts(model, d):
+    """Contact points per finger on the object: ({finger body: count}, [world points])."""
+    obj = model.body("object").id
+    per_finger = {model.body("left").id: 0, model.body("right").id: 0}
+    points = []
+    for c in d.contact[:d.ncon]:
+        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
+        finger = b2 if b1 == obj else b1 if b2 == obj else None
+        if finger in per_finger:
+            per_finger[finger] += 1
+            points.append(c.pos.copy())
+    return per_finger, points
+
+
+def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Settings = TUNED,
+                  table_friction: float = 0.5) -> bool:
+    """Would the open gripper at ``grasp_pose`` (``X_OG``) overlap the standing object or the table?"""
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    return _gripper_overlaps(*_placed(obj, _check_pose(grasp_pose), gripper, settings, float(table_friction)))
+
+
 def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, noise: TrialNoise | None = None,
               seed: int = 0, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5,
-              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0),
-              _check_only: bool = False) -> Trial:
+              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0)) -> Trial:
     """Grasp ``obj`` at ``grasp_pose`` (``X_OG``, object frame), lift it by ``lift`` and hold it 1 s.
 
     The object stands on the table (its frame ``rest_z`` above it). The open gripper is placed at
@@ -513,99 +591,44 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
 
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    X_OG = _check_pose(grasp_pose)
-    for name, value, lo in (("friction", friction, 0.0), ("grip_force", grip_force, 1e-9), ("lift", lift, 1e-9)):
-        if not (np.isfinite(value) and value >= lo):
-            raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
-    noise = noise or TrialNoise()
-    rng = np.random.default_rng(seed)
-    mu = float(friction) * float(np.exp(noise.friction * rng.normal())) if noise.friction else float(friction)
-    if noise.position or noise.rotation:
-        X_OG = X_OG.copy()
-        X_OG[:3, 3] += noise.position * rng.normal(size=3)
-        axis = rng.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        angle = noise.rotation * rng.normal()
-        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-        X_OG[:3, :3] = (np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K) @ X_OG[:3, :3]
-
-    model = build_scene(obj, gripper, settings, table_friction)
-    d = mujoco.MjData(model)
-    for side in ("left_tip", "right_tip"):
-        g = model.geom(side).id
-        model.geom_friction[g] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
-    for act in ("left", "right"):
-        model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
-
-    X_WO = np.eye(4)
-    X_WO[2, 3] = obj.rest_z
-    X_WG = X_WO @ X_OG
-    hand = model.body("hand").id
-    mocap = model.body_mocapid[model.body("target").id]
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, X_WG[:3, :3].ravel())
-    d.mocap_pos[mocap], d.mocap_quat[mocap] = X_WG[:3, 3], quat
-    a = model.joint("hand").qposadr[0]
-    d.qpos[a:a + 3], d.qpos[a + 3:a + 7] = X_WG[:3, 3], quat
-    h = gripper.half_thickness
-    open_q = gripper.max_opening / 2 + h
-    jl, jr = model.joint("left").qposadr[0], model.joint("right").qposadr[0]
-    d.qpos[jl], d.qpos[jr] = -open_q, open_q
-    d.ctrl[:] = [-open_q, open_q]
-    mujoco.mj_forward(model, d)
-
-    obj_body = model.body("object").id
-    obj_geoms = set(np.flatnonzero(model.geom_bodyid == obj_body))
-    gripper_bodies = {hand, model.body("left").id, model.body("right").id}
-    table = model.geom("table").id
-
-    def touching():
-        per_finger = {model.body("left").id: 0, model.body("right").id: 0}
-        points = []
-        for c in d.contact[:d.ncon]:
-            pair = {c.geom1, c.geom2}
-            if pair & obj_geoms:
-                other = (pair - obj_geoms).pop() if len(pair - obj_geoms) == 1 else None
-                if other is not None and model.geom_bodyid[other] in per_finger:
-                    per_finger[model.geom_bodyid[other]] += 1
-                    points.append(c.pos.copy())
-        return len(points), per_finger, points
-
-    for c in d.contact[:d.ncon]:
-        bodies = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
-        if bodies & gripper_bodies and (bodies & {obj_body} or table in (c.geom1, c.geom2)) and c.dist < 0:
-            return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
-    if _check_only:
-        return Trial(False, "clear", 0.0, 0.0, 0.0, 0, mu)
+    _check_trial_args(friction, grip_force, lift)
+    X_OG, mu = _perturbed(_check_pose(grasp_pose), friction, noise or TrialNoise(), seed)
+    model, d = _placed(obj, X_OG, gripper, settings, float(table_friction), mu, grip_force)
+    if _gripper_overlaps(model, d):
+        return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
 
     dt = model.opt.timestep
-    close_time = open_q / gripper.close_speed + 0.05
-    overshoot = 0.03 + 2 * h  # commanded past the centre, so the servo saturates at grip_force
     steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
-    steps["close"] = int(round(close_time / dt))
+    open_q = gripper.max_opening / 2 + gripper.half_thickness
+    overshoot = 0.03 + 2 * gripper.half_thickness  # commanded past the centre: the servo saturates at grip_force
+    steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
     for _ in range(steps["settle"]):
         mujoco.mj_step(model, d)
     for i in range(steps["close"] + steps["squeeze"]):
         q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
         d.ctrl[:] = [-q, q]
         mujoco.mj_step(model, d)
-    n, per_finger, points = touching()
+
+    obj_body, hand = model.body("object").id, model.body("hand").id
+    per_finger, points = _finger_contacts(model, d)
     X_WO0 = _pose_of(d, obj_body)
     local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
     if min(per_finger.values()) == 0:
-        return Trial(False, "missed", 0.0, 0.0, 0.0, n, mu, local, float(d.time))
+        return Trial(False, "missed", 0.0, 0.0, 0.0, len(points), mu, local, float(d.time))
     X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
     z0 = float(d.xpos[obj_body][2])
+    mocap = model.body_mocapid[model.body("target").id]
     start = d.mocap_pos[mocap].copy()
     for i in range(steps["lift"] + steps["hold"]):
         s = min(1.0, (i + 1) / steps["lift"])
         d.mocap_pos[mocap] = start + [0.0, 0.0, lift * 0.5 * (1 - np.cos(np.pi * s))]
         mujoco.mj_step(model, d)
+
     X_GO1 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
     slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
     rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
     rise = float(d.xpos[obj_body][2]) - z0
-    n, per_finger, _ = touching()
+    per_finger, end_points = _finger_contacts(model, d)
     if min(per_finger.values()) == 0 or rise < lift / 2:
         reason = "dropped"
     elif rotation > rotation_limit:
@@ -614,7 +637,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
         reason = "slipped"
     else:
         reason = "lifted"
-    return Trial(reason == "lifted", reason, slip, rotation, rise, n, mu, local, float(d.time))
+    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time))
 
 
 def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.005, **kwargs):
@@ -686,17 +709,13 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
         if abs(y @ np.asarray(approach, float)) > 0.95:  # jaw axis along the approach: not a top-down grasp
             continue
         X = approach_frame(c[0], c[1], approach)
-        if _collides(obj, X, gripper, settings):
+        if pose_collides(obj, X, gripper, settings):
             continue
         keep_c.append(c), keep_n.append(n), poses.append(X)
         if len(poses) == count:
             break
     return {"contacts": np.array(keep_c).reshape(-1, 2, 3), "normals": np.array(keep_n).reshape(-1, 2, 3),
             "poses": np.array(poses).reshape(-1, 4, 4), "sampled": len(C)}
-
-
-def _collides(obj, X_OG, gripper, settings) -> bool:
-    return run_trial(obj, X_OG, gripper=gripper, settings=settings, lift=1e-3, _check_only=True).reason == "collision"
 
 
 def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),

@@ -73,7 +73,8 @@ def test_run_trials_seeds_do_not_depend_on_batch_size(bar):
 
 def test_pose_inside_the_object_is_a_collision(bar):
     along = sim.approach_frame([-0.01, 0, 0], [0.01, 0, 0])  # jaws along the 20 cm bar open only 8.5 cm
-    assert sim.run_trial(bar, along).reason == "collision"
+    assert sim.run_trial(bar, along).reason == "collision" and sim.pose_collides(bar, along)
+    assert not sim.pose_collides(bar, CENTRE)
     low = CENTRE.copy()
     low[2, 3] = -0.02  # fingertips 5 mm into the table
     assert sim.run_trial(bar, low).reason == "collision"
@@ -184,7 +185,7 @@ def test_candidate_grasps_are_clear_and_top_down():
     cand = sim.candidate_grasps(obj, count=6, seed=1)
     assert cand["poses"].shape == (6, 4, 4) and cand["contacts"].shape == (6, 2, 3)
     for X in cand["poses"]:
-        assert sim.run_trial(obj, X, _check_only=True).reason == "clear"
+        assert not sim.pose_collides(obj, X)
         assert X[:3, 2] @ [0, 0, -1] > 0.3
 
 
