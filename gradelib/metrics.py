@@ -323,47 +323,77 @@ def two_finger_metrics(contacts, outward_normals, mu: float, gamma: float, mass:
     }
 
 
-def roc_auc(scores, labels) -> float:
+def _labels(labels, shape) -> np.ndarray:
+    y = np.asarray(labels)
+    if y.shape != shape:
+        raise ValueError(f"labels must have the shape of scores {shape}, got {y.shape}")
+    if y.dtype != bool and not np.isin(y, (0, 1)).all():
+        raise ValueError("labels must be booleans or 0/1 (1 = success)")
+    return y.astype(bool)
+
+
+def roc_auc(scores, labels, strata=None) -> float:
     """ROC AUC of ``scores`` (higher = predicted success) against boolean ``labels``.
 
     The Mann-Whitney statistic: the probability that a random positive scores above a random
-    negative, ties counted 1/2; nan when one class is empty.
+    negative, ties counted 1/2; nan when one class is empty. With ``strata`` (one id per sample,
+    for example the object), only pairs within a stratum are compared: a metric then gets no
+    credit for ranking whole objects (easy ones above hard ones), only for ranking grasps on the
+    same object.
+
+    Examples
+    --------
+    >>> roc_auc([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1])
+    0.75
     """
     from scipy.stats import rankdata
 
     s = as_float_array(scores, "scores").ravel()
-    y = np.asarray(labels, bool).ravel()
-    if s.shape != y.shape:
-        raise ValueError(f"labels must have the shape of scores {s.shape}, got {y.shape}")
-    npos, nneg = int(y.sum()), int((~y).sum())
-    if npos == 0 or nneg == 0:
-        return float("nan")
-    r = rankdata(s)
-    return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
+    y = _labels(np.ravel(labels), s.shape)
+    if strata is None:
+        npos, nneg = int(y.sum()), int((~y).sum())
+        if npos == 0 or nneg == 0:
+            return float("nan")
+        r = rankdata(s)
+        return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
+    g = np.asarray(strata).ravel()
+    if g.shape != s.shape:
+        raise ValueError(f"strata must have the shape of scores {s.shape}, got {g.shape}")
+    wins = pairs = 0.0
+    for k in np.unique(g):
+        m = g == k
+        n = float(y[m].sum() * (~y[m]).sum())
+        if n:
+            wins += roc_auc(s[m], y[m]) * n
+            pairs += n
+    return float(wins / pairs) if pairs else float("nan")
 
 
-def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0) -> dict:
+def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0, strata=None) -> dict:
     """ROC AUC with a 95% percentile bootstrap interval, resampling whole ``groups``.
 
     Repeats of one grasp share its metric value and are not independent; resampling grasps
-    (``groups``: one id per trial) rather than trials keeps the interval honest.
-    Returns ``{"auc", "ci": (low, high), "se"}``.
+    (``groups``: one id per trial) rather than trials keeps the interval honest. ``strata`` as in
+    :func:`roc_auc`. Returns ``{"auc", "ci": (low, high), "se"}``.
     """
     s = as_float_array(scores, "scores").ravel()
-    y = np.asarray(labels, bool).ravel()
+    y = _labels(np.ravel(labels), s.shape)
     g = np.arange(len(s)) if groups is None else np.asarray(groups).ravel()
     if g.shape != s.shape:
         raise ValueError(f"groups must have the shape of scores {s.shape}, got {g.shape}")
+    st = None if strata is None else np.asarray(strata).ravel()
+    if int(resamples) != resamples or resamples < 1:
+        raise ValueError(f"resamples must be a positive integer, got {resamples!r}")
     ids, inv = np.unique(g, return_inverse=True)
     members = [np.flatnonzero(inv == i) for i in range(len(ids))]
     rng = np.random.default_rng(seed)
     values = []
     for _ in range(int(resamples)):
         pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
-        a = roc_auc(s[pick], y[pick])
+        a = roc_auc(s[pick], y[pick], None if st is None else st[pick])
         if np.isfinite(a):
             values.append(a)
-    auc = roc_auc(s, y)
+    auc = roc_auc(s, y, st)
     if not values:
         return {"auc": auc, "ci": (float("nan"), float("nan")), "se": float("nan")}
     return {"auc": auc, "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),

@@ -50,8 +50,8 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import os
+import tempfile
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -60,7 +60,8 @@ from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
-           "run_trial", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "METRICS"]
+           "run_trial", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
+           "per_object_aucs", "METRICS", "OBJECT_BASELINE"]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
@@ -88,10 +89,16 @@ class Settings:
             raise ValueError(f"integrator must be a MuJoCo integrator name, got {self.integrator!r}")
         if not (np.isfinite(self.timestep) and 0 < self.timestep <= 0.01):
             raise ValueError(f"timestep must be in (0, 0.01] seconds, got {self.timestep!r}")
+        if not (np.isfinite(self.impratio) and self.impratio > 0):
+            raise ValueError(f"impratio must be a positive number, got {self.impratio!r}")
+        if not isinstance(self.noslip_iterations, int) or self.noslip_iterations < 0:
+            raise ValueError(f"noslip_iterations must be a non-negative integer, got {self.noslip_iterations!r}")
+        if not isinstance(self.multiccd, bool):
+            raise ValueError(f"multiccd must be True or False, got {self.multiccd!r}")
 
 
 TUNED = Settings()
-MUJOCO_DEFAULTS = Settings(cone="pyramidal", impratio=1.0, condim=3, multiccd=False, integrator="Euler",
+MUJOCO_DEFAULTS = Settings(cone="pyramidal", impratio=1.0, condim=3, multiccd=True, integrator="Euler",
                            timestep=0.002, noslip_iterations=0)
 
 
@@ -117,9 +124,9 @@ class Gripper:
     def __post_init__(self):
         if self.tip not in ("sphere", "pad"):
             raise ValueError(f"tip must be 'sphere' or 'pad', got {self.tip!r}")
-        for name in ("tip_radius", "pad_size", "max_opening", "finger_length", "finger_mass", "close_speed"):
+        for name in ("tip_radius", "pad_size", "max_opening", "finger_length", "finger_mass", "close_speed", "patch_radius"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
 
     @property
@@ -187,11 +194,13 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     cache = Path(cache_dir or os.environ.get("GRADELIB_CACHE", Path.home() / ".cache" / "gradelib")) / "convex_parts"
     path = cache / f"{key}.npz"
     if path.is_file():
-        return _unpack(np.load(path), "")
+        with np.load(path) as z:
+            return _unpack(z, "")
     parts = _decompose(mesh, threshold, seed)
     cache.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez_compressed(tmp, **_pack(parts, ""))
+    fd, tmp = tempfile.mkstemp(suffix=".npz", dir=cache)
+    with os.fdopen(fd, "wb") as fh:
+        np.savez_compressed(fh, **_pack(parts, ""))
     os.replace(tmp, path)  # atomic: a half-written cache file is never read
     return parts
 
@@ -254,9 +263,9 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
 def _course_parts(name, mesh):
     """Committed CoACD parts of a course object, checked against the mesh they were made from."""
     if PARTS_FILE.is_file():
-        z = np.load(PARTS_FILE)
-        if f"{name}/digest" in z.files and str(z[f"{name}/digest"]) == _mesh_digest(mesh):
-            return _unpack(z, f"{name}/")
+        with np.load(PARTS_FILE) as z:
+            if f"{name}/digest" in z.files and str(z[f"{name}/digest"]) == _mesh_digest(mesh):
+                return _unpack(z, f"{name}/")
     return convex_parts(mesh)
 
 
@@ -309,7 +318,10 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
     m = float(solid.volume * 1000.0) if mass is None else float(mass)
     props = solid.mass_properties
     inertia = np.asarray(props["inertia"], float) * (m / props["mass"])
-    key = f"{name}-{_mesh_digest(mesh)}-{len(parts)}-{m:.9g}"
+    h = hashlib.sha256()
+    for v, f in parts:
+        h.update(np.ascontiguousarray(v, np.float64).tobytes()), h.update(np.ascontiguousarray(f, np.int64).tobytes())
+    key = f"{name}-{_mesh_digest(mesh)}-{h.hexdigest()[:16]}-{m:.9g}"
     return SimObject(name, mesh, tuple(parts), m, np.asarray(props["center_mass"], float), inertia,
                      float(-mesh.bounds[0][2]), key)
 
@@ -368,7 +380,8 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
     assets, geoms = [], []
     for i, (v, f) in enumerate(obj.parts):
         assets.append(f'<mesh name="part{i}" vertex="{_fmt(v)}" face="{_fmt(f)}"/>')
-        geoms.append(f'<geom name="obj{i}" type="mesh" mesh="part{i}" rgba="0.8 0.6 0.3 1" group="1" mass="0"/>')
+        geoms.append(f'<geom name="obj{i}" type="mesh" mesh="part{i}" friction="{table_friction} 0.001 0" '
+                     f'rgba="0.8 0.6 0.3 1" group="1" mass="0"/>')
     I = obj.inertia
     fullinertia = _fmt([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
     h, L = gripper.half_thickness, gripper.finger_length
@@ -384,9 +397,8 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
       <body name="{side}" pos="0 0 0" gravcomp="1">
         <joint name="{side}" type="slide" axis="0 1 0" range="{-reach if sign < 0 else 0} {0 if sign < 0 else reach}"
                damping="2" armature="0.01"/>
-        <geom name="{side}_tip" {tip} priority="1" condim="{settings.condim}" friction="0.5 0.001 0"
-              mass="{gripper.finger_mass / 2}" rgba="0.2 0.3 0.8 1"/>
-        <geom name="{side}_link" type="capsule" fromto="0 {sign * (h + 0.004)} {-0.012} 0 {sign * (h + 0.004)} {-L}"
+        <geom name="{side}_tip" class="finger" {tip} mass="{gripper.finger_mass / 2}" rgba="0.2 0.3 0.8 1"/>
+        <geom name="{side}_link" class="finger" type="capsule" fromto="0 {sign * (h + 0.004)} {-0.012} 0 {sign * (h + 0.004)} {-L}"
               size="0.004" mass="{gripper.finger_mass / 2}" rgba="0.3 0.3 0.3 1"/>
       </body>""")
     span = gripper.max_opening / 2 + 2 * h + 0.01
@@ -397,6 +409,15 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
           impratio="{settings.impratio}" noslip_iterations="{settings.noslip_iterations}" gravity="0 0 -9.81">
     <flag {flags}/>
   </option>
+  <default>
+    <!-- Every gripper geom: priority 1 so its friction, condim and stiffness decide its contacts
+         (MuJoCo otherwise takes the larger friction of the two geoms); solref 0.004 s (twice the
+         step, the stiffest stable value) and solimp 0.95-0.99 keep a light finger's contact
+         stiff: 0.1 mm penetration at 10 N instead of 2.2 mm with the defaults. -->
+    <default class="finger">
+      <geom priority="1" condim="{settings.condim}" friction="0.5 0.001 0" solref="0.004 1" solimp="0.95 0.99 0.001"/>
+    </default>
+  </default>
   <asset>{''.join(assets)}</asset>
   <worldbody>
     <geom name="table" type="box" size="0.5 0.5 0.02" pos="0 0 -0.02" friction="{table_friction} 0.001 0" rgba="0.7 0.7 0.7 1"/>
@@ -408,7 +429,7 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
     <body name="target" mocap="true" pos="0 0 0.5"/>
     <body name="hand" pos="0 0 0.5" gravcomp="1">
       <freejoint name="hand"/>
-      <geom name="palm" type="box" size="0.01 {span} 0.006" pos="0 0 {-L - 0.006}" mass="0.3" rgba="0.3 0.3 0.3 1"/>
+      <geom name="palm" class="finger" type="box" size="0.01 {span} 0.006" pos="0 0 {-L - 0.006}" mass="0.3" rgba="0.3 0.3 0.3 1"/>
       {''.join(fingers)}
     </body>
   </worldbody>
@@ -423,18 +444,31 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
 </mujoco>"""
 
 
-@lru_cache(maxsize=32)
+_MODELS: dict = {}
+
+
 def _model(obj: SimObject, gripper: Gripper, settings: Settings, table_friction: float):
+    """Compiled model, cached by the object's content key (not its identity) and the other arguments."""
     import mujoco
 
-    return mujoco.MjModel.from_xml_string(_scene_xml(obj, gripper, settings, table_friction))
+    key = (obj.key, gripper, settings, table_friction)
+    if key not in _MODELS:
+        if len(_MODELS) >= 32:
+            _MODELS.pop(next(iter(_MODELS)))
+        _MODELS[key] = mujoco.MjModel.from_xml_string(_scene_xml(obj, gripper, settings, table_friction))
+    return _MODELS[key]
 
 
 def build_scene(obj, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5):
-    """The compiled ``mujoco.MjModel`` of table, object and gripper (cached per arguments)."""
+    """A compiled ``mujoco.MjModel`` of table, object and gripper (a fresh copy of a cached model).
+
+    Each trial works on its own copy, so the per-trial values it sets (friction, force limits)
+    never change a model the caller holds."""
+    import copy
+
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    return _model(obj, gripper, settings, float(table_friction))
+    return copy.copy(_model(obj, gripper, settings, float(table_friction)))
 
 
 # ----------------------------------------------------------------------------- trials
@@ -461,12 +495,14 @@ class Trial:
     ``success``: lifted with the gripper (rise at least ``lift - slip_limit``), in contact with both
     fingers at the end, rotated in the grip by less than ``rotation_limit``. ``reason``: "lifted",
     "collision" (the open gripper overlaps the object or table at the grasp pose), "missed" (a
-    finger never touched the object), "dropped", "slipped" or "rotated". ``slip`` (m) and
+    fingertip never touched the object while closing), "ejected" (both touched, but the object
+    was squeezed out or a tip slid off an edge before the lift), "dropped", "slipped" or "rotated". ``slip`` (m) and
     ``rotation`` (rad): motion of the object relative to the hand from the end of closing to the
-    end of the hold; ``contacts``: finger-object contact points at the end; ``rise`` (m);
-    ``points``: the finger-object contact points (object frame) when the squeeze ends, a tuple of
+    end of the hold; ``contacts``: fingertip-object contact points at the end; ``rise`` (m);
+    ``points``: the fingertip-object contact points (object frame) when the squeeze ends, a tuple of
     3-tuples (on a convex-hull model they can lie off the real surface: invented contacts);
-    ``seconds``: simulated time.
+    ``seconds``: simulated time; ``penetration`` (m): the deepest fingertip contact when the
+    squeeze ends (MuJoCo's contacts are soft; the fingers' stiff settings keep it near 0.1 mm).
     """
 
     success: bool
@@ -478,6 +514,7 @@ class Trial:
     friction: float
     points: tuple = ()
     seconds: float = 0.0
+    penetration: float = 0.0
 
 
 _PHASES = {"settle": 0.1, "squeeze": 0.2, "lift": 1.2, "hold": 1.0}
@@ -490,10 +527,12 @@ def _pose_of(d, body):
     return X
 
 
-def _check_trial_args(friction, grip_force, lift):
+def _check_trial_args(friction, grip_force, lift, noise):
     for name, value, lo in (("friction", friction, 0.0), ("grip_force", grip_force, 1e-9), ("lift", lift, 1e-9)):
-        if not (np.isfinite(value) and value >= lo):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not (np.isfinite(value) and value >= lo):
             raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
+    if noise is not None and not isinstance(noise, TrialNoise):
+        raise ValueError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r}")
 
 
 def _perturbed(X_OG, friction, noise, seed):
@@ -516,8 +555,8 @@ def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.
     import mujoco
 
     model = build_scene(obj, gripper, settings, table_friction)
-    for side in ("left_tip", "right_tip"):  # per-trial values in the cached model
-        model.geom_friction[model.geom(side).id] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
+    for name in ("left_tip", "right_tip", "left_link", "right_link", "palm"):  # per-trial values in the cached model
+        model.geom_friction[model.geom(name).id] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
     for act in ("left", "right"):
         model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
     d = mujoco.MjData(model)
@@ -547,18 +586,22 @@ def _gripper_overlaps(model, d) -> bool:
     return False
 
 
-def _finger_contacts(model, d):
-    """Contact points per finger on the object: ({finger body: count}, [world points])."""
+def _tip_contacts(model, d):
+    """Fingertip-object contacts: ({"left_tip": count, "right_tip": count}, [world points]).
+
+    Only the tips count: a finger link or the palm touching the object is not the grasp the
+    metrics describe."""
     obj = model.body("object").id
-    per_finger = {model.body("left").id: 0, model.body("right").id: 0}
-    points = []
+    tips = {model.geom("left_tip").id: "left_tip", model.geom("right_tip").id: "right_tip"}
+    per_tip = {"left_tip": 0, "right_tip": 0}
+    points, depth = [], 0.0
     for c in d.contact[:d.ncon]:
-        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
-        finger = b2 if b1 == obj else b1 if b2 == obj else None
-        if finger in per_finger:
-            per_finger[finger] += 1
-            points.append(c.pos.copy())
-    return per_finger, points
+        for tip, other in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+            if tip in tips and model.geom_bodyid[other] == obj:
+                per_tip[tips[tip]] += 1
+                points.append(c.pos.copy())
+                depth = max(depth, -float(c.dist))
+    return per_tip, points, depth
 
 
 def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Settings = TUNED,
@@ -591,7 +634,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
 
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    _check_trial_args(friction, grip_force, lift)
+    _check_trial_args(friction, grip_force, lift, noise)
     X_OG, mu = _perturbed(_check_pose(grasp_pose), friction, noise or TrialNoise(), seed)
     model, d = _placed(obj, X_OG, gripper, settings, float(table_friction), mu, grip_force)
     if _gripper_overlaps(model, d):
@@ -604,17 +647,22 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
     for _ in range(steps["settle"]):
         mujoco.mj_step(model, d)
+    touched = {"left_tip": False, "right_tip": False}
     for i in range(steps["close"] + steps["squeeze"]):
         q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
         d.ctrl[:] = [-q, q]
         mujoco.mj_step(model, d)
+        if i % 5 == 0:
+            for tip, n in _tip_contacts(model, d)[0].items():
+                touched[tip] |= n > 0
 
     obj_body, hand = model.body("object").id, model.body("hand").id
-    per_finger, points = _finger_contacts(model, d)
+    per_tip, points, depth = _tip_contacts(model, d)
     X_WO0 = _pose_of(d, obj_body)
     local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
-    if min(per_finger.values()) == 0:
-        return Trial(False, "missed", 0.0, 0.0, 0.0, len(points), mu, local, float(d.time))
+    if min(per_tip.values()) == 0:
+        reason = "ejected" if all(touched.values()) else "missed"
+        return Trial(False, reason, 0.0, 0.0, 0.0, len(points), mu, local, float(d.time), depth)
     X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
     z0 = float(d.xpos[obj_body][2])
     mocap = model.body_mocapid[model.body("target").id]
@@ -628,8 +676,8 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
     rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
     rise = float(d.xpos[obj_body][2]) - z0
-    per_finger, end_points = _finger_contacts(model, d)
-    if min(per_finger.values()) == 0 or rise < lift / 2:
+    per_tip, end_points, _ = _tip_contacts(model, d)
+    if min(per_tip.values()) == 0 or rise < lift / 2:
         reason = "dropped"
     elif rotation > rotation_limit:
         reason = "rotated"
@@ -637,7 +685,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
         reason = "slipped"
     else:
         reason = "lifted"
-    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time))
+    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time), depth)
 
 
 def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.005, **kwargs):
@@ -659,6 +707,10 @@ def _lifts(obj, grasp_pose, friction, kwargs) -> bool:
     return run_trial(obj, grasp_pose, friction=friction, **kwargs).success
 
 
+def _trial_seed(seed: int, k: int, r: int) -> int:
+    return int(np.random.SeedSequence([seed, k, r]).generate_state(1)[0])
+
+
 def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, **kwargs) -> list:
     """``repeats`` noisy trials of each grasp pose (K, 4, 4): a list of K lists of :class:`Trial`.
 
@@ -676,8 +728,7 @@ def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = No
     for k, X in enumerate(poses):
         row = []
         for r in range(int(repeats)):
-            s = int(np.random.SeedSequence([seed, k, r]).generate_state(1)[0])
-            row.append(run_trial(obj, X, noise=noise, seed=s, **kwargs))
+            row.append(run_trial(obj, X, noise=noise, seed=_trial_seed(seed, k, r), **kwargs))
         out.append(row)
     return out
 
@@ -718,54 +769,65 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
             "poses": np.array(poses).reshape(-1, 4, 4), "sampled": len(C)}
 
 
+def _object_seed(seed: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
 def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),
                 friction: float = 0.5, grip_force: float = 10.0, mass: float = 0.25, seed: int = 0,
                 gripper: Gripper = Gripper(), settings: Settings = TUNED, decompose: bool = True,
                 metrics: bool = True, samples: int = 500) -> list:
     """Candidates on each object, noisy repeated trials, and every course metric per grasp.
 
-    Returns one dict per grasp: ``object``, ``grasp``, ``contacts``, ``normals``, ``pose``,
+    Each object gets its own seed, derived from ``seed`` and its position in ``objects``, for its
+    candidates, its trials and its Monte Carlo metric. Returns one dict per grasp: ``object``,
+    ``grasp``, ``seed`` (the object's), ``contacts``, ``normals`` (outward), ``pose``,
     ``successes`` (of ``repeats``), ``outcomes`` (bool list), ``reasons``, and (with ``metrics``)
-    the values of :func:`gradelib.metrics.two_finger_metrics` with the trial's friction, the
-    fingers' torsional friction length, the mass and the noise sizes. Taught in lesson 11.
+    the values of :func:`gradelib.metrics.two_finger_metrics` with the trials' friction, the
+    fingers' torsional friction length, the mass and the noise sizes (robust force closure moves
+    each contact by ``noise.position`` on the mesh and draws friction per contact; the trials move
+    the whole gripper and also turn it). Taught in lesson 11.
     """
     from .metrics import two_finger_metrics
 
     gamma = friction * gripper.patch_radius * 2 / 3
     rows = []
-    for name in objects:
+    for i, name in enumerate(objects):
+        s = _object_seed(seed, i)
         obj = sim_object(name, mass=mass, decompose=decompose)
-        cand = candidate_grasps(obj, count, seed=seed, gripper=gripper, settings=settings)
-        trials = run_trials(obj, cand["poses"], repeats=repeats, noise=noise, seed=seed, friction=friction,
+        cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
+        trials = run_trials(obj, cand["poses"], repeats=repeats, noise=noise, seed=s, friction=friction,
                             grip_force=grip_force, gripper=gripper, settings=settings)
         for k, row in enumerate(trials):
-            r = {"object": obj.name, "grasp": k, "contacts": cand["contacts"][k], "normals": cand["normals"][k],
+            r = {"object": obj.name, "grasp": k, "seed": s, "contacts": cand["contacts"][k], "normals": cand["normals"][k],
                  "pose": cand["poses"][k], "successes": sum(t.success for t in row),
                  "outcomes": [t.success for t in row], "reasons": [t.reason for t in row]}
             if metrics:
                 r.update(two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
                                             mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
-                                            samples=samples, seed=k))
+                                            samples=samples, seed=_object_seed(s, k)))
             rows.append(r)
     return rows
 
 
 def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
-          grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, decompose: bool = True,
+          grip_force: float = 10.0, mass: float = 0.25, decompose: bool = True,
           gripper: Gripper = Gripper(), settings: Settings = TUNED) -> np.ndarray:
     """Success counts (K,) of the poses of :func:`grasp_study` rows under another model variant.
 
-    The same grasps, seeds and noise as the study, but another gripper (pads), collision model
-    (``decompose=False``: the convex hull) or solver settings: the reality-gap experiments of lesson 11.
+    The same grasps, seeds (stored in the rows) and noise as the study, but another gripper
+    (pads), collision model (``decompose=False``: the convex hull) or solver settings: the
+    reality-gap experiments of lesson 11.
     """
     out = np.zeros(len(rows), int)
     for name in dict.fromkeys(r["object"] for r in rows):
         obj = sim_object(name, mass=mass, decompose=decompose)
         idx = [i for i, r in enumerate(rows) if r["object"] == name]
-        poses = np.stack([rows[i]["pose"] for i in idx])
-        trials = run_trials(obj, poses, repeats=repeats, noise=noise, seed=seed, friction=friction,
-                            grip_force=grip_force, gripper=gripper, settings=settings)
-        out[idx] = [sum(t.success for t in row) for row in trials]
+        for i in idx:  # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
+            trials = [run_trial(obj, rows[i]["pose"], friction=friction, grip_force=grip_force, noise=noise,
+                                seed=_trial_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings)
+                      for r in range(int(repeats))]
+            out[i] = sum(t.success for t in trials)
     return out
 
 
@@ -807,23 +869,48 @@ def lab_trials(folder, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, n
     return rows
 
 
-def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -> dict:
+OBJECT_BASELINE = "object_success_rate"
+"""Name of the oracle score "the success rate of the grasp's object" (it knows the outcomes)."""
+
+
+def _scores(rows, name):
+    if name == OBJECT_BASELINE:
+        rate = {o: np.mean([x for r in rows if r["object"] == o for x in r["outcomes"]]) for o in {r["object"] for r in rows}}
+        return np.array([rate[r["object"]] for r in rows])
+    v = np.array([r[name] for r in rows], float)
+    v = np.where(np.isinf(v), np.sign(v) * 1e9, v)  # infinities rank last (or first when negated)
+    return -v if name in LOWER_IS_BETTER else v
+
+
+def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, within_object: bool = False) -> dict:
     """ROC AUC of each metric against the trials of :func:`grasp_study`, bootstrapped over grasps.
 
     Every trial is one sample with its grasp's metric value (lower-is-better metrics negated,
-    infinities ranked last). Returns ``{name: {"auc", "ci", "se"}}`` (:func:`gradelib.metrics.bootstrap_auc`).
+    infinities ranked last). ``within_object=True`` compares only trials on the same object
+    (:func:`gradelib.metrics.roc_auc` with strata): pooled over objects, a metric also gets credit
+    for ranking easy objects above hard ones, which :data:`OBJECT_BASELINE` (the object's own
+    success rate, an oracle) measures. Returns ``{name: {"auc", "ci", "se"}}``.
     """
     from .metrics import bootstrap_auc
 
     labels = np.concatenate([r["outcomes"] for r in rows]).astype(bool)
     groups = np.concatenate([[i] * len(r["outcomes"]) for i, r in enumerate(rows)])
+    strata = np.array([rows[i]["object"] for i in groups]) if within_object else None
+    return {name: bootstrap_auc(_scores(rows, name)[groups], labels, groups, resamples=resamples, seed=seed, strata=strata)
+            for name in names}
+
+
+def per_object_aucs(rows, names=METRICS) -> dict:
+    """``{name: {object: AUC}}`` over each object's trials (nan where an object has one outcome only)."""
+    from .metrics import roc_auc
+
     out = {}
     for name in names:
-        v = np.array([r[name] for r in rows], float)
-        v = np.where(np.isinf(v), np.sign(v) * 1e9, v)
-        if name in LOWER_IS_BETTER:
-            v = -v
-        out[name] = bootstrap_auc(v[groups], labels, groups, resamples=resamples, seed=seed)
+        out[name] = {}
+        for o in dict.fromkeys(r["object"] for r in rows):
+            mine = [r for r in rows if r["object"] == o]
+            v = _scores(mine, name)
+            out[name][o] = roc_auc(np.repeat(v, [len(r["outcomes"]) for r in mine]), np.concatenate([r["outcomes"] for r in mine]))
     return out
 
 

@@ -202,3 +202,29 @@ def test_two_finger_metrics_lever_arm_and_values():
     assert above["lever_arm_m"] == pytest.approx(0.0, abs=1e-12)
     assert above["gravity_resistance_N"] == pytest.approx(0.25 * 9.81 / (2 * 0.5), rel=1e-3)  # m g / (2 mu)
     assert m["gravity_resistance_N"] > above["gravity_resistance_N"]
+
+
+def test_roc_auc_within_strata_ignores_between_object_ranking():
+    from gradelib.metrics import bootstrap_auc, roc_auc
+
+    # object A: all low scores, half succeed; object B: all high scores, all but one succeed
+    s = np.array([1.0, 2.0, 3.0, 4.0, 10.0, 11.0, 12.0, 13.0])
+    y = np.array([0, 1, 0, 1, 1, 1, 0, 1], bool)
+    strata = np.array(list("AAAABBBB"))
+    pooled, within = roc_auc(s, y), roc_auc(s, y, strata)
+    pairs_a = [(a > b) + 0.5 * (a == b) for a in s[:4][y[:4]] for b in s[:4][~y[:4]]]
+    pairs_b = [(a > b) + 0.5 * (a == b) for a in s[4:][y[4:]] for b in s[4:][~y[4:]]]
+    assert within == pytest.approx(np.mean(pairs_a + pairs_b))
+    assert pooled > within  # ranking B above A earns pooled credit
+    assert bootstrap_auc(s, y, strata=strata, resamples=50)["auc"] == pytest.approx(within)
+
+
+def test_roc_auc_rejects_labels_that_are_not_outcomes():
+    from gradelib.metrics import bootstrap_auc, roc_auc
+
+    with pytest.raises(ValueError, match="labels must be booleans or 0/1"):
+        roc_auc([0.1, 0.2], [0.3, 0.9])
+    with pytest.raises(ValueError, match="resamples must be a positive integer"):
+        bootstrap_auc([0.1, 0.2], [0, 1], resamples=0)
+    with pytest.raises(ValueError, match="strata must have the shape"):
+        roc_auc([0.1, 0.2], [0, 1], strata=[0])

@@ -41,23 +41,59 @@ def test_bar_threshold_scales_with_grip_force(bar):
 @pytest.mark.parametrize("mu", [0.5, 1.0, 2.0])
 def test_off_centre_bar_pivots_at_any_friction(bar, mu):
     """Gripped 8 cm from its middle, gravity twists the bar about the jaw axis with 0.39 N m; the
-    fingertips' torsional friction resists at most 2 F mu (2 mm)(2/3) = 0.05 N m at mu = 2."""
+    fingertips' torsional friction resists at most 2 F mu (2 mm)(2/3) = 0.05 N m at mu = 2 (it would
+    take mu = 15, far beyond any real material)."""
     t = sim.run_trial(bar, sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), friction=mu)
     assert t.reason == "rotated" and t.rotation > np.radians(20)
 
 
-def test_mujoco_defaults_cannot_hold_what_tuned_settings_hold(bar):
-    """Without noslip and with impratio 1 the soft friction constraint lets the bar creep out at any
-    friction up to 3; pyramidal cones alone (noslip on) need about three times the friction."""
-    assert threshold(bar, CENTRE, settings=sim.MUJOCO_DEFAULTS) is None
-    pyramidal = dataclasses.replace(sim.TUNED, cone="pyramidal", impratio=1.0)
-    assert threshold(bar, CENTRE, settings=pyramidal) > 2 * threshold(bar, CENTRE)
+def test_mujoco_defaults_are_mujocos_own():
+    import mujoco
+
+    empty = mujoco.MjModel.from_xml_string("<mujoco/>").opt
+    ours = sim.build_scene(sim.bar(), settings=sim.MUJOCO_DEFAULTS).opt
+    for field in ("cone", "integrator", "impratio", "noslip_iterations", "timestep", "disableflags", "enableflags"):
+        assert getattr(ours, field) == getattr(empty, field), field
+    tuned = sim.build_scene(sim.bar()).opt
+    assert (tuned.cone, tuned.impratio, tuned.noslip_iterations) == (mujoco.mjtCone.mjCONE_ELLIPTIC, 10.0, 10)
+    assert tuned.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST and not tuned.disableflags & mujoco.mjtDisableBit.mjDSBL_MULTICCD
+
+
+def test_mujoco_defaults_let_a_held_bar_creep(bar):
+    """Above the threshold the defaults still hold the bar, but it slides about a centimetre in the
+    grip during lift and hold; each tuned setting alone removes part of that, all together remove it."""
+    creep = {label: sim.run_trial(bar, CENTRE, friction=0.5, settings=st).slip for label, st in (
+        ("defaults", sim.MUJOCO_DEFAULTS), ("tuned", sim.TUNED),
+        ("impratio", dataclasses.replace(sim.MUJOCO_DEFAULTS, impratio=10.0)),
+        ("elliptic", dataclasses.replace(sim.MUJOCO_DEFAULTS, cone="elliptic")),
+        ("noslip", dataclasses.replace(sim.MUJOCO_DEFAULTS, noslip_iterations=10)))}
+    assert creep["defaults"] > 0.005 and creep["tuned"] < 1e-4
+    assert all(creep[k] < 0.8 * creep["defaults"] for k in ("impratio", "elliptic", "noslip"))
+    assert sim.run_trial(bar, CENTRE, friction=1.0, settings=sim.MUJOCO_DEFAULTS).slip > 0.005
+
+
+def test_fingertip_contacts_are_stiff_and_use_the_finger_friction(bar):
+    """Penetration stays near 0.1 mm at 10 and 30 N (MuJoCo's default softness gives 2 and 7 mm for
+    these light fingers); the finger-object contact takes the finger's friction, the object-table
+    contact the table's (MuJoCo would take the larger of the two geoms' values)."""
+    for force in (10.0, 30.0):
+        for tip in ("sphere", "pad"):
+            t = sim.run_trial(bar, CENTRE, friction=0.7, grip_force=force, gripper=sim.Gripper(tip=tip))
+            assert t.success and 0 < t.penetration < 5e-4, (tip, force, t.penetration)
+    import mujoco
+
+    model, d = sim._placed(bar, CENTRE, sim.Gripper(), sim.TUNED, 0.3, mu=0.7)
+    for _ in range(600):
+        d.ctrl[:] = [0.02, -0.02]
+        mujoco.mj_step(model, d)
+    mixed = {tuple(sorted((model.geom(c.geom1).name, model.geom(c.geom2).name))): c.friction[0] for c in d.contact[:d.ncon]}
+    assert mixed[("left_tip", "obj0")] == pytest.approx(0.7) and mixed[("obj0", "table")] == pytest.approx(0.3)
 
 
 def test_trials_are_deterministic_bit_for_bit(bar):
     noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
     a = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
-    sim._model.cache_clear()  # a freshly compiled model gives the same numbers
+    sim._MODELS.clear()  # a freshly compiled model gives the same numbers
     b = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
     assert a == b
     assert sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=8).friction != a.friction
@@ -81,15 +117,18 @@ def test_pose_inside_the_object_is_a_collision(bar):
 
 
 def test_pads_lift_a_cylinder_where_the_normals_say_no():
-    """Contacts 30 degrees off the antipodal line fail force closure at mu = 0.3; flat pads square the
-    cylinder up between them and lift it, point-like spheres do not hold the lift as reliably."""
+    """A chord 1 cm off the axis of the standing cylinder: its end points' normals are 30 degrees
+    off the jaw axis, outside the cone at mu = 0.3, so no force closure; sphere tips slide off the
+    curve, flat pads touch at the tangent points (which are antipodal) and lift."""
+    from gradelib.metrics import two_contact_soft
+
     cyl = sim.sim_object("cylinder", mass=0.25)
-    r, z = 0.02, 0.03
-    a = np.radians(30)
-    c1, c2 = [r * np.sin(a), -r * np.cos(a), z], [-r * np.sin(a), r * np.cos(a), z]
-    axis = np.subtract(c2, c1) / np.linalg.norm(np.subtract(c2, c1))
-    assert axis @ [0, 1, 0] < np.cos(np.arctan(0.3))  # outside the cone: no force closure at these points
+    r, z, x = 0.02, 0.03, 0.01
+    c1, c2 = np.array([x, -np.sqrt(r * r - x * x), z]), np.array([x, np.sqrt(r * r - x * x), z])
+    inward = -np.array([c1 * [1, 1, 0], c2 * [1, 1, 0]]) / r
+    assert not two_contact_soft(np.array([c1, c2]), inward, 0.3, 0.001)
     pose = sim.approach_frame(c1, c2)
+    assert not sim.run_trial(cyl, pose, friction=0.3).success
     assert sim.run_trial(cyl, pose, friction=0.3, gripper=sim.Gripper(tip="pad")).success
 
 
@@ -163,6 +202,16 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
         sim.TrialNoise(position=-1)
     with pytest.raises(ValueError, match="tip must be"):
         sim.Gripper(tip="suction")
+    with pytest.raises(ValueError, match="patch_radius must be a positive"):
+        sim.Gripper(patch_radius=-1.0)
+    with pytest.raises(ValueError, match="impratio must be a positive"):
+        sim.Settings(impratio=-1.0)
+    with pytest.raises(ValueError, match="noslip_iterations must be a non-negative integer"):
+        sim.Settings(noslip_iterations=2.5)
+    with pytest.raises(ValueError, match="friction must be a non-negative finite number"):
+        sim.run_trial(bar, CENTRE, friction="0.5")
+    with pytest.raises(ValueError, match="noise must be a TrialNoise"):
+        sim.run_trial(bar, CENTRE, noise=0.1)
     with pytest.raises(ValueError, match="cone must be"):
         sim.Settings(cone="round")
     with pytest.raises(ValueError, match="approach must not be parallel"):
