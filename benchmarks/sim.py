@@ -6,13 +6,15 @@ and MuJoCo's default solver settings on the same trials; for the metrics, the co
 (ROC AUC 0.5). The lab comparison runs only when ``../shared/data`` holds the lab files (the first
 run decomposes the scanned meshes with CoACD, about 2.5 minutes, then reads the cache).
 
-    python benchmarks/sim.py            # full run (a few minutes), results/sim.{json,md}
+    python benchmarks/sim.py            # full run (about 5 minutes), results/sim.{json,md}
     python benchmarks/sim.py --smoke    # seconds
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import sys
 import time
 from pathlib import Path
@@ -24,7 +26,8 @@ from common import write_results  # noqa: E402
 
 from gradelib import sim  # noqa: E402
 
-BASELINE = "real time (real-time factor 1) and MuJoCo's default settings for speed; constant predictor (AUC 0.5) for metrics"
+BASELINE = ("real time (real-time factor 1), one process, and MuJoCo's default settings for speed; "
+            "constant predictor (AUC 0.5) and the object oracle for metrics")
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 OBJECTS = ("pawn", "nozzle", "gear", "box", "cylinder")
 
@@ -41,10 +44,62 @@ def speed(objects, count):
             start = time.perf_counter()
             trials = [sim.run_trial(obj, X, settings=settings) for X in poses]
             wall = (time.perf_counter() - start) / len(poses)
-            simulated = np.mean([t.seconds for t in trials])
-            row[label] = {"ms_per_trial": 1000 * wall, "real_time_factor": simulated / wall}
+            row[label] = {"ms_per_trial": 1000 * wall, "real_time_factor": np.mean([t.seconds for t in trials]) / wall}
         row["tuned_cost_vs_defaults"] = row["tuned"]["ms_per_trial"] / row["mujoco_defaults"]["ms_per_trial"]
         out[name] = row
+    return out
+
+
+_OBJECTS = {}
+
+
+def _trial(job):
+    name, pose = job
+    if name not in _OBJECTS:
+        _OBJECTS[name] = sim.sim_object(name, mass=0.25)
+    return sim.run_trial(_OBJECTS[name], pose).success
+
+
+def throughput(rows, workers):
+    """Trials per second over the study's grasps with 1 process and with ``workers`` processes."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    jobs = [(r["object"], r["pose"]) for r in rows]
+    for job in jobs[:: max(1, len(jobs) // 5)]:
+        _trial(job)  # warm the object and model caches of this process
+    start = time.perf_counter()
+    serial = [_trial(j) for j in jobs]
+    one = len(jobs) / (time.perf_counter() - start)
+    with ProcessPoolExecutor(workers) as pool:
+        list(pool.map(_trial, jobs[: 2 * workers]))  # start the workers and warm their caches
+        start = time.perf_counter()
+        parallel = list(pool.map(_trial, jobs, chunksize=4))
+        many = len(jobs) / (time.perf_counter() - start)
+    assert parallel == serial, "trials must not depend on the process that runs them"
+    return {"trials_per_second_1_process": one, f"trials_per_second_{workers}_processes": many, "speedup": many / one}
+
+
+ABLATION_MUS = (0.22, 0.25, 0.27, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+
+
+def ablation():
+    """The centred bar under MuJoCo's defaults, the tuned settings, and each one setting changed."""
+    bar = sim.bar()
+    centre = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])
+    T, D = sim.TUNED, sim.MUJOCO_DEFAULTS
+    variants = {"tuned": T, "mujoco_defaults": D}
+    for field in ("cone", "impratio", "condim", "multiccd", "integrator", "noslip_iterations"):
+        variants[f"defaults + tuned {field}"] = dataclasses.replace(D, **{field: getattr(T, field)})
+        variants[f"tuned + default {field}"] = dataclasses.replace(T, **{field: getattr(D, field)})
+    out = {}
+    for label, settings in variants.items():
+        trials = [sim.run_trial(bar, centre, friction=mu, settings=settings) for mu in ABLATION_MUS]
+        lifted = [t.success for t in trials]
+        out[label] = {"lowest_lifting_mu": next((mu for mu, ok in zip(ABLATION_MUS, lifted) if ok), None),
+                      "drops_above_it": sum(1 for i, ok in enumerate(lifted) if not ok and any(lifted[:i])),
+                      "slip_mm_mu_0.5": 1000 * trials[ABLATION_MUS.index(0.5)].slip,
+                      "slip_mm_mu_1": 1000 * trials[ABLATION_MUS.index(1.0)].slip,
+                      "max_slip_mm_when_lifted": 1000 * max((t.slip for t in trials if t.success), default=float("nan"))}
     return out
 
 
@@ -62,11 +117,16 @@ def main(argv=None):
                   "mujoco_defaults": sim.friction_threshold(bar, centre, settings=sim.MUJOCO_DEFAULTS)}
 
     timing = speed(objects, 4 if args.smoke else 10)
+    settings_table = ablation()
     start = time.perf_counter()
     rows = sim.grasp_study(objects, count=count, repeats=repeats, samples=100 if args.smoke else 500)
     study_seconds = time.perf_counter() - start
     trials = sum(len(r["outcomes"]) for r in rows)
-    aucs = sim.metric_aucs(rows, resamples=200 if args.smoke else 2000)
+    parallel = throughput(rows, 2)
+    resamples = 200 if args.smoke else 2000
+    aucs = sim.metric_aucs(rows, list(sim.METRICS) + [sim.OBJECT_BASELINE], resamples=resamples)
+    within = sim.metric_aucs(rows, resamples=resamples, within_object=True)
+    per_object = sim.per_object_aucs(rows)
     fc = np.array([r["force_closure"] for r in rows]) > 0
 
     def rate(successes):
@@ -80,7 +140,7 @@ def main(argv=None):
                       "success_rate_with_force_closure": rate(s[fc])}
     concave = [r for r in rows if r["object"] in ("pawn", "nozzle", "gear")]
     if concave:
-        s_parts = sim.rerun(concave, repeats=repeats)
+        s_parts = np.array([r["successes"] for r in concave])  # the study itself
         s_hull = sim.rerun(concave, repeats=repeats, decompose=False)
         gap["hull_vs_parts"] = {"parts_success_rate": float(s_parts.mean() / repeats),
                                 "hull_success_rate": float(s_hull.mean() / repeats),
@@ -94,22 +154,36 @@ def main(argv=None):
         for tip in ("sphere", "pad"):
             for force in (10.0, 30.0):
                 r = sim.lab_trials(DATA, gripper=sim.Gripper(tip=tip), grip_force=force)
-                real, simulated = [x["real"] for x in r], [x["sim"] for x in r]
-                lab[f"{tip}_{force:.0f}N"] = {"sim": simulated, "real": real, "spearman": float(spearmanr(real, simulated).statistic)}
+                real, simulated = [x["real"] for x in r], [x["sim"] for x in r]  # the real counts stay in ../shared
+                lab[f"{tip}_{force:.0f}N"] = {"sim": simulated, "spearman": float(spearmanr(real, simulated).statistic)}
 
-    lines = ["# Simulated grasp trials (MuJoCo, 2 cores)", "", f"Baseline: {BASELINE}.", "",
+    lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
              f"Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation {thresholds['hand_calculation_static']:.3f} at rest, "
              f"{thresholds['hand_calculation_lifting']:.3f} with the lift's peak acceleration; simulated (tuned) {thresholds['tuned']:.3f}; "
              f"MuJoCo defaults: {'none up to 3' if thresholds['mujoco_defaults'] is None else round(thresholds['mujoco_defaults'], 3)}.", "",
-             "| object | ms per trial (tuned) | real-time factor | ms per trial (MuJoCo defaults) | tuned / defaults |", "|---|---|---|---|---|"]
+             "Settings, one at a time (the bar at its centre, friction " + ", ".join(str(m) for m in ABLATION_MUS) + "):", "",
+             "| settings | lowest friction that lifts | drops above it | slip at mu 0.5 (mm) | slip at mu 1 (mm) | worst slip when lifted (mm) |",
+             "|---|---|---|---|---|---|"]
+    for label, a in settings_table.items():
+        lines.append(f"| {label} | {a['lowest_lifting_mu']} | {a['drops_above_it']} | {a['slip_mm_mu_0.5']:.2f} | "
+                     f"{a['slip_mm_mu_1']:.2f} | {a['max_slip_mm_when_lifted']:.2f} |")
+    lines += ["", "| object | ms per trial (tuned) | real-time factor | ms per trial (MuJoCo defaults) | tuned / defaults |", "|---|---|---|---|---|"]
     for name, t in timing.items():
         lines.append(f"| {name} | {t['tuned']['ms_per_trial']:.1f} | {t['tuned']['real_time_factor']:.0f} | "
                      f"{t['mujoco_defaults']['ms_per_trial']:.1f} | {t['tuned_cost_vs_defaults']:.2f} |")
-    lines += ["", f"Study: {len(rows)} grasps x {repeats} noisy repeats = {trials} trials in {study_seconds:.0f} s "
+    lines += ["", f"Throughput on the study's grasps: {parallel['trials_per_second_1_process']:.1f} trials/s in one process, "
+              f"{parallel['trials_per_second_2_processes']:.1f} trials/s in 2 processes ({parallel['speedup']:.2f}x; same outcomes).",
+              "", f"Study: {len(rows)} grasps x {repeats} noisy repeats = {trials} trials in {study_seconds:.0f} s "
               f"(with the metrics), success rate {gap['sphere_tips']['success_rate']:.2f}.", "",
-              "| metric | ROC AUC | 95% interval (bootstrap over grasps) |", "|---|---|---|"]
+              "| metric | ROC AUC pooled (95% interval, bootstrap over grasps) | within objects | " + " | ".join(objects) + " |",
+              "|---|---|---|" + "---|" * len(objects)]
     for name, a in aucs.items():
-        lines.append(f"| {name} | {a['auc']:.2f} | {a['ci'][0]:.2f} - {a['ci'][1]:.2f} |")
+        w = within.get(name)
+        cells = " | ".join(f"{per_object[name][o]:.2f}" for o in objects) if name in per_object else " | ".join("" for _ in objects)
+        lines.append(f"| {name} | {a['auc']:.2f} ({a['ci'][0]:.2f} - {a['ci'][1]:.2f}) | "
+                     + (f"{w['auc']:.2f} ({w['ci'][0]:.2f} - {w['ci'][1]:.2f})" if w else "--") + f" | {cells} |")
+    lines += ["", f"`{sim.OBJECT_BASELINE}` is an oracle (it knows each object's success rate): pooled AUCs near it "
+              "measure which object is grasped more than which grasp."]
     lines += ["", "| variant | success rate | without force closure | with force closure |", "|---|---|---|---|"]
     for label in ("sphere_tips", "flat_pads", "mujoco_defaults"):
         g = gap[label]
@@ -119,15 +193,16 @@ def main(argv=None):
         lines += ["", f"Convex hull instead of CoACD parts (pawn, nozzle, gear): success {h['hull_success_rate']:.2f} vs "
                   f"{h['parts_success_rate']:.2f}; {h['grasps_whose_count_differs']} of {h['grasps']} grasps change their success count."]
     if lab:
-        lines += ["", "Lab grasps (10 grasps x 5 real lifts on Baxter) simulated 5 times each:", "",
+        lines += ["", "Lab grasps (10 grasps x 5 real lifts on Baxter) simulated 5 times each (the real counts are in ../shared/data):", "",
                   "| model | simulated successes | Spearman vs real successes |", "|---|---|---|"]
         for label, v in lab.items():
             lines.append(f"| {label} | {v['sim']} | {v['spearman']:.2f} |")
-        lines.append(f"| real | {next(iter(lab.values()))['real']} | |")
     markdown = "\n".join(lines) + "\n"
     path = write_results("sim", {"baseline": BASELINE, "bar_thresholds": thresholds, "speed": timing,
                                  "study": {"grasps": len(rows), "repeats": repeats, "seconds": study_seconds},
-                                 "aucs": aucs, "reality_gap": gap, "lab": lab}, args.smoke, markdown)
+                                 "throughput": parallel, "settings_ablation": settings_table, "aucs": aucs,
+                                 "aucs_within_object": within, "aucs_per_object": per_object, "reality_gap": gap, "lab": lab},
+                         args.smoke, markdown)
     print(markdown)
     print(f"written: {path}")
 

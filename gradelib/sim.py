@@ -13,9 +13,14 @@ The contact model, stated because the trials are only as honest as it is:
   convex parts (CoACD, :func:`convex_parts`) and each part is one collision geom; with the hull
   alone, fingers touch faces that span the object's concavities ("invented contacts").
 * Contacts are **soft**: a constraint with a small penetration and a spring-damper reference
-  (MuJoCo's ``solref``/``solimp``). Friction is Coulomb with an elliptic cone, plus torsional
-  friction (condim 4) whose coefficient is a length: ``mu * patch_radius * 2/3``, the friction
-  torque of a uniform circular patch of that radius per newton of normal force.
+  (MuJoCo's ``solref``/``solimp``). MuJoCo scales that softness by the mass the contact moves,
+  so the light fingers get stiff settings of their own (0.1 mm penetration at 10 N; MuJoCo's
+  defaults gave 2.2 mm at 10 N and 7 mm at 30 N, deeper than the 5 mm tip). Friction is Coulomb,
+  plus torsional friction (condim 4) whose coefficient is a length, ``mu * patch_radius * 2/3``:
+  the friction torque of a uniform circular patch of that radius per newton of normal force.
+  Gripper geoms take precedence in contacts (MuJoCo otherwise uses the larger friction of the two
+  geoms), so finger-object contacts have the trial's ``friction`` and object-table contacts
+  ``table_friction``.
 * The gripper's hand is a free body welded (a stiff equality constraint) to a mocap body that
   follows the commanded pose: a mocap body moved by hand has no velocity, so friction would not
   drag a held object along with it; the welded hand does move, with a velocity. Each
@@ -27,22 +32,28 @@ The contact model, stated because the trials are only as honest as it is:
 * The approach is **not** simulated: the gripper appears at the grasp pose, open. A pose whose
   fingers or palm would already overlap the object or the table is reported as ``"collision"``.
 
-Solver settings (:class:`Settings`), each chosen for a reason measured in lesson 11 and
-``benchmarks/sim.py``; :data:`MUJOCO_DEFAULTS` are MuJoCo's own, kept to show what they cost:
+Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
+compiles both and compares them with an empty model). What each tuned value does, measured on the
+0.5 kg bar held at its centre (``benchmarks/sim.py``, ablation table; slip = how far the bar moves
+in the grip during the 2.2 s of lift and hold):
 
-* ``cone="elliptic"``: the Coulomb cone itself. The default pyramidal cone (4 edges) is a
-  linearisation whose softness makes a hold need about twice the friction and lets objects creep.
-* ``impratio=10``: frictional constraints ten times stiffer than normal ones, so a held object
-  does not slide slowly under gravity (MuJoCo's documentation recommends it with elliptic cones).
-* ``condim=4``: torsional friction, so a grasp resists twisting about the jaw axis a little, as
-  a real soft fingertip does (``condim=3`` resists none).
+* With MuJoCo's defaults the bar is held at the right friction (0.27 against 0.254 by hand) but
+  **creeps** 8-12 mm in the grip, and at friction 1.5-2 it is even dropped: success is not
+  monotone in friction. With all tuned settings it moves less than 0.01 mm.
+* ``cone="elliptic"``: the Coulomb cone itself rather than a 4-edge pyramid; alone it cuts the
+  creep to 6 mm.
+* ``impratio=10``: friction constraints ten times stiffer than normal ones (MuJoCo's documentation
+  recommends it with elliptic cones); alone it cuts the creep to about 1 mm.
+* ``noslip_iterations=10``: a post-pass that removes the residual tangential slip of soft
+  contacts; alone it removes the creep away from the threshold, not near it.
+* ``condim=4``: torsional friction about the contact normal, so a grasp resists a little twisting
+  about the jaw axis, as a real soft fingertip does (``condim=3`` resists none). No effect on the
+  centred bar.
 * ``multiccd=True``: several contact points between two convex geoms (a flat pad on a flat face
-  touches along an area, not at one point); set explicitly because its default changed between
-  MuJoCo versions.
-* ``integrator="implicitfast"``: actuator and joint damping integrated implicitly, so the stiff
-  finger servos are stable at a 2 ms step.
-* ``timestep=0.002`` and ``noslip_iterations=10``: the noslip pass removes the residual tangential
-  slip that soft contacts allow, so "held" means held.
+  touches along an area). On in MuJoCo 4.0 already (it is a disable flag there; it was off by
+  default in older versions), stated explicitly so the model does not depend on the version.
+* ``integrator="implicitfast"``, ``timestep=0.002``: damping integrated implicitly (MuJoCo's
+  recommendation for stiff servos); no difference measured on the bar at this step.
 """
 
 from __future__ import annotations
