@@ -1149,9 +1149,9 @@ QUIZZES = {
               "c": "resampling trials would bias the AUC itself"},
              "Treating correlated repeats as independent shrinks the interval: the honest unit of evidence is the grasp."),
     "11.2": ("A top-down grasp on a cylinder fails the two-contact force-closure test at the sampled points, yet lifts with flat pads. Why?",
-             {"a": "the simulator ignores friction", "b": "a flat pad touches where the surface normal is parallel to the jaw axis, so the object settles into an antipodal grasp",
+             {"a": "the simulator ignores friction", "b": "a flat pad touches where the surface is parallel to the pad, and on a cylinder those tangent points are antipodal",
               "c": "pads add suction"},
-             "The metric scores the sampled points; a pad makes its own contacts, and on a curved object it rolls it into the antipodal pose."),
+             "The metric scores the sampled points; a pad makes its own contacts, wherever the sampled points were."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 

@@ -76,6 +76,8 @@ __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "Tria
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
+REFERENCE_DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+"""Where the lab's meshes and real trials live when present (``../shared/data`` beside the repo)."""
 
 
 # ----------------------------------------------------------------------------- settings

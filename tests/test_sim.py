@@ -263,3 +263,26 @@ def test_lab_trials_on_a_fixture_folder(tmp_path):
     assert rows[0]["sim"] == 1 and rows[0]["reasons"] == ["lifted"]  # across the 3 cm width, centred
     with pytest.raises(FileNotFoundError, match="pawn.obj"):
         sim.lab_trials(tmp_path, objects=("pawn",))
+
+
+def test_metric_aucs_pooled_within_and_per_object_on_known_rows():
+    """Rows built by hand: the metric ranks grasps perfectly inside each object, but object B
+    (mostly successes) has lower values than object A, so pooling penalises it."""
+    from gradelib.metrics import roc_auc
+
+    rows = []
+    for obj, values, outcomes in (("A", [5.0, 6.0, 7.0], [[0, 0], [0, 1], [1, 1]]), ("B", [1.0, 2.0, 3.0], [[0, 1], [1, 1], [1, 1]])):
+        for k, (v, o) in enumerate(zip(values, outcomes)):
+            rows.append({"object": obj, "grasp": k, "outcomes": [bool(x) for x in o], "force_closure": v, "lever_arm_m": -v})
+    per = sim.per_object_aucs(rows, ["force_closure"])
+    within = sim.metric_aucs(rows, ["force_closure"], resamples=20, within_object=True)["force_closure"]["auc"]
+    pooled = sim.metric_aucs(rows, ["force_closure", "lever_arm_m", sim.OBJECT_BASELINE], resamples=20)
+    labels = np.concatenate([r["outcomes"] for r in rows])
+    scores = np.repeat([r["force_closure"] for r in rows], 2)
+    assert per["force_closure"]["A"] == pytest.approx(roc_auc(scores[:6], labels[:6]))
+    assert within == pytest.approx(roc_auc(scores, labels, np.repeat(["A", "B"], 6)))
+    assert pooled["force_closure"]["auc"] == pytest.approx(roc_auc(scores, labels))
+    assert pooled["force_closure"]["auc"] < within
+    assert pooled["lever_arm_m"]["auc"] == pytest.approx(pooled["force_closure"]["auc"])  # lower is better: negated
+    oracle = np.repeat([np.mean(labels[:6])] * 3 + [np.mean(labels[6:])] * 3, 2)
+    assert pooled[sim.OBJECT_BASELINE]["auc"] == pytest.approx(roc_auc(oracle, labels))
