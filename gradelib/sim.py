@@ -866,9 +866,10 @@ def lab_trials(folder, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, n
             if not path.is_file():
                 raise FileNotFoundError(f"lab data file not found: {path}")
         obj = sim_object(load_mesh(mesh_path), mass=mass, name=name)
-        z = np.load(npz_path)
+        with np.load(npz_path) as z:
+            recorded, results = np.asarray(z["tip_poses"], float), np.asarray(z["results"])
         poses = []
-        for X in np.asarray(z["tip_poses"], float):
+        for X in recorded:
             U, _, Vt = np.linalg.svd(X[:3, :3])  # recorded rotations are orthonormal to ~1e-5 only
             X = X.copy()
             X[:3, :3] = U @ Vt
@@ -876,7 +877,7 @@ def lab_trials(folder, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, n
         trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, friction=friction,
                             grip_force=grip_force, gripper=gripper)
         for k, row in enumerate(trials):
-            real = np.asarray(z["results"][k]).astype(bool)
+            real = results[k].astype(bool)
             rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),
                          "sim": sum(t.success for t in row), "reasons": [t.reason for t in row]})
     return rows

@@ -286,3 +286,19 @@ def test_metric_aucs_pooled_within_and_per_object_on_known_rows():
     assert pooled["lever_arm_m"]["auc"] == pytest.approx(pooled["force_closure"]["auc"])  # lower is better: negated
     oracle = np.repeat([np.mean(labels[:6])] * 3 + [np.mean(labels[6:])] * 3, 2)
     assert pooled[sim.OBJECT_BASELINE]["auc"] == pytest.approx(roc_auc(oracle, labels))
+
+
+def test_convex_hull_invents_contacts_that_the_parts_do_not():
+    parts, hull = sim.sim_object("pawn", mass=0.25), sim.sim_object("pawn", mass=0.25, decompose=False)
+    poses = sim.candidate_grasps(parts, count=6, seed=0)["poses"]
+
+    def worst_offset(obj):
+        out = []
+        for X in poses:
+            t = sim.run_trial(obj, X)
+            if t.points:
+                out.append(trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max())
+        return np.array(out)
+
+    assert np.all(worst_offset(parts) < 5e-4)
+    assert np.mean(worst_offset(hull) > 1e-3) >= 0.5
