@@ -113,8 +113,7 @@ def main(argv=None):
     bar = sim.bar()
     centre = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])
     thresholds = {"hand_calculation_static": 0.5 * 9.81 / 20, "hand_calculation_lifting": 0.5 * 9.81 / 20 * (1 + np.pi**2 / 2 * 0.1 / 1.44 / 9.81),
-                  "tuned": sim.friction_threshold(bar, centre),
-                  "mujoco_defaults": sim.friction_threshold(bar, centre, settings=sim.MUJOCO_DEFAULTS)}
+                  "tuned": sim.friction_threshold(bar, centre)}  # bisection assumes monotone success: not so for the defaults
 
     timing = speed(objects, 4 if args.smoke else 10)
     settings_table = ablation()
@@ -159,8 +158,8 @@ def main(argv=None):
 
     lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
              f"Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation {thresholds['hand_calculation_static']:.3f} at rest, "
-             f"{thresholds['hand_calculation_lifting']:.3f} with the lift's peak acceleration; simulated (tuned) {thresholds['tuned']:.3f}; "
-             f"MuJoCo defaults: {'none up to 3' if thresholds['mujoco_defaults'] is None else round(thresholds['mujoco_defaults'], 3)}.", "",
+             f"{thresholds['hand_calculation_lifting']:.3f} with the lift's peak acceleration; simulated (tuned, bisection) {thresholds['tuned']:.3f}. "
+             "MuJoCo's defaults: see the table (success is not monotone in friction there, so no bisection).", "",
              "Settings, one at a time (the bar at its centre, friction " + ", ".join(str(m) for m in ABLATION_MUS) + "):", "",
              "| settings | lowest friction that lifts | drops above it | slip at mu 0.5 (mm) | slip at mu 1 (mm) | worst slip when lifted (mm) |",
              "|---|---|---|---|---|---|"]
