@@ -24,14 +24,15 @@ from common import write_results  # noqa: E402
 
 from gradelib import phys101, physics  # noqa: E402
 
-BASELINE = "build_baseline_model (same trunk and inputs, direct acceleration output)"
+BASELINE = ("build_baseline_model (same trunk and inputs, direct acceleration output), trained without gradient "
+            "clipping, its better setting (the physics net clips at norm 1)")
 REAL_LOG = Path(__file__).resolve().parents[2] / "shared" / "data" / "phys101_ramp_accelerations.log"
 
 
-def fit(build, train, val, epochs):
+def fit(build, train, val, epochs, **kwargs):
     model = build()
     start = time.perf_counter()
-    history = physics.train(model, train, val, epochs=epochs, verbose=0)
+    history = physics.train(model, train, val, epochs=epochs, verbose=0, **kwargs)
     seconds = time.perf_counter() - start
     return model, history, seconds / epochs
 
@@ -57,7 +58,12 @@ def run_synthetic(epochs, smoke):
         train, held = train.subset(np.arange(64)), held.subset(np.arange(32))
     floor = phys101.noise_floor(val, data.info["noise"])
     phys, h_phys, t_phys = fit(physics.build_model, train, val, epochs)
-    base, h_base, t_base = fit(physics.build_baseline_model, train, val, epochs)
+    base, h_base, t_base = fit(physics.build_baseline_model, train, val, epochs, clipnorm=None)  # its better setting
+    seeds = {}
+    if not smoke:  # the same recipe from other seeds: how much of the result is luck
+        for seed in (1, 2):
+            other, _, _ = fit(lambda: physics.build_model(seed=seed), train, val, epochs, seed=seed)
+            seeds[seed] = physics.batch_l2(val.accel, physics.predict(other, val)) / floor
     learned = physics.learned_mu_per_material(phys, data)
     e_phys = physics.batch_l2(held.accel, physics.predict(phys, held))
     e_base = physics.batch_l2(held.accel, physics.predict(base, held))
@@ -69,6 +75,7 @@ def run_synthetic(epochs, smoke):
         "val_batch_l2": {**validation_scores(phys, base, train, val), "noise_floor": floor},
         "mu_abs_error_per_material": np.abs(learned - data.info["mu"]).round(4).tolist(),
         "unseen_30deg_batch_l2": {"physics": e_phys, "baseline": e_base, "ratio_baseline_over_physics": e_base / e_phys},
+        "physics_over_floor_other_seeds": seeds,
     }
 
 
@@ -79,7 +86,7 @@ def run_real(epochs, smoke):
         train = train.subset(np.arange(64))
     g0 = float(np.percentile(data.accel[data.angle_deg() == 20], 95) / np.sin(np.deg2rad(20)))
     phys, _, t_phys = fit(lambda: physics.build_model(g_init=g0), train, val, epochs)
-    base, _, t_base = fit(physics.build_baseline_model, train, val, epochs)
+    base, _, t_base = fit(physics.build_baseline_model, train, val, epochs, clipnorm=None)
     return {
         "clips": len(data), "g_init": g0, "g_learned": float(phys.get_layer("a").get_weights()[0]),
         "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
@@ -110,7 +117,9 @@ def main(argv=None):
               f"ratio {u['ratio_baseline_over_physics']:.1f}x. Physics net / noise floor: {v['physics'] / v['noise_floor']:.2f}x.",
               f"Seconds per epoch: physics {s['seconds_per_epoch']['physics']:.2f}, baseline {s['seconds_per_epoch']['baseline']:.2f}; "
               f"epochs to 1.5x the noise floor: {s['epochs_to_1.5x_noise_floor']}.",
-              f"mu recovery error per material: median {np.median(s['mu_abs_error_per_material']):.3f}, worst {max(s['mu_abs_error_per_material']):.3f}."]
+              f"mu recovery error per material: median {np.median(s['mu_abs_error_per_material']):.3f}, worst {max(s['mu_abs_error_per_material']):.3f}.",
+              "Physics net / noise floor from seeds 1 and 2 (same recipe): "
+              + (", ".join(f"{k}: {x:.2f}x" for k, x in s["physics_over_floor_other_seeds"].items()) or "not run (smoke)") + "."]
     markdown = "\n".join(lines) + "\n"
     path = write_results("physics", results, args.smoke, markdown)
     print(markdown)

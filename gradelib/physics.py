@@ -106,12 +106,16 @@ def _inputs(image_shape):
     return img, th
 
 
-def _trunk(x, trunk):
+def _trunk(x, trunk, seed: int = 0):
     keras, _ = _keras()
     L = keras.layers
     if trunk is not None:
         return trunk(x)
     x = L.Rescaling(1.0 / 255.0)(x)
+    # training-only augmentation (identity at inference); no flips: the ramp is not mirror-symmetric
+    x = L.RandomTranslation(0.08, 0.08, fill_mode="nearest", seed=seed)(x)
+    x = L.RandomBrightness(0.1, value_range=(0.0, 1.0), seed=seed + 1)(x)
+    x = L.RandomContrast(0.1, seed=seed + 2)(x)
     x = L.Conv2D(16, 3, activation="relu", padding="same")(x)
     x = L.MaxPooling2D(2)(x)
     x = L.Conv2D(32, 3, activation="relu", padding="same")(x)
@@ -119,11 +123,12 @@ def _trunk(x, trunk):
     x = L.Conv2D(32, 3, activation="relu", padding="same")(x)
     x = L.MaxPooling2D(2)(x)
     x = L.Flatten()(x)  # keeps where things are: global average pooling loses the small object
-    return L.Dense(64, activation="relu")(x)
+    x = L.Dense(64, activation="relu")(x)
+    return L.Dropout(0.3, seed=seed + 5)(x)
 
 
 def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonneg_mu: bool = False,
-                g_init: float = 9.81, static: bool = True, mu_range=(0.0, 0.5), seed: int = 0):
+                g_init: float = 9.81, static: bool = True, mu_range=(-0.1, 0.6), seed: int = 0):
     """The physics net: inputs ``img`` and ``th``; layers ``p_class``, ``mu``, ``a``.
 
     Parameters
@@ -141,12 +146,15 @@ def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonn
     mu_range : (float, float)
         The ``mu_i`` start evenly spread over this range. Equal starting values would be a saddle:
         with every ``mu_i`` the same, ``mu`` does not depend on ``p`` and ``p_class`` gets no gradient.
+        The gradient reaching ``p_class`` is proportional to ``p_i (mu_i - mu)``, so the default spreads
+        wider than the plausible frictions: it shortens the early plateau where every image gets the
+        same ``mu``. (With ``nonneg_mu`` the constraint lifts the negative starting values to 0.)
     """
     keras, _ = _keras()
     keras.utils.set_random_seed(seed)
     L = keras.layers
     img, th = _inputs(image_shape)
-    p = L.Dense(num_classes, activation="softmax", name="p_class")(_trunk(img, trunk))
+    p = L.Dense(num_classes, activation="softmax", name="p_class")(_trunk(img, trunk, seed))
     constraint = keras.constraints.NonNeg() if nonneg_mu else None
     import numpy as np
 
@@ -163,7 +171,7 @@ def build_baseline_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=N
     keras.utils.set_random_seed(seed)
     L = keras.layers
     img, th = _inputs(image_shape)
-    p = L.Dense(num_classes, activation="relu", name="p_class")(_trunk(img, trunk))
+    p = L.Dense(num_classes, activation="relu", name="p_class")(_trunk(img, trunk, seed))
     a = L.Dense(1, name="a")(L.Concatenate()([p, th]))
     return keras.Model(inputs={"img": img, "th": th}, outputs=a, name="baseline_net")
 
@@ -175,12 +183,14 @@ def _arrays(data):
 
 
 def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
-          seed: int = 0, verbose=None):
+          seed: int = 0, verbose=None, clipnorm: float = 1.0):
     """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
 
     ``verbose=None`` shows a progress bar in a terminal or Jupyter session and nothing otherwise
     (tests, piped scripts); the lessons pass ``verbose=0`` so stored outputs hold no progress bars.
-    Seeds are fixed and TensorFlow's op determinism is enabled.
+    Seeds are fixed and TensorFlow's op determinism is enabled. ``clipnorm`` clips each weight's
+    gradient to that norm (None: no clipping); with the augmented trunk it made the physics net leave
+    the early plateau (every image the same ``mu``) on every seed tried, instead of on some.
     """
     import sys
 
@@ -196,7 +206,7 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     x, y = _arrays(train_data)
     steps = epochs * -(-len(y) // batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
-    model.compile(optimizer=keras.optimizers.Adam(schedule), loss=loss)
+    model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss)
     val = _arrays(val_data) if val_data is not None else None
     history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose)
     return history.history

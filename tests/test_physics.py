@@ -96,3 +96,25 @@ def test_importing_gradelib_does_not_load_tensorflow():
             "print('tensorflow' in sys.modules or 'keras' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_augmentation_and_dropout_act_only_in_training():
+    data, _ = phys101.default_datasets()
+    small = data.subset(np.arange(8))
+    m = physics.build_model()
+    names = [type(layer).__name__ for layer in m.layers]
+    assert {"RandomTranslation", "RandomBrightness", "RandomContrast", "Dropout"} <= set(names)
+    x = {"img": small.images, "th": small.theta.reshape(-1, 1).astype(np.float32)}
+    np.testing.assert_array_equal(physics.predict(m, small), physics.predict(m, small))
+    assert not np.allclose(np.asarray(m(x, training=True)), np.asarray(m(x, training=False)))
+
+
+def test_gradient_clipping_is_an_option_of_train():
+    data, _ = phys101.default_datasets()
+    train = data.subset(np.arange(32))
+    m = physics.build_baseline_model()
+    physics.train(m, train, epochs=1, clipnorm=None)
+    assert m.optimizer.clipnorm is None
+    m = physics.build_model()
+    physics.train(m, train, epochs=1)
+    assert m.optimizer.clipnorm == 1.0
