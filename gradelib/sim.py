@@ -58,11 +58,10 @@ in the grip during the 2.2 s of lift and hold):
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -165,7 +164,7 @@ class SimObject:
     com: np.ndarray
     inertia: np.ndarray
     rest_z: float
-    key: str = field(default="")
+    key: str = ""
 
 
 def _mesh_digest(mesh) -> str:
