@@ -70,7 +70,7 @@ from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
-           "run_trial", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
+           "run_trial", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
            "per_object_aucs", "METRICS", "OBJECT_BASELINE"]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -352,23 +352,18 @@ def approach_frame(c1, c2, approach=(0.0, 0.0, -1.0)) -> np.ndarray:
 
     :func:`gradelib.planning.grasp_frame` approaches toward the centre of mass; a gripper on a
     table usually comes from above, which is the default here (``approach`` is in the object frame).
+    It is that frame with a centre of mass one unit along ``approach`` from the midpoint.
     """
+    from .planning import grasp_frame
+
     c1, c2 = as_float_array(c1, "c1"), as_float_array(c2, "c2")
     if c1.shape != (3,) or c2.shape != (3,):
         raise ValueError(f"c1 and c2 must be 3-vectors, got shapes {c1.shape} and {c2.shape}")
-    y = c2 - c1
-    if np.linalg.norm(y) < 1e-9:
-        raise ValueError("c1 and c2 must be distinct contact points")
-    y /= np.linalg.norm(y)
     z = as_float_array(approach, "approach").reshape(3)
-    z = z - (z @ y) * y
-    if np.linalg.norm(z) < 1e-9:
+    y = c2 - c1
+    if np.linalg.norm(y) > 1e-12 and np.linalg.norm(np.cross(y / np.linalg.norm(y), z)) < 1e-9 * np.linalg.norm(z):
         raise ValueError("approach must not be parallel to the jaw axis c1 -> c2")
-    z /= np.linalg.norm(z)
-    X = np.eye(4)
-    X[:3, :3] = np.stack([np.cross(y, z), y, z], axis=1)
-    X[:3, 3] = 0.5 * (c1 + c2)
-    return X
+    return grasp_frame(c1, c2, 0.5 * (c1 + c2) + z / np.linalg.norm(z))
 
 
 def _check_pose(X, name="grasp_pose"):
@@ -700,6 +695,24 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time), depth)
 
 
+def contact_offsets(obj, grasp_poses, **kwargs) -> np.ndarray:
+    """Deepest distance (m) of each trial's fingertip contacts from the object's real surface.
+
+    One noise-free trial per pose (keyword arguments go to :func:`run_trial`); nan where no tip
+    touched. With the convex parts the contacts sit on the surface (to the 0.1 mm of contact
+    penetration); with the hull alone they can lie millimetres off it: invented contacts.
+    """
+    import trimesh
+
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    out = []
+    for X in grasp_poses:
+        t = run_trial(obj, X, **kwargs)
+        out.append(trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max() if t.points else np.nan)
+    return np.array(out)
+
+
 def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.005, **kwargs):
     """Smallest finger friction coefficient that lifts ``obj``, by bisection on ``[0, hi]``.
 
@@ -719,8 +732,9 @@ def _lifts(obj, grasp_pose, friction, kwargs) -> bool:
     return run_trial(obj, grasp_pose, friction=friction, **kwargs).success
 
 
-def _trial_seed(seed: int, k: int, r: int) -> int:
-    return int(np.random.SeedSequence([seed, k, r]).generate_state(1)[0])
+def _seed(*keys: int) -> int:
+    """A 32-bit seed derived from ``keys`` (one object, one grasp, one repeat: independent streams)."""
+    return int(np.random.SeedSequence(list(keys)).generate_state(1)[0])
 
 
 def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, **kwargs) -> list:
@@ -740,7 +754,7 @@ def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = No
     for k, X in enumerate(poses):
         row = []
         for r in range(int(repeats)):
-            row.append(run_trial(obj, X, noise=noise, seed=_trial_seed(seed, k, r), **kwargs))
+            row.append(run_trial(obj, X, noise=noise, seed=_seed(seed, k, r), **kwargs))
         out.append(row)
     return out
 
@@ -781,10 +795,6 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
             "poses": np.array(poses).reshape(-1, 4, 4), "sampled": len(C)}
 
 
-def _object_seed(seed: int, index: int) -> int:
-    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
-
-
 def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),
                 friction: float = 0.5, grip_force: float = 10.0, mass: float = 0.25, seed: int = 0,
                 gripper: Gripper = Gripper(), settings: Settings = TUNED, decompose: bool = True,
@@ -805,7 +815,7 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     gamma = friction * gripper.patch_radius * 2 / 3
     rows = []
     for i, name in enumerate(objects):
-        s = _object_seed(seed, i)
+        s = _seed(seed, i)
         obj = sim_object(name, mass=mass, decompose=decompose)
         cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
         trials = run_trials(obj, cand["poses"], repeats=repeats, noise=noise, seed=s, friction=friction,
@@ -817,7 +827,7 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
             if metrics:
                 r.update(two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
                                             mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
-                                            samples=samples, seed=_object_seed(s, k)))
+                                            samples=samples, seed=_seed(s, k)))
             rows.append(r)
     return rows
 
@@ -837,7 +847,7 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
         idx = [i for i, r in enumerate(rows) if r["object"] == name]
         for i in idx:  # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
             trials = [run_trial(obj, rows[i]["pose"], friction=friction, grip_force=grip_force, noise=noise,
-                                seed=_trial_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings)
+                                seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings)
                       for r in range(int(repeats))]
             out[i] = sum(t.success for t in trials)
     return out

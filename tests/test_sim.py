@@ -292,13 +292,6 @@ def test_convex_hull_invents_contacts_that_the_parts_do_not():
     parts, hull = sim.sim_object("pawn", mass=0.25), sim.sim_object("pawn", mass=0.25, decompose=False)
     poses = sim.candidate_grasps(parts, count=6, seed=0)["poses"]
 
-    def worst_offset(obj):
-        out = []
-        for X in poses:
-            t = sim.run_trial(obj, X)
-            if t.points:
-                out.append(trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max())
-        return np.array(out)
-
-    assert np.all(worst_offset(parts) < 5e-4)
-    assert np.mean(worst_offset(hull) > 1e-3) >= 0.5
+    on_parts, on_hull = sim.contact_offsets(parts, poses), sim.contact_offsets(hull, poses)
+    assert np.all(on_parts[np.isfinite(on_parts)] < 5e-4) and np.isfinite(on_parts).sum() >= 4
+    assert np.mean(on_hull[np.isfinite(on_hull)] > 1e-3) >= 0.5
