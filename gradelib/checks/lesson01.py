@@ -1,0 +1,83 @@
+"""Exercise checks of lesson 01: cases (visible and hidden), hints and the check functions."""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from .. import closure
+from ..geometry import contact_frame
+from .framework import Case, CheckResult, _recorded, run_check
+
+def _wrench_cases() -> list:
+    rng = np.random.default_rng(101)
+    f2, p2 = rng.normal(size=2).round(3), rng.normal(size=2).round(3)
+    f3, p3 = rng.normal(size=3).round(3), rng.normal(size=3).round(3)
+    return [
+        Case("wrench/torque-sign", "planar torque sign", (np.array([0.0, -1.0]), np.array([1.0, 0.0])),
+             "tau = p x f = p_x f_y - p_y f_x; check the order of the cross product (p x f, not f x p)",
+             expected=[0.0, -1.0, -1.0]),
+        Case("wrench/spatial-layout", "spatial layout", (np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])),
+             "a spatial wrench is (f, p x f): force first, then torque, 6 entries",
+             expected=[0.0, 0.0, 1.0, 0.0, -1.0, 0.0]),
+        Case("wrench/lists", "lists as input", ([1.0, 2.0], [3.0, 4.0]),
+             "convert inputs with np.asarray; a planar wrench has 3 entries (fx, fy, tau)",
+             expected=[1.0, 2.0, 2.0]),
+        Case("wrench/planar-random", "", (f2, p2), "planar case: (fx, fy, p_x f_y - p_y f_x)", hidden=True,
+             reference=lambda: closure.wrench(f2, p2)),
+        Case("wrench/spatial-random", "", (f3, p3), "spatial case: concatenate f and np.cross(p, f)", hidden=True,
+             reference=lambda: closure.wrench(f3, p3)),
+    ]
+
+
+@_recorded
+def check_wrench(fn) -> CheckResult:
+    """Check ``fn(f, p)`` -> wrench (lesson 01, exercise 1)."""
+    return run_check("check_wrench", fn, _wrench_cases())
+
+
+def _pyramid_judge(f, mu, m):
+    f = np.asarray(f, float)
+
+    def judge(edges):
+        E = np.asarray(edges, float)
+        if E.shape != (m, 3):
+            return False
+        n = f / np.linalg.norm(f)
+        normal = E @ n
+        tangential = E - normal[:, None] * n
+        if not (np.allclose(normal, np.linalg.norm(f)) and np.allclose(np.linalg.norm(tangential, axis=1), mu * np.linalg.norm(f))):
+            return False
+        x = contact_frame(n)[:, 0]
+        angles = np.sort(np.arctan2(tangential @ np.cross(n, x), tangential @ x))
+        gaps = np.diff(np.concatenate([angles, angles[:1] + 2 * np.pi]))
+        return bool(np.allclose(gaps, 2 * np.pi / m, atol=1e-6))
+
+    return judge
+
+
+def _cone_cases() -> list:
+    rng = np.random.default_rng(102)
+    f2, mu2 = rng.normal(size=2).round(3), 0.7
+    return [
+        Case("cone/frictionless", "mu = 0", (np.array([0.0, 0.0, 1.0]), 0.0),
+             "with mu = 0 the cone is the ray of f alone: return f as a single edge, shape (1, d)",
+             kind="edges", expected=[[0.0, 0.0, 1.0]]),
+        Case("cone/planar", "planar edges", (np.array([0.0, 2.0]), 0.5),
+             "planar edges are f +- mu*|f|*t with t the unit tangent: scale the tangent by |f|",
+             kind="edges", expected=[[1.0, 2.0], [-1.0, 2.0]]),
+        Case("cone/on-cone", "spatial edges on the cone", (np.array([0.0, 0.0, 2.0]), 0.5),
+             "cone edges not on the cone: each edge needs normal part f and tangential part of length mu*|f|",
+             judge=_pyramid_judge([0.0, 0.0, 2.0], 0.5, 4)),
+        Case("cone/tilted", "tilted force, 4 edges", (np.array([1.0, 1.0, 1.0]), 0.3),
+             "use 4 evenly spaced tangent directions (cos a x + sin a y, a = 2 pi j / 4) perpendicular to f",
+             judge=_pyramid_judge([1.0, 1.0, 1.0], 0.3, 4)),
+        Case("cone/planar-random", "", (f2, mu2), "planar edges f +- mu*|f|*t, t perpendicular to f",
+             kind="edges", hidden=True, reference=lambda: closure.cone_edges(f2, mu2)),
+    ]
+
+
+@_recorded
+def check_cone_edges(fn) -> CheckResult:
+    """Check ``fn(f, mu)`` -> (k, d) cone edges, 4 pyramid edges in 3-D (lesson 01, exercise 2)."""
+    return run_check("check_cone_edges", fn, _cone_cases())

@@ -1,0 +1,106 @@
+"""Exercise checks of lesson 03: cases (visible and hidden), hints and the check functions."""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from .. import closure
+from .grasps import square_grasp
+from .framework import Case, CheckResult, _recorded, run_check
+
+def _force_cases() -> list:
+    rng = np.random.default_rng(103)
+    fs, ps, ms = rng.normal(size=(3, 2)).round(3), rng.normal(size=(3, 2)).round(3), rng.uniform(0.1, 1.0, 3).round(3)
+    sq_f, sq_p = square_grasp(0.5, 0.25)
+    angles = 2 * np.pi * np.arange(3) / 3
+    ring = np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+    antipodal = (np.array([[1.0, 0], [-1, 0]]), np.array([[-1.0, 0], [1, 0]]))
+    return [
+        Case("force/antipodal", "antipodal pair, mu = 0.5", (*antipodal, 0.5),
+             "use the cone edges of every contact as the columns of F, then the form-closure LP",
+             kind="bool", expected=True),
+        Case("force/frictionless", "antipodal pair, mu = 0", (*antipodal, 0.0),
+             "a frictionless contact contributes only its normal; two normals cannot resist a sideways force",
+             kind="bool", expected=False),
+        Case("force/square-06", "square, mu = 0.6", (sq_f, sq_p, np.array([0.6, 0.0, 0.0])),
+             "only f1 has friction here: frictionless contacts keep one column each",
+             kind="bool", expected=True),
+        Case("force/square-boundary", "square, mu at threshold", (sq_f, sq_p, np.array([0.5, 0.0, 0.0])),
+             "closure is strict: with k >= 1 (not k >= 0) the boundary case is infeasible",
+             kind="bool", expected=False),
+        Case("force/3d-two-hard", "", (np.array([[1.0, 0, 0], [-1, 0, 0]]), np.array([[-1.0, 0, 0], [1, 0, 0]]), 1.0),
+             "two hard point contacts are never force closure in 3-D (no torque about their line)",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 1.0)),
+        Case("force/3d-ring", "", (-ring, ring, 0.3),
+             "spatial case: 4-edge pyramids, 6-D wrenches (f, p x f)",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure(-ring, ring, 0.3)),
+        Case("force/planar-random", "", (fs, ps, ms), "planar case with friction on every contact",
+             kind="bool", hidden=True, reference=lambda: closure.is_in_force_closure(fs, ps, ms)),
+    ]
+
+
+@_recorded
+def check_force_closure(fn) -> CheckResult:
+    """Check ``fn(forces, points, friction_coeffs)`` -> bool (lesson 03)."""
+    return run_check("check_force_closure", fn, _force_cases())
+
+
+def _two_contact_cases() -> list:
+    rng = np.random.default_rng(104)
+    P = rng.normal(size=(20, 2, 2)).round(3)
+    N = (-P + 0.6 * rng.normal(size=(20, 2, 2))).round(3)
+    MU = rng.uniform(0.1, 1.0, (20, 2)).round(3)
+    line = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    tilt = np.array([[np.cos(0.48), np.sin(0.48)], [-1.0, 0.0]])  # between atan(0.5) and 0.5 rad
+    batch_p = np.stack([line, line, line])
+    batch_n = np.stack([[[1.0, 0], [-1, 0]], tilt, [[-1.0, 0], [1, 0]]])
+    soft_p = np.array([[0.0, 0.0, -1.0], [0.0, 0.1, 1.0]])
+    return [
+        Case("two/squeeze", "squeezing pair", (line, np.array([[1.0, 0], [-1, 0]]), 0.2),
+             "squeezing: the unit vector from contact 0 to 1 must lie inside cone 0, its opposite inside cone 1",
+             kind="bools", expected=True),
+        Case("two/expand", "expanding pair", (line, np.array([[-1.0, 0], [1, 0]]), 0.2),
+             "expanding grasp (fingers push apart, as inside a ring): test the opposite directions too",
+             kind="bools", expected=True),
+        Case("two/outside", "line outside one cone", (line, tilt, 0.5),
+             "compare the angle between normal and line with atan(mu), not with mu itself",
+             kind="bools", expected=False),
+        Case("two/frictionless", "mu = 0", (line, np.array([[1.0, 0], [-1, 0]]), 0.0),
+             "strict inequality: with mu = 0 the cone is a ray and two frictionless fingers are never force closure",
+             kind="bools", expected=False),
+        Case("two/batch", "stack of three grasps", (batch_p, batch_n, 0.5),
+             "accept stacks of grasps, shape (..., 2, d), and return one verdict per grasp",
+             kind="bools", expected=[True, False, True]),
+        Case("two/soft-3d", "", (soft_p, np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]), 0.3),
+             "the same test in 3-D (soft fingers): nothing in it is planar-only",
+             kind="bools", hidden=True, reference=lambda: closure.two_contact_force_closure(soft_p, [[0, 0, 1.0], [0, 0, -1.0]], 0.3)),
+        Case("two/random", "", (P, N, MU), "compare with the LP is_in_force_closure on random planar pairs",
+             kind="bools", hidden=True, reference=lambda: closure.two_contact_force_closure(P, N, MU)),
+    ]
+
+
+@_recorded
+def check_two_contact(fn) -> CheckResult:
+    """Check ``fn(points, normals, friction_coeffs)`` -> verdicts of the two-finger test (lesson 03)."""
+    return run_check("check_two_contact", fn, _two_contact_cases())
+
+
+def _min_friction_cases() -> list:
+    return [
+        Case("mu/example", "h = 1, c = 1/2", (1.0, 0.5),
+             "f2 and f3 meet at (c, h); f1's cone must contain the line from f1 to that point",
+             kind="scalar", expected=0.5),
+        Case("mu/homework", "", (0.5, 0.25), "evaluate your formula at the homework's values",
+             kind="scalar", hidden=True, reference=lambda: 0.25 / 0.5),
+        Case("mu/ratio", "", (0.8, 0.2), "check which length goes on top of your ratio",
+             kind="scalar", hidden=True, reference=lambda: 0.2 / 0.8),
+        Case("mu/large", "", (0.25, 0.5), "when c > h the grasp needs mu > 1",
+             kind="scalar", hidden=True, reference=lambda: 0.5 / 0.25),
+    ]
+
+
+@_recorded
+def check_min_friction_square(fn) -> CheckResult:
+    """Check ``fn(h, c)`` -> the minimum friction coefficient of the square grasp (lesson 03)."""
+    return run_check("check_min_friction_square", fn, _min_friction_cases())
