@@ -4,7 +4,7 @@ extrapolation to an unseen incline angle; and the same on the real Physics 101 l
 Baseline: ``gradelib.physics.build_baseline_model`` (the same trunk and inputs, no law). Floors
 (batch L2 error per 32 clips): the label-noise floor ``sigma sqrt(32 f)`` (synthetic), the best
 constant per (object, angle), per (material, angle) and per angle (fitted on the training clips).
-Real labels (surface 1) run only when ``../shared/data/phys101_ramp_accelerations.log`` exists.
+Real labels (surface 1): the shipped ``data/phys101_ramp_accelerations.log``.
 
     python benchmarks/physics.py            # full run (minutes), results/physics.{json,md}
     python benchmarks/physics.py --smoke    # seconds
@@ -23,10 +23,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
 from gradelib import phys101, physics  # noqa: E402
+from gradelib.datasets import data_file  # noqa: E402
 
 BASELINE = ("build_baseline_model (same trunk and inputs, direct acceleration output), trained without gradient "
             "clipping, its better setting (the physics net clips at norm 1)")
-REAL_LOG = Path(__file__).resolve().parents[2] / "shared" / "data" / "phys101_ramp_accelerations.log"
+REAL_LOG = data_file("phys101_ramp_accelerations.log")
 
 
 def fit(build, train, val, epochs, **kwargs):
@@ -101,8 +102,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     epochs = 1 if args.smoke else 60
     results = {"baseline": BASELINE, "synthetic": run_synthetic(epochs, args.smoke)}
-    if REAL_LOG.is_file():
-        results["real_labels_surface_1"] = run_real(epochs, args.smoke)
+    results["real_labels_surface_1"] = run_real(epochs, args.smoke)
     s = results["synthetic"]
     v, u = s["val_batch_l2"], s["unseen_30deg_batch_l2"]
     lines = [f"# Physics net benchmark ({epochs} epochs, 2 cores)", "", f"Baseline: {BASELINE}.", "",

@@ -1,7 +1,7 @@
 """Grasp metrics against real lift trials (Baxter, parallel jaw): what they explain, what they miss.
 
-Data: ``../shared/data/{pawn,nozzle}.{obj,npz}`` (five grasps per object, five lifts each; see
-that folder's README); skipped with a message when the folder is absent. Lab parameters: friction
+Data: the shipped ``data/lab/{pawn,nozzle}.ply`` and ``data/lab/{pawn,nozzle}_grasps.npz`` (five grasps
+per object, five lifts each; see ``data/README.md``). Lab parameters: friction
 mu = 0.5, torsional friction gamma = 0.1, mass 0.25 kg. Mesh normals point outward and are
 flipped here (gradelib's normals point into the object).
 
@@ -29,30 +29,24 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
+from gradelib.datasets import LAB_OBJECTS, lab_grasps  # noqa: E402
 from gradelib.metrics import roc_auc, two_finger_metrics  # noqa: E402
-from gradelib.planning import grasp_frame, rotation_angle  # noqa: E402
+from gradelib.planning import grasp_frame, lab_mesh, rotation_angle  # noqa: E402
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 MU, GAMMA, MASS = 0.5, 0.1, 0.25
 BASELINE = "constant predictor (ROC AUC 0.5)"
 
 
 def main(argv=None):
-    import trimesh
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true")
     args = parser.parse_args(argv)
-    if not (DATA / "pawn.npz").is_file():
-        print(f"reference data not found in {DATA}: nothing to compare (skipped)")
-        write_results("real_trials", {"baseline": BASELINE, "skipped": f"no data in {DATA}"}, args.smoke, "skipped: no reference data\n")
-        return
     samples = 50 if args.smoke else 2000
     rows, frames = [], []
-    for name in ("pawn", "nozzle"):
-        mesh = trimesh.load(DATA / f"{name}.obj", force="mesh")
+    for name in LAB_OBJECTS:
+        mesh = lab_mesh(name)
         com = mesh.center_mass if mesh.is_watertight else mesh.vertices.mean(axis=0)
-        z = np.load(DATA / f"{name}.npz")
+        z = lab_grasps(name)
         for g in range(len(z["results"])):
             m = two_finger_metrics(z["grasp_vertices"][g], z["normals"][g], MU, GAMMA, MASS, com, mesh=mesh,
                                    sigma_position=0.002, sigma_mu=0.2, samples=samples, seed=g)

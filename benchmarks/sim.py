@@ -3,8 +3,8 @@ and the lab's real lifts beside their simulation.
 
 Baselines: for speed, real time (a real-time factor of 1: one simulated second per wall second)
 and MuJoCo's default solver settings on the same trials; for the metrics, the constant predictor
-(ROC AUC 0.5). The lab comparison runs only when ``../shared/data`` holds the lab files (the first
-run decomposes the scanned meshes with CoACD, about 2.5 minutes, then reads the cache).
+(ROC AUC 0.5). The lab comparison uses the shipped lab data (``data/lab/``) and the convex parts of
+its meshes committed in ``data/convex_parts.npz``.
 
     python benchmarks/sim.py            # full run (about 5 minutes), results/sim.{json,md}
     python benchmarks/sim.py --smoke    # seconds
@@ -28,7 +28,6 @@ from gradelib import sim  # noqa: E402
 
 BASELINE = ("real time (real-time factor 1), one process, and MuJoCo's default settings for speed; "
             "constant predictor (AUC 0.5) and the object oracle for metrics")
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 OBJECTS = ("pawn", "nozzle", "gear", "box", "cylinder")
 
 
@@ -146,14 +145,14 @@ def main(argv=None):
                                 "grasps_whose_count_differs": int(np.sum(s_parts != s_hull)), "grasps": len(concave)}
 
     lab = None
-    if not args.smoke and (DATA / "pawn.npz").is_file():
+    if not args.smoke:
         from scipy.stats import spearmanr
 
         lab = {}
         for tip in ("sphere", "pad"):
             for force in (10.0, 30.0):
-                r = sim.lab_trials(DATA, gripper=sim.Gripper(tip=tip), grip_force=force)
-                real, simulated = [x["real"] for x in r], [x["sim"] for x in r]  # the real counts stay in ../shared
+                r = sim.lab_trials(gripper=sim.Gripper(tip=tip), grip_force=force)
+                real, simulated = [x["real"] for x in r], [x["sim"] for x in r]
                 lab[f"{tip}_{force:.0f}N"] = {"sim": simulated, "spearman": float(spearmanr(real, simulated).statistic)}
 
     lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
@@ -192,7 +191,7 @@ def main(argv=None):
         lines += ["", f"Convex hull instead of CoACD parts (pawn, nozzle, gear): success {h['hull_success_rate']:.2f} vs "
                   f"{h['parts_success_rate']:.2f}; {h['grasps_whose_count_differs']} of {h['grasps']} grasps change their success count."]
     if lab:
-        lines += ["", "Lab grasps (10 grasps x 5 real lifts on Baxter) simulated 5 times each (the real counts are in ../shared/data):", "",
+        lines += ["", "Lab grasps (10 grasps x 5 real lifts on Baxter) simulated 5 times each (real counts: data/lab/):", "",
                   "| model | simulated successes | Spearman vs real successes |", "|---|---|---|"]
         for label, v in lab.items():
             lines.append(f"| {label} | {v['sim']} | {v['spearman']:.2f} |")

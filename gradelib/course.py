@@ -97,28 +97,13 @@ def build() -> None:
     print(f"course built: {BUILD / 'html' / 'index.html'}")
 
 
-LOCAL_ONLY = "local-only"
-"""Tag of cells that read data outside the repository (``../shared/data``): run, never stored."""
-
-
-def strip_local_outputs(nb):
-    """Clear the outputs of cells tagged ``local-only`` (their results depend on the machine's data)."""
-    for cell in nb.cells:
-        if cell.cell_type == "code" and LOCAL_ONLY in cell.metadata.get("tags", []):
-            cell.outputs = []
-    return nb
-
-
 def refresh(paths=None) -> None:
-    """Re-execute committed notebooks in place (all lessons, or the given paths).
-
-    Cells tagged ``local-only`` run but their outputs are not stored (:func:`strip_local_outputs`).
-    """
+    """Re-execute committed notebooks in place (all lessons, or the given paths)."""
     import nbformat
 
     for path in [Path(p) for p in paths] if paths else lessons():
         start = time.perf_counter()
-        nbformat.write(strip_local_outputs(execute(path)), path)
+        nbformat.write(execute(path), path)
         print(f"{path.name}: refreshed in {time.perf_counter() - start:.1f} s", flush=True)
 
 

@@ -46,7 +46,38 @@ __all__ = [
     "two_finger_metrics",
     "roc_auc",
     "bootstrap_auc",
+    "PAD_PATCH_RADIUS",
+    "PAD_GAMMA",
+    "pad_gamma",
 ]
+
+PAD_PATCH_RADIUS = 0.004
+"""Radius (m) of a fingertip pad's contact patch used by the course: 4 mm, a rubber pad of a
+parallel-jaw gripper (Baxter's fingertips are about 1-2 cm wide) pressed with 10-30 N on a rigid
+object. Lesson 06 argues the value and shows how its conclusions move with it."""
+
+
+def pad_gamma(mu: float, radius: float = PAD_PATCH_RADIUS) -> float:
+    """Torsional friction length ``gamma`` (m) of a flat circular patch of ``radius`` with friction ``mu``.
+
+    With uniform pressure ``f_z / (pi a^2)`` over the disc of radius ``a``, the largest moment
+    about the normal before the patch spins is ``int_0^a mu (f_z / (pi a^2)) r 2 pi r dr = (2/3) mu a f_z``,
+    so ``gamma = (2/3) mu a`` (Hertzian pressure gives ``(3 pi / 16) mu a``, 12% less).
+
+    Examples
+    --------
+    >>> round(pad_gamma(0.5, 0.004), 6)
+    0.001333
+    """
+    mu = float(as_coefficients(mu, "mu", ()))
+    radius = float(as_coefficients(radius, "radius", ()))
+    return 2.0 / 3.0 * mu * radius
+
+
+PAD_GAMMA = pad_gamma(0.5)
+"""The course's soft-finger ``gamma`` (m): ``pad_gamma(0.5)`` = 1.33 mm, for the lab's friction 0.5.
+The lab's own value 0.1, read as a length, would be a 30 cm patch (lesson 06). Used by lessons 06,
+07, 08, 11, :mod:`gradelib.sim` and ``benchmarks/real_trials.py``."""
 
 
 def _contacts(forces, points, friction_coeffs):

@@ -13,7 +13,7 @@ import numpy as np
 
 from .validation import as_vectors
 
-__all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "sample_mesh_grasps", "rank_grasps",
+__all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "lab_mesh", "sample_mesh_grasps", "rank_grasps",
            "estimate_normals", "antipodal_pairs", "accessible"]
 
 
@@ -95,6 +95,35 @@ def load_mesh(path):
 
     try:
         mesh = trimesh.load(path, force="mesh")
+    except Exception as exc:
+        raise ValueError(f"could not read a mesh from {path}: {exc}") from None
+    if len(mesh.faces) == 0:
+        raise ValueError(f"{path} holds no triangles")
+    return mesh
+
+
+def lab_mesh(name: str, path=None):
+    """The lab report's scanned mesh ``"pawn"`` or ``"nozzle"`` (metres, mesh frame), as shipped.
+
+    Read from ``data/lab/<name>.ply`` (see :mod:`gradelib.datasets`) with ``process=False``, so the
+    triangles are the lab's own, in its order. The scans have holes (not watertight). Taught in
+    lessons 06, 07 and 11.
+
+    Examples
+    --------
+    >>> m = lab_mesh("nozzle")
+    >>> len(m.faces), m.is_watertight
+    (1868, False)
+    """
+    import trimesh
+
+    from .datasets import LAB_OBJECTS, data_file
+
+    if name not in LAB_OBJECTS:
+        raise ValueError(f"name must be one of {LAB_OBJECTS}, got {name!r}")
+    path = data_file(f"lab/{name}.ply") if path is None else path
+    try:
+        mesh = trimesh.load(path, process=False, force="mesh")
     except Exception as exc:
         raise ValueError(f"could not read a mesh from {path}: {exc}") from None
     if len(mesh.faces) == 0:

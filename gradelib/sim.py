@@ -75,8 +75,6 @@ __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "Tria
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
-REFERENCE_DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
-"""Where the lab's meshes and real trials live when present (``../shared/data`` beside the repo)."""
 
 
 # ----------------------------------------------------------------------------- settings
@@ -202,6 +200,9 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     _check_mesh(mesh, closed=False)  # CoACD's preprocessing repairs meshes with holes
     if _is_convex(mesh):
         return [_hull(mesh)]
+    committed = _committed_parts(mesh) if (threshold, seed) == (0.05, 0) else None
+    if committed is not None:
+        return committed
     key = f"{_mesh_digest(mesh)}-{threshold:g}-{seed}"
     cache = Path(cache_dir or os.environ.get("GRADELIB_CACHE", Path.home() / ".cache" / "gradelib")) / "convex_parts"
     path = cache / f"{key}.npz"
@@ -272,21 +273,39 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
     return {"covered": float(inside.mean()), "volume_ratio": float(volume / mesh.volume)}
 
 
+def _committed_parts(mesh):
+    """The parts committed in ``data/convex_parts.npz`` for this exact mesh (by digest), or None."""
+    if not PARTS_FILE.is_file():
+        return None
+    digest = _mesh_digest(mesh)
+    with np.load(PARTS_FILE) as z:
+        for key in z.files:
+            if key.endswith("/digest") and str(z[key]) == digest:
+                return _unpack(z, key[: -len("digest")])
+    return None
+
+
 def _course_parts(name, mesh):
     """Committed CoACD parts of a course object, checked against the mesh they were made from."""
-    if PARTS_FILE.is_file():
-        with np.load(PARTS_FILE) as z:
-            if f"{name}/digest" in z.files and str(z[f"{name}/digest"]) == _mesh_digest(mesh):
-                return _unpack(z, f"{name}/")
-    return convex_parts(mesh)
+    parts = _committed_parts(mesh)
+    return parts if parts is not None else convex_parts(mesh)
+
+
+def _committed_meshes() -> dict:
+    """The meshes whose parts ``data/convex_parts.npz`` holds: the course objects and the lab's scans."""
+    from .datasets import LAB_OBJECTS
+    from .planning import course_objects, lab_mesh
+
+    meshes = dict(course_objects())
+    meshes.update({f"lab_{name}": lab_mesh(name) for name in LAB_OBJECTS})
+    return meshes
 
 
 def write_course_parts(path=PARTS_FILE):
-    """Regenerate ``data/convex_parts.npz`` from the course objects (``python -m gradelib.sim``)."""
-    from .planning import course_objects
-
+    """Regenerate ``data/convex_parts.npz`` (``python -m gradelib.sim``): the course objects' parts
+    and the lab meshes' (``lab_pawn``, ``lab_nozzle``), CoACD with ``threshold=0.05, seed=0``."""
     out = {}
-    for name, mesh in course_objects().items():
+    for name, mesh in _committed_meshes().items():
         out[f"{name}/digest"] = np.array(_mesh_digest(mesh))
         out.update(_pack(_decompose(mesh, 0.05, 0), f"{name}/"))
     np.savez_compressed(path, **out)
@@ -853,30 +872,52 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
     return out
 
 
-def lab_trials(folder, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
+def _recorded_trials(path) -> dict:
+    """``tip_poses`` (K, 4, 4) and ``results`` (K, R) of a recorded-trials ``.npz``; errors name the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"recorded trials not found: {path}")
+    try:
+        with np.load(path) as z:
+            data = {k: np.array(z[k]) for k in ("tip_poses", "results") if k in z.files}
+    except Exception as exc:
+        raise ValueError(f"{path} is not a readable .npz ({type(exc).__name__}: {exc})") from None
+    if set(data) != {"tip_poses", "results"}:
+        raise ValueError(f"{path} must hold arrays 'tip_poses' (K, 4, 4) and 'results' (K, R)")
+    K = len(data["tip_poses"])
+    if data["tip_poses"].shape != (K, 4, 4) or data["results"].ndim != 2 or len(data["results"]) != K:
+        raise ValueError(f"{path}: tip_poses must be (K, 4, 4) and results (K, R), got {data['tip_poses'].shape} and {data['results'].shape}")
+    return data
+
+
+def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
                grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, objects=("pawn", "nozzle"),
                gripper: Gripper = Gripper()) -> list:
     """Simulate the lab report's recorded grasps and set them beside its real lift outcomes.
 
-    ``folder`` holds ``<name>.obj`` (mesh, metres) and ``<name>.npz`` (``tip_poses`` (K, 4, 4) in the
-    mesh frame, ``results`` (K, R) real lifts, 1 = success), as in ``../shared/data``. Lab values:
-    friction 0.5 and mass 0.25 kg; the grip force is not recorded (10 N assumed). The meshes are
-    scans with holes: convex parts by CoACD (cached after the first, slow, run) and the hull's inertia.
+    By default the shipped lab data (:func:`gradelib.planning.lab_mesh`, :func:`gradelib.datasets.lab_grasps`;
+    convex parts committed in ``data/convex_parts.npz``). ``folder``, when given, holds ``<name>.ply``
+    or ``<name>.obj`` (mesh, metres) and ``<name>_grasps.npz`` (``tip_poses`` (K, 4, 4) in the mesh frame,
+    ``results`` (K, R) real lifts, 1 = success). Lab values: friction 0.5 and mass 0.25 kg; the grip
+    force is not recorded (10 N assumed). The meshes are scans with holes: the hull's inertia.
     Returns one dict per grasp: ``object``, ``grasp``, ``real`` (successes), ``real_trials``, ``sim`` (successes of
     ``repeats``), ``reasons``.
     """
-    from .planning import load_mesh
+    from .datasets import lab_grasps
+    from .planning import lab_mesh, load_mesh
 
-    folder = Path(folder)
     rows = []
     for name in objects:
-        mesh_path, npz_path = folder / f"{name}.obj", folder / f"{name}.npz"
-        for path in (mesh_path, npz_path):
-            if not path.is_file():
-                raise FileNotFoundError(f"lab data file not found: {path}")
-        obj = sim_object(load_mesh(mesh_path), mass=mass, name=name)
-        with np.load(npz_path) as z:
-            recorded, results = np.asarray(z["tip_poses"], float), np.asarray(z["results"])
+        if folder is None:
+            mesh, data = lab_mesh(name), lab_grasps(name)
+        else:
+            folder = Path(folder)
+            mesh_path = next((folder / f"{name}{ext}" for ext in (".ply", ".obj") if (folder / f"{name}{ext}").is_file()), None)
+            if mesh_path is None:
+                raise FileNotFoundError(f"lab mesh not found: {folder / name}.ply (or .obj)")
+            mesh, data = load_mesh(mesh_path), _recorded_trials(folder / f"{name}_grasps.npz")
+        obj = sim_object(mesh, mass=mass, name=name)
+        recorded, results = np.asarray(data["tip_poses"], float), np.asarray(data["results"])
         poses = []
         for X in recorded:
             U, _, Vt = np.linalg.svd(X[:3, :3])  # recorded rotations are orthonormal to ~1e-5 only

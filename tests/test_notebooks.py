@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from gradelib.course import LOCAL_ONLY, lessons, notebook_problems, strip_local_outputs
+from gradelib.course import lessons, notebook_problems
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = lessons(ROOT / "notebooks")
@@ -67,24 +67,10 @@ def test_checked_cells_free_of_noise():
                     assert "image/png" not in out.get("data", {}), f"{path.stem}: figure in a checked cell"
 
 
-def test_local_only_cells_store_no_outputs():
-    """Cells reading ../shared/data run where it exists, but their results never enter the repo."""
-    tagged = 0
+def test_no_lesson_reads_outside_the_repository():
+    """Lessons use the shipped data/ (gradelib.datasets); no cell names a folder beside the repository."""
     for path in LESSONS:
         for cell in json.loads(path.read_text())["cells"]:
-            if LOCAL_ONLY in cell.get("metadata", {}).get("tags", []):
-                tagged += 1
-                assert cell["outputs"] == [], f"{path.stem}: a local-only cell has stored outputs"
-                assert "NBVAL_CHECK_OUTPUT" not in "".join(cell["source"])
-    assert tagged >= 1
-
-
-def test_strip_local_outputs_clears_only_tagged_cells():
-    import nbformat
-
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("print(1)"), nbformat.v4.new_code_cell("print(2)")])
-    for cell in nb.cells:
-        cell.outputs = [nbformat.v4.new_output("stream", text="x\n")]
-    nb.cells[1].metadata["tags"] = [LOCAL_ONLY]
-    strip_local_outputs(nb)
-    assert len(nb.cells[0].outputs) == 1 and nb.cells[1].outputs == []
+            source = "".join(cell["source"])
+            assert "shared/data" not in source and "REFERENCE_DATA" not in source, f"{path.stem}: {source[:60]}"
+            assert "local-only" not in cell.get("metadata", {}).get("tags", []), path.stem

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import SHARED_DATA
+from gradelib.datasets import data_file
 from gradelib import phys101
 
-LOG = SHARED_DATA / "phys101_ramp_accelerations.log"
+LOG = data_file("phys101_ramp_accelerations.log")
 
 
 def make_layout(root, clips, corrupt=None, missing=None):
@@ -106,7 +106,6 @@ def test_floors_and_split():
         phys101.constant_predictions(train, val, "colour")
 
 
-@pytest.mark.skipif(not LOG.is_file(), reason="reference data ../shared/data not present")
 def test_real_labels_reproduce_the_documented_floors():
     d = phys101.real_label_dataset(LOG, surface=1)
     assert len(d) == 895 and d.units == "pixels/frame^2"

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import SHARED_DATA
+from gradelib import datasets
 from gradelib.planning import grasp_frame, rotation_angle
 
 
@@ -34,10 +34,9 @@ def test_rotation_angle():
     assert rotation_angle(np.eye(3), Rz) == pytest.approx(np.pi / 2)
 
 
-@pytest.mark.skipif(not (SHARED_DATA / "pawn.npz").is_file(), reason="reference data ../shared/data not present")
 def test_lab_poses_share_origin_and_jaw_axis_with_grasp_frame():
-    for name in ("pawn", "nozzle"):
-        z = np.load(SHARED_DATA / f"{name}.npz")
+    for name in datasets.LAB_OBJECTS:
+        z = datasets.lab_grasps(name)
         for g in range(5):
             c1, c2 = z["grasp_vertices"][g]
             ours, lab = grasp_frame(c1, c2, [0, 0, 0]), z["tip_poses"][g]

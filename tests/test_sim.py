@@ -155,7 +155,8 @@ def test_decomposed_parts_cover_the_volume(name):
 
 
 def test_convex_parts_are_cached(tmp_path, monkeypatch):
-    mesh = course_objects()["nozzle"]
+    mesh = course_objects()["nozzle"].copy()
+    mesh.apply_scale(1.1)  # not one of the meshes whose parts are committed
     first = sim.convex_parts(mesh, cache_dir=tmp_path)
     monkeypatch.setattr(sim, "_decompose", lambda *a: pytest.fail("decomposed again instead of reading the cache"))
     second = sim.convex_parts(mesh, cache_dir=tmp_path)
@@ -257,11 +258,11 @@ def test_lab_trials_on_a_fixture_folder(tmp_path):
     poses = np.stack([sim.approach_frame([0, -0.015, 0.02], [0, 0.015, 0.02]),
                       sim.approach_frame([-0.025, 0, 0.02], [0.025, 0, 0.02])])
     poses[:, :3, :3] += 1e-6  # recorded rotations are not exactly orthonormal
-    np.savez(tmp_path / "box.npz", tip_poses=poses, results=np.array([[1, 1, 0], [0, 0, 0]]))
+    np.savez(tmp_path / "box_grasps.npz", tip_poses=poses, results=np.array([[1, 1, 0], [0, 0, 0]]))
     rows = sim.lab_trials(tmp_path, repeats=1, objects=("box",), noise=sim.TrialNoise())
     assert [(r["grasp"], r["real"], r["real_trials"]) for r in rows] == [(0, 2, 3), (1, 0, 3)]
     assert rows[0]["sim"] == 1 and rows[0]["reasons"] == ["lifted"]  # across the 3 cm width, centred
-    with pytest.raises(FileNotFoundError, match="pawn.obj"):
+    with pytest.raises(FileNotFoundError, match="pawn.ply"):
         sim.lab_trials(tmp_path, objects=("pawn",))
 
 

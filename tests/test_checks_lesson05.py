@@ -1,0 +1,111 @@
+"""Exercise checks of lesson 05: full marks for the reference, the intended hint for realistic mistakes."""
+
+import numpy as np
+import pytest
+
+from conftest import failed_with, rows  # noqa: F401
+from gradelib import checks
+
+# ---------------------------------------------------------------- lesson 05
+from gradelib import physics
+
+
+def _law_class(fn, trainable=True, use_init=True):
+    keras, _ = physics._keras()
+
+    class Law(keras.layers.Layer):
+        def __init__(self, g_init=9.81, **kw):
+            super().__init__(**kw)
+            self.g_init = g_init
+
+        def build(self, shape):
+            init = self.g_init if use_init else 9.81
+            self.g = self.add_weight(name="g", shape=(), initializer=keras.initializers.Constant(init), trainable=trainable)
+
+        def call(self, inputs):
+            mu, th = inputs
+            return fn(keras.ops, self.g, mu, th)
+
+    return Law
+
+
+def test_lesson_05_references_score_full_marks():
+    for check, ref in [(checks.check_acceleration_law, physics.AccelerationLaw), (checks.check_loss, physics.loss),
+                       (checks.check_model, physics.build_model)]:
+        result = check(ref)
+        assert result.score == result.total >= 4, repr(result)
+
+
+def test_law_mistakes():
+    degrees = _law_class(lambda ops, g, mu, th: g * (ops.sin(th * 180 / np.pi) - mu * ops.cos(th * 180 / np.pi)))
+    assert failed_with(checks.check_acceleration_law(degrees), "theta = 20 deg, mu = 0.2", "radians")
+    plus = _law_class(lambda ops, g, mu, th: g * (ops.sin(th) + mu * ops.cos(th)))
+    assert failed_with(checks.check_acceleration_law(plus), "theta = 20 deg, mu = 0.2", "sin theta - mu cos theta")
+    frozen = _law_class(lambda ops, g, mu, th: g * (ops.sin(th) - mu * ops.cos(th)), trainable=False)
+    assert failed_with(checks.check_acceleration_law(frozen), "g is a trainable weight", "add_weight")
+    fixed = _law_class(lambda ops, g, mu, th: g * (ops.sin(th) - mu * ops.cos(th)), use_init=False)
+    assert failed_with(checks.check_acceleration_law(fixed), "g starts at g_init", "g_init")
+
+
+def test_loss_mistakes():
+    keras, tf = physics._keras()
+    ops = keras.ops
+    mean_sq = lambda y, yh: ops.mean(ops.square(ops.reshape(y, (-1,)) - ops.reshape(yh, (-1,))))  # noqa: E731
+    assert failed_with(checks.check_loss(mean_sq), "errors (0, 0, 2)", "sqrt(sum (y - y_hat)^2)")
+    rms = lambda y, yh: ops.sqrt(ops.mean(ops.square(ops.reshape(y, (-1,)) - ops.reshape(yh, (-1,)))))  # noqa: E731
+    assert failed_with(checks.check_loss(rms), "errors (3, 4)", "mean instead of norm")
+    half = lambda y, yh: tf.nn.l2_loss(ops.reshape(y, (-1,)) - ops.reshape(yh, (-1,)))  # noqa: E731
+    assert failed_with(checks.check_loss(half), "a batch of 32", "tf.nn.l2_loss")
+    per_sample = lambda y, yh: ops.sqrt(ops.sum(ops.square(y - yh), axis=-1))  # noqa: E731
+    assert failed_with(checks.check_loss(per_sample), "(batch, 1) shapes", "flatten")
+
+
+def test_model_mistakes():
+    keras, _ = physics._keras()
+    L = keras.layers
+
+    def build(p_act="softmax", mu_bias=False, names=("p_class", "mu", "a"), units=32):
+        img = keras.Input((64, 64, 3), name="img")
+        th = keras.Input((1,), name="th")
+        x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+        p = L.Dense(units, activation=p_act, name=names[0])(x)
+        mu = L.Dense(1, use_bias=mu_bias, name=names[1])(p)
+        a = physics.AccelerationLaw(name=names[2])([mu, th])
+        return keras.Model(inputs={"img": img, "th": th}, outputs=a)
+
+    assert failed_with(checks.check_model(lambda: build(names=("probs", "mu", "a"))), "layers img, th, p_class, mu, a", "name the layers")
+    assert failed_with(checks.check_model(lambda: build(p_act="relu")), "p_class is a softmax over 32", "softmax")
+    assert failed_with(checks.check_model(lambda: build(mu_bias=True)), "mu = sum_i p_i mu_i", "use_bias=False")
+
+
+
+
+def test_stub_layer_is_not_attempted():
+    keras, _ = physics._keras()
+
+    class Stub(keras.layers.Layer):
+        def __init__(self, g_init=9.81, **kw):
+            super().__init__(**kw)
+
+        def build(self, shape):
+            raise NotImplementedError()
+
+        def call(self, inputs):
+            raise NotImplementedError()
+
+    result = checks.check_acceleration_law(Stub)
+    assert result.score == 0 and not result.attempted and all(status == "not attempted" for _, status, _ in result.rows)
+
+
+
+
+def test_model_check_accepts_a_separate_softmax_layer():
+    keras, _ = physics._keras()
+    L = keras.layers
+    img = keras.Input((64, 64, 3), name="img")
+    th = keras.Input((1,), name="th")
+    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+    p = L.Softmax(name="p_class")(L.Dense(32)(x))
+    mu = L.Dense(1, use_bias=False, name="mu")(p)
+    model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+    assert checks.check_model(lambda: model).score == 4

@@ -1,0 +1,82 @@
+"""The shipped data: equal to the reference copies where they exist, found inside the repository,
+and clear errors for missing or malformed files (gradelib.datasets)."""
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SHARED_DATA
+from gradelib import datasets, phys101, planning, sim
+
+needs_source = pytest.mark.skipif(not (SHARED_DATA / "pawn.npz").is_file(), reason="reference copies ../shared/data not present")
+
+
+@needs_source
+@pytest.mark.parametrize("name", datasets.LAB_OBJECTS)
+def test_shipped_meshes_have_the_source_triangles(name):
+    """Same triangles in the same order, each vertex within float32 rounding of the source .obj."""
+    import trimesh
+
+    source = trimesh.load(SHARED_DATA / f"{name}.obj", process=False, force="mesh")
+    shipped = planning.lab_mesh(name)
+    assert shipped.faces.shape == source.faces.shape
+    a, b = shipped.vertices[shipped.faces], source.vertices[source.faces]
+    assert np.abs(a - b).max() <= 1e-7 * max(1.0, np.abs(b).max())
+
+
+@needs_source
+@pytest.mark.parametrize("name", datasets.LAB_OBJECTS)
+def test_shipped_grasps_equal_the_source(name):
+    shipped = datasets.lab_grasps(name)
+    with np.load(SHARED_DATA / f"{name}.npz") as z:
+        for key in z.files:
+            assert np.array_equal(shipped[key], z[key]), key
+    assert (shipped["mu"], shipped["gamma"], shipped["mass"]) == (0.5, 0.1, 0.25)  # the source README's lab parameters
+    assert (shipped["min_opening"], shipped["max_opening"]) == (0.03, 0.075)
+
+
+@needs_source
+def test_shipped_log_equals_the_source():
+    assert (ROOT / "data" / "phys101_ramp_accelerations.log").read_bytes() == (SHARED_DATA / "phys101_ramp_accelerations.log").read_bytes()
+
+
+def test_shipped_data_is_complete_without_the_source():
+    """A fresh clone alone: 10 grasps x 5 lifts, 1,801 ramp lines, both meshes."""
+    results = np.concatenate([datasets.lab_grasps(n)["results"] for n in datasets.LAB_OBJECTS])
+    assert results.shape == (10, 5) and int(results.sum()) == 27  # counted from the source arrays
+    assert np.allclose(np.linalg.norm(datasets.lab_grasps("pawn")["normals"], axis=-1), 1, atol=1e-6)
+    assert len(phys101.read_accelerations_log(datasets.data_file("phys101_ramp_accelerations.log"))) == 1801
+    assert len(planning.lab_mesh("pawn").faces) == 12240
+
+
+def test_every_default_data_path_resolves_inside_the_repository():
+    root = ROOT.resolve()
+    paths = [phys101.DEFAULT_DATA, sim.PARTS_FILE, datasets.data_dir()]
+    paths += [datasets.data_file(f"lab/{n}{ext}") for n in datasets.LAB_OBJECTS for ext in (".ply", "_grasps.npz")]
+    paths.append(datasets.data_file("phys101_ramp_accelerations.log"))
+    for p in paths:
+        assert p.resolve().is_relative_to(root / "data"), p
+
+
+def test_missing_and_malformed_files_are_named(tmp_path, monkeypatch):
+    with pytest.raises(FileNotFoundError, match="nothing.npz"):
+        datasets.data_file("nothing.npz")
+    with pytest.raises(ValueError, match="name must be one of"):
+        datasets.lab_grasps("teapot")
+    bad = tmp_path / "pawn_grasps.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="pawn_grasps.npz"):
+        datasets.lab_grasps("pawn", bad)
+    np.savez(bad, results=np.zeros((5, 5)))
+    with pytest.raises(ValueError, match="grasp_vertices"):
+        datasets.lab_grasps("pawn", bad)
+    monkeypatch.setenv(datasets.DATA_ENV, str(tmp_path))
+    assert datasets.data_dir() == tmp_path.resolve()
+    with pytest.raises(FileNotFoundError, match=datasets.DATA_ENV):
+        datasets.data_file("lab/pawn.ply")
+
+
+def test_lab_meshes_use_committed_convex_parts():
+    """No CoACD run at lesson time: both scans' parts are in data/convex_parts.npz."""
+    for name in datasets.LAB_OBJECTS:
+        parts = sim._committed_parts(planning.lab_mesh(name))
+        assert parts is not None and len(parts) >= 2, name
