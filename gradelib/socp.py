@@ -7,15 +7,21 @@ frames from :func:`gradelib.geometry.contact_frame` (3-D: x, y tangent, z the in
 
 The problem: find contact forces ``f^(i)`` (local frames, stacked in ``f``) that balance the
 external wrench, ``Phi f + w_ext = 0``, stay inside their friction cones
-``||f_t^(i)|| <= mu_i f_n^(i)``, and minimise the largest force norm ``max_i ||f^(i)||``. With the
-epigraph variable ``s >= ||f^(i)||`` for every ``i`` and ``x = [f; s]`` it is the SOCP
+``||f_t^(i)|| <= mu_i f_n^(i)``, push (``f_n^(i) >= 0``), and minimise the largest force norm
+``max_i ||f^(i)||``. The push constraint is implied by the cone when ``mu_i > 0`` but not when
+``mu_i = 0``: then the cone is ``||f_t|| <= 0``, the line ``f_t = 0`` with either sign of
+``f_n``, and a frictionless finger would pull (the homework's equations (3) and (7) have this
+hole). With the epigraph variable ``s >= ||f^(i)||`` for every ``i`` and ``x = [f; s]`` it is the
+SOCP
 
-    min h'x  s.t.  ||A_i x + b_i|| <= c_i'x + d_i  (i = 1..2M),   F x = g,
+    min h'x  s.t.  ||A_i x + b_i|| <= c_i'x + d_i  (i = 1..3M),   F x = g,
 
 with ``h = e_s``; cones ``1..M`` the friction cones (``A_i`` picks the tangential components of
 contact ``i``, ``c_i = mu_i`` times its normal component), cones ``M+1..2M`` the epigraph cones
-(``A_i`` picks all of ``f^(i)``, ``c_i = e_s``); all ``b_i = 0``, ``d_i = 0``; ``F = [Phi 0]``,
-``g = -w_ext``.
+(``A_i`` picks all of ``f^(i)``, ``c_i = e_s``), cones ``2M+1..3M`` the push cones
+``||0|| <= e_n'x`` (``A_i`` an empty 0 x n matrix, ``c_i`` picks the normal component: the
+linear constraint ``f_n >= 0`` written as a cone); all ``b_i = 0``, ``d_i = 0``;
+``F = [Phi 0]``, ``g = -w_ext``.
 
 Three solvers of the same problem:
 
@@ -71,8 +77,8 @@ class SOCPData:
     """Canonical SOCP data ``min h'x s.t. ||A_i x + b_i|| <= c_i'x + d_i, F x = g``.
 
     ``A``, ``b``, ``c``, ``d`` are lists with one entry per cone: friction cones first (contact
-    order), then the epigraph cones. ``x = [f; s]``, ``f`` the local-frame forces stacked contact
-    by contact.
+    order), then the epigraph cones, then the push cones ``||0|| <= f_n`` (``A_i`` of shape
+    ``(0, n)``). ``x = [f; s]``, ``f`` the local-frame forces stacked contact by contact.
     """
 
     h: np.ndarray
@@ -85,12 +91,13 @@ class SOCPData:
 
     @property
     def num_contacts(self) -> int:
-        return len(self.A) // 2
+        """Number of contacts M (from the variable count ``M d + 1``)."""
+        return (self.F.shape[1] - 1) // self.dim
 
     @property
     def dim(self) -> int:
-        """Force dimension per contact (2 planar, 3 spatial)."""
-        return self.A[-1].shape[0]
+        """Force dimension per contact (2 planar, 3 spatial), from the 3 or 6 equilibrium rows."""
+        return 2 if self.F.shape[0] == 3 else 3
 
 
 def _grasp_inputs(grasp_normals, points, friction_coeffs=None):
@@ -158,7 +165,17 @@ def socp_canonical_form(grasp_normals, points, friction_coeffs, wrench_ext) -> S
     Returns
     -------
     SOCPData
-        With ``n = M d + 1`` variables, ``2M`` cones and ``3`` or ``6`` equality rows.
+        With ``n = M d + 1`` variables, ``3M`` cones (friction, epigraph, push) and ``3`` or ``6``
+        equality rows.
+
+    Examples
+    --------
+    One frictionless finger: the friction cone is ``||f_t|| <= 0 f_n``, the push cone
+    ``||0|| <= f_n`` (an empty ``A``).
+
+    >>> data = socp_canonical_form([[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [1.0, 0.0, 0.0])
+    >>> [A.shape for A in data.A], [c.tolist() for c in data.c]
+    ([(1, 3), (2, 3), (0, 3)], [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
     """
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     M, d = normals.shape
@@ -176,20 +193,31 @@ def socp_canonical_form(grasp_normals, points, friction_coeffs, wrench_ext) -> S
         b.append(np.zeros(d))
         c.append(eye[-1])
         dd.append(0.0)
+    for i in range(M):  # push cones: ||0|| <= f_n (the cone above does not imply it when mu = 0)
+        A.append(np.zeros((0, n)))
+        b.append(np.zeros(0))
+        c.append(eye[i * d + d - 1].copy())
+        dd.append(0.0)
     Phi = grasp_map(normals, points)
     F = np.hstack([Phi, np.zeros((Phi.shape[0], 1))])
     return SOCPData(h=eye[-1].copy(), A=A, b=b, c=c, d=dd, F=F, g=-w)
 
 
 def _clarabel_matrices(data: SOCPData):
-    """Clarabel's ``A x + s = b, s in K`` form of the canonical data, with its cone list."""
+    """Clarabel's ``A x + s = b, s in K`` form of the canonical data, with its cone list.
+
+    A cone with an empty ``A_i`` (``||0|| <= c_i'x + d_i``) is the half-line ``c_i'x + d_i >= 0``:
+    it goes to Clarabel as a one-row non-negative cone.
+    """
     import clarabel
 
     rows, rhs, cones = [data.F], [data.g], [clarabel.ZeroConeT(data.F.shape[0])]
+    n = data.F.shape[1]
     for Ai, bi, ci, di in zip(data.A, data.b, data.c, data.d):
+        Ai = np.asarray(Ai, dtype=float).reshape(-1, n)
         rows.append(-np.vstack([ci, Ai]))  # s = (c'x + d, A x + b) in the second-order cone
-        rhs.append(np.concatenate([[di], bi]))
-        cones.append(clarabel.SecondOrderConeT(Ai.shape[0] + 1))
+        rhs.append(np.concatenate([[di], np.asarray(bi, dtype=float).ravel()]))
+        cones.append(clarabel.SecondOrderConeT(Ai.shape[0] + 1) if Ai.shape[0] else clarabel.NonnegativeConeT(1))
     return np.vstack(rows), np.concatenate(rhs), cones
 
 
@@ -212,7 +240,7 @@ def _check_solution(solution, x: np.ndarray) -> np.ndarray:
     if status in ("Solved", "AlmostSolved"):
         return x
     if "Infeasible" in status:
-        raise InfeasibleGraspError("no contact forces in the friction cones balance wrench_ext", status)
+        raise InfeasibleGraspError("no pushing contact forces in the friction cones balance wrench_ext", status)
     raise InfeasibleGraspError("the SOCP solver did not converge", status)
 
 
@@ -237,7 +265,7 @@ def _fixed_pattern(M: int, d: int):
     (mu = 0), so new normals, points or friction change values, never the sparsity pattern.
     """
     m_eq = 3 if d == 2 else 6
-    mask = np.zeros((m_eq + M * d + M * (d + 1), M * d + 1), dtype=bool)
+    mask = np.zeros((m_eq + M * d + M * (d + 1) + M, M * d + 1), dtype=bool)
     mask[:m_eq, :-1] = True
     row = m_eq
     for i in range(M):  # friction cone rows: (mu f_n, f_t)
@@ -250,6 +278,9 @@ def _fixed_pattern(M: int, d: int):
         for k in range(d):
             mask[row + 1 + k, i * d + k] = True
         row += d + 1
+    for i in range(M):  # push rows: f_n >= 0
+        mask[row, i * d + d - 1] = True
+        row += 1
     return np.nonzero(mask)
 
 
@@ -317,10 +348,13 @@ def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np
     ndarray, shape (M, d)
         Contact forces in the object (world) frame, acting on the object (N).
 
+    Every returned force pushes: ``f_i . n_i >= 0`` (up to the solver's tolerance), also at
+    frictionless contacts (``mu_i = 0``), where the friction cone alone would allow a pull.
+
     Raises
     ------
     InfeasibleGraspError
-        When no admissible forces balance the wrench.
+        When no admissible forces balance the wrench (for example when only pulling would).
 
     Examples
     --------
@@ -330,6 +364,13 @@ def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np
     >>> np.round(f, 4) + 0.0
     array([[ 0.5,  0.5],
            [-0.5,  0.5]])
+
+    One frictionless finger pushing along +x cannot resist a push along +x (only a pull could):
+
+    >>> grasp_optimization([[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [1.0, 0.0, 0.0])
+    Traceback (most recent call last):
+    ...
+    gradelib.socp.InfeasibleGraspError: no pushing contact forces in the friction cones balance wrench_ext (solver status: PrimalInfeasible)
     """
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     w = _wrench_input(wrench_ext, normals.shape[1])
@@ -337,7 +378,11 @@ def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np
 
 
 def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext) -> np.ndarray:
-    """The same problem written in cvxpy as in the lesson (built per call, Clarabel)."""
+    """The same problem written in cvxpy as in the lesson (built per call, Clarabel).
+
+    Written independently of :func:`socp_canonical_form` (cvxpy compiles it), so tests compare the
+    two. Includes ``f_n >= 0`` at every contact (needed when ``mu_i = 0``).
+    """
     import cvxpy as cp
 
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
@@ -349,21 +394,27 @@ def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext)
     constraints = [Phi @ f + w == 0]
     for i in range(M):
         fi = f[i * d : (i + 1) * d]
-        constraints += [cp.norm(fi[: d - 1]) <= mus[i] * fi[d - 1], cp.norm(fi) <= s]
+        constraints += [cp.norm(fi[: d - 1]) <= mus[i] * fi[d - 1], fi[d - 1] >= 0, cp.norm(fi) <= s]
     problem = cp.Problem(cp.Minimize(s), constraints)
     problem.solve(solver=cp.CLARABEL)
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        raise InfeasibleGraspError("no contact forces in the friction cones balance wrench_ext", problem.status)
+        raise InfeasibleGraspError("no pushing contact forces in the friction cones balance wrench_ext", problem.status)
     x = np.concatenate([f.value, [s.value]])
     return _world_forces(x, normals)
 
 
 def is_admissible(forces, normals, points, friction_coeffs, wrench_ext, tol: float = 1e-6) -> bool:
-    """Do world-frame contact forces balance ``wrench_ext`` inside their friction cones?
+    """Do world-frame contact forces balance ``wrench_ext`` inside their friction cones, pushing?
 
-    Checked from first principles (no grasp map): ``|sum_i wrench(f_i, p_i) + w_ext| <= tol`` and
-    ``||f_t|| <= mu f_n + tol`` at every contact, with ``f_n`` along the inward normal. Used by the
-    lesson-04 cells and the exercise checks.
+    Checked from first principles (no grasp map): ``|sum_i wrench(f_i, p_i) + w_ext| <= tol``,
+    ``||f_t|| <= mu f_n + tol`` and ``f_n >= -tol`` at every contact, with ``f_n = f . n`` along
+    the inward normal (the last is not implied by the cone when ``mu = 0``: a frictionless
+    contact that pulls is rejected). Used by the lesson-04 cells and the exercise checks.
+
+    Examples
+    --------
+    >>> is_admissible([[-1.0, 0.0]], [[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [1.0, 0.0, 0.0])  # a pull
+    False
     """
     f = as_float_array(forces, "forces")
     n = as_unit_vectors(normals, "normals", ndim=2)
@@ -372,7 +423,7 @@ def is_admissible(forces, normals, points, friction_coeffs, wrench_ext, tol: flo
     residual = wrench(f, points).sum(axis=0) + as_float_array(wrench_ext, "wrench_ext")
     fn = np.sum(f * n, axis=1)
     ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
-    return bool(np.abs(residual).max() <= tol and np.all(ft <= mus * fn + tol))
+    return bool(np.abs(residual).max() <= tol and np.all(ft <= mus * fn + tol) and np.all(fn >= -tol))
 
 
 def unit_wrenches(dim: int) -> np.ndarray:
@@ -385,8 +436,12 @@ def precompute_force_closure(grasp_normals, points, friction_coeffs):
     """Precompute optimal forces for the signed unit wrenches; return ``force_closure(wrench_ext)``.
 
     ``force_closure(w)`` returns ``sum_j (w_j)_+ f_j^+ + (w_j)_- f_j^-`` (world frame, (M, d)): a
-    positive combination of admissible solutions, so it satisfies equilibrium and the friction
-    cones (cones are convex and closed under positive scaling), but is in general not optimal.
+    positive combination of admissible solutions, so it satisfies equilibrium, the friction cones
+    and ``f_n >= 0`` (cones are convex and closed under positive scaling), but is in general not
+    optimal. It is exact on the axes (``w = a e_j``, ``a > 0``, gives ``a f_j^+``, the optimum, since
+    the optimum is positively homogeneous), never below the optimum, and its largest force is at
+    most the weighted l1 norm ``sum_j (w_j)_+ m_j^+ + (w_j)_- m_j^-`` with ``m_j^+-`` the optimal
+    largest forces for ``+-e_j`` (triangle inequality).
     Unit wrenches the grasp cannot resist are recorded in ``force_closure.unresisted`` (indices
     into :func:`unit_wrenches`); a query that needs one of them raises
     :class:`InfeasibleGraspError`, and any other query is still answered.

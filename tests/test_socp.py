@@ -1,7 +1,8 @@
-"""gradelib.socp against closed forms, cvxpy, and the constraints themselves."""
+"""gradelib.socp against closed forms, cvxpy, an LP for frictionless grasps, and the constraints themselves."""
 
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 from gradelib.closure import is_in_force_closure
 from gradelib.geometry import contact_frame, wrench
@@ -10,6 +11,7 @@ from gradelib.socp import (
     grasp_map,
     grasp_optimization,
     grasp_optimization_cvxpy,
+    is_admissible,
     precompute_force_closure,
     socp_canonical_form,
     solve_socp_canonical,
@@ -27,13 +29,78 @@ def closure_grasp(rng, M, d, mu):
 
 
 def assert_admissible(forces, normals, points, mus, w, tol=1e-6):
-    """Equilibrium and friction cones of world-frame forces, checked without gradelib.socp."""
+    """Equilibrium, friction cones and pushing (f . n >= 0) of world-frame forces, checked without gradelib.socp."""
     total = wrench(forces, points).sum(axis=0) + w
     assert np.abs(total).max() <= tol * (1 + np.abs(w).max()), f"equilibrium residual {total}"
     n_hat = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     fn = np.sum(forces * n_hat, axis=1)
     ft = np.linalg.norm(forces - fn[:, None] * n_hat, axis=1)
-    assert np.all(ft <= np.broadcast_to(mus, fn.shape) * fn + tol * (1 + np.abs(forces).max()))
+    slack = tol * (1 + np.abs(forces).max())
+    assert np.all(ft <= np.broadcast_to(mus, fn.shape) * fn + slack)
+    assert np.all(fn >= -slack), f"a contact pulls: f . n = {fn}"
+
+
+def seed_form_cvxpy(normals, points, mus, w):
+    """The homework's program (7) as written: cones ||f_t|| <= mu f_n, no f_n >= 0. Returns world forces or None."""
+    import cvxpy as cp
+
+    normals, points = np.asarray(normals, float), np.asarray(points, float)
+    M, d = normals.shape
+    mus = np.broadcast_to(np.asarray(mus, float), (M,))
+    Phi = grasp_map(normals, points)
+    f, s = cp.Variable(M * d), cp.Variable()
+    cons = [Phi @ f + w == 0]
+    for i in range(M):
+        fi = f[i * d : (i + 1) * d]
+        cons += [cp.norm(fi[: d - 1]) <= mus[i] * fi[d - 1], cp.norm(fi) <= s]
+    problem = cp.Problem(cp.Minimize(s), cons)
+    problem.solve(solver=cp.CLARABEL)
+    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        return None
+    return np.einsum("mij,mj->mi", contact_frame(normals), f.value.reshape(M, d))
+
+
+def frictionless_lp(normals, points, w, push=True):
+    """Independent LP (HiGHS) for frictionless contacts: f_i = lambda_i n_i, min max lambda_i s.t. balance.
+
+    The wrench columns are written out here (not from gradelib): ``(n, p x n)``. Returns the
+    optimal largest force, or None when infeasible. ``push=False`` lets lambda take either sign.
+    """
+    n = np.asarray(normals, float)
+    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    p = np.asarray(points, float)
+    torque = (p[:, 0] * n[:, 1] - p[:, 1] * n[:, 0])[:, None] if n.shape[1] == 2 else np.cross(p, n)
+    G = np.hstack([n, torque]).T  # (3 or 6, M)
+    M = len(n)
+    if push:  # variables (lambda, t): min t, lambda_i <= t, lambda >= 0
+        A_ub = np.hstack([np.eye(M), -np.ones((M, 1))])
+        bounds = [(0, None)] * M + [(0, None)]
+    else:  # |lambda_i| <= t
+        A_ub = np.vstack([np.hstack([np.eye(M), -np.ones((M, 1))]), np.hstack([-np.eye(M), -np.ones((M, 1))])])
+        bounds = [(None, None)] * M + [(0, None)]
+    res = linprog(np.r_[np.zeros(M), 1.0], A_ub=A_ub, b_ub=np.zeros(len(A_ub)), A_eq=np.hstack([G, np.zeros((len(G), 1))]),
+                  b_eq=-np.asarray(w, float), bounds=bounds, method="highs")
+    if res.status == 2:
+        return None
+    assert res.status == 0, res.message
+    return float(res.x[-1])
+
+
+def solve_three_ways(n, p, mus, w):
+    """Largest force and forces from the fast path, cvxpy and the canonical data, or None for each infeasible one."""
+    out = []
+    for solve in (lambda: grasp_optimization(n, p, mus, w), lambda: grasp_optimization_cvxpy(n, p, mus, w)):
+        try:
+            out.append(solve())
+        except InfeasibleGraspError:
+            out.append(None)
+    try:
+        x = solve_socp_canonical(socp_canonical_form(n, p, mus, w))
+        M, d = np.shape(n)
+        out.append(np.einsum("mij,mj->mi", contact_frame(n), x[: M * d].reshape(M, d)))
+    except InfeasibleGraspError:
+        out.append(None)
+    return out
 
 
 # ------------------------------------------------------------------ grasp map
@@ -54,14 +121,19 @@ def test_canonical_form_shapes_and_meaning():
     p = np.array([[-1.0, 0, 0], [1.0, 0, 0]])
     data = socp_canonical_form(n, p, [0.5, 0.8], np.arange(6.0))
     assert data.h.shape == (7,) and data.h[-1] == 1 and data.h[:-1].sum() == 0
-    assert len(data.A) == 4 and data.F.shape == (6, 7)
+    assert len(data.A) == 6 and data.F.shape == (6, 7)  # 2 friction, 2 epigraph, 2 push cones
+    assert data.num_contacts == 2 and data.dim == 3
     np.testing.assert_array_equal(data.g, -np.arange(6.0))
-    # at x = [f; s] the cones read ||f_t|| <= mu f_n and ||f|| <= s
+    # at x = [f; s] the cones read ||f_t|| <= mu f_n, ||f|| <= s and ||0|| <= f_n
     x = np.array([0.3, 0.4, 1.0, 0.0, 0.0, 2.0, 1.5])
     lhs = [np.linalg.norm(A @ x + b) for A, b in zip(data.A, data.b)]
     rhs = [c @ x + d for c, d in zip(data.c, data.d)]
-    np.testing.assert_allclose(lhs, [0.5, 0.0, np.linalg.norm([0.3, 0.4, 1.0]), 2.0])
-    np.testing.assert_allclose(rhs, [0.5, 1.6, 1.5, 1.5])
+    np.testing.assert_allclose(lhs, [0.5, 0.0, np.linalg.norm([0.3, 0.4, 1.0]), 2.0, 0.0, 0.0])
+    np.testing.assert_allclose(rhs, [0.5, 1.6, 1.5, 1.5, 1.0, 2.0])
+    planar = socp_canonical_form([[0.0, 1.0]] * 3, [[0.0, 0.0]] * 3, 0.0, np.zeros(3))
+    assert len(planar.A) == 9 and planar.num_contacts == 3 and planar.dim == 2
+    assert [A.shape for A in planar.A[6:]] == [(0, 7)] * 3  # push cones: empty A, c picks f_n
+    assert [int(np.flatnonzero(c)[0]) for c in planar.c[6:]] == [1, 3, 5]
 
 
 # ------------------------------------------------------------------ closed forms
@@ -124,19 +196,168 @@ def test_solver_cache_handles_changing_grasps_of_one_shape():
     grasps = [closure_grasp(rng, 3, 3, 0.7) for _ in range(4)]
     w = rng.normal(size=6)
     for n, p in grasps + grasps[::-1]:  # alternate grasps of the same shape, then repeat one
-        for mu in (0.7, 1.2):
+        for mu in (0.7, 1.2, [0.7, 0.0, 1.2]):  # a frictionless contact changes the values, not the pattern
+            try:
+                fresh = solve_socp_canonical(socp_canonical_form(n, p, mu, w))
+            except InfeasibleGraspError:
+                with pytest.raises(InfeasibleGraspError):
+                    grasp_optimization(n, p, mu, w)
+                continue
             fast = grasp_optimization(n, p, mu, w)
-            fresh = solve_socp_canonical(socp_canonical_form(n, p, mu, w))
             np.testing.assert_allclose(np.linalg.norm(fast, axis=1).max(), fresh[-1], rtol=1e-6)
+            assert_admissible(fast, n, p, mu, w)
 
 
 def test_frictionless_contacts_are_handled():
     n = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]])
     p = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
     f = grasp_optimization(n, p, 0.0, [0.0, -1.0, 0.0])
-    np.testing.assert_allclose(f, [[0, 0], [0, 0], [0, 1.0]], atol=1e-6)
+    # the support carries the 1 N; the side fingers may squeeze (equal and opposite, at most 1 N: not unique)
+    np.testing.assert_allclose(f[2], [0.0, 1.0], atol=1e-6)
+    np.testing.assert_allclose(f[0], -f[1], atol=1e-6)
+    assert -1e-7 <= f[0, 0] <= 1 + 1e-6 and abs(f[0, 1]) <= 1e-6
+    assert_admissible(f, n, p, 0.0, np.array([0.0, -1.0, 0.0]))
     with pytest.raises(InfeasibleGraspError):
         grasp_optimization(n[:2], p[:2], 0.0, [0.0, -1.0, 0.0])
+
+
+# ------------------------------------------------------------------ frictionless contacts push (issue 13)
+def test_one_frictionless_finger_cannot_pull():
+    """Normal (1, 0) at (-1, 0), w_ext = (1, 0, 0): only the pull f = (-1, 0) balances it."""
+    n, p, w = np.array([[1.0, 0.0]]), np.array([[-1.0, 0.0]]), np.array([1.0, 0.0, 0.0])
+    np.testing.assert_allclose(seed_form_cvxpy(n, p, 0.0, w), [[-1.0, 0.0]], atol=1e-7)  # the homework's (7) pulls
+    assert frictionless_lp(n, p, w) is None and frictionless_lp(n, p, w, push=False) == pytest.approx(1.0)
+    assert solve_three_ways(n, p, 0.0, w) == [None, None, None]
+    with pytest.raises(InfeasibleGraspError) as err:
+        grasp_optimization(n, p, 0.0, w)
+    assert "Infeasible" in err.value.status
+    assert not is_admissible([[-1.0, 0.0]], n, p, 0.0, w)  # the pull is rejected...
+    assert is_admissible([[-1e-7, 0.0]], n, p, 0.0, [1e-7, 0.0, 0.0])  # ...but not a pull within tolerance
+    # the opposite push is resisted by pushing with 1 N
+    np.testing.assert_allclose(grasp_optimization(n, p, 0.0, -w), [[1.0, 0.0]], atol=1e-7)
+    np.testing.assert_allclose(grasp_optimization(n, p, 0.0, -w), grasp_optimization_cvxpy(n, p, 0.0, -w), atol=1e-7)
+
+
+def support_grasp(support_point=(0.0, 0.0, -0.05)):
+    """Two fingers on the x axis (mu = 0.5) and a frictionless support under the object (normal +z)."""
+    n = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    p = np.array([[-0.05, 0.0, 0.0], [0.05, 0.0, 0.0], list(support_point)])
+    return n, p, np.array([0.5, 0.5, 0.0])
+
+
+def test_frictionless_support_under_an_upward_push_does_not_pull():
+    """Upward push of 1 N. Closed forms: pushing, the support rests (0 N) and each finger carries 1/2 by friction,
+    largest force (1/2) sqrt(1 + 1/mu^2) = sqrt(5)/2; the homework's form lets the support pull t, the fingers
+    carry (1 - t)/2 each, and max(t, (1 - t) sqrt(5)/2) is least at t = (sqrt(5)/2) / (1 + sqrt(5)/2) = 0.528."""
+    n, p, mus = support_grasp()
+    w = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    r = np.sqrt(5) / 2
+    seed = seed_form_cvxpy(n, p, mus, w)
+    assert seed[2] @ n[2] == pytest.approx(-r / (1 + r), rel=1e-5)  # the support pulls 0.528 N
+    fast, cvx, canon = solve_three_ways(n, p, mus, w)
+    for f in (fast, cvx, canon):
+        assert np.linalg.norm(f, axis=1).max() == pytest.approx(r, rel=1e-6)
+        assert abs(f[2] @ n[2]) <= 1e-6  # the support neither pulls nor (at the optimum) pushes
+        assert_admissible(f, n, p, mus, w)
+    assert not is_admissible(seed, n, p, mus, w)
+
+
+def test_only_pulling_would_balance_is_infeasible():
+    # a box on three frictionless supports under it, pushed upwards: the supports would have to pull
+    n = np.array([[0.0, 0.0, 1.0]] * 3)
+    p = np.array([[0.1, 0.0, -0.05], [-0.05, 0.08, -0.05], [-0.05, -0.08, -0.05]])
+    up = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    assert seed_form_cvxpy(n, p, 0.0, up) is not None and frictionless_lp(n, p, up) is None
+    assert solve_three_ways(n, p, 0.0, up) == [None, None, None]
+    f = grasp_optimization(n, p, 0.0, -up)  # pushed down: the supports push, as the LP says
+    assert np.linalg.norm(f, axis=1).max() == pytest.approx(frictionless_lp(n, p, -up), rel=1e-6)
+    assert_admissible(f, n, p, 0.0, -up)
+    # with friction at the fingers: the support off the axis can make only +tau_x by pushing
+    n, p, mus = support_grasp((0.0, 0.03, -0.05))
+    for tau in (0.01, -0.01):
+        w = np.array([0.0, 0.0, 0.0, tau, 0.0, 0.0])
+        seed = seed_form_cvxpy(n, p, mus, w)
+        assert seed is not None and seed[2] @ n[2] == pytest.approx(-tau / 0.03, rel=1e-5)  # support force from tau_x
+        results = solve_three_ways(n, p, mus, w)
+        if tau > 0:  # needs the support to pull
+            assert results == [None, None, None]
+        else:
+            for f in results:
+                assert f[2] @ n[2] == pytest.approx(-tau / 0.03, rel=1e-5)
+                assert_admissible(f, n, p, mus, w)
+
+
+def random_contacts(rng, M, d, frictionless_share=0.5):
+    p = rng.normal(size=(M, d))
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    n = -p + 0.5 * rng.normal(size=(M, d))
+    mus = np.where(rng.random(M) < frictionless_share, 0.0, rng.uniform(0.2, 1.2, M))
+    return n, p, mus
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_random_grasps_with_frictionless_contacts_push_and_three_solvers_agree(d):
+    """Property over 100 seeds per dimension: fast path, cvxpy and canonical data agree on feasibility and on the
+    optimum, every returned force pushes (f . n >= 0) and is admissible; the homework's form is a relaxation."""
+    feasible = infeasible = pulled = 0
+    for seed in range(100):
+        rng = np.random.default_rng(1000 * d + seed)
+        M = int(rng.integers(2, 6 if d == 2 else 7))
+        n, p, mus = random_contacts(rng, M, d)
+        w = rng.normal(size=3 if d == 2 else 6)
+        if seed % 2:  # minus the wrench of pushing forces inside the cones: resistible by construction
+            fn = rng.uniform(0.1, 1.0, M)
+            ft = mus * fn * rng.uniform(-1, 1, size=(d - 1, M)) / np.sqrt(d - 1)
+            local = np.vstack([ft, fn]).T
+            w = -wrench(np.einsum("mij,mj->mi", contact_frame(n), local), p).sum(axis=0)
+        results = solve_three_ways(n, p, mus, w)
+        seed_f = seed_form_cvxpy(n, p, mus, w)
+        if results[0] is None:
+            assert results == [None, None, None], f"seed {seed}: solvers disagree on feasibility"
+            infeasible += 1
+            if seed_f is not None:
+                pulled += 1
+            continue
+        feasible += 1
+        best = [np.linalg.norm(f, axis=1).max() for f in results]
+        np.testing.assert_allclose(best, best[1], rtol=1e-5, atol=1e-8)
+        n_hat = n / np.linalg.norm(n, axis=1, keepdims=True)
+        for f in results:
+            assert np.all(np.sum(f * n_hat, axis=1) >= -1e-7 * (1 + np.abs(w).max())), f"seed {seed}: a contact pulls"
+            assert_admissible(f, n, p, mus, w)
+            assert is_admissible(f, n, p, mus, w, tol=1e-6 * (1 + np.abs(f).max()))
+        assert seed_f is not None and np.linalg.norm(seed_f, axis=1).max() <= best[1] * (1 + 1e-5)
+        if np.min(np.sum(seed_f * n_hat, axis=1)) < -1e-4:
+            pulled += 1
+    # the property is exercised on both sides, and on cases where the homework's form pulls
+    print("feasible, infeasible, homework form pulls:", feasible, infeasible, pulled)
+    assert feasible >= 20 and infeasible >= 20 and pulled >= 10, (feasible, infeasible, pulled)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_frictionless_grasps_match_an_independent_lp(d):
+    """All contacts frictionless: the SOCP is the LP min max lambda_i, lambda >= 0 (HiGHS, wrench columns by hand)."""
+    agree = only_pull = 0
+    for seed in range(80):
+        rng = np.random.default_rng(5000 + 100 * d + seed)
+        M = int(rng.integers(3, 6) if d == 2 else rng.integers(4, 10))
+        n, p, _ = random_contacts(rng, M, d)
+        w = rng.normal(size=3 if d == 2 else 6)
+        if seed % 2:  # minus the wrench of pushing frictionless forces: resistible by construction
+            n_hat = n / np.linalg.norm(n, axis=1, keepdims=True)
+            w = -wrench(rng.uniform(0.1, 1.0, M)[:, None] * n_hat, p).sum(axis=0)
+        lp = frictionless_lp(n, p, w)
+        results = solve_three_ways(n, p, 0.0, w)
+        if lp is None:
+            assert results == [None, None, None], f"seed {seed}: the LP is infeasible, the SOCP is not"
+            only_pull += frictionless_lp(n, p, w, push=False) is not None
+        else:
+            for f in results:
+                assert np.linalg.norm(f, axis=1).max() == pytest.approx(lp, rel=1e-5, abs=1e-8)
+                assert_admissible(f, n, p, 0.0, w)
+            agree += 1
+    print("LP agrees, only pulling would balance:", agree, only_pull)
+    assert agree >= 40 and only_pull >= 10, (agree, only_pull)
 
 
 # ------------------------------------------------------------------ precompute
@@ -153,6 +374,36 @@ def test_precomputed_heuristic_is_admissible_and_never_better_than_optimum():
         assert np.linalg.norm(heuristic, axis=1).max() >= optimum * (1 - 1e-6)
     # linear in positive scaling, additive over components of one sign
     np.testing.assert_allclose(force_closure(2.5 * w), 2.5 * force_closure(w), rtol=1e-12)
+
+
+def test_precompute_with_frictionless_contacts_pushes_and_records_pull_only_unit_wrenches():
+    # frictionless grasps: a unit wrench is unresisted exactly when the independent LP is infeasible
+    for seed in range(6):
+        rng = np.random.default_rng(7000 + seed)
+        n, p, _ = random_contacts(rng, 7, 3)
+        fc = precompute_force_closure(n, p, 0.0)
+        lp_unresisted = tuple(j for j, u in enumerate(unit_wrenches(3)) if frictionless_lp(n, p, u) is None)
+        assert fc.unresisted == lp_unresisted
+        for j, u in enumerate(unit_wrenches(3)):
+            if j not in fc.unresisted:
+                assert np.linalg.norm(fc.solutions[j], axis=1).max() == pytest.approx(frictionless_lp(n, p, u), rel=1e-5, abs=1e-8)
+    # a mixed grasp: the support can only push, so +e4 (tau_x > 0 to balance) is unresisted, -e4 is not
+    n, p, mus = support_grasp((0.0, 0.03, -0.05))
+    fc = precompute_force_closure(n, p, mus)
+    assert 6 in fc.unresisted and 7 not in fc.unresisted
+    w = np.array([0.0, 0.0, -1.0, -0.01, 0.0, 0.0])
+    f = fc(w)
+    assert_admissible(f, n, p, mus, w)
+    assert f[2] @ n[2] == pytest.approx(1 / 3, rel=1e-5)  # the support pushes
+    # a force-closure grasp with a frictionless contact: every query pushes at every contact
+    a = 2 * np.pi * np.arange(3) / 3
+    ring = 0.04 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    n4, p4, mu4 = np.vstack([-ring, [0, 0, -1.0]]), np.vstack([ring, [0, 0, 0.04]]), np.array([0.6, 0.6, 0.6, 0.0])
+    fc = precompute_force_closure(n4, p4, mu4)
+    assert fc.unresisted == ()
+    rng = np.random.default_rng(8)
+    for w in rng.normal(size=(30, 6)) * [1, 1, 1, 0.04, 0.04, 0.04]:
+        assert_admissible(fc(w), n4, p4, mu4, w)
 
 
 def test_precompute_records_unresisted_unit_wrenches():
@@ -203,3 +454,9 @@ def test_is_admissible_agrees_with_the_independent_check():
     assert is_admissible(f, n, p, 0.8, w)
     assert not is_admissible(f, n, p, 0.8, -w)  # wrong wrench: equilibrium fails
     assert not is_admissible(f, n, p, 0.1, w) or np.all(np.linalg.norm(f, axis=1) == 0)  # cones too narrow
+    # a frictionless pull: inside the degenerate cone ||f_t|| <= 0 f_n, balancing, but f . n < 0
+    n2, p2 = np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([[-1.0, 0.0], [1.0, 0.0]])
+    pull = np.array([[-1.0, 0.0], [1.0, 0.0]])  # both fingers pull outwards: balanced, zero torque
+    assert np.abs(wrench(pull, p2).sum(axis=0)).max() == 0
+    assert not is_admissible(pull, n2, p2, 0.0, np.zeros(3))
+    assert is_admissible(-pull, n2, p2, 0.0, np.zeros(3))  # the same squeeze pushing is fine
