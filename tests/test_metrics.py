@@ -65,7 +65,7 @@ def test_more_edges_approach_the_cone_from_below():
 def test_grasp_matrix_measures_against_numpy():
     rng = np.random.default_rng(2)
     N, P = rng.normal(size=(2, 3, 3))
-    r = grasp_matrix_measures(N, P)
+    r = grasp_matrix_measures(N, P, torque_scale=1.0)  # unscaled: the plain grasp map
     G = grasp_map(N, P)
     s = np.linalg.svd(G, compute_uv=False)
     assert r["min_singular_value"] == pytest.approx(s.min())
@@ -228,3 +228,210 @@ def test_roc_auc_rejects_labels_that_are_not_outcomes():
         bootstrap_auc([0.1, 0.2], [0, 1], resamples=0)
     with pytest.raises(ValueError, match="strata must have the shape"):
         roc_auc([0.1, 0.2], [0, 1], strata=[0])
+
+
+# ---------------------------------------------------------------- issue 13: lesson 06 corrections
+
+
+def test_pad_gamma_against_numerical_integration_over_the_disc():
+    from scipy.integrate import dblquad
+
+    from gradelib.metrics import PAD_GAMMA, PAD_PATCH_RADIUS, pad_gamma
+
+    mu, a, fz = 0.5, 0.004, 1.0
+    # spin about the normal: every patch element slides tangentially, friction mu p dA at lever |r|
+    uniform = lambda y, x: mu * fz / (np.pi * a * a) * np.hypot(x, y)  # noqa: E731
+    p0 = 3 * fz / (2 * np.pi * a * a)
+    hertz = lambda y, x: mu * p0 * np.sqrt(max(0.0, 1 - (x * x + y * y) / (a * a))) * np.hypot(x, y)  # noqa: E731
+    edge = (lambda x: -np.sqrt(a * a - x * x), lambda x: np.sqrt(a * a - x * x))
+    for pressure, fn in (("uniform", uniform), ("hertz", hertz)):
+        moment = dblquad(fn, -a, a, *edge, epsabs=1e-14)[0]
+        assert pad_gamma(mu, a, pressure) == pytest.approx(moment / fz, rel=1e-6)
+    total = dblquad(lambda y, x: p0 * np.sqrt(max(0.0, 1 - (x * x + y * y) / (a * a))), -a, a, *edge, epsabs=1e-14)[0]
+    assert total == pytest.approx(fz, rel=1e-6)  # the Hertz pressure used above carries f_z
+    assert PAD_PATCH_RADIUS == 0.004 and PAD_GAMMA == pytest.approx(0.5 * 0.004 * 2 / 3)
+    with pytest.raises(ValueError, match="pressure must be"):
+        pad_gamma(0.5, 0.004, "cone")
+
+
+def test_hertz_contact_radius_from_the_force_indentation_law():
+    from scipy.optimize import brentq
+
+    from gradelib.metrics import hertz_contact_radius
+
+    for F, R, E in [(10.0, 0.01, 2e6), (30.0, 0.02, 5e6), (20.0, 0.015, 3e6)]:
+        e_star = E / (1 - 0.25)
+        # Hertz: F = (4/3) E* sqrt(R) delta^(3/2) and a = sqrt(R delta): solve for delta, a second route to a
+        delta = brentq(lambda d: 4 / 3 * e_star * np.sqrt(R) * d**1.5 - F, 1e-9, 0.01, xtol=1e-15)
+        assert float(hertz_contact_radius(F, R, E)) == pytest.approx(np.sqrt(R * delta), rel=1e-6)
+    a = hertz_contact_radius(np.array([10.0, 30.0]), 0.015, 3e6)
+    assert 0.002 < a[0] < a[1] < 0.006  # the 4 mm pad patch is inside the 10-30 N range
+    with pytest.raises(ValueError, match="force must be positive"):
+        hertz_contact_radius(0.0, 0.01, 2e6)
+
+
+@pytest.mark.parametrize("gamma, d", [(0.0013333, 0.0), (0.0013333, 0.002), (0.0013333, 0.02), (0.005, 0.01), (0.003, 0.006)])
+def test_soft_hold_closed_forms_against_the_cone_program(gamma, d):
+    from gradelib.metrics import soft_hold_force
+
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    p = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
+    m, mu = 0.25, 0.5
+    W = 9.81 * m
+    for torsion, expected in (("decoupled", max(W / (2 * mu), W * d / (2 * gamma))), ("elliptic", np.hypot(W / (2 * mu), W * d / (2 * gamma)))):
+        closed = soft_hold_force(m, mu, gamma, d, torsion)
+        assert closed == pytest.approx(expected, rel=1e-12)
+        socp = gravity_resistance(n, p, mu, m, [0, d, 0], gamma=gamma, soft=True, torsion=torsion)
+        assert socp == pytest.approx(closed, rel=1e-4)
+    if d > 0:  # coupling always costs force when both slip and spin are loaded
+        assert soft_hold_force(m, mu, gamma, d, "elliptic") > soft_hold_force(m, mu, gamma, d) * (1 + 1e-6)
+
+
+def test_elliptic_model_without_torsion_is_the_hard_contact():
+    from gradelib.metrics import soft_hold_force
+
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    p = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
+    assert gravity_resistance(n, p, 0.5, 0.25, [0, 0.01, 0], gamma=0.0, soft=True, torsion="elliptic") == np.inf
+    assert soft_hold_force(0.25, 0.5, 0.0, 0.01, "elliptic") == np.inf
+    assert gravity_resistance(n, p, 0.5, 0.25, [0, 0, 0], gamma=0.0, soft=True, torsion="elliptic") == pytest.approx(
+        gravity_resistance(n, p, 0.5, 0.25, [0, 0, 0]), rel=1e-5)
+    with pytest.raises(ValueError, match="torsion must be"):
+        gravity_resistance(n, p, 0.5, 0.25, [0, 0, 0], soft=True, torsion="box")
+
+
+def test_grasp_matrix_measures_use_the_torque_scale_and_are_unit_invariant():
+    rng = np.random.default_rng(7)
+    P = 0.05 * rng.normal(size=(3, 3))
+    N = -P + 0.01 * rng.normal(size=(3, 3))
+    metres, mm = grasp_matrix_measures(N, P), grasp_matrix_measures(N, 1000 * P)  # the object in millimetres
+    np.testing.assert_allclose(metres["singular_values"], mm["singular_values"], rtol=1e-9)
+    unscaled_m, unscaled_mm = grasp_matrix_measures(N, P, 1.0), grasp_matrix_measures(N, 1000 * P, 1.0)
+    assert unscaled_mm["min_singular_value"] > 10 * unscaled_m["min_singular_value"]  # without the scale, units decide
+    rho = float(np.max(np.linalg.norm(P, axis=1)))
+    G = grasp_map(N, P)
+    S = np.diag([1, 1, 1, 1 / rho, 1 / rho, 1 / rho])  # a second route: scale the rows by hand
+    np.testing.assert_allclose(metres["singular_values"], np.linalg.svd(S @ G, compute_uv=False), rtol=1e-12)
+    np.testing.assert_allclose(grasp_matrix_measures(N, P, 0.02)["singular_values"],
+                               np.linalg.svd(np.diag([1, 1, 1, 50, 50, 50.0]) @ G, compute_uv=False), rtol=1e-12)
+    with pytest.raises(ValueError, match="torque_scale must be a positive"):
+        grasp_matrix_measures(N, P, -1.0)
+
+
+def test_grasp_map_measures_ignore_the_normals():
+    """Why "one finger pulling" scores like the real grasp: G G' does not depend on the contact frames."""
+    a = 2 * np.pi * np.arange(3) / 3
+    ring = 0.04 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    pulling = -ring / 0.04 * np.array([[-1.0], [1.0], [1.0]])  # finger 0's normal flipped outward
+    assert np.allclose(pulling[1:], -ring[1:] / 0.04) and np.allclose(pulling[0], ring[0] / 0.04)
+    r, q = grasp_matrix_measures(-ring, ring), grasp_matrix_measures(pulling, ring)
+    np.testing.assert_allclose(r["singular_values"], q["singular_values"], rtol=1e-12)
+    assert is_in_force_closure(-ring, ring, 0.5) and not is_in_force_closure(pulling, ring, 0.5)
+
+
+def test_more_edges_can_lower_epsilon_unless_the_pyramids_are_nested():
+    a = 2 * np.pi * np.arange(3) / 3
+    ring = 0.04 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    e = {m: ferrari_canny(-ring, ring, 0.5, "L1", m) for m in (4, 5, 8)}
+    assert e[5] < e[4] - 0.02  # 5 edges are not a superset of 4: "more edges never lower epsilon" is false
+    assert e[8] >= e[4]
+    rng = np.random.default_rng(11)
+    for _ in range(15):  # nested pyramids (m edges inside 2m edges) never lower it
+        P = rng.normal(size=(3, 3))
+        N = -P + 0.4 * rng.normal(size=(3, 3))
+        for m in (3, 4, 5):
+            assert ferrari_canny(N, P, 0.7, "L1", 2 * m) >= ferrari_canny(N, P, 0.7, "L1", m) - 1e-12
+
+
+def test_wilson_interval_width_at_ten_samples():
+    from scipy.stats import binom
+
+    p = (2 * norm.cdf(np.arctan(0.4) / 0.3) - 1) ** 2
+    k = np.arange(11)
+    widths = np.array([np.subtract(*wilson_interval(int(i), 10)[::-1]) for i in k])
+    cdf = np.cumsum(binom.pmf(k, 10, p))
+    median = widths[np.searchsorted(cdf, 0.5)]
+    assert 0.49 < median < 0.53  # the typical width at 10 samples, not 0.28
+    lo, hi = wilson_interval(10, 10)
+    assert hi - lo == pytest.approx(0.278, abs=0.001) and not lo <= p <= hi  # the 10/10 draw misses p
+
+
+def test_lab_report_qp_as_written_and_corrected():
+    from gradelib.metrics import PAD_GAMMA, REPORT_A0, lab_report_qp
+
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    p = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
+    W = 9.81 * 0.25
+    written = lab_report_qp(n, p, 0.5, 0.25, [0, 0, 0])
+    np.testing.assert_allclose(written["net_force"], [0, 0, -W], atol=1e-5)  # q = -G'w solves G f = +w: pushes down
+    assert not written["holds"] and written["residual_hold"] == pytest.approx(2 * W, rel=1e-4)
+    fixed = lab_report_qp(n, p, 0.5, 0.25, [0, 0, 0], q_sign=1)
+    np.testing.assert_allclose(fixed["net_force"], [0, 0, W], atol=1e-5)
+    assert fixed["holds"]
+    off = [0, 0.02, 0]
+    assert lab_report_qp(n, p, 0.5, 0.25, off, q_sign=1)["holds"]  # no gamma row: even gamma = 0 would "hold"
+    assert not lab_report_qp(n, p, 0.5, 0.25, off, q_sign=1, gamma=0.0)["holds"]
+    assert gravity_resistance(n, p, 0.5, 0.25, off, gamma=0.0, soft=True) == np.inf  # agrees with the row
+    assert lab_report_qp(n, p, 0.5, 0.25, off, q_sign=1, gamma=PAD_GAMMA)["holds"]
+    for com in ([0, 0, 0], off):  # per contact, each finger alone: nothing squeezes, nothing holds
+        assert not lab_report_qp(n, p, 0.5, 0.25, com, q_sign=1, per_contact=True)["holds"]
+    # rows 1-5 are the pyramid |f_1| + |f_2| <= mu f_3: vertices of the diamond pass, beyond them not
+    A = REPORT_A0.copy()
+    A[0, 2] = -0.5
+    for f, ok in (([0.5, 0, 1, 0], True), ([0.25, -0.25, 1, 0], True), ([0.3, -0.3, 1, 0], False), ([0, 0, -1, 0], False)):
+        t = [abs(f[0]), abs(f[1]), abs(f[3]), 0]
+        assert bool(np.all(A @ np.array(f + t) <= 1e-12)) == ok
+
+
+def test_batch_auc_and_spearman_equal_the_one_at_a_time_versions():
+    from scipy.stats import spearmanr
+
+    from gradelib.metrics import _batch_auc_spearman, grasp_separation, roc_auc
+
+    rng = np.random.default_rng(4)
+    S = rng.integers(0, 4, (30, 10)).astype(float)
+    C = rng.integers(0, 6, (30, 10)).astype(float)
+    auc, rho = _batch_auc_spearman(S, C, 5)
+    for b in range(30):
+        labels = np.concatenate([[1] * int(c) + [0] * (5 - int(c)) for c in C[b]])
+        assert auc[b] == pytest.approx(roc_auc(np.repeat(S[b], 5), labels), abs=1e-12)
+        assert rho[b] == pytest.approx(spearmanr(S[b], C[b]).statistic, abs=1e-12)
+    outcomes = np.array([[1] * k + [0] * (5 - k) for k in (0, 0, 1, 2, 3, 3, 4, 5, 5, 5)])
+    perfect = grasp_separation(np.arange(10.0), outcomes, resamples=500, permutations=2000)
+    assert perfect["auc"] > 0.9 and perfect["auc_p"] < 0.01 and perfect["excludes_chance"]
+    const = grasp_separation(np.ones(10), outcomes, resamples=100, permutations=100)
+    assert const["auc"] == 0.5 and const["auc_p"] == 1.0 and not const["excludes_chance"]
+    noise = grasp_separation(rng.normal(size=10), outcomes, resamples=500, permutations=1000, seed=2)
+    assert noise["auc_ci"][0] < 0.5 < noise["auc_ci"][1] or noise["auc_p"] < 0.05  # a random metric rarely "wins"
+    with pytest.raises(ValueError, match="outcomes must have shape"):
+        grasp_separation(np.ones(10), outcomes[:5])
+
+
+def test_lab_tables_match_two_finger_metrics_and_benchmark_parameters():
+    from gradelib.datasets import LAB_OBJECTS, lab_grasps
+    from gradelib.metrics import PAD_GAMMA, gamma_sensitivity, lab_trial_rows, separation_table, two_finger_metrics
+    from gradelib.planning import lab_mesh
+
+    grasps = {"nozzle": lab_grasps("nozzle")}
+    meshes = {"nozzle": lab_mesh("nozzle")}
+    rows = lab_trial_rows(grasps, meshes, samples=100)
+    assert [r["successes"] for r in rows] == [5, 0, 5, 0, 3] and len(LAB_OBJECTS) == 2
+    mesh = meshes["nozzle"]
+    one = two_finger_metrics(grasps["nozzle"]["grasp_vertices"][1], grasps["nozzle"]["normals"][1], 0.5, PAD_GAMMA, 0.25,
+                             mesh.center_mass, mesh=mesh, samples=100, seed=1)
+    assert all(rows[1][k] == pytest.approx(v) for k, v in one.items())
+    sens = gamma_sensitivity(grasps, meshes, [PAD_GAMMA], resamples=50, permutations=50)
+    np.testing.assert_allclose(sens[PAD_GAMMA]["ferrari_canny_L1"]["values"], [r["ferrari_canny_L1"] for r in rows], rtol=1e-9)
+    table = separation_table(rows, resamples=50, permutations=50)
+    assert table["force_closure"]["auc"] == 0.5  # every grasp passes: it separates nothing
+
+
+def test_two_finger_singular_value_is_unit_free():
+    from gradelib.metrics import two_finger_metrics
+
+    c = np.array([[0.03, -0.02, 0.05], [0.03, 0.02, 0.05]])
+    n = np.array([[0, -1.0, 0], [0, 1.0, 0]])
+    a = two_finger_metrics(c, n, 0.5, 0.0013, 0.25, [0, 0, 0], samples=20)
+    b = two_finger_metrics(1000 * c, n, 0.5, 1.3, 0.25, [0, 0, 0], samples=20)  # millimetres, gamma in mm
+    assert a["min_singular_value"] == pytest.approx(b["min_singular_value"], rel=1e-9)
+    assert a["ferrari_canny_L1"] == pytest.approx(b["ferrari_canny_L1"], rel=1e-9)
