@@ -33,8 +33,13 @@ __all__ = [
     "ClosureSolverError",
     "wrench",
     "cone_edges",
+    "pyramid_friction",
     "grasp_wrench_matrix",
+    "grasp_wrench_matrix_batch",
     "form_closure_program",
+    "form_closure_program_batch",
+    "balance_wrench",
+    "minimum_friction",
     "is_in_form_closure",
     "is_in_force_closure",
     "is_in_force_closure_batch",
@@ -122,6 +127,58 @@ def cone_edges(f, mu, num_edges: int = 4) -> np.ndarray:
     return _edges(f, np.asarray(mu), num_edges)
 
 
+def pyramid_friction(angle, mu, num_edges: int = 4, measure: str = "radial") -> np.ndarray:
+    """Friction of an inscribed pyramid per unit normal force, in the tangent direction ``angle``.
+
+    Taught in lesson ``01_wrenches_and_friction_cones``. Cut the pyramid of
+    :func:`cone_edges` at unit normal force: its cross-section is the regular ``m``-gon with
+    vertices ``mu (cos a_j, sin a_j)``, ``a_j = 2 pi j / m``, in the tangent axes ``x, y`` of
+    :func:`gradelib.geometry.contact_frame`. Its sides are the lines
+    ``u(b_j) . t = mu cos(pi / m)`` with ``b_j = (2 j + 1) pi / m`` their midpoint directions.
+
+    * ``measure="radial"``: the friction available **along** ``u = (cos angle, sin angle)``,
+      the largest ``s`` with ``s u`` in the polygon (its radial function)
+      ``rho = mu cos(pi/m) / max_j cos(angle - b_j)``. This is what a grasp that needs a
+      friction force along ``u`` can get.
+    * ``measure="support"``: the support function ``h = mu max_j cos(angle - a_j)``, the largest
+      *component* along ``u`` of any friction force of the pyramid (the maximising force has a
+      sideways part too, except at the vertices and the side midpoints).
+
+    The two agree at the vertices (``mu``) and at the side midpoints, where both take their
+    minimum ``mu cos(pi / m)``; in between ``rho < h`` (m = 4 at 22.5 degrees:
+    ``rho = 0.765 mu``, ``h = 0.924 mu``).
+
+    Parameters
+    ----------
+    angle : float or array_like
+        Tangent direction in radians, measured from the contact frame's first tangent axis.
+    mu : float
+        Friction coefficient, ``>= 0``.
+    num_edges : int
+        Pyramid edges ``m >= 3``.
+    measure : {"radial", "support"}
+
+    Returns
+    -------
+    ndarray, shape of ``angle``: friction per newton of normal force (dimensionless).
+
+    Examples
+    --------
+    >>> float(pyramid_friction(np.pi / 4, 1.0).round(6)), float(pyramid_friction(np.pi / 4, 1.0, measure="support").round(6))
+    (0.707107, 0.707107)
+    """
+    angle = as_float_array(angle, "angle")
+    mu = float(as_coefficients(mu, "mu", ()))
+    m = _check_num_edges(num_edges)
+    j = np.arange(m)
+    if measure == "radial":
+        mids = (2 * j + 1) * np.pi / m
+        return mu * np.cos(np.pi / m) / np.cos(angle[..., None] - mids).max(axis=-1)
+    if measure == "support":
+        return mu * np.cos(angle[..., None] - 2 * np.pi * j / m).max(axis=-1)
+    raise ValueError(f'measure must be "radial" or "support", got {measure!r}')
+
+
 def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4, names=("forces", "points")) -> np.ndarray:
     """Matrix F whose columns are the wrenches of every contact's cone edges.
 
@@ -152,6 +209,38 @@ def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4,
     mus = as_coefficients(friction_coeffs, "friction_coeffs", (forces.shape[0],))
     columns = [wrench(cone_edges(f, mu, num_edges), p) for f, p, mu in zip(forces, points, mus)]
     return np.concatenate(columns, axis=0).T
+
+
+def grasp_wrench_matrix_batch(forces, points, friction_coeffs=0.0, num_edges: int = 4) -> np.ndarray:
+    """The wrench matrices of a stack of grasps with the same number of contacts, in one pass.
+
+    Parameters
+    ----------
+    forces, points : array_like, shape (N, M, d)
+        Inward contact forces (any positive length) and contact points of N grasps, d = 2 or 3.
+    friction_coeffs : float or array_like, shape (N, M)
+    num_edges : int
+        Pyramid edges per contact in 3-D.
+
+    Returns
+    -------
+    ndarray, shape (N, n, M k)
+        ``k = 2`` (planar) or ``num_edges`` columns per contact. Unlike
+        :func:`grasp_wrench_matrix`, a frictionless contact contributes ``k`` copies of its
+        normal wrench, so every grasp has the same number of columns; duplicate columns do not
+        change the cone they span, nor any closure verdict.
+    """
+    forces = as_unit_vectors(forces, "forces", ndim=3)
+    points = as_vectors(points, "points", ndim=3)
+    if points.shape != forces.shape:
+        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    N, M, d = forces.shape
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (N, M))
+    num_edges = _check_num_edges(num_edges)
+    n = 3 if d == 2 else 6
+    edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
+    W = wrench(edges, points[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
+    return np.swapaxes(W, 1, 2)
 
 
 def form_closure_program(F) -> bool:
@@ -192,6 +281,129 @@ def form_closure_program(F) -> bool:
     if finished[0]:
         return bool(feasible[0])
     return bool(_positive_span_lp(F[None])[0])
+
+
+def form_closure_program_batch(F, max_pivots: int = 60, chunk: int = 1000) -> np.ndarray:
+    """:func:`form_closure_program` for a stack of wrench matrices, decided together.
+
+    Parameters
+    ----------
+    F : array_like, shape (B, n, c)
+        ``B`` matrices whose columns are wrenches (n = 3 planar, 6 spatial).
+    max_pivots, chunk : int
+        As in :func:`is_in_force_closure_batch`, which calls this function.
+
+    Returns
+    -------
+    ndarray of bool, shape (B,)
+        Full rank and ``F_b k = 0, k >= 1`` feasible: a batched SVD for the rank, the phase-1
+        simplex vectorised over the stack, block-diagonal HiGHS LPs for grasps still pivoting.
+    """
+    F = as_float_array(F, "F")
+    if F.ndim != 3 or F.shape[1] == 0:
+        raise ValueError(f"F must have shape (B, n, c), one wrench matrix per grasp, got {F.shape}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    if isinstance(max_pivots, bool) or not isinstance(max_pivots, (int, np.integer)) or max_pivots < 0:
+        raise ValueError(f"max_pivots must be a non-negative integer, got {max_pivots!r}")
+    B, n, c = F.shape
+    verdict = np.zeros(B, dtype=bool)
+    if B == 0 or c <= n:  # n or fewer columns never positively span R^n
+        return verdict
+    candidates = np.flatnonzero(np.linalg.matrix_rank(F) == n)
+    feasible, finished = _phase_one_simplex(F[candidates], max_pivots=max_pivots)
+    verdict[candidates] = feasible
+    rest = candidates[~finished]
+    for start in range(0, rest.size, int(chunk)):
+        idx = rest[start : start + int(chunk)]
+        try:
+            verdict[idx] = _positive_span_lp(F[idx])
+        except ClosureSolverError:  # decide this chunk grasp by grasp, so one cannot spoil the rest
+            verdict[idx] = [form_closure_program(F[i]) for i in idx]
+    return verdict
+
+
+def balance_wrench(F, w):
+    """Non-negative column weights that balance the external wrench ``w``: ``F k = -w``, ``k >= 0``.
+
+    The smallest such ``k`` in the 1-norm (an LP, HiGHS). Lesson ``01_wrenches_and_friction_cones``
+    uses it to show what a wrong torque sign breaks: weights found with the wrong columns
+    balance a different wrench. (Lesson 04 optimises real contact forces with :mod:`gradelib.socp`.)
+
+    Parameters
+    ----------
+    F : array_like, shape (n, j)
+        Wrench columns (normals or cone edges), n = 3 planar, 6 spatial.
+    w : array_like, shape (n,)
+        External wrench on the object, same frame and reference point as ``F``.
+
+    Returns
+    -------
+    ndarray, shape (j,), or None when no non-negative combination balances ``w``.
+
+    Examples
+    --------
+    >>> balance_wrench([[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]], [0.5, 0.0, 0.0])
+    array([0. , 0.5])
+    >>> balance_wrench([[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]], [0.0, 0.0, 1.0]) is None
+    True
+    """
+    F = as_float_array(F, "F")
+    if F.ndim != 2 or F.shape[0] == 0 or F.shape[1] == 0:
+        raise ValueError(f"F must be a 2-D array with one wrench per column, got shape {F.shape}")
+    w = as_float_array(w, "w")
+    if w.shape != (F.shape[0],):
+        raise ValueError(f"w must have shape ({F.shape[0]},) to match F, got {w.shape}")
+    res = linprog(np.ones(F.shape[1]), A_eq=F, b_eq=-w, bounds=(0, None), method="highs")
+    if res.status == 2:
+        return None
+    if res.status != 0:
+        raise ClosureSolverError(f"LP solver status {res.status}: {res.message}")
+    return res.x
+
+
+def minimum_friction(closure_at, mu_max: float = 100.0, rtol: float = 1e-12) -> float:
+    """Smallest friction coefficient at which a grasp is in closure, by bisection.
+
+    Taught in lesson ``03_force_closure`` (the square of the homework's figure 2). Force
+    closure is monotone in the friction coefficient (a wider cone contains the narrower one),
+    so the verdicts are False below a threshold and True above it; this returns the threshold.
+
+    Parameters
+    ----------
+    closure_at : callable
+        ``closure_at(mu) -> bool``, the closure verdict at friction ``mu`` (monotone in ``mu``).
+    mu_max : float
+        Largest friction tried.
+    rtol : float
+        Stop when the bracket is shorter than ``rtol * max(1, mu)``.
+
+    Returns
+    -------
+    float
+        ``0.0`` when already in closure without friction, ``inf`` when not in closure even at
+        ``mu_max``, otherwise the threshold (the upper end of the final bracket; closure is
+        strict, so at the threshold itself the verdict is False).
+
+    Examples
+    --------
+    >>> round(minimum_friction(lambda mu: mu > 0.3), 9)
+    0.3
+    """
+    if not callable(closure_at):
+        raise TypeError(f"closure_at must be callable mu -> bool, got {type(closure_at).__name__}")
+    mu_max = float(as_coefficients(mu_max, "mu_max", ()))
+    if closure_at(0.0):
+        return 0.0
+    if not closure_at(mu_max):
+        return float("inf")
+    lo, hi = 0.0, mu_max
+    for _ in range(200):
+        if hi - lo <= rtol * max(1.0, hi):
+            break
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if closure_at(mid) else (mid, hi)
+    return hi
 
 
 def is_in_form_closure(normals, points) -> bool:
@@ -376,24 +588,8 @@ def is_in_force_closure_batch(
         raise ValueError(f"forces must hold at least one contact per grasp, got shape {forces.shape}")
     if d == 2 and M == 2:
         return two_contact_force_closure(points, forces, mus)
-    n = 3 if d == 2 else 6
-    edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
-    W = wrench(edges, _normalised_points(points)[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
-    F = np.swapaxes(W, 1, 2)  # (N, n, c)
-    verdict = np.zeros(N, dtype=bool)
-    if F.shape[2] <= n:  # n or fewer columns never positively span R^n
-        return verdict
-    candidates = np.flatnonzero(np.linalg.matrix_rank(F) == n)
-    feasible, finished = _phase_one_simplex(F[candidates], max_pivots=max_pivots)
-    verdict[candidates] = feasible
-    rest = candidates[~finished]
-    for start in range(0, rest.size, int(chunk)):
-        idx = rest[start : start + int(chunk)]
-        try:
-            verdict[idx] = _positive_span_lp(F[idx])
-        except ClosureSolverError:  # decide this chunk grasp by grasp, so one cannot spoil the rest
-            verdict[idx] = [form_closure_program(F[i]) for i in idx]
-    return verdict
+    F = grasp_wrench_matrix_batch(forces, _normalised_points(points), mus, num_edges)  # (N, n, c)
+    return form_closure_program_batch(F, max_pivots=max_pivots, chunk=chunk)
 
 
 def two_contact_force_closure(points, normals, friction_coeffs) -> np.ndarray:

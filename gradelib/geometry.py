@@ -22,7 +22,7 @@ import numpy as np
 
 from .validation import as_unit_vectors, as_vectors
 
-__all__ = ["cross_matrix", "cross2", "wrench", "contact_frame", "rotation_2d"]
+__all__ = ["cross_matrix", "cross2", "wrench", "flip_torque", "reference_shift", "contact_frame", "rotation_2d"]
 
 
 def cross_matrix(p) -> np.ndarray:
@@ -96,6 +96,68 @@ def wrench(f, p) -> np.ndarray:
     if f.shape[-1] == 2:
         return np.concatenate([f, cross2(p, f)[..., None]], axis=-1)
     return np.concatenate([f, np.cross(p, f)], axis=-1)
+
+
+def flip_torque(wrenches) -> np.ndarray:
+    """The wrenches with their torque negated: what code that writes ``f x p`` for ``p x f`` builds.
+
+    Taught in lesson ``01_wrenches_and_friction_cones``: negating the torque is the invertible
+    linear map ``D = diag(1, 1, -1)`` (planar) or ``diag(1, 1, 1, -1, -1, -1)`` (spatial) of
+    wrench space, so it keeps every closure verdict (rank and positive span are unchanged) but
+    breaks the balance of a given wrench and the signs of centres of rotation.
+
+    Parameters
+    ----------
+    wrenches : array_like, shape (..., 3) or (..., 6)
+        Planar ``(fx, fy, tau)`` or spatial ``(f, tau)`` wrenches along the last axis.
+
+    Returns
+    -------
+    ndarray, same shape: ``(fx, fy, -tau)`` or ``(f, -tau)``.
+
+    Examples
+    --------
+    >>> flip_torque(wrench([0.0, -1.0], [1.0, 0.0]))
+    array([ 0., -1.,  1.])
+    """
+    w = as_vectors(wrenches, "wrenches", dims=(3, 6))
+    d = 2 if w.shape[-1] == 3 else 3
+    return np.concatenate([w[..., :d], -w[..., d:]], axis=-1)
+
+
+def reference_shift(q) -> np.ndarray:
+    """Matrix that re-expresses wrenches about the point ``q`` instead of the origin.
+
+    The torque of ``f`` at ``p`` about ``q`` is ``(p - q) x f = tau - q x f``, so
+    ``reference_shift(q) @ wrench(f, p) == wrench(f, p - q)``. The matrix is unit lower
+    triangular (determinant 1), hence invertible: moving the reference point keeps the rank and
+    the positive span of any set of wrenches, so closure verdicts and friction thresholds do not
+    depend on where the origin is (lesson ``03_force_closure``).
+
+    Parameters
+    ----------
+    q : array_like, shape (d,)
+        New reference point in the object frame, metres; d = 2 or 3.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) planar or (6, 6) spatial.
+
+    Examples
+    --------
+    >>> reference_shift([0.0, 0.5])
+    array([[1. , 0. , 0. ],
+           [0. , 1. , 0. ],
+           [0.5, 0. , 1. ]])
+    """
+    q = as_vectors(q, "q", ndim=1)
+    if q.shape == (2,):
+        T = np.eye(3)
+        T[2, :2] = [q[1], -q[0]]  # -(q_x f_y - q_y f_x)
+        return T + 0.0  # no negative zeros
+    T = np.eye(6)
+    T[3:, :3] = -cross_matrix(q)
+    return T + 0.0
 
 
 def contact_frame(normal) -> np.ndarray:

@@ -43,6 +43,10 @@ __all__ = [
     "CoRRegions",
     "feasible_cor_regions",
     "region_polygon",
+    "region_centroid",
+    "rotation_power",
+    "vertex_inward_normals",
+    "is_inward_normal_at_vertex",
     "graphical_form_closure",
     "graphical_force_closure",
     "plot_cor_regions",
@@ -173,6 +177,152 @@ def region_polygon(wrenches, sign: int, box) -> np.ndarray:
         if not poly:
             break
     return np.array(poly).reshape(-1, 2)
+
+
+def _polygon_centroid(poly: np.ndarray):
+    """Area centroid of a simple polygon (vertices in order) by the shoelace formula; None if flat."""
+    x, y = poly[:, 0], poly[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    area = 0.5 * cross.sum()
+    if abs(area) <= 1e-12 * (1.0 + np.ptp(poly, axis=0).max() ** 2):
+        return None
+    return np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (6.0 * area)
+
+
+def region_centroid(wrenches, sign: int, box=None):
+    """Area centroid of the ``sign`` (+1 or -1) region of feasible centres of rotation.
+
+    Taught in lesson ``02_form_closure``: the vertices of a region lie on two normal lines
+    (a rotation about them slides along two contacts); the centroid of a region with area is an
+    **interior** point, about which the rotation lifts off every contact (``w_i . t > 0`` for
+    all ``i``).
+
+    A bounded region (no feasible translation) is the convex hull of its exact vertices from
+    :func:`feasible_cor_regions`; an unbounded one needs ``box`` and is clipped to it by
+    :func:`region_polygon`.
+
+    Parameters
+    ----------
+    wrenches : array_like, shape (3, j)
+    sign : int
+        +1 for counter-clockwise, -1 for clockwise centres of rotation.
+    box : (xmin, xmax, ymin, ymax), optional
+        Required when the region is unbounded.
+
+    Returns
+    -------
+    ndarray, shape (2,), or None when the region is empty or has no area (a point, a segment).
+    """
+    W = _as_wrenches(wrenches)
+    if sign not in (1, -1):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    r = feasible_cor_regions(W)
+    if not r.full_rank:
+        raise ValueError("wrenches must span the planar wrench space (rank 3) for the regions to be polygons")
+    verts = r.plus if sign == 1 else r.minus
+    if len(verts) == 0:
+        return None
+    if len(r.translations) == 0:
+        if len(verts) < 3:
+            return None
+        centre = verts.mean(axis=0)
+        order = np.argsort(np.arctan2(verts[:, 1] - centre[1], verts[:, 0] - centre[0]))
+        return _polygon_centroid(verts[order])
+    if box is None:
+        raise ValueError("the region is unbounded (a translation is feasible): pass box = (xmin, xmax, ymin, ymax)")
+    poly = region_polygon(W, sign, box)
+    return _polygon_centroid(poly) if len(poly) >= 3 else None
+
+
+def rotation_power(wrenches, centre, sign: int) -> np.ndarray:
+    """Power ``w_i . t`` of each wrench against the unit rotation ``sign`` about ``centre``.
+
+    The twist of a rotation with angular velocity ``sign`` (+1 counter-clockwise) about ``c`` is
+    ``t = sign (c_y, -c_x, 1)``, and ``w . t = sign ((p - c) x f)``. The rotation is first-order
+    feasible when every value is ``>= 0``; a zero means ``c`` is on that contact's line (the
+    contact slides), all positive means ``c`` is interior to the region (every contact lifts off).
+
+    Parameters
+    ----------
+    wrenches : array_like, shape (3, j)
+    centre : array_like, shape (2,)
+    sign : int, +1 or -1
+
+    Returns
+    -------
+    ndarray, shape (j,)
+
+    Examples
+    --------
+    >>> rotation_power([[0.0], [1.0], [0.0]], [-1.0, 0.0], +1)  # push +y at the origin, CoR to its left
+    array([1.])
+    """
+    W = _as_wrenches(wrenches)
+    if sign not in (1, -1):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    c = as_float_array(centre, "centre")
+    if c.shape != (2,):
+        raise ValueError(f"centre must have shape (2,), got {c.shape}")
+    return sign * (W.T @ np.array([c[1], -c[0], 1.0]))
+
+
+def vertex_inward_normals(vertices, k: int) -> np.ndarray:
+    """Inward unit normals of the two edges of a convex polygon that meet at vertex ``k``.
+
+    Taught in lesson ``02_form_closure``: a frictionless finger at a vertex can push only along
+    a direction of the cone spanned by these two normals (any other direction has a component
+    along one of the edges that nothing resists); lesson 02 uses it to decide the homework's
+    ambiguous "normal 5 is 22.5 degrees from the vertical".
+
+    Parameters
+    ----------
+    vertices : array_like, shape (V, 2)
+        Vertices of a convex polygon, in order (either orientation).
+    k : int
+        Index of the vertex.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        Rows: the inward normal of the edge (k-1, k), then of the edge (k, k+1).
+
+    Examples
+    --------
+    >>> vertex_inward_normals([[0, 0], [1, 0], [1, 1], [0, 1]], 0)
+    array([[1., 0.],
+           [0., 1.]])
+    """
+    V = as_float_array(vertices, "vertices")
+    if V.ndim != 2 or V.shape[1] != 2 or V.shape[0] < 3:
+        raise ValueError(f"vertices must have shape (V, 2) with V >= 3, got {V.shape}")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -len(V) <= k < len(V):
+        raise ValueError(f"k must be a vertex index in [0, {len(V)}), got {k!r}")
+    x, y = V[:, 0], V[:, 1]
+    orientation = np.sign(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))  # +1 counter-clockwise
+    if orientation == 0:
+        raise ValueError("vertices must enclose an area")
+    prev, here, nxt = V[k - 1], V[k], V[(k + 1) % len(V)]
+    out = []
+    for a, b in ((prev, here), (here, nxt)):
+        e = (b - a) / np.linalg.norm(b - a)
+        out.append(orientation * np.array([-e[1], e[0]]) + 0.0)  # left of the edge for a CCW polygon
+    return np.array(out)
+
+
+def is_inward_normal_at_vertex(vertices, k: int, direction, tol: float = 1e-12) -> bool:
+    """True when ``direction`` lies in the cone of inward normals at vertex ``k`` (closed).
+
+    The cone is spanned by :func:`vertex_inward_normals`; membership is
+    ``direction = a n_1 + b n_2`` with ``a, b >= 0`` (a 2 x 2 solve).
+    """
+    N = vertex_inward_normals(vertices, k)
+    d = as_float_array(direction, "direction")
+    if d.shape != (2,) or not np.any(d):
+        raise ValueError(f"direction must be a non-zero vector of shape (2,), got {d.tolist()}")
+    d = d / np.linalg.norm(d)
+    coeffs = np.linalg.solve(N.T, d)
+    return bool(np.all(coeffs >= -tol))
 
 
 def graphical_form_closure(normals, points) -> bool:

@@ -7,16 +7,26 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull, QhullError
 
 from gradelib.checks import CUBE7, TRIANGLE, square_grasp
+import itertools
+
+from scipy.optimize import linprog
+
 from gradelib.closure import (
+    balance_wrench,
     cone_edges,
     form_closure_program,
+    form_closure_program_batch,
     grasp_wrench_matrix,
+    grasp_wrench_matrix_batch,
     is_in_force_closure,
     is_in_force_closure_batch,
     is_in_form_closure,
+    minimum_friction,
+    pyramid_friction,
     two_contact_force_closure,
 )
-from gradelib.geometry import contact_frame, cross_matrix, rotation_2d
+from gradelib.geometry import contact_frame, cross_matrix, flip_torque, reference_shift, rotation_2d
+from gradelib.planar import region_centroid
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -106,8 +116,11 @@ def test_triangle_subsets_hand_derived():
     Lines of the normals: L1 y = 1, L2 x = -1, L3 y = x + 4, L4 y = x - 4, L5 through (4, -2)
     along n5 = (-s, c), s = sin 22.5, c = cos 22.5. A + CoR must lie left of every directed line.
     * without 1: v = (-1, 0) has v . n >= 0 for 2, 3, 4, 5, a free translation.
-    * without 3: the - region y <= 1, x >= -1, y >= x - 4, s (y + 2) + c (x - 4) >= 0 contains (5, 1).
-    * without 4: the + region y >= 1, x <= -1, y <= x + 4, s (y + 2) + c (x - 4) <= 0 contains (-1, 1).
+    * without 3: the - region y <= 1, x >= -1, y >= x - 4, s (y + 2) + c (x - 4) >= 0 is the triangle
+      (5, 1), (2.757, 1), (3.414, -0.586); its centroid (3.724, 0.471) is interior (test_planar),
+      while (5, 1) is a vertex, on L1 and L4.
+    * without 4: the + region y >= 1, x <= -1, y <= x + 4 is the triangle (-1, 1), (-3, 1), (-1, 3),
+      centroid (-5/3, 5/3); (-1, 1) is a vertex, on L1 and L2.
     * without 2: + needs y >= 1 and y <= x - 4, so x >= 5, but then L5 fails; - needs x <= -3, and L5
       fails again; n1, n3, n5 positively span the plane, so no translation: closure.
     * without 5: + needs y >= 1, x <= -1, y <= x - 4 (empty); - needs x >= -1, y <= 1, y >= x + 4
@@ -152,6 +165,147 @@ def test_square_minimum_friction_is_c_over_h():
         assert not is_in_force_closure(forces, points, [mu_min * 0.999, 0, 0])
     forces, points = square_grasp(0.5, -0.25)  # f2 left of the centre line: never
     assert not is_in_force_closure(forces, points, [10.0, 0, 0])
+
+
+# ------------------------------------------------------------------ friction along a direction
+def _pyramid_lp(theta, mu, m, measure):
+    """Second method: an LP over the pyramid edges of cone_edges (unit normal force).
+
+    radial: max s with s u + n = sum lambda_j e_j, lambda >= 0 (s u is the friction of a force
+    of the pyramid); support: max u . (sum lambda_j e_j)_t with sum lambda_j e_j . n = 1.
+    """
+    E = cone_edges([0.0, 0.0, 1.0], mu, num_edges=m)  # contact frame of +z is the identity
+    u = np.array([np.cos(theta), np.sin(theta)])
+    if measure == "radial":
+        A = np.zeros((3, m + 1))
+        A[:2, 0], A[:, 1:] = u, -E.T
+        res = linprog(np.r_[-1.0, np.zeros(m)], A_eq=A, b_eq=[0.0, 0.0, -1.0], bounds=(0, None), method="highs")
+        return res.x[0]
+    res = linprog(-(E[:, :2] @ u), A_eq=E[:, 2][None], b_eq=[1.0], bounds=(0, None), method="highs")
+    return -res.fun
+
+
+@pytest.mark.parametrize("m", [3, 4, 6, 8, 16])
+def test_pyramid_friction_closed_forms_and_lp(m):
+    mu = 0.7
+    rng = np.random.default_rng(m)
+    theta = np.r_[rng.uniform(-np.pi, 3 * np.pi, 40), 2 * np.pi * np.arange(m) / m, (2 * np.arange(m) + 1) * np.pi / m]
+    radial = pyramid_friction(theta, mu, m)
+    support = pyramid_friction(theta, mu, m, measure="support")
+    # closed forms: phi = angle from the nearest side midpoint, psi = angle from the nearest edge
+    phi = np.mod(theta, 2 * np.pi / m) - np.pi / m
+    psi = np.abs(np.mod(theta + np.pi / m, 2 * np.pi / m) - np.pi / m)
+    np.testing.assert_allclose(radial, mu * np.cos(np.pi / m) / np.cos(phi), rtol=1e-12)
+    np.testing.assert_allclose(support, mu * np.cos(psi), rtol=1e-12)
+    np.testing.assert_allclose(radial, [_pyramid_lp(t, mu, m, "radial") for t in theta], rtol=1e-7)
+    np.testing.assert_allclose(support, [_pyramid_lp(t, mu, m, "support") for t in theta], rtol=1e-7)
+    assert np.all(radial <= support + 1e-12)
+    assert np.isclose(radial.min(), mu * np.cos(np.pi / m)) and np.isclose(support.min(), mu * np.cos(np.pi / m))
+
+
+def test_pyramid_friction_quoted_in_lesson_01():
+    """m = 4 at 22.5 degrees: along u 0.765 mu, support 0.924 mu (they differ: the old text used h)."""
+    a = np.deg2rad(22.5)
+    assert round(float(pyramid_friction(a, 1.0, 4)), 3) == 0.765
+    assert round(float(pyramid_friction(a, 1.0, 4, measure="support")), 3) == 0.924
+    assert np.isclose(_pyramid_lp(a, 1.0, 4, "radial"), np.cos(np.pi / 4) / np.cos(a))
+    with pytest.raises(ValueError, match="measure must be"):
+        pyramid_friction(a, 1.0, 4, measure="width")
+    with pytest.raises(ValueError, match="mu must be non-negative"):
+        pyramid_friction(a, -1.0, 4)
+
+
+# ------------------------------------------------------------------ f x p instead of p x f
+def test_flipped_torque_keeps_every_closure_verdict():
+    """Lesson 01: D = diag(1, 1, -1) is invertible, so f x p changes no verdict (a count)."""
+    n, p = TRIANGLE["normals"], TRIANGLE["points"]
+    subsets = [list(s) for r in range(2, 6) for s in itertools.combinations(range(5), r)]
+    assert len(subsets) == 26
+    for s in subsets:
+        F = grasp_wrench_matrix(n[s], p[s])
+        assert form_closure_program(flip_torque(F.T).T) == form_closure_program(F) == is_in_form_closure(n[s], p[s])
+    rng = np.random.default_rng(11)
+    both = set()
+    for M, d, friction in [(3, 2, True), (5, 2, False), (3, 3, True), (8, 3, False)]:
+        P = rng.normal(size=(250, M, d))
+        N = -P + 0.7 * rng.normal(size=P.shape)
+        mus = rng.uniform(0, 1, (250, M)) if friction else np.zeros((250, M))
+        F = grasp_wrench_matrix_batch(N, P, mus)
+        right = form_closure_program_batch(F)
+        np.testing.assert_array_equal(form_closure_program_batch(flip_torque(F.swapaxes(1, 2)).swapaxes(1, 2)), right)
+        np.testing.assert_array_equal(right[:25], [is_in_force_closure(N[i], P[i], mus[i]) for i in range(25)])
+        both |= set(right.tolist())
+    assert both == {True, False}
+
+
+def test_flipped_torque_breaks_balance_and_cor_labels():
+    """What f x p does break: the balance of a given wrench (residual 2 tau) and the CoR signs."""
+    F = grasp_wrench_matrix(TRIANGLE["normals"], TRIANGLE["points"])
+    for w in ([0.0, 0.0, 1.0], [0.3, -0.2, 0.5]):
+        w = np.array(w)
+        k = balance_wrench(F, w)
+        assert np.all(k >= -1e-12) and np.allclose(F @ k + w, 0, atol=1e-9)
+        k_wrong = balance_wrench(flip_torque(F.T).T, w)
+        np.testing.assert_allclose(F @ k_wrong + w, [0, 0, 2 * w[2]], atol=1e-9)
+    keep = [0, 1, 3, 4]
+    W = grasp_wrench_matrix(TRIANGLE["normals"][keep], TRIANGLE["points"][keep])
+    minus = region_centroid(W, -1)
+    assert region_centroid(W, +1) is None and region_centroid(flip_torque(W.T).T, -1) is None
+    np.testing.assert_allclose(region_centroid(flip_torque(W.T).T, +1), -minus)
+
+
+def test_balance_wrench_infeasible_and_bad_input():
+    opposed = [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]]
+    assert balance_wrench(opposed, [0.0, 0.0, 1.0]) is None
+    np.testing.assert_allclose(balance_wrench(opposed, [-2.0, 0.0, 0.0]), [2.0, 0.0])
+    with pytest.raises(ValueError, match="w must have shape"):
+        balance_wrench(opposed, [0.0, 1.0])
+    with pytest.raises(ValueError, match="F must be a 2-D"):
+        balance_wrench([1.0, 2.0], [0.0])
+
+
+def test_batch_builders_match_the_single_ones():
+    rng = np.random.default_rng(12)
+    for d, M in ((2, 4), (3, 3)):
+        P = rng.normal(size=(30, M, d))
+        N = -P + 0.7 * rng.normal(size=P.shape)
+        mus = rng.uniform(0, 1, (30, M)) * (rng.random((30, M)) < 0.7)
+        F = grasp_wrench_matrix_batch(N, P, mus)
+        assert F.shape == (30, 3 if d == 2 else 6, M * (2 if d == 2 else 4))
+        singles = [form_closure_program(grasp_wrench_matrix(N[i], P[i], mus[i])) for i in range(30)]
+        np.testing.assert_array_equal(form_closure_program_batch(F), singles)
+    assert form_closure_program_batch(np.zeros((0, 3, 4))).shape == (0,)
+    with pytest.raises(ValueError, match="F must have shape"):
+        form_closure_program_batch(np.ones((3, 4)))
+
+
+# ------------------------------------------------------------------ minimum friction, reference point
+def test_minimum_friction_bisection():
+    assert minimum_friction(lambda mu: True) == 0.0
+    assert minimum_friction(lambda mu: False) == np.inf
+    assert np.isclose(minimum_friction(lambda mu: mu > 0.37), 0.37, atol=1e-10)
+    with pytest.raises(TypeError, match="closure_at must be callable"):
+        minimum_friction(0.5)
+
+
+@pytest.mark.parametrize("h, c, a", [(0.5, 0.25, 0.0), (0.8, 0.2, 0.0), (0.3, 0.45, 0.0), (0.5, 0.4, 0.1), (0.8, 0.2, -0.3)])
+def test_square_threshold_is_the_same_about_f1_and_about_the_centre(h, c, a):
+    """Lesson 03: moving the reference point is invertible (reference_shift), so the threshold
+    (c - a) / h (closed form) is found by bisection about f1's origin and about the centre alike.
+    form_closure_program is used directly: is_in_force_closure would re-centre the points itself."""
+    forces, points = square_grasp(h, c, a)
+    centre = np.array([0.0, 0.5])
+
+    def about(q):
+        return lambda mu: form_closure_program(grasp_wrench_matrix(forces, points - q, [mu, 0, 0]))
+
+    at_f1, at_centre = minimum_friction(about(np.zeros(2))), minimum_friction(about(centre))
+    np.testing.assert_allclose([at_f1, at_centre], (c - a) / h, rtol=1e-7)
+    F = grasp_wrench_matrix(forces, points, [0.3, 0, 0])
+    np.testing.assert_allclose(reference_shift(centre) @ F, grasp_wrench_matrix(forces, points - centre, [0.3, 0, 0]), atol=1e-12)
+    assert np.isclose(minimum_friction(lambda mu: is_in_force_closure(forces, points, [mu, 0, 0])), at_f1, rtol=1e-7)
+    never_f, never_p = square_grasp(h, a - 0.05, a)
+    assert minimum_friction(lambda mu: is_in_force_closure(never_f, never_p, [mu, 0, 0])) == np.inf
 
 
 def test_two_hard_contacts_never_force_closure_in_3d():

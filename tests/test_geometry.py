@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from gradelib.geometry import contact_frame, cross2, cross_matrix, rotation_2d, wrench
+from gradelib.geometry import contact_frame, cross2, cross_matrix, flip_torque, reference_shift, rotation_2d, wrench
 
 
 def test_cross_matrix_matches_np_cross():
@@ -63,3 +63,28 @@ def test_contact_frame_rejects_zero_normal():
 
 def test_rotation_2d():
     np.testing.assert_allclose(rotation_2d(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)
+
+
+def test_flip_torque_is_what_f_cross_p_builds():
+    rng = np.random.default_rng(3)
+    f, p = rng.normal(size=(2, 5, 3))
+    np.testing.assert_allclose(flip_torque(wrench(f, p)), np.concatenate([f, np.cross(f, p)], axis=1))
+    f2, p2 = rng.normal(size=(2, 5, 2))
+    np.testing.assert_allclose(flip_torque(wrench(f2, p2)), np.concatenate([f2, cross2(f2, p2)[:, None]], axis=1))
+    np.testing.assert_array_equal(flip_torque(flip_torque(wrench(f, p))), wrench(f, p))
+    with pytest.raises(ValueError, match="wrenches must have vectors of length 3 or 6"):
+        flip_torque([1.0, 2.0])
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_reference_shift_moves_the_torque_point(d):
+    """Second method: the wrench of f at p - q (torque about q) against the matrix."""
+    rng = np.random.default_rng(4 + d)
+    f, p = rng.normal(size=(2, 20, d))
+    q = rng.normal(size=d)
+    T = reference_shift(q)
+    np.testing.assert_allclose(wrench(f, p) @ T.T, wrench(f, p - q), atol=1e-12)
+    assert np.isclose(np.linalg.det(T), 1.0)  # invertible: rank and positive span are kept
+    np.testing.assert_allclose(np.linalg.inv(T), reference_shift(-q), atol=1e-12)
+    with pytest.raises(ValueError, match="q must"):
+        reference_shift(np.ones((2, d)))

@@ -29,12 +29,13 @@ CUBE7 = {
 """Seven frictionless contacts holding the cube [-1, 1]^3 in form closure, lesson 02."""
 
 
-def square_grasp(h: float, c: float):
-    """The unit square of the homework's figure 2 (origin at f1), lesson 03.
+def square_grasp(h: float, c: float, a: float = 0.0):
+    """The unit square of the homework's figure 2 (origin at the midpoint of the bottom face), lesson 03.
 
-    Returns ``(forces, points)``: f1 at (0, 0) pushing up, f2 at (c, 1) pushing down,
-    f3 at (1/2, h) pushing left.
+    Returns ``(forces, points)``: f1 at (a, 0) pushing up (the homework has ``a = 0``, f1 at the
+    origin; lesson 03's exercise 3 moves it), f2 at (c, 1) pushing down, f3 at (1/2, h)
+    pushing left. The square is ``[-1/2, 1/2] x [0, 1]``.
     """
     forces = np.array([[0.0, 1.0], [0.0, -1.0], [-1.0, 0.0]])
-    points = np.array([[0.0, 0.0], [c, 1.0], [0.5, h]])
+    points = np.array([[float(a), 0.0], [c, 1.0], [0.5, h]])
     return forces, points
