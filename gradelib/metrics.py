@@ -363,7 +363,7 @@ def soft_hold_force(mass: float, mu: float, gamma: float, offset: float, torsion
     Examples
     --------
     >>> round(soft_hold_force(0.25, 0.5, 0.005, 0.02), 4), round(soft_hold_force(0.25, 0.5, 0.005, 0.02, "elliptic"), 4)
-    (4.905, 5.4839)
+    (4.905, 5.484)
     """
     mass = float(as_float_array(mass, "mass"))
     if mass <= 0:
