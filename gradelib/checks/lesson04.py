@@ -25,8 +25,37 @@ def ring_grasp(radius: float = 0.04):
     return -points, points
 
 
+def frictionless_pull():
+    """One frictionless planar finger, inward normal (1, 0) at (-1, 0), pushed along +x (lesson 04).
+
+    Only the pull ``f = (-1, 0)`` would balance it: with ``f_n >= 0`` no admissible forces exist.
+    Returns ``(normals, points, mu, wrench_ext)``.
+    """
+    return np.array([[1.0, 0.0]]), np.array([[-1.0, 0.0]]), 0.0, np.array([1.0, 0.0, 0.0])
+
+
+def frictionless_support(push: float = 1.0, r: float = 0.05):
+    """:func:`two_finger_hold` fingers (mu = 0.5) and a frictionless support under the object, pushed up (lesson 04).
+
+    The support (normal +z at ``(0, 0, -r)``) can only push up, so against the upward push
+    ``push`` (N) it rests and each finger carries ``push / 2`` by friction: the optimum's largest
+    force is ``(push / 2) sqrt(1 + 1/mu^2)``. The homework's program (7), without ``f_n >= 0``,
+    lets the support pull instead. Returns ``(normals, points, friction_coeffs, wrench_ext)``.
+    """
+    normals, points, _, _ = two_finger_hold(0.5, r=r)
+    normals = np.vstack([normals, [0.0, 0.0, 1.0]])
+    points = np.vstack([points, [0.0, 0.0, -r]])
+    return normals, points, np.array([0.5, 0.5, 0.0]), np.array([0.0, 0.0, push, 0.0, 0.0, 0.0])
+
+
+PUSH_HINT = ("a frictionless contact must push: with mu = 0 the cone ||f_t|| <= mu f_n is only the line f_t = 0, "
+             "with either sign of f_n, so add f_n >= 0 at every contact")
+
+
 def _admissible(forces, normals, points, mu, w, tol=1e-5) -> bool:
     """:func:`gradelib.socp.is_admissible` with a tolerance relative to the force and wrench sizes."""
+    if forces is None or isinstance(forces, BaseException):
+        return False
     f = np.asarray(forces, float)
     if f.shape != np.shape(points):
         return False
@@ -83,10 +112,19 @@ def _canonical_cases() -> list:
     hold = two_finger_hold(0.5, weight=2.0)
     ring_n, ring_p = ring_grasp()
     ring = (ring_n, ring_p, 0.4, np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0]))
+    pull = frictionless_pull()
+    support = frictionless_support()
+    planar_support = (np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]]), np.array([[-1.0, 0.0], [1.0, 0.0], [0.3, -1.0]]),
+                      np.array([0.5, 0.5, 0.0]), np.array([0.2, 1.0, -0.3]))
 
-    def shapes(value):
+    def shapes(value):  # 2M cones suffice here (mu > 0 implies f_n >= 0); the M push cones may be there too
         data = _as_socp_data(value)
-        return data.h.shape == (7,) and data.F.shape == (6, 7) and len(data.A) == 4
+        cones = len(data.A)
+        return (data.h.shape == (7,) and data.F.shape == (6, 7) and 4 <= cones <= 6
+                and len(data.b) == len(data.c) == len(data.d) == cones)
+
+    def infeasible(value):  # only a pull balances: pushing forces cannot, the program must be infeasible
+        return _solved_objective(_as_socp_data(value)) is None
 
     def objective(value):  # h picks one variable (s), in whatever position the learner put it
         h = _as_socp_data(value).h
@@ -111,16 +149,24 @@ def _canonical_cases() -> list:
         return judge
 
     hold_best = 1.0 * np.sqrt(1 + 1 / 0.25)
+    push_cones = PUSH_HINT + " (one more cone per contact, ||0|| <= e_n'x: A_i with no rows, c_i picking f_n)"
     return [
         Case("canon/shapes", "sizes for two contacts", hold,
-             "x = [f; s] has M*d + 1 = 7 entries; F = [Phi, 0] is 6 x 7; 2M = 4 cones", judge=shapes),
+             "x = [f; s] has M*d + 1 = 7 entries; F = [Phi, 0] is 6 x 7; 2M = 4 cones (friction and epigraph), "
+             "plus M = 2 push cones ||0|| <= f_n if you add them", judge=shapes),
         Case("canon/objective", "objective picks s", hold, "h = e_s: minimise only the epigraph variable s", judge=objective),
         Case("canon/sign", "equality constraints", hold, "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext", judge=rhs_sign),
         Case("canon/optimum", "solves the two-finger hold", hold,
              "both cone families are needed: M friction cones ||f_t|| <= mu f_n and M epigraph cones ||f_i|| <= s",
              judge=optimum(hold, hold_best)),
+        Case("canon/pull", "frictionless finger, only a pull balances", pull,
+             push_cones + "; here your program must be infeasible", judge=infeasible),
+        Case("canon/support", "frictionless support under an upward push", support, push_cones,
+             judge=optimum(support, 0.5 * np.sqrt(1 + 1 / 0.25))),
         Case("canon/ring", "", ring, "three contacts: one friction cone and one epigraph cone per contact",
              kind="scalar", hidden=True, reference=lambda: _solved_objective(socp.socp_canonical_form(*ring))),
+        Case("canon/planar-support", "", planar_support, push_cones, kind="scalar", hidden=True,
+             reference=lambda: _solved_objective(socp.socp_canonical_form(*planar_support))),
     ]
 
 
@@ -140,6 +186,11 @@ def check_canonical_form(fn) -> CheckResult:
 
 def _optimization_cases() -> list:
     hold = two_finger_hold(0.5, weight=2.0)
+    pull = frictionless_pull()
+    support = frictionless_support()
+    top_n, top_p = ring_grasp()
+    topped = (np.vstack([top_n, [0.0, 0.0, -1.0]]), np.vstack([top_p, [0.0, 0.0, 0.04]]), np.array([0.6, 0.6, 0.6, 0.0]),
+              np.array([0.5, 0.0, -3.0, 0.0, 0.02, 0.0]))
     ring_n, ring_p = ring_grasp()
     ring = (ring_n, ring_p, 0.6, np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0]))
     planar = (np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([[-1.0, 0.0], [1.0, 0.0]]), 1.0, np.array([0.0, -1.0, 0.0]))
@@ -152,32 +203,83 @@ def _optimization_cases() -> list:
     def best(args, value):
         return lambda f: _admissible(f, *args) and bool(np.isclose(np.linalg.norm(f, axis=1).max(), value, rtol=1e-4))
 
+    def raised_infeasible(value):
+        return isinstance(value, socp.InfeasibleGraspError)
+
+    hold_best = 1.0 * np.sqrt(1 + 1 / 0.25)
     return [
         Case("opt/planar", "homework planar case", planar,
              "return world-frame forces, shape (M, d): rotate each local force with T_i", expected=[[0.5, 0.5], [-0.5, 0.5]]),
         Case("opt/admissible", "equilibrium and cones (3-D)", tilted,
              "check Phi f + w_ext = 0 and ||f_t|| <= mu f_n for your solution", judge=admissible(tilted)),
         Case("opt/hold", "two-finger hold optimum", hold,
-             "minimise the largest force norm (epigraph variable s), not the sum of forces", judge=best(hold, 1.0 * np.sqrt(1 + 1 / 0.25))),
+             f"each finger carries W/2 = 1 N by friction with f_n = W/(2 mu) = 2 N, so the largest force is "
+             f"(W/2) sqrt(1 + 1/mu^2) = {hold_best:.3f} N: check that your forces balance the weight "
+             "(Phi f + w_ext = 0, world frame) inside the cones", judge=best(hold, hold_best)),
         Case("opt/tilted-best", "three fingers, min-max optimum", tilted,
-             "the objective is max_i ||f_i||; minimising a sum (of norms or normal forces) gives another answer here",
+             "if 'equilibrium and cones (3-D)' passed, your forces are admissible but their largest norm is above the "
+             "optimum: minimise max_i ||f_i|| (epigraph variable s), not a sum of norms or normal forces (minimising a "
+             "sum gives the same forces on the two-finger hold, not here); if it failed, fix that first",
              judge=best(tilted, float(np.linalg.norm(socp.grasp_optimization(*tilted), axis=1).max()))),
+        Case("opt/pull", "frictionless finger, only a pull balances", pull,
+             PUSH_HINT + "; then cvxpy reports the problem infeasible: raise InfeasibleGraspError(message, problem.status)",
+             judge=raised_infeasible),
+        Case("opt/support", "frictionless support under an upward push", support, PUSH_HINT,
+             judge=best(support, 0.5 * np.sqrt(1 + 1 / 0.25))),
         Case("opt/ring", "", ring, "three contacts on a ring: each carries a third of the weight",
              kind="scalar", hidden=True, reference=lambda: float(np.linalg.norm(socp.grasp_optimization(*ring), axis=1).max())),
+        Case("opt/topped-ring", "", topped, PUSH_HINT + " (here a frictionless finger on top)",
+             kind="scalar", hidden=True, reference=lambda: float(np.linalg.norm(socp.grasp_optimization(*topped), axis=1).max())),
     ]
+
+
+_EXPECT_INFEASIBLE = {"opt/pull"}
+
+
+def _catching_infeasible(fn):
+    """``fn`` whose :class:`gradelib.socp.InfeasibleGraspError` is returned (for the cases that expect it)."""
+    def wrapped(*args):
+        try:
+            return fn(*args)
+        except socp.InfeasibleGraspError as err:
+            return err
+
+    return wrapped
+
+
+def _run_in_order(title: str, cases: list, visible_fn_for, hidden_fn) -> CheckResult:
+    """Visible cases in order, each judged on ``visible_fn_for(case)``'s result, then the hidden ones on ``hidden_fn``'s."""
+    result = CheckResult(title)
+    for case in cases:
+        if not case.hidden:
+            result.rows += run_check(title, visible_fn_for(case), [case]).rows
+    result.rows += run_check(title, hidden_fn, [c for c in cases if c.hidden]).rows
+    return result
 
 
 @_recorded
 def check_grasp_optimization(fn) -> CheckResult:
-    """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> (M, d) forces (lesson 04)."""
+    """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> (M, d) forces (lesson 04).
+
+    ``fn`` raises :class:`gradelib.socp.InfeasibleGraspError` when no pushing forces inside the
+    cones balance the wrench (the visible case "frictionless finger, only a pull balances").
+    """
     largest = lambda *args: float(np.linalg.norm(np.asarray(fn(*args), float), axis=1).max())  # noqa: E731
-    return _run_split("check_grasp_optimization", _optimization_cases(), fn, largest)
+    catching = _catching_infeasible(fn)
+
+    return _run_in_order("check_grasp_optimization", _optimization_cases(),
+                         lambda case: catching if case.id in _EXPECT_INFEASIBLE else fn, largest)
 
 
 def _precompute_cases() -> list:
     ring_n, ring_p = ring_grasp()
     rng = np.random.default_rng(106)
     queries = rng.normal(size=(4, 6)) * np.array([1, 1, 1, 0.02, 0.02, 0.02])
+    topped = (np.vstack([ring_n, [0.0, 0.0, -1.0]]), np.vstack([ring_p, [0.0, 0.0, 0.04]]), np.array([0.6, 0.6, 0.6, 0.0]))
+    topped_queries = np.vstack([[0.0, 0.0, -1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.02, 0.0], queries])
+
+    def admissible_topped(fc):
+        return all(_admissible(fc(w), *topped, w) for w in topped_queries)
 
     def admissible_all(fc):
         return all(_admissible(fc(w), ring_n, ring_p, 0.6, w) for w in queries)
@@ -205,6 +307,9 @@ def _precompute_cases() -> list:
         Case("pre/scaling", "positive scaling", args, "the heuristic is positively homogeneous: f(3 w) = 3 f(w)", judge=scales),
         Case("pre/bound", "never below the optimum", args,
              "a combination of feasible solutions can not beat the SOCP optimum; check your signs", judge=no_better_than_optimum),
+        Case("pre/frictionless", "a frictionless finger on top", topped,
+             PUSH_HINT + ": every precomputed f_j^+ and f_j^- must push, so solve the 12 unit-wrench problems with it",
+             judge=admissible_topped),
     ]
 
 
@@ -214,9 +319,10 @@ def check_precompute(fn) -> CheckResult:
     cases = _precompute_cases()
     built = {}
 
-    def run(*args):
-        if "fc" not in built:
-            built["fc"] = fn(*args)
-        return built["fc"]
+    def run(*args):  # one precomputation per grasp, shared by the cases on that grasp
+        key = tuple(np.asarray(a, float).tobytes() for a in args)
+        if key not in built:
+            built[key] = fn(*args)
+        return built[key]
 
     return run_check("check_precompute", run, cases)
