@@ -3,11 +3,15 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+# MathJax for the website, from the npm registry at a pinned version and checksum (no CDN at view time)
+MATHJAX_VERSION := 3.2.2
+MATHJAX_SHA256  := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c09
+MATHJAX := $(VENV)/share/mathjax-$(MATHJAX_VERSION)/es5/tex-chtml.js
 NBVAL  := --nbval-lax --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 .PHONY: env course test browser-test lab refresh bench student clean
 
-env: $(STAMP)
+env: $(STAMP) $(MATHJAX)
 
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -15,16 +19,24 @@ $(STAMP): environment.txt pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $@
 
+$(MATHJAX): | $(STAMP)
+	rm -rf $(VENV)/share/mathjax-tmp && mkdir -p $(VENV)/share/mathjax-tmp
+	cd $(VENV)/share/mathjax-tmp && npm pack --silent mathjax@$(MATHJAX_VERSION) >/dev/null
+	echo "$(MATHJAX_SHA256)  $(VENV)/share/mathjax-tmp/mathjax-$(MATHJAX_VERSION).tgz" | sha256sum -c --quiet
+	tar -xzf $(VENV)/share/mathjax-tmp/mathjax-$(MATHJAX_VERSION).tgz -C $(VENV)/share/mathjax-tmp
+	rm -rf $(VENV)/share/mathjax-$(MATHJAX_VERSION) && mv $(VENV)/share/mathjax-tmp/package $(VENV)/share/mathjax-$(MATHJAX_VERSION)
+	rm -rf $(VENV)/share/mathjax-tmp
+
 ## Build the course: execute every lesson into build/, render HTML and an index, write figures/.
-course: $(STAMP)
+course: $(STAMP) $(MATHJAX)
 	$(PY) -m gradelib.course build
 
 ## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs.
-test: $(STAMP)
+test: $(STAMP) $(MATHJAX)
 	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q
 
 ## The real-browser test alone (JupyterLab + headless Chromium; installs Debian's chromium as root if missing).
-browser-test: $(STAMP)
+browser-test: $(STAMP) $(MATHJAX)
 	GRADELIB_FAST=1 $(PY) -m pytest tests/test_browser.py -q
 
 ## Open the lessons in JupyterLab, in the course environment.

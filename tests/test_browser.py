@@ -149,3 +149,73 @@ def test_rendered_html_page_loads_its_figures(browser, tmp_path):
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SHOTS / "01_rendered_html.png"), full_page=False)
     page.close()
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    """The course website rendered from the committed notebooks' stored outputs (nothing executed)."""
+    from gradelib.course import build_site
+
+    return build_site(ROOT / "notebooks", tmp_path_factory.mktemp("site") / "html")
+
+
+def _offline_page(browser):
+    """A page whose every non-file request is refused and recorded, and whose console errors are kept."""
+    context = browser.new_context(offline=True)
+    page = context.new_page()
+    page.blocked, page.console_errors = [], []
+    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("file:")
+               else (page.blocked.append(route.request.url), route.abort()))
+    page.on("console", lambda m: page.console_errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: page.console_errors.append(str(e)))
+    return context, page
+
+
+MATH_DONE = "() => typeof MathJax === 'undefined' || !!(MathJax.startup && MathJax.startup.promise && window.__mathDone)"
+WAIT_MATH = "() => { if (typeof MathJax !== 'undefined' && MathJax.startup && MathJax.startup.promise) MathJax.startup.promise.then(() => { window.__mathDone = true; }); }"
+
+
+def test_site_offline_navigation_math_search_and_images(browser, site):
+    from gradelib.course import lessons
+
+    stems = [p.stem for p in lessons(ROOT / "notebooks")]
+    context, page = _offline_page(browser)
+    page.goto(site.as_uri())
+    page.wait_for_load_state("load")
+    landing = page.inner_text("article").replace("\u2019", "'")
+    assert "instructor's edition" in landing and "learning objectives" in landing.lower()
+    assert all(page.locator(f"nav a[href='{s}.html']").count() >= 1 for s in stems), "sidebar lists every lesson"
+    page.goto((site.parent / f"{stems[0]}.html").as_uri())
+    visited, rendered_math = [], 0
+    while True:
+        page.wait_for_load_state("load")
+        page.wait_for_function("() => document.readyState === 'complete'")
+        page.wait_for_timeout(200)
+        page.evaluate(WAIT_MATH)
+        page.wait_for_function(MATH_DONE, timeout=30_000)
+        stem = Path(page.url).stem
+        visited.append(stem)
+        text = page.inner_text("article")
+        assert "$$" not in text and "\\frac" not in text and "\\(" not in text, f"{stem}: raw LaTeX in the visible text"
+        rendered_math += page.locator("mjx-container").count()
+        images = page.evaluate("() => [...document.querySelectorAll('article img')].map(i => i.complete && i.naturalWidth > 0)")
+        assert all(images), f"{stem}: an image did not load"
+        following = page.locator("a.right-next")
+        if following.count() == 0:
+            break
+        following.first.click()
+    assert visited == stems, visited
+    assert rendered_math > 0
+    page.goto((site.parent / "search.html").as_uri() + "?q=force+closure")
+    page.wait_for_function("() => document.querySelectorAll('#search-results li').length > 0", timeout=30_000)
+    hits = page.evaluate("() => [...document.querySelectorAll('#search-results li a')].map(a => a.getAttribute('href'))")
+    assert any("03_force_closure" in h for h in hits), hits
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.goto((site.parent / "04_grasp_force_optimization.html").as_uri())
+    page.wait_for_timeout(200)
+    page.evaluate(WAIT_MATH)
+    page.wait_for_function(MATH_DONE, timeout=30_000)
+    page.screenshot(path=str(SHOTS / "site_04.png"))
+    assert page.blocked == [], f"the site asked the network for {page.blocked[:5]}"
+    assert page.console_errors == [], page.console_errors[:5]
+    context.close()
