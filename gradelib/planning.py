@@ -1,4 +1,7 @@
-"""Grasp planning geometry: the parallel-jaw grasp frame (more planning tools follow in lesson 07).
+"""Grasp planning: the parallel-jaw grasp frame, candidates on meshes and point clouds, accessibility.
+
+Taught in lessons 07 (meshes: ray-cast candidates, the grasp frame, the face-size closed form) and
+08 (point clouds: PCA normals, antipodal pairs, accessibility at the current and the target pose).
 
 Conventions: contact points in the object (mesh) frame, metres; poses are 4x4 transforms. The
 grasp frame ``X_OG`` of a parallel-jaw grasp with contacts ``c1, c2`` has its origin at their
@@ -14,7 +17,7 @@ import numpy as np
 from .validation import as_vectors
 
 __all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "lab_mesh", "sample_mesh_grasps", "rank_grasps",
-           "estimate_normals", "antipodal_pairs", "accessible"]
+           "parallel_face_closure", "estimate_normals", "antipodal_pairs", "accessible", "accessible_at_pose", "transform_points"]
 
 
 def grasp_frame(c1, c2, com) -> np.ndarray:
@@ -181,6 +184,47 @@ def rank_grasps(contacts, normals, metric) -> np.ndarray:
     return np.argsort(-scores, kind="stable")
 
 
+def parallel_face_closure(width: float, mu: float, sigma_position: float, sigma_mu: float = 0.0) -> float:
+    """Probability that a squeeze across two parallel, unbounded faces stays in force closure under noise.
+
+    The closed form behind lesson 07's "large faces" computation: the limit of
+    :func:`gradelib.metrics.robust_force_closure` on a mesh whose faces are much larger than the
+    position noise. The contacts sit opposite each other ``width`` apart (metres); each moves by
+    N(0, ``sigma_position``^2 I) and is projected back onto its face, so the in-face offsets
+    ``d1, d2`` are N(0, sigma^2 I_2) and the contact line tilts from the normals by ``theta`` with
+    ``tan theta = |d2 - d1| / width``, where ``|d2 - d1|`` is Rayleigh with scale ``sigma sqrt 2``:
+    ``P(|d2 - d1| < r) = 1 - exp(-r^2 / (4 sigma^2))``. Two soft fingers hold when the line is
+    inside both cones (lesson 03), ``tan theta < min(mu_1, mu_2)`` with ``mu_i = mu exp(sigma_mu X_i)``,
+    ``X_i ~ N(0, 1)``; the minimum of two standard normals has density ``2 phi(x) (1 - Phi(x))``, so
+
+    ``P = int 2 phi(x) (1 - Phi(x)) [1 - exp(-(width mu e^(sigma_mu x))^2 / (4 sigma^2))] dx``
+
+    (with ``sigma_mu = 0``: ``1 - exp(-(width mu)^2 / (4 sigma^2))``).
+
+    Examples
+    --------
+    >>> round(parallel_face_closure(0.03, 0.5, 0.005), 4)  # 1 - exp(-2.25)
+    0.8946
+    """
+    from scipy import integrate, stats
+
+    for name, value in (("width", width), ("mu", mu), ("sigma_position", sigma_position)):
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    if not np.isfinite(sigma_mu) or sigma_mu < 0:
+        raise ValueError(f"sigma_mu must be a non-negative finite number, got {sigma_mu!r}")
+
+    def hold(x):
+        r = float(width) * float(mu) * np.exp(float(sigma_mu) * x)
+        return 1.0 - np.exp(-(r * r) / (4.0 * float(sigma_position) ** 2))
+
+    if sigma_mu == 0:
+        return float(hold(0.0))
+    density = lambda x: 2.0 * stats.norm.pdf(x) * stats.norm.sf(x)  # noqa: E731
+    value, _ = integrate.quad(lambda x: density(x) * hold(x), -12.0, 12.0, limit=200)
+    return float(value)
+
+
 # ----------------------------------------------------------------------------- point clouds
 def estimate_normals(points, k: int = 16, interior=None) -> np.ndarray:
     """Outward unit normals of a point cloud by local PCA over the ``k`` nearest neighbours.
@@ -270,3 +314,32 @@ def accessible(contacts, approach, cloud, finger_radius: float = 0.006, finger_l
         if blocked.any():
             return False
     return True
+
+
+def transform_points(X, points) -> np.ndarray:
+    """Points (N, 3) or (3,) moved by the 4x4 pose ``X``: ``R p + t``."""
+    X = np.asarray(X, float)
+    if X.shape != (4, 4) or not np.allclose(X[:3, :3].T @ X[:3, :3], np.eye(3), atol=1e-9) or np.linalg.det(X[:3, :3]) < 0:
+        raise ValueError(f"X must be a 4x4 rigid transform (rotation and translation), got {np.round(X, 4).tolist()}")
+    p = np.asarray(points, float)
+    return p @ X[:3, :3].T + X[:3, 3]
+
+
+def accessible_at_pose(contacts, approach, cloud, X_WO, obstacles=None, **kwargs) -> bool:
+    """:func:`accessible` for a grasp fixed on the object, with the object moved to the pose ``X_WO``.
+
+    ``contacts`` (2, 3), ``approach`` (3,) and the object's ``cloud`` (N, 3) are in the object frame;
+    ``X_WO`` (4x4) places the object in the world, where ``obstacles`` (K, 3, world frame: a
+    table, neighbours) also stand; ``kwargs`` go to :func:`accessible` (a ``workspace`` is in the
+    world frame). The grasp is rigid on the object, so its approach turns with it. A pick-and-place
+    plan needs the grasp to pass at the current pose *and* at the target pose (lesson 08: the
+    textbook chapter's ``plan_grasp_sequence`` takes a target but never reads it).
+    """
+    contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=2)
+    approach = as_vectors(approach, "approach", dims=(3,), ndim=1)
+    cloud = as_vectors(cloud, "cloud", dims=(3,), ndim=2)
+    X_WO = np.asarray(X_WO, float)
+    scene = transform_points(X_WO, cloud)
+    if obstacles is not None:
+        scene = np.vstack([scene, as_vectors(obstacles, "obstacles", dims=(3,), ndim=2)])
+    return accessible(transform_points(X_WO, contacts), X_WO[:3, :3] @ approach, scene, **kwargs)
