@@ -39,12 +39,17 @@ __all__ = [
     "AdmittanceController",
     "PIDForceController",
     "second_order_metrics",
+    "impedance_steady_state",
+    "moving_average_lag",
     "step_metrics",
     "HybridController",
     "simulate_planar",
     "TaxelArray",
     "slip_episode",
     "SlipDetector",
+    "RimSlipDetector",
+    "slip_benchmark_episodes",
+    "evaluate_slip_detector",
     "grip_force_controller",
 ]
 
@@ -82,13 +87,23 @@ class ImpedanceController:
     """``u = m a_ref - F_ext`` with ``a_ref = (F_ext - B_d xdot - K_d (x - x_d)) / M_d``.
 
     Uses the measured force (``F_ext = -f``) and the measured velocity; ``m`` is the robot's mass
-    (model-based cancellation of the real inertia).
+    (model-based cancellation of the real inertia). ``force_window`` > 1 replaces the measured
+    force by the mean of its last ``force_window`` samples, as the textbook chapter does with 10:
+    a moving average delays a ramp by ``(n - 1) dt / 2`` (:func:`moving_average_lag`), and lesson
+    09 shows what that lag does against a stiff wall.
     """
 
-    def __init__(self, M_d: float, B_d: float, K_d: float, m: float):
+    def __init__(self, M_d: float, B_d: float, K_d: float, m: float, force_window: int = 1):
         self.M_d, self.B_d, self.K_d, self.m = _positive(M_d, "M_d"), _non_negative(B_d, "B_d"), _non_negative(K_d, "K_d"), _positive(m, "m")
+        if int(force_window) != force_window or force_window < 1:
+            raise ValueError(f"force_window must be a positive integer, got {force_window!r}")
+        self.force_window = int(force_window)
+        self._forces = []
 
     def __call__(self, t, x, v, f_meas, x_d, dt):
+        if self.force_window > 1:
+            self._forces = (self._forces + [float(f_meas)])[-self.force_window:]
+            f_meas = float(np.mean(self._forces))
         F_ext = -f_meas
         a_ref = (F_ext - self.B_d * v - self.K_d * (x - x_d)) / self.M_d
         return self.m * a_ref - F_ext
@@ -159,6 +174,22 @@ class PIDForceController:
         return u_sat
 
 
+def moving_average_lag(n: int, dt: float) -> float:
+    """Delay (s) of an ``n``-sample moving average sampled every ``dt`` on a ramp: ``(n - 1) dt / 2``.
+
+    The mean of ``r (t - k dt)`` for ``k = 0..n-1`` is ``r (t - (n - 1) dt / 2)``. Lesson 09 uses it
+    for the textbook chapter's 10-sample force buffer (4.5 ms at 1 kHz).
+
+    Examples
+    --------
+    >>> round(moving_average_lag(10, 1e-3) * 1000, 3)
+    4.5
+    """
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    return (int(n) - 1) * _positive(dt, "dt") / 2
+
+
 def simulate_1d(controller, wall: Wall, target, T: float = 1.0, dt: float = 1e-4, m: float = 1.0, x0: float = None,
                 v0: float = 0.0, noise: float = 0.0, seed: int = 0, u_max: float = np.inf):
     """Simulate the 1-D plant under ``controller(t, x, v, f_meas, target(t) or target, dt)``.
@@ -207,6 +238,29 @@ def second_order_metrics(M: float, B: float, K: float) -> dict:
         settling = 4.0 / float(np.min(np.abs(poles.real)))  # overdamped: the slow real pole dominates
     return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": settling,
             "wd": wn * np.sqrt(max(0.0, 1 - zeta**2))}
+
+
+def impedance_steady_state(K_d: float, k_e: float, x_d: float, x_e: float = 0.0) -> dict:
+    """Rest point of impedance control against the wall: position, force and the offset from ``x_d``.
+
+    At rest the controller's spring and the wall balance, ``K_d (x_d - x) = k_e (x - x_e) = f``, so
+    ``x_ss = (K_d x_d + k_e x_e) / (K_d + k_e)``, ``f_ss = K_d k_e / (K_d + k_e) (x_d - x_e)`` and the
+    robot stops short of its set point by ``x_d - x_ss = f_ss / K_d`` (m). Lesson 09 checks it
+    against :func:`simulate_1d`.
+
+    Examples
+    --------
+    >>> r = impedance_steady_state(500.0, 5000.0, 0.01)
+    >>> round(r["x_ss"] * 1000, 3), round(r["f_ss"], 3), round(r["offset"] * 1000, 3)
+    (0.909, 4.545, 9.091)
+    """
+    K_d, k_e = _positive(K_d, "K_d"), _positive(k_e, "k_e")
+    x_d, x_e = float(x_d), float(x_e)
+    if x_d <= x_e:  # the set point is outside the wall: no contact at rest
+        return {"x_ss": x_d, "f_ss": 0.0, "offset": 0.0}
+    x_ss = (K_d * x_d + k_e * x_e) / (K_d + k_e)
+    f_ss = K_d * k_e / (K_d + k_e) * (x_d - x_e)
+    return {"x_ss": x_ss, "f_ss": f_ss, "offset": x_d - x_ss}
 
 
 def step_metrics(t, y, y_final=None, band=0.02) -> dict:
@@ -292,16 +346,36 @@ class TaxelArray:
         self.weights = (w / w.sum()).ravel()
 
 
+def _taxel_shears(L, normal, share, mu):
+    """Shear per taxel (rows, taxels) for loads ``L`` (rows,): each taxel takes its share of the load
+    up to its limit ``mu n_i``; slipping taxels pass their excess to the stuck ones."""
+    cap = mu * normal
+    shear = np.minimum(share * L[:, None], cap)
+    active = np.ones(len(L), dtype=bool)
+    for _ in range(share.size):
+        deficit = L - shear.sum(axis=1)
+        stuck = shear < cap - 1e-12
+        active &= (deficit > 1e-12) & stuck.any(axis=1)
+        if not active.any():
+            break
+        w_stuck = np.where(stuck, share, 0.0)
+        denom = np.where(active, w_stuck.sum(axis=1), 1.0)
+        grown = np.minimum(cap, shear + deficit[:, None] * w_stuck / denom[:, None])
+        shear = np.where(active[:, None] & stuck, grown, shear)
+    return shear
+
+
 def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: float = 2.0, dt: float = 1e-3,
-                 noise: float = 0.01, controller=None, seed: int = 0):
-    """One grasp episode: tangential load ``L(t) = load_rate t`` on an object held with normal force ``N``.
+                 noise: float = 0.01, controller=None, seed: int = 0, L_max: float = None):
+    """One grasp episode: tangential load ``L(t) = min(load_rate t, L_max)`` on an object held with normal force ``N``.
 
     Each taxel sees normal ``n_i = w_i N`` and shear ``s_i``; the shears always sum to ``L``. The load
     is spread more evenly than the pressure (``s_i`` proportional to ``w_i^0.3``), so the rim taxels,
     lightly pressed, reach their local limit ``s_i = mu n_i`` first and pass their excess to the
     stuck taxels (incipient slip, spreading inward); gross slip starts when ``L >= mu N``, when no
     taxel is left stuck. ``controller(t, taxels)`` may return a new normal force ``N``
-    (grip-force reaction); sensor noise is Gaussian, relative to ``N0``.
+    (grip-force reaction); sensor noise is Gaussian, relative to ``N0`` (standard deviation
+    ``noise * N0`` newtons on every reading).
 
     Returns a dict: ``t``, ``N``, ``L``, ``shear`` (n_steps, taxels), ``normal``, ``slip`` (bool per
     step: gross slip), ``onset`` (first gross-slip time or None).
@@ -311,28 +385,28 @@ def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: flo
     steps = int(round(T / dt))
     w = pad.weights
     share = w**0.3 / np.sum(w**0.3)  # the load spreads more evenly than the pressure: rim taxels carry
-    N = float(N0)                    # more shear per unit normal force and reach their limit first
-    rec = {k: [] for k in ("t", "N", "L", "shear", "normal", "slip")}
-    for k in range(steps):
-        t = k * dt
-        L = load_rate * t
-        normal = w * N
-        cap = mu * normal
-        shear = np.minimum(share * L, cap)
-        for _ in range(len(w)):  # slipping taxels pass their excess load to the stuck ones
-            deficit = L - shear.sum()
-            stuck = shear < cap - 1e-12
-            if deficit <= 1e-12 or not stuck.any():
-                break
-            shear[stuck] = np.minimum(cap[stuck], shear[stuck] + deficit * share[stuck] / share[stuck].sum())
-        slipping = L >= mu * N
-        meas_s = shear + rng.normal(0, noise * N0, shear.shape)
-        meas_n = normal + rng.normal(0, noise * N0, normal.shape)
-        for key, val in zip(rec, (t, N, L, meas_s, meas_n, slipping)):
-            rec[key].append(val)
-        if controller is not None:
-            N = float(controller(t, meas_n, meas_s, N))
-    out = {k: np.array(v) for k, v in rec.items()}
+    t = np.arange(steps) * dt        # more shear per unit normal force and reach their limit first
+    L = load_rate * t if L_max is None else np.minimum(load_rate * t, float(L_max))
+    sd = noise * N0
+    if controller is None:  # the grip never changes: all steps at once (same noise stream as the loop below)
+        N = np.full(steps, float(N0))
+        normal = np.outer(N, w)
+        shear = _taxel_shears(L, normal, share, mu)
+        draws = rng.normal(0, sd, (steps, 2, w.size))
+        out = {"t": t, "N": N, "L": L, "shear": shear + draws[:, 0], "normal": normal + draws[:, 1], "slip": L >= mu * N}
+    else:
+        N = float(N0)
+        rec = {k: [] for k in ("N", "shear", "normal")}
+        for k in range(steps):
+            normal = w * N
+            shear = _taxel_shears(L[k:k + 1], normal[None, :], share, mu)[0]
+            meas_s = shear + rng.normal(0, sd, shear.shape)
+            meas_n = normal + rng.normal(0, sd, normal.shape)
+            for key, val in zip(rec, (N, meas_s, meas_n)):
+                rec[key].append(val)
+            N = float(controller(t[k], meas_n, meas_s, N))
+        out = {"t": t, "L": L, **{k: np.array(v) for k, v in rec.items()}}
+        out["slip"] = out["L"] >= mu * out["N"]
     idx = np.flatnonzero(out["slip"])
     out["onset"] = float(out["t"][idx[0]]) if idx.size else None
     return out
@@ -372,15 +446,194 @@ class SlipDetector:
         self._run = getattr(self, "_run", 0) + 1 if at_limit.mean() >= self.frac else 0
         return self._run >= self.hold
 
+    def friction_estimate(self) -> float:
+        """The friction coefficient this detector assumes (``mu_est``)."""
+        return self.mu_est
 
-def grip_force_controller(detector: SlipDetector, margin: float = 1.5, N_max: float = 60.0):
+
+def _ema_coefficient(tau, dt):
+    return dt / (_positive(tau, "tau") + dt)
+
+
+class RimSlipDetector:
+    """Incipient-slip alarm that needs no friction coefficient: it measures ``mu`` on the slipping rim.
+
+    In a Hertz-like contact under a growing tangential load the lightly pressed periphery slips
+    first, and in a slipping annulus the traction equals ``mu`` times the pressure (Cattaneo and
+    Mindlin; used to estimate friction from incipient slip by Tremblay and Cutkosky, ICRA 1993).
+    So once the rim slips, ``mu_hat = sum_rim s_i / sum_rim n_i`` *is* the friction coefficient,
+    and the utilisation of the whole contact is ``u = (sum s_i / sum n_i) / mu_hat`` (1 at gross
+    slip). Before the rim slips, ``mu_hat`` underestimates ``mu`` in proportion to the load, and
+    ``u`` stays at a constant below 1 (0.54 on the 5 x 5 pad of :class:`TaxelArray`).
+
+    Every taxel reading is smoothed by two exponential filters (time constants ``tau_fast`` and
+    ``tau_slow``, s). The rim is the set of taxels pressed less than ``rim_fraction`` times the mean
+    (slow) pressure; ``mu_hat`` uses the slow filter, and is trusted only when the rim's smoothed
+    shear exceeds ``z`` standard deviations of its noise (``sigma``: the per-taxel sensor noise, N,
+    measured on the unloaded sensor). The alarm needs ``u_fast >= threshold`` (fast utilisation,
+    little lag) and ``u_slow >= slow_threshold`` (both filters agree: rejects the start of a ramp,
+    where the slow rim estimate lags), for ``hold`` consecutive samples.
+
+    Taught in lesson 09, where its miss and false-alarm rates are measured with intervals on
+    :func:`slip_benchmark_episodes`; ``tests/test_control.py`` pins them.
+    """
+
+    def __init__(self, sigma: float, dt: float = 1e-3, tau_fast: float = 0.01, tau_slow: float = 0.1,
+                 threshold: float = 0.95, slow_threshold: float = 0.7, rim_fraction: float = 0.6,
+                 z: float = 10.0, hold: int = 5):
+        self.sigma, self.dt = _positive(sigma, "sigma"), _positive(dt, "dt")
+        self.a_fast, self.a_slow = _ema_coefficient(tau_fast, dt), _ema_coefficient(tau_slow, dt)
+        self.threshold, self.slow_threshold = _positive(threshold, "threshold"), _non_negative(slow_threshold, "slow_threshold")
+        self.rim_fraction, self.z = _positive(rim_fraction, "rim_fraction"), _non_negative(z, "z")
+        if int(hold) != hold or hold < 1:
+            raise ValueError(f"hold must be a positive integer, got {hold!r}")
+        self.hold = int(hold)
+        self.reset()
+
+    def _statistics(self, nf, sf, ns, ss):
+        """Utilisations and ``mu_hat`` from smoothed readings (..., taxels); NaN where not trusted."""
+        rim = ns < self.rim_fraction * ns.mean(axis=-1, keepdims=True)
+        rim_n, rim_s = np.sum(ns * rim, axis=-1), np.sum(ss * rim, axis=-1)
+        a = self.a_slow
+        rim_sd = self.sigma * np.sqrt(np.sum(rim, axis=-1)) * np.sqrt(a / (2 - a))  # stationary EMA noise
+        trusted = (rim_s > self.z * rim_sd) & (rim_n > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mu_hat = np.where(trusted, rim_s / rim_n, np.nan)
+            u_fast = np.sum(sf, axis=-1) / np.sum(nf, axis=-1) / mu_hat
+            u_slow = np.sum(ss, axis=-1) / np.sum(ns, axis=-1) / mu_hat
+        return u_fast, u_slow, mu_hat
+
+    def _raw(self, u_fast, u_slow):
+        return np.nan_to_num(u_fast) >= self.threshold, np.nan_to_num(u_slow) >= self.slow_threshold
+
+    def statistics(self, normal: np.ndarray, shear: np.ndarray) -> dict:
+        """Filtered statistics of a recorded episode (steps, taxels): ``u_fast``, ``u_slow``, ``mu_hat`` (steps,)."""
+        from scipy.signal import lfilter
+
+        normal, shear = np.asarray(normal, float), np.asarray(shear, float)
+        if normal.ndim != 2 or normal.shape != shear.shape:
+            raise ValueError(f"normal and shear must be arrays (steps, taxels) of one shape, got {normal.shape} and {shear.shape}")
+        ema = lambda x, a: lfilter([a], [1.0, a - 1.0], x, axis=0)  # noqa: E731  y_k = y_{k-1} + a (x_k - y_{k-1}), y_{-1} = 0
+        u_fast, u_slow, mu_hat = self._statistics(ema(normal, self.a_fast), ema(shear, self.a_fast),
+                                                  ema(normal, self.a_slow), ema(shear, self.a_slow))
+        return {"u_fast": u_fast, "u_slow": u_slow, "mu_hat": mu_hat}
+
+    def detect(self, normal: np.ndarray, shear: np.ndarray) -> np.ndarray:
+        """Alarm per time step for arrays (steps, taxels)."""
+        st = self.statistics(normal, shear)
+        fast, slow = self._raw(st["u_fast"], st["u_slow"])
+        raw = fast & slow
+        run = np.zeros(len(raw), dtype=int)
+        for k in range(len(raw)):
+            run[k] = run[k - 1] + 1 if raw[k] and k > 0 else int(raw[k])
+        return run >= self.hold
+
+    def first_alarm(self, t, normal, shear):
+        """Time of the first alarm in a recorded episode, or None."""
+        alarms = np.flatnonzero(self.detect(normal, shear))
+        return float(t[alarms[0]]) if alarms.size else None
+
+    def reset(self) -> None:
+        self._filters = None
+        self._run = 0
+        self.mu_hat = None
+
+    def update(self, normal, shear) -> bool:
+        """Online version of :meth:`detect` for one sample (taxels,); call :meth:`reset` first."""
+        x = [np.asarray(normal, float), np.asarray(shear, float)]
+        if self._filters is None:
+            self._filters = [np.zeros_like(x[0]) for _ in range(4)]
+        nf, sf, ns, ss = self._filters
+        nf += self.a_fast * (x[0] - nf)
+        sf += self.a_fast * (x[1] - sf)
+        ns += self.a_slow * (x[0] - ns)
+        ss += self.a_slow * (x[1] - ss)
+        u_fast, u_slow, mu_hat = self._statistics(nf, sf, ns, ss)
+        if np.isfinite(mu_hat):
+            self.mu_hat = float(mu_hat)
+        fast, slow = self._raw(u_fast, u_slow)
+        self._run = self._run + 1 if (fast and slow) else 0
+        return self._run >= self.hold
+
+    def friction_estimate(self):
+        """The current ``mu_hat`` (None until the rim has slipped measurably)."""
+        return self.mu_hat
+
+
+def slip_benchmark_episodes(n: int = 40, seed: int = 0, mu: float = 0.5, N0: float = 5.0, pad: TaxelArray = None,
+                            rates=(2.0, 6.0), peaks=(0.8, 0.9), T: float = 2.0, noise: float = 0.01,
+                            quiet: str = "ramp") -> dict:
+    """A fixed, seeded set of ``n`` slipping and ``n`` non-slipping episodes of :func:`slip_episode`.
+
+    Slipping: load rates uniform in ``rates`` (N/s), gross slip at ``mu N0 / rate``. Non-slipping,
+    ``quiet="ramp"``: the load rises for ``T`` seconds to a peak uniform in ``peaks`` (fractions of
+    ``mu N0``), so it comes close to the limit without reaching it; ``quiet="hold"``: it rises at a
+    rate drawn from ``rates`` to that peak and stays there (the harder case: a long time near the
+    limit). Returns ``{"slipping", "quiet", "rates", "peaks", "mu", "N0"}``. Used by lesson 09 and
+    by the tests that pin the detectors' rates.
+    """
+    if quiet not in ("ramp", "hold"):
+        raise ValueError(f"quiet must be 'ramp' or 'hold', got {quiet!r}")
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    pad = TaxelArray(5) if pad is None else pad
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(*rates, size=int(n))
+    p = rng.uniform(*peaks, size=int(n))
+    slipping = [slip_episode(pad, mu, float(r[k]), N0, T=T, noise=noise, seed=seed * 10007 + k) for k in range(int(n))]
+    if quiet == "ramp":
+        quiet_eps = [slip_episode(pad, mu, float(p[k] * mu * N0 / T), N0, T=T, noise=noise, seed=seed * 10007 + 5000 + k)
+                     for k in range(int(n))]
+    else:
+        quiet_eps = [slip_episode(pad, mu, float(r[k]), N0, T=T, noise=noise, seed=seed * 10007 + 5000 + k, L_max=float(p[k] * mu * N0))
+                     for k in range(int(n))]
+    return {"slipping": slipping, "quiet": quiet_eps, "rates": r, "peaks": p, "mu": float(mu), "N0": float(N0)}
+
+
+def evaluate_slip_detector(detector, episodes: dict) -> dict:
+    """Warning and false-alarm rates of a detector on :func:`slip_benchmark_episodes`, with Wilson 95% intervals.
+
+    A slipping episode counts as *warned* when the first alarm comes before gross slip; a
+    non-slipping episode raises a *false alarm* if it alarms at all. Also returns the lead times
+    (s, slipping episodes with an alarm), and the load at the first alarm as a fraction of
+    ``mu N0`` (``alarm_load``, every episode with an alarm).
+    """
+    from .metrics import wilson_interval
+
+    mu_N = episodes["mu"] * episodes["N0"]
+    warned, leads, loads = 0, [], []
+    for ep in episodes["slipping"]:
+        alarm = detector.first_alarm(ep["t"], ep["normal"], ep["shear"])
+        if alarm is not None:
+            k = int(round(alarm / (ep["t"][1] - ep["t"][0])))
+            loads.append(ep["L"][k] / mu_N)
+            leads.append(ep["onset"] - alarm)
+            warned += alarm < ep["onset"]
+    false = 0
+    for ep in episodes["quiet"]:
+        alarm = detector.first_alarm(ep["t"], ep["normal"], ep["shear"])
+        if alarm is not None:
+            k = int(round(alarm / (ep["t"][1] - ep["t"][0])))
+            loads.append(ep["L"][k] / mu_N)
+            false += 1
+    n_s, n_q = len(episodes["slipping"]), len(episodes["quiet"])
+    return {"warned": warned, "n_slipping": n_s, "warning_rate": warned / n_s, "warning_ci": wilson_interval(warned, n_s),
+            "missed": n_s - warned, "miss_rate": 1 - warned / n_s, "miss_ci": wilson_interval(n_s - warned, n_s),
+            "false_alarms": false, "n_quiet": n_q, "false_alarm_rate": false / n_q, "false_alarm_ci": wilson_interval(false, n_q),
+            "leads": np.array(leads), "alarm_load": np.array(loads)}
+
+
+def grip_force_controller(detector, margin: float = 1.5, N_max: float = 60.0):
     """Grip reaction for :func:`slip_episode`: on an alarm raise the normal force to
-    ``margin * (measured total shear) / mu_est`` (never lower it, never above ``N_max``)."""
+    ``margin * (measured total shear) / mu`` (never lower it, never above ``N_max``), with ``mu``
+    the detector's :meth:`friction_estimate` (``mu_est`` of :class:`SlipDetector`, the measured
+    ``mu_hat`` of :class:`RimSlipDetector`)."""
     detector.reset()
 
     def controller(t, normal, shear, N):
         if detector.update(normal, shear):
-            return float(min(N_max, max(N, margin * np.sum(shear) / detector.mu_est)))
+            mu = detector.friction_estimate()
+            return float(min(N_max, max(N, margin * np.sum(shear) / mu)))
         return N
 
     return controller

@@ -11,13 +11,18 @@ from gradelib.control import (
     HybridController,
     ImpedanceController,
     PIDForceController,
+    RimSlipDetector,
     SlipDetector,
     TaxelArray,
     Wall,
+    evaluate_slip_detector,
     grip_force_controller,
+    impedance_steady_state,
+    moving_average_lag,
     second_order_metrics,
     simulate_1d,
     simulate_planar,
+    slip_benchmark_episodes,
     slip_episode,
     step_metrics,
 )
@@ -121,7 +126,124 @@ def test_grip_reaction_prevents_gross_slip():
     (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, dt=-1.0), "dt must be a positive"),
     (lambda: TaxelArray(1), "n must be an integer >= 2"),
     (lambda: SlipDetector(-0.1), "mu_est must be a positive"),
+    (lambda: RimSlipDetector(sigma=0.0), "sigma must be a positive"),
+    (lambda: RimSlipDetector(sigma=0.05, hold=0), "hold must be a positive integer"),
+    (lambda: RimSlipDetector(0.05).detect(np.zeros(25), np.zeros(25)), "normal and shear must be arrays"),
+    (lambda: slip_benchmark_episodes(2, quiet="flat"), "quiet must be 'ramp' or 'hold'"),
+    (lambda: ImpedanceController(1, 1, 1, 1, force_window=0), "force_window must be a positive integer"),
+    (lambda: moving_average_lag(0, 1e-3), "n must be a positive integer"),
+    (lambda: impedance_steady_state(0.0, 1.0, 0.01), "K_d must be a positive"),
 ])
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# ---------------------------------------------------------------- issue 13: rest point, force filter, slip rates
+def test_impedance_rest_point_stops_short_of_x_d_by_f_over_K_d():
+    """Closed form K_d (x_d - x) = k_e (x - x_e) = f against the simulation: the robot stops 9.09 mm
+    short of a set point 10 mm into a 5000 N/m wall, not "near x_d"."""
+    run = simulate_1d(ImpedanceController(1.0, 60.0, 500.0, m=3.0), Wall(0.0, 5000.0), 0.01, T=1.0, dt=DT, m=3.0)
+    rest = impedance_steady_state(500.0, 5000.0, 0.01)
+    assert run["x"][-1] == pytest.approx(rest["x_ss"], abs=1e-7)
+    assert run["f"][-1] == pytest.approx(rest["f_ss"], rel=1e-4)
+    assert rest["offset"] == pytest.approx(run["f"][-1] / 500.0, rel=1e-4) == pytest.approx(0.01 - run["x"][-1], rel=1e-4)
+    assert 0.01 - run["x"][-1] > 9e-3  # 91% of the way short: nowhere near x_d
+    for K_d, k_e, x_d, x_e in [(300.0, 500.0, 0.004, 0.001), (2000.0, 1000.0, 0.02, 0.0)]:
+        r = impedance_steady_state(K_d, k_e, x_d, x_e)
+        assert K_d * (x_d - r["x_ss"]) == pytest.approx(k_e * (r["x_ss"] - x_e)) == pytest.approx(r["f_ss"])
+    assert impedance_steady_state(500.0, 5000.0, -0.01)["f_ss"] == 0.0  # set point outside the wall
+
+
+def test_moving_average_lag_and_what_it_does_to_impedance_control():
+    dt, n = 1e-3, 10
+    t = np.arange(200) * dt
+    ramp = 3.0 * t
+    avg = np.convolve(ramp, np.ones(n) / n)[: len(t)]
+    # on the ramp (after the buffer fills) the average equals the ramp delayed by (n - 1) dt / 2
+    np.testing.assert_allclose(avg[n:], 3.0 * (t[n:] - moving_average_lag(n, dt)), atol=1e-12)
+    wall = Wall(0.0, 20000.0)
+    plain = simulate_1d(ImpedanceController(1.0, 60.0, 500.0, m=3.0), wall, 0.01, T=1.0, dt=dt, m=3.0)
+    averaged = simulate_1d(ImpedanceController(1.0, 60.0, 500.0, m=3.0, force_window=n), wall, 0.01, T=1.0, dt=dt, m=3.0)
+    x_ss = impedance_steady_state(500.0, 20000.0, 0.01)["x_ss"]
+    over_plain = step_metrics(plain["t"], plain["x"], y_final=x_ss)["overshoot"]
+    over_avg = step_metrics(averaged["t"], averaged["x"], y_final=x_ss)["overshoot"]
+    assert over_plain == pytest.approx(second_order_metrics(1.0, 60.0, 20500.0)["overshoot"], abs=0.01)
+    assert over_avg > 0.9 > 1.5 * over_plain  # the lag nearly doubles the overshoot (0.94 vs 0.52)
+
+
+def test_vectorised_slip_episode_equals_the_stepwise_one():
+    pad = TaxelArray(5)
+    fast = slip_episode(pad, 0.5, 3.0, N0=5.0, seed=4)
+    loop = slip_episode(pad, 0.5, 3.0, N0=5.0, seed=4, controller=lambda t, n, s, N: N)
+    for key in ("t", "N", "L", "shear", "normal"):
+        np.testing.assert_allclose(fast[key], loop[key], atol=1e-12)
+    assert fast["onset"] == loop["onset"] == pytest.approx(2.5 / 3.0, abs=1e-3)
+    capped = slip_episode(pad, 0.5, 3.0, N0=5.0, seed=4, L_max=2.0)
+    assert capped["L"].max() == 2.0 and capped["onset"] is None
+
+
+def test_rim_detector_online_equals_offline_and_measures_mu():
+    pad = TaxelArray(5)
+    for mu in (0.5, 0.8):
+        ep = slip_episode(pad, mu, 2.0 * mu * 5.0, N0=5.0, seed=11)  # gross slip at 0.5 s
+        det = RimSlipDetector(sigma=0.05)
+        offline = det.detect(ep["normal"], ep["shear"])
+        det.reset()
+        online = np.array([det.update(n, s) for n, s in zip(ep["normal"], ep["shear"])])
+        np.testing.assert_array_equal(online, offline)
+        # the rim slips from 54% of mu N on: after that its shear/pressure ratio is mu itself
+        st = det.statistics(ep["normal"], ep["shear"])
+        late = (ep["L"] > 0.8 * mu * 5.0) & (ep["L"] < mu * 5.0)
+        assert np.nanmedian(st["mu_hat"][late]) == pytest.approx(mu, rel=0.05)
+        alarm = det.first_alarm(ep["t"], ep["normal"], ep["shear"])
+        assert alarm is not None and alarm < ep["onset"]
+
+
+def _rates(det, eps):
+    r = evaluate_slip_detector(det, eps)
+    return r["warned"], r["false_alarms"], r
+
+
+def test_fixed_threshold_detector_fails_the_near_limit_benchmark():
+    """Seed 0 of lesson 09: load ramps to 80-90% of mu N (never slipping) and ramps to gross slip."""
+    eps = slip_benchmark_episodes(40, seed=0)
+    warned, false, r = _rates(SlipDetector(0.5), eps)
+    assert warned == 40 and false == 23  # mu known: every slip warned, but 23/40 false alarms
+    assert r["alarm_load"].min() < 0.75 and r["alarm_load"].max() > 0.95  # fires anywhere from 69% to 98%
+    warned_hi, false_hi, _ = _rates(SlipDetector(0.6), eps)  # mu overestimated by 20%
+    assert warned_hi == 6 and false_hi == 0  # late or silent in 34/40
+    warned_lo, false_lo, _ = _rates(SlipDetector(0.4), eps)  # underestimated by 20%
+    assert false_lo == 40
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rim_detector_meets_the_benchmark_without_knowing_mu(seed):
+    """At most 5% false alarms on episodes up to 90% of mu N, at least 95% warned before gross slip,
+    for any mu_est (the detector uses none). Seed 0 is the lesson's set; 1 and 2 were not used to tune it."""
+    eps = slip_benchmark_episodes(40, seed=seed)
+    warned, false, r = _rates(RimSlipDetector(sigma=0.05), eps)
+    assert warned >= 38 and false <= 2, (warned, false)
+    if seed == 0:
+        assert (warned, false) == (40, 1)
+        lo, hi = r["false_alarm_ci"]
+        assert hi < 0.15 and r["warning_ci"][0] > 0.9
+
+
+def test_rim_detector_holding_near_the_limit_is_limited_by_sensor_noise():
+    """Load held at 80-90% of mu N for up to 1.6 s: the spec is missed at the lesson's noise and met at a quarter of it."""
+    counts = []
+    for noise in (0.01, 0.0025):
+        eps = slip_benchmark_episodes(40, seed=0, quiet="hold", noise=noise)
+        warned, false, _ = _rates(RimSlipDetector(sigma=noise * 5.0), eps)
+        counts.append((warned, false))
+    assert counts[0][0] == 40 and counts[0][1] == 9
+    assert counts[1] == (40, 0)
+
+
+def test_grip_reaction_with_the_rim_detector_prevents_gross_slip():
+    pad = TaxelArray(5)
+    det = RimSlipDetector(sigma=0.05)
+    held = slip_episode(pad, 0.5, 4.0, N0=5.0, seed=1, controller=grip_force_controller(det))
+    assert held["onset"] is None and held["N"][-1] > held["L"][-1] / 0.5
+    assert det.friction_estimate() == pytest.approx(0.5, rel=0.1)
