@@ -1,5 +1,11 @@
 """Physics net vs baseline: training time, validation error against the floors, mu recovery,
-extrapolation to an unseen incline angle; and the same on the real Physics 101 labels.
+extrapolation to an unseen incline angle; the clamped law vs the unclamped law with a hinge on
+held clips (``physics.hinge_loss``); and the same on the real Physics 101 labels.
+
+Clamp vs hinge (synthetic, seeds 0, 1, 2, same recipe otherwise): validation batch L2 of the
+clamped prediction ``max(0, a)`` over the noise floor, the 30-degree error, and after every epoch
+the number of sliding 10-degree training clips predicted as held (``mu > tan 10 deg``), which the
+clamped law gives no gradient (``physics.mu_gradients``).
 
 Baseline: ``gradelib.physics.build_baseline_model`` (the same trunk and inputs, no law). Floors
 (batch L2 error per 32 clips): the label-noise floor ``sigma sqrt(32 f)`` (synthetic), the best
@@ -38,6 +44,49 @@ def fit(build, train, val, epochs, **kwargs):
     return model, history, seconds / epochs
 
 
+def dead_sliding(model, clips) -> int:
+    """Sliding clips (label != 0) that the model predicts as held: ``mu >= tan theta``."""
+    mu = physics.layer_outputs(model, clips, ("mu",))["mu"].ravel()
+    return int(np.sum(mu >= np.tan(clips.theta)))
+
+
+def dead_counter(clips):
+    """A Keras callback recording :func:`dead_sliding` at the start and after every epoch."""
+    keras, _ = physics._keras()
+
+    class Counter(keras.callbacks.Callback):
+        counts = []
+
+        def on_train_begin(self, logs=None):
+            self.counts = [dead_sliding(self.model, clips)]
+
+        def on_epoch_end(self, epoch, logs=None):
+            self.counts.append(dead_sliding(self.model, clips))
+
+    return Counter()
+
+
+def clamp_vs_hinge(train, val, held, floor, epochs, seeds):
+    """Both training losses from the same initialisation per seed; clamped predictions scored."""
+    sliding10 = train.subset(np.flatnonzero((train.angle_deg() == 10) & (train.accel != 0)))
+    out = {"sliding_10deg_training_clips": len(sliding10), "noise_floor": floor, "runs": {}}
+    fitted = {}
+    for name, static, loss_fn in (("clamped", True, None), ("hinge", False, physics.hinge_loss)):
+        for seed in seeds:
+            counter = dead_counter(sliding10)
+            model, history, seconds = fit(lambda: physics.build_model(seed=seed, static=static), train, val, epochs,
+                                          seed=seed, loss_fn=loss_fn, callbacks=[counter])
+            fitted[f"{name}/seed{seed}"] = (model, history, seconds)
+            val_err = physics.batch_l2(val.accel, physics.predict(model, val, clamp=True))
+            out["runs"][f"{name}/seed{seed}"] = {
+                "val_batch_l2": val_err, "over_noise_floor": val_err / floor,
+                "unseen_30deg_batch_l2": physics.batch_l2(held.accel, physics.predict(model, held, clamp=True)),
+                "epochs_to_1.5x_noise_floor_val_loss": epochs_to(history, 1.5 * floor),
+                "dead_sliding_10deg_per_epoch": list(counter.counts),
+            }
+    return out, fitted
+
+
 def validation_scores(phys, base, train, val) -> dict:
     """Batch L2 error on the validation clips of both networks and of the constant predictors."""
     scores = {"physics": physics.batch_l2(val.accel, physics.predict(phys, val)),
@@ -58,13 +107,11 @@ def run_synthetic(epochs, smoke):
     if smoke:
         train, held = train.subset(np.arange(64)), held.subset(np.arange(32))
     floor = phys101.noise_floor(val, data.info["noise"])
-    phys, h_phys, t_phys = fit(physics.build_model, train, val, epochs)
+    # the physics net (seed 0) is the clamped run of the comparison; seeds 1 and 2: how much of the result is luck
+    comparison, fitted = clamp_vs_hinge(train, val, held, floor, epochs, (0,) if smoke else (0, 1, 2))
+    phys, h_phys, t_phys = fitted["clamped/seed0"]  # its time per epoch includes the callback (one predict of 118 clips)
     base, h_base, t_base = fit(physics.build_baseline_model, train, val, epochs, clipnorm=None)  # its better setting
-    seeds = {}
-    if not smoke:  # the same recipe from other seeds: how much of the result is luck
-        for seed in (1, 2):
-            other, _, _ = fit(lambda: physics.build_model(seed=seed), train, val, epochs, seed=seed)
-            seeds[seed] = physics.batch_l2(val.accel, physics.predict(other, val)) / floor
+    seeds = {seed: comparison["runs"][f"clamped/seed{seed}"]["over_noise_floor"] for seed in (1, 2) if f"clamped/seed{seed}" in fitted}
     learned = physics.learned_mu_per_material(phys, data)
     e_phys = physics.batch_l2(held.accel, physics.predict(phys, held))
     e_base = physics.batch_l2(held.accel, physics.predict(base, held))
@@ -77,6 +124,7 @@ def run_synthetic(epochs, smoke):
         "mu_abs_error_per_material": np.abs(learned - data.info["mu"]).round(4).tolist(),
         "unseen_30deg_batch_l2": {"physics": e_phys, "baseline": e_base, "ratio_baseline_over_physics": e_base / e_phys},
         "physics_over_floor_other_seeds": seeds,
+        "clamped_vs_hinge": comparison,
     }
 
 
@@ -92,7 +140,8 @@ def run_real(epochs, smoke):
         "clips": len(data), "g_init": g0, "g_learned": float(phys.get_layer("a").get_weights()[0]),
         "seconds_per_epoch": {"physics": t_phys, "baseline": t_base},
         "val_batch_l2": validation_scores(phys, base, train, val),
-        "documented_in_sample_floors": {"per_object": 1.08, "per_material": 1.67, "per_angle": 3.73},
+        "in_sample_floors": phys101.constant_floors(data, data),
+        "homework_target": "validation loss below 5 per batch of 32 (pixels/frame^2)",
     }
 
 
@@ -120,6 +169,25 @@ def main(argv=None):
               f"mu recovery error per material: median {np.median(s['mu_abs_error_per_material']):.3f}, worst {max(s['mu_abs_error_per_material']):.3f}.",
               "Physics net / noise floor from seeds 1 and 2 (same recipe): "
               + (", ".join(f"{k}: {x:.2f}x" for k, x in s["physics_over_floor_other_seeds"].items()) or "not run (smoke)") + "."]
+    c = s["clamped_vs_hinge"]
+    lines += ["", "## Clamped law vs unclamped law with a hinge on held clips (synthetic)", "",
+              f"Same initialisation per seed; validation error of the clamped prediction max(0, a); noise floor {c['noise_floor']:.3f}. "
+              f"'Dead': of the {c['sliding_10deg_training_clips']} sliding 10-degree training clips, those predicted as held "
+              "(mu >= tan 10 deg), which get no gradient through the clamp. 'Epochs to 1.5x' reads each run's own val_loss "
+              "(the hinge loss is never below the clamped error of the same predictions).", "",
+              "| loss | seed | validation | / noise floor | 30 degrees | epochs to 1.5x | dead at start, after 1, 5, 10, 20 epochs, at end |",
+              "|---|---|---|---|---|---|---|"]
+    for key, run in c["runs"].items():
+        name, seed = key.split("/")
+        d = run["dead_sliding_10deg_per_epoch"]
+        marks = ", ".join(str(d[i]) for i in (0, 1, 5, 10, 20) if i < len(d)) + f", {d[-1]}"
+        lines.append(f"| {name} | {seed[4:]} | {run['val_batch_l2']:.3f} | {run['over_noise_floor']:.2f}x | "
+                     f"{run['unseen_30deg_batch_l2']:.3f} | {run['epochs_to_1.5x_noise_floor_val_loss']} | {marks} |")
+    real = results["real_labels_surface_1"]
+    f = real["in_sample_floors"]
+    lines += ["", f"Real labels (pixels/frame^2, surface 1, {real['clips']} clips): in-sample floors per batch of 32, best constant "
+              f"per angle {f['angle']:.2f}, per material {f['material']:.2f}, per object {f['object']:.2f}; the homework's "
+              "'validation loss below 5' is in these units, not comparable with the synthetic m/s^2 numbers."]
     markdown = "\n".join(lines) + "\n"
     path = write_results("physics", results, args.smoke, markdown)
     print(markdown)

@@ -41,6 +41,9 @@ __all__ = [
     "homework_split",
     "render_scene",
     "DEFAULT_DATA",
+    "constant_predictions",
+    "constant_floors",
+    "noise_floor",
 ]
 
 MATERIALS = (
@@ -358,3 +361,19 @@ def noise_floor(data: RampData, sigma: float, batch_size: int = 32) -> float:
     Sliding clips are those with a non-zero label (non-sliding labels are exactly 0).
     """
     return float(sigma * np.sqrt(batch_size * np.mean(data.accel != 0)))
+
+
+def constant_floors(train: RampData, target: RampData, batch_size: int = 32) -> dict:
+    """Expected batch L2 error of the best constant per angle, material and object (lesson 05).
+
+    ``sqrt(batch_size * mean((y - c)^2))`` over ``target``, the constants ``c`` fitted on ``train``
+    (:func:`constant_predictions`); it does not depend on how ``target`` is cut into batches.
+    ``train is target`` gives the in-sample floors (the constant is then the group mean, and the
+    floor is ``sqrt(batch_size)`` times the RMS within-group spread). Units of the labels: on the
+    real Physics 101 labels these are pixels/frame^2, not comparable with m/s^2.
+    Returns ``{"angle": ..., "material": ..., "object": ...}``.
+    """
+    if batch_size < 1:
+        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+    return {by: float(np.sqrt(batch_size * np.mean((target.accel - constant_predictions(train, target, by)) ** 2)))
+            for by in ("angle", "material", "object")}

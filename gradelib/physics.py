@@ -13,11 +13,20 @@ trunk up to ``p_class`` and predicts the acceleration directly from the features
 **The law and static friction.** The homework writes ``a = g (sin theta - mu cos theta)``. For an
 object that static friction holds (``mu > tan theta``) that is negative, while the measured label
 is 0: the object does not move. ``AccelerationLaw(static=True)`` (the default here) returns
-``g max(0, sin theta - mu cos theta)``; ``static=False`` is the homework's formula.
+``g max(0, sin theta - mu cos theta)``; ``static=False`` is the homework's formula. One ``mu``
+serves for starting and for sliding: the law assumes the static coefficient equals the kinetic
+one (a zero label bounds ``mu_s`` from below, a sliding clip's acceleration measures ``mu_k``).
+
+**The clamp stops gradients.** Where ``sin theta - mu cos theta < 0`` the clamp's slope is 0, so
+a clip that *slides* but is predicted as held contributes nothing to ``dL/dmu``
+(:func:`mu_gradients` measures it). :func:`hinge_loss` is an alternative: train the unclamped
+law (``build_model(static=False)``) on the sliding labels and penalise only predicted sliding on
+the held ones; predict with the clamp (``predict(..., clamp=True)``).
 
 **The loss.** :func:`loss` is the handout's L2 norm of the batch error,
 ``sqrt(sum_i (y_i - y_hat_i)^2)``. It is not ``tf.nn.l2_loss``, which is ``sum(t^2) / 2`` (half the
-squared norm, no square root).
+squared norm, no square root). A tiny constant under the root keeps its gradient finite at zero
+error (``sqrt`` has an infinite slope at 0, and ``0 * inf`` is NaN).
 """
 
 from __future__ import annotations
@@ -25,7 +34,8 @@ from __future__ import annotations
 import os
 from functools import lru_cache
 
-__all__ = ["AccelerationLaw", "loss", "build_model", "build_baseline_model", "train", "batch_l2", "quiet_tensorflow"]
+__all__ = ["AccelerationLaw", "loss", "hinge_loss", "build_model", "build_baseline_model", "train", "predict", "batch_l2",
+           "mu_gradients", "quiet_tensorflow"]
 
 
 def quiet_tensorflow() -> None:
@@ -91,12 +101,39 @@ def __getattr__(name):
     raise AttributeError(name)
 
 
+LOSS_EPS = 1e-12
+"""Added under the square root of the losses: the gradient at zero error is 0, not NaN."""
+
+
 def loss(y, y_hat):
-    """L2 norm of the batch error, ``sqrt(sum (y - y_hat)^2)`` (the handout's loss)."""
+    """L2 norm of the batch error, ``sqrt(sum (y - y_hat)^2 + LOSS_EPS)`` (the handout's loss).
+
+    ``y``, ``y_hat``: any shapes with the same number of entries (Keras passes (batch, 1)).
+    Without ``LOSS_EPS`` the gradient at zero error would be ``0 * inf = NaN``; with it, it is 0
+    and the value is off by at most ``sqrt(LOSS_EPS) = 1e-6``.
+    """
     keras, _ = _keras()
     ops = keras.ops
     diff = ops.reshape(ops.cast(y, "float32"), (-1,)) - ops.reshape(ops.cast(y_hat, "float32"), (-1,))
-    return ops.sqrt(ops.sum(ops.square(diff)) + 1e-12)
+    return ops.sqrt(ops.sum(ops.square(diff)) + LOSS_EPS)
+
+
+def hinge_loss(y, a_raw):
+    """Batch L2 loss of the *unclamped* law: fitted on sliding labels, a hinge on held ones.
+
+    ``a_raw = g (sin theta - mu cos theta)`` is the output of ``build_model(static=False)``. A
+    clip whose label is exactly 0 (held by static friction) costs ``max(0, a_raw)``: only a
+    predicted slide is wrong. Any other clip costs ``y - a_raw``, so a sliding clip predicted as
+    held still pulls ``mu`` down, with slope ``g cos theta``, where the clamped law's slope is 0.
+    The value is :func:`loss` of the clamped prediction ``max(0, a_raw)`` whenever no sliding clip
+    is predicted as held, and larger otherwise. Units of the labels (m/s^2 or pixels/frame^2).
+    """
+    keras, _ = _keras()
+    ops = keras.ops
+    y = ops.reshape(ops.cast(y, "float32"), (-1,))
+    a = ops.reshape(ops.cast(a_raw, "float32"), (-1,))
+    err = ops.where(ops.equal(y, 0.0), ops.relu(a), y - a)
+    return ops.sqrt(ops.sum(ops.square(err)) + LOSS_EPS)
 
 
 def _inputs(image_shape):
@@ -183,8 +220,11 @@ def _arrays(data):
 
 
 def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
-          seed: int = 0, verbose=None, clipnorm: float = 1.0):
+          seed: int = 0, verbose=None, clipnorm: float = 1.0, loss_fn=None, callbacks=None):
     """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
+
+    ``loss_fn`` replaces :func:`loss` (e.g. :func:`hinge_loss` for a ``static=False`` model; the
+    history's ``val_loss`` is then that loss); ``callbacks`` are passed to ``model.fit``.
 
     ``verbose=None`` shows a progress bar in a terminal or Jupyter session and nothing otherwise
     (tests, piped scripts); the lessons pass ``verbose=0`` so stored outputs hold no progress bars.
@@ -206,16 +246,44 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     x, y = _arrays(train_data)
     steps = epochs * -(-len(y) // batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
-    model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss)
+    model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss if loss_fn is None else loss_fn)
     val = _arrays(val_data) if val_data is not None else None
-    history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose)
+    history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose,
+                        callbacks=callbacks)
     return history.history
 
 
-def predict(model, data):
-    """Predicted accelerations (N,) for a :class:`gradelib.phys101.RampData`."""
+def predict(model, data, clamp: bool = False):
+    """Predicted accelerations (N,) for a :class:`gradelib.phys101.RampData`.
+
+    ``clamp=True`` returns ``max(0, output)``: the physical prediction of a model trained with the
+    unclamped law (``build_model(static=False)`` and :func:`hinge_loss`).
+    """
+    import numpy as np
+
     x, _ = _arrays(data)
-    return model.predict(x, batch_size=256, verbose=0).ravel()
+    out = model.predict(x, batch_size=256, verbose=0).ravel()
+    return np.maximum(out, 0.0) if clamp else out
+
+
+def mu_gradients(model, data, loss_fn=None):
+    """Per-clip ``dL/dmu`` of a physics net, shape (N,), by ``tf.GradientTape`` (lesson 05).
+
+    ``mu`` is the output of the model's layer ``mu`` on ``data`` (inference mode), ``L`` is
+    ``loss_fn`` (default :func:`loss`) of the law layer ``a`` applied to ``[mu, theta]`` against
+    the labels, with all N clips as one batch. The batch changes the scale of each entry (``1/L``)
+    but not which entries are 0: entry ``j`` is ``-(e_j / L) da_j/dmu_j``, zero for a clip whose
+    error ``e_j`` is 0 or where the law's slope is 0 (the clamp, for a clip predicted as held).
+    """
+    import numpy as np
+
+    keras, tf = _keras()
+    mu = tf.Variable(np.asarray(layer_outputs(model, data, ("mu",))["mu"], "float32").reshape(-1, 1))
+    theta = tf.constant(np.asarray(data.theta, "float32").reshape(-1, 1))
+    y = tf.constant(np.asarray(data.accel, "float32").reshape(-1, 1))
+    with tf.GradientTape() as tape:
+        value = (loss if loss_fn is None else loss_fn)(y, model.get_layer("a")([mu, theta]))
+    return tape.gradient(value, mu).numpy().ravel()
 
 
 def batch_l2(y, y_hat, batch_size: int = 32) -> float:
@@ -238,6 +306,21 @@ def evaluate_layer(layer, *inputs):
     tensors = [keras.ops.convert_to_tensor(np.asarray(x, dtype="float32")) for x in inputs]
     out = layer(tensors if len(tensors) > 1 else tensors[0])
     return np.asarray(keras.ops.convert_to_numpy(out))
+
+
+def evaluate_loss_gradient(fn, y, y_hat):
+    """Gradient of ``fn(y, y_hat)`` with respect to ``y_hat`` (numpy, NaN where there is none).
+
+    Used by the checks: a loss must have a finite gradient at zero error.
+    """
+    import numpy as np
+
+    _, tf = _keras()
+    y_hat = tf.Variable(np.asarray(y_hat, "float32"))
+    with tf.GradientTape() as tape:
+        value = fn(tf.constant(np.asarray(y, "float32")), y_hat)
+    grad = tape.gradient(value, y_hat)
+    return np.full(y_hat.shape, np.nan) if grad is None else grad.numpy()
 
 
 def evaluate_loss(fn, y, y_hat) -> float:

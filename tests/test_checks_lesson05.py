@@ -34,6 +34,7 @@ def test_lesson_05_references_score_full_marks():
                        (checks.check_model, physics.build_model)]:
         result = check(ref)
         assert result.score == result.total >= 4, repr(result)
+    assert checks.check_acceleration_law(physics.AccelerationLaw).total == 5 and checks.check_loss(physics.loss).total == 5
 
 
 def test_law_mistakes():
@@ -45,6 +46,16 @@ def test_law_mistakes():
     assert failed_with(checks.check_acceleration_law(frozen), "g is a trainable weight", "add_weight")
     fixed = _law_class(lambda ops, g, mu, th: g * (ops.sin(th) - mu * ops.cos(th)), use_init=False)
     assert failed_with(checks.check_acceleration_law(fixed), "g starts at g_init", "g_init")
+    unclamped = _law_class(lambda ops, g, mu, th: g * (ops.sin(th) - mu * ops.cos(th)))  # the homework's formula
+    result = checks.check_acceleration_law(unclamped)
+    assert failed_with(result, "held: theta = 10 deg, mu = 0.3 (a = 0)", "max(0, sin theta - mu cos theta)") and result.score == result.total - 1
+
+
+def test_law_check_accepts_every_clamp():
+    for clamp in (lambda ops, x: ops.relu(x), lambda ops, x: ops.maximum(x, 0.0), lambda ops, x: ops.where(x > 0, x, 0.0)):
+        law = _law_class(lambda ops, g, mu, th, c=clamp: c(ops, g * (ops.sin(th) - mu * ops.cos(th))))
+        result = checks.check_acceleration_law(law)
+        assert result.score == result.total == 5, repr(result)
 
 
 def test_loss_mistakes():
@@ -58,6 +69,36 @@ def test_loss_mistakes():
     assert failed_with(checks.check_loss(half), "a batch of 32", "tf.nn.l2_loss")
     per_sample = lambda y, yh: ops.sqrt(ops.sum(ops.square(y - yh), axis=-1))  # noqa: E731
     assert failed_with(checks.check_loss(per_sample), "(batch, 1) shapes", "flatten")
+    plain = lambda y, yh: ops.sqrt(ops.sum(ops.square(ops.reshape(y, (-1,)) - ops.reshape(yh, (-1,)))))  # noqa: E731
+    result = checks.check_loss(plain)  # right values, NaN gradient at zero error
+    assert failed_with(result, "finite gradient at zero error", "tiny constant under the root") and result.score == result.total - 1
+    norm = lambda y, yh: tf.norm(tf.reshape(y - yh, [-1]))  # noqa: E731  (the same hole)
+    assert failed_with(checks.check_loss(norm), "finite gradient at zero error", "0 * inf = NaN")
+    stopped = lambda y, yh: ops.sqrt(ops.sum(ops.square(ops.reshape(y, (-1,)) - ops.reshape(ops.stop_gradient(yh), (-1,)))) + 1e-12)  # noqa: E731
+    assert failed_with(checks.check_loss(stopped), "finite gradient at zero error", "no stop_gradient")
+
+
+def test_loss_check_accepts_every_correct_loss():
+    keras, tf = physics._keras()
+    ops = keras.ops
+
+    def flat(y, yh):
+        return ops.reshape(y, (-1,)) - ops.reshape(yh, (-1,))
+
+    def double_where(y, yh):
+        s = ops.sum(ops.square(flat(y, yh)))
+        return ops.where(s > 0, ops.sqrt(ops.where(s > 0, s, 1.0)), 0.0)
+
+    correct = [
+        lambda y, yh: ops.sqrt(ops.sum(ops.square(flat(y, yh))) + 1e-12),
+        lambda y, yh: ops.sqrt(ops.sum(ops.square(flat(y, yh))) + keras.config.epsilon()),
+        lambda y, yh: ops.sqrt(ops.maximum(ops.sum(ops.square(flat(y, yh))), 1e-12)),
+        double_where,
+        lambda y, yh: tf.sqrt(tf.reduce_sum(tf.square(y - yh)) + 1e-10),
+    ]
+    for fn in correct:
+        result = checks.check_loss(fn)
+        assert result.score == result.total == 5, repr(result)
 
 
 def test_model_mistakes():
@@ -75,7 +116,37 @@ def test_model_mistakes():
 
     assert failed_with(checks.check_model(lambda: build(names=("probs", "mu", "a"))), "layers img, th, p_class, mu, a", "name the layers")
     assert failed_with(checks.check_model(lambda: build(p_act="relu")), "p_class is a softmax over 32", "softmax")
-    assert failed_with(checks.check_model(lambda: build(mu_bias=True)), "mu = sum_i p_i mu_i", "use_bias=False")
+    assert checks.check_model(lambda: build(mu_bias=True)).score == 4  # a bias is redundant under the softmax: accepted
+
+    def mu_from(source, activation=None):
+        img = keras.Input((64, 64, 3), name="img")
+        th = keras.Input((1,), name="th")
+        x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+        p = L.Dense(32, activation="softmax", name="p_class")(x)
+        mu = L.Dense(1, activation=activation, name="mu")(x if source == "features" else p)
+        return keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+
+    assert failed_with(checks.check_model(lambda: mu_from("features")), "mu = sum_i p_i mu_i", "on p_class")
+    assert failed_with(checks.check_model(lambda: mu_from("p", "sigmoid")), "mu = sum_i p_i mu_i", "no activation")
+
+
+def test_model_check_accepts_a_bias_on_mu():
+    """sum_i p_i w_i + b = sum_i p_i (w_i + b) because sum_i p_i = 1: the bias only shifts every mu_i."""
+    keras, _ = physics._keras()
+    L = keras.layers
+    img = keras.Input((64, 64, 3), name="img")
+    th = keras.Input((1,), name="th")
+    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+    p = L.Dense(32, activation="softmax", name="p_class")(x)
+    mu = L.Dense(1, use_bias=True, name="mu", bias_initializer=keras.initializers.Constant(0.07))(p)
+    model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+    assert model.get_layer("mu").get_weights()[1][0] == pytest.approx(0.07)
+    result = checks.check_model(lambda: model)
+    assert result.score == result.total == 4, repr(result)
+    # the identity the acceptance rests on, numerically
+    w, b = model.get_layer("mu").get_weights()
+    probs = np.random.default_rng(0).dirichlet(np.ones(32), size=5)
+    np.testing.assert_allclose(probs @ w + b, probs @ (w + b), rtol=1e-6)
 
 
 

@@ -109,7 +109,22 @@ def test_floors_and_split():
 def test_real_labels_reproduce_the_documented_floors():
     d = phys101.real_label_dataset(LOG, surface=1)
     assert len(d) == 895 and d.units == "pixels/frame^2"
-    floors = {by: np.sqrt(32 * np.mean((d.accel - phys101.constant_predictions(d, d, by)) ** 2)) for by in ("angle", "material", "object")}
+    floors = phys101.constant_floors(d, d)
     assert floors["angle"] == pytest.approx(3.73, abs=0.01)
     assert floors["material"] == pytest.approx(1.67, abs=0.01)
     assert floors["object"] == pytest.approx(1.08, abs=0.01)
+    # a second computation, from the raw log: sqrt(32 x pooled within-group variance), groups by angle
+    pairs = [(phys101.parse_clip_path(c), a) for c, a in phys101.read_accelerations_log(LOG)]
+    pairs = [(f, a) for f, a in pairs if f["surface"] == 1]
+    for key, by in ((lambda f: f["angle"], "angle"), (lambda f: (f["angle"], f["object"]), "object")):
+        groups = {}
+        for f, a in pairs:
+            groups.setdefault(key(f), []).append(a)
+        within = sum(np.sum((np.array(v) - np.mean(v)) ** 2) for v in groups.values()) / len(pairs)
+        assert floors[by] == pytest.approx(np.sqrt(32 * within), rel=1e-5)
+    assert floors["angle"] < 5  # the homework's target, met by a constant per angle (pixels/frame^2)
+    train, val = phys101.homework_split(d)
+    held_out = phys101.constant_floors(train, val)
+    assert held_out["angle"] < 5 and held_out["object"] > floors["object"]
+    with pytest.raises(ValueError, match="batch_size"):
+        phys101.constant_floors(d, d, batch_size=0)

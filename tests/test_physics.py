@@ -28,6 +28,86 @@ def test_loss_is_the_norm_not_l2_loss():
     assert physics.batch_l2(np.ones(64), np.zeros(64)) == pytest.approx(np.sqrt(32))
 
 
+def test_loss_gradient_is_finite_at_zero_error_and_the_norms_elsewhere():
+    keras, tf = physics._keras()
+    y = np.array([[0.5], [1.0], [0.0]])
+    g0 = physics.evaluate_loss_gradient(physics.loss, y, y)
+    np.testing.assert_array_equal(g0, np.zeros_like(y))  # d/dy_hat sqrt(s + eps) = e / sqrt(s + eps) = 0 at e = 0
+    y_hat = y + np.array([[3.0], [0.0], [-4.0]])
+    np.testing.assert_allclose(physics.evaluate_loss_gradient(physics.loss, y, y_hat), (y_hat - y) / 5.0, atol=1e-6)  # closed form
+    assert physics.evaluate_loss(physics.loss, y, y) == pytest.approx(0.0, abs=1e-5)
+    ops = keras.ops
+    plain = lambda a, b: ops.sqrt(ops.sum(ops.square(ops.reshape(a, (-1,)) - ops.reshape(b, (-1,)))))  # noqa: E731
+    assert np.all(np.isnan(physics.evaluate_loss_gradient(plain, y, y)))  # the bug the constant removes: 0 * inf
+
+
+def _numpy_law(mu, theta, g, static=True):
+    raw = g * (np.sin(theta) - mu * np.cos(theta))
+    return np.maximum(raw, 0.0) if static else raw
+
+
+def test_hinge_loss_against_numpy():
+    rng = np.random.default_rng(4)
+    y = np.where(rng.random(40) < 0.4, 0.0, rng.normal(1.0, 0.5, 40))
+    a_raw = rng.normal(0.3, 1.0, 40)
+    err = np.where(y == 0, np.maximum(a_raw, 0), y - a_raw)
+    assert physics.evaluate_loss(physics.hinge_loss, y, a_raw) == pytest.approx(np.sqrt(np.sum(err**2)), rel=1e-5)
+    # equal to the clamped loss when no sliding clip is predicted held, larger when one is
+    ok = np.where(y != 0, np.abs(a_raw) + 0.1, a_raw)
+    assert physics.evaluate_loss(physics.hinge_loss, y, ok) == pytest.approx(physics.evaluate_loss(physics.loss, y, np.maximum(ok, 0)), rel=1e-5)
+    assert physics.evaluate_loss(physics.hinge_loss, y, a_raw) > physics.evaluate_loss(physics.loss, y, np.maximum(a_raw, 0)) + 0.1
+
+
+def _finite_difference_mu(mu, theta, y, g, static, hinge, h=1e-4):
+    """Central difference of the batch L2 loss in each clip's own mu (numpy, float64)."""
+    def total(mu_):
+        a = _numpy_law(mu_, theta, g, static)
+        err = np.where(y == 0, np.maximum(a, 0), y - a) if hinge else y - a
+        return np.sqrt(np.sum(err**2))
+    out = np.empty_like(mu)
+    for j in range(len(mu)):
+        up, down = mu.copy(), mu.copy()
+        up[j] += h
+        down[j] -= h
+        out[j] = (total(up) - total(down)) / (2 * h)
+    return out
+
+
+def test_the_clamp_gives_no_gradient_to_sliding_clips_predicted_held():
+    data, _ = phys101.default_datasets()
+    train, _ = phys101.homework_split(data)
+    sliding10 = (train.angle_deg() == 10) & (train.accel != 0)
+    clamped = physics.build_model()
+    grad = physics.mu_gradients(clamped, train)
+    mu = physics.layer_outputs(clamped, train, ("mu",))["mu"].ravel().astype(float)
+    assert np.all(mu > np.tan(np.deg2rad(10)))  # at initialisation every clip gets mu near 0.25 > tan 10 deg = 0.176
+    assert sliding10.sum() == 118 and np.count_nonzero(grad[sliding10]) == 0  # all 118 dead
+    assert np.count_nonzero(grad[train.angle_deg() == 20]) == np.sum(train.angle_deg() == 20)
+    th, y = train.theta.astype(float), train.accel.astype(float)
+    fd = _finite_difference_mu(mu, th, y, 9.81, static=True, hinge=False)
+    np.testing.assert_allclose(grad, fd, atol=2e-5)  # a second method: finite differences in numpy
+    # the unclamped law with a hinge on held clips, same initial weights: every sliding clip has a gradient
+    hinge_model = physics.build_model(static=False)
+    np.testing.assert_array_equal(hinge_model.get_layer("mu").get_weights()[0], clamped.get_layer("mu").get_weights()[0])
+    hgrad = physics.mu_gradients(hinge_model, train, physics.hinge_loss)
+    assert np.count_nonzero(hgrad[train.accel != 0]) == np.sum(train.accel != 0)
+    assert np.all(hgrad[sliding10] > 0)  # increasing mu moves them further from their labels: descent lowers mu
+    assert np.count_nonzero(hgrad[train.accel == 0]) == 0  # held clips predicted held: no error, no gradient
+    np.testing.assert_allclose(hgrad, _finite_difference_mu(mu, th, y, 9.81, static=False, hinge=True), atol=2e-5)
+
+
+def test_training_with_the_hinge_and_clamped_predictions():
+    data, _ = phys101.default_datasets()
+    train, val = phys101.homework_split(data)
+    train = train.subset(np.arange(192))
+    m = physics.build_model(static=False)
+    history = physics.train(m, train, val, epochs=3, loss_fn=physics.hinge_loss)
+    assert history["loss"][-1] < history["loss"][0]
+    raw, clamped = physics.predict(m, val), physics.predict(m, val, clamp=True)
+    np.testing.assert_array_equal(clamped, np.maximum(raw, 0))
+    assert np.all(clamped >= 0)
+
+
 def test_model_structure():
     m = physics.build_model()
     names = [layer.name for layer in m.layers]

@@ -30,9 +30,15 @@ def _law_cases() -> list:
         out = physics.evaluate_layer(layer_cls(g_init=2.0), [[0.1]], [[th20]])
         return bool(np.allclose(np.ravel(out), 2.0 * (np.sin(th20) - 0.1 * np.cos(th20)), atol=1e-5))
 
+    th10 = np.deg2rad(10.0)
+    held = 9.81 * np.maximum(0.0, np.sin(th10) - np.array([0.3, 0.1]) * np.cos(th10))  # (0, 0.7392...)
     return [
         Case("law/20deg", "theta = 20 deg, mu = 0.2", (), "a = g (sin theta - mu cos theta) with theta in radians: 1.5115 m/s^2",
              judge=law_value([1.5115405], [[0.2]], [[th20]])),
+        Case("law/held", "held: theta = 10 deg, mu = 0.3 (a = 0)", (),
+             "static friction holds an object with mu >= tan theta: it does not move, a = 0, not negative; "
+             "clamp: g max(0, sin theta - mu cos theta) (keras.ops.relu or keras.ops.maximum)",
+             judge=law_value(held, [[0.3], [0.1]], [[th10], [th10]])),
         Case("law/batch", "a batch of three", (), "the layer must work on (batch, 1) tensors: use keras.ops.sin / keras.ops.cos",
              judge=law_value(9.81 * np.maximum(0, np.sin(th20) - mus.ravel() * np.cos(th20)), mus, ths)),
         Case("law/g-weight", "g is a trainable weight", (), "create g in build() with self.add_weight(name='g', trainable=True)",
@@ -45,8 +51,9 @@ def _law_cases() -> list:
 def check_acceleration_law(layer_class) -> CheckResult:
     """Check a Keras layer class ``layer_class(g_init=...)`` computing the ramp law (lesson 05).
 
-    The layer takes ``[mu, theta]`` and returns ``g (sin theta - mu cos theta)``; every case has
-    ``mu < tan theta``, so the homework's law and the static-friction clip both pass.
+    The layer takes ``[mu, theta]`` and returns ``g max(0, sin theta - mu cos theta)``: the case
+    "held" has ``mu > tan theta`` (label 0), so the homework's unclamped formula fails it (and
+    only it); ``keras.ops.relu`` and ``keras.ops.maximum(0, .)`` both pass.
     """
     cases = _law_cases()
     return run_check("check_acceleration_law", lambda: layer_class, cases)
@@ -58,8 +65,17 @@ def _loss_cases() -> list:
     rng = np.random.default_rng(107)
     y, y_hat = rng.normal(size=32).round(3), rng.normal(size=32).round(3)
 
-    def value(yy, yh, expected):
-        return lambda fn: bool(np.isclose(physics.evaluate_loss(fn, yy, yh), expected, rtol=1e-4))
+    def value(yy, yh, expected):  # atol: a tiny constant under the root (for the gradient at 0) is correct
+        return lambda fn: bool(np.isclose(physics.evaluate_loss(fn, yy, yh), expected, rtol=1e-4, atol=1e-4))
+
+    def finite_gradient_at_zero(fn):
+        yy = np.array([[0.5], [1.0], [0.0]])
+        value_ok = abs(physics.evaluate_loss(fn, yy, yy)) < 1e-3  # sqrt(eps) for eps up to 1e-6 (Keras' epsilon is 1e-7)
+        grad = physics.evaluate_loss_gradient(fn, yy, yy)
+        # and away from 0 the gradient is the norm's: (y_hat - y) / ||y_hat - y|| (the closed form)
+        yh = yy + np.array([[3.0], [0.0], [-4.0]])
+        grad_away = physics.evaluate_loss_gradient(fn, yy, yh)
+        return bool(value_ok and np.all(np.isfinite(grad)) and np.allclose(grad_away, (yh - yy) / 5.0, atol=1e-4))
 
     return [
         Case("loss/simple", "errors (0, 0, 2)", (), "the L2 norm: sqrt(sum (y - y_hat)^2), here 2",
@@ -70,12 +86,23 @@ def _loss_cases() -> list:
              judge=value(y, y_hat, float(np.sqrt(np.sum((y - y_hat) ** 2))))),
         Case("loss/columns", "(batch, 1) shapes", (), "flatten or reduce over all entries: Keras passes (batch, 1) tensors",
              judge=value(np.array([[1.0], [2.0]]), np.array([[0.0], [0.0]]), float(np.sqrt(5.0)))),
+        Case("loss/zero-error", "finite gradient at zero error", (),
+             "sqrt has an infinite slope at 0, so at zero error the gradient is 0 * inf = NaN (one exactly fitted batch makes every weight NaN): "
+             "put a tiny constant under the root, sqrt(sum (y - y_hat)^2 + 1e-12); away from 0 the gradient must be the norm's, "
+             "(y_hat - y) / ||y_hat - y|| (keras.ops only, no stop_gradient)",
+             judge=finite_gradient_at_zero),
     ]
 
 
 def check_loss(fn) -> CheckResult:
     """Check ``fn(y, y_hat)`` -> the batch L2 error norm (lesson 05)."""
     return run_check("check_loss", lambda: fn, _loss_cases())
+
+
+def _probe_inputs(n: int = 3):
+    rng = np.random.default_rng(1)
+    angles = np.deg2rad([10.0, 20.0, 20.0, 10.0, 30.0][:n]).reshape(-1, 1)
+    return {"img": rng.integers(0, 255, (n, 64, 64, 3)).astype("uint8"), "th": angles.astype("float32")}
 
 
 def _model_cases() -> list:
@@ -93,10 +120,18 @@ def _model_cases() -> list:
         p = np.asarray(probe.predict(x, verbose=0))
         return p.shape == (3, 32) and bool(np.all(p >= 0)) and bool(np.allclose(p.sum(axis=1), 1.0, atol=1e-5))
 
-    def mu_is_weighted_sum(model):
+    def mu_is_weighted_sum(model):  # mu = p @ w (+ b): a bias is redundant, sum_i p_i (w_i + b) since sum_i p_i = 1
+        from .. import physics
+
         layer = model.get_layer("mu")
-        cfg = layer.get_config()
-        return cfg.get("units") == 1 and not cfg.get("use_bias", True) and layer.get_weights()[0].shape == (32, 1)
+        weights = layer.get_weights()
+        if not weights or np.shape(weights[0]) != (32, 1):
+            return False
+        keras, _ = physics._keras()
+        probe = keras.Model(model.inputs, [model.get_layer("p_class").output, layer.output])
+        p, mu = (np.asarray(t) for t in probe.predict(_probe_inputs(), verbose=0))
+        bias = weights[1] if len(weights) > 1 else 0.0
+        return mu.shape == (3, 1) and bool(np.allclose(mu, p @ weights[0] + bias, atol=1e-5))
 
     def output_shape(model):
         from .. import physics
@@ -112,7 +147,9 @@ def _model_cases() -> list:
              judge=has_layers),
         Case("model/p_class", "p_class is a softmax over 32", (), "p_class: Dense(32, activation='softmax'), the material probabilities",
              judge=softmax_classes),
-        Case("model/mu", "mu = sum_i p_i mu_i", (), "mu: Dense(1, use_bias=False) on p_class, so its 32 weights are the mu_i",
+        Case("model/mu", "mu = sum_i p_i mu_i", (),
+             "mu: Dense(1) on p_class, no activation, so its 32 weights are the mu_i (use_bias=False is clean; a bias b is "
+             "redundant, since the p_i sum to 1: it only shifts every mu_i by b)",
              judge=mu_is_weighted_sum),
         Case("model/output", "one acceleration per image", (), "the output is the law layer 'a' applied to [mu, th]: shape (batch, 1)",
              judge=output_shape),
