@@ -69,7 +69,9 @@ def execute(path: Path, timeout: int = 1800):
 
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(Path(path).parent)}})
-    client.execute()
+    # the kernel process's own log (not cell output, which arrives over its channels) holds only the
+    # "running over TCP without encryption" warning of every local kernel: keep it off the console
+    client.execute(stderr=subprocess.DEVNULL)
     for cell in nb.cells:  # keep stored notebooks free of per-run noise
         cell.metadata.pop("execution", None)
     nb.metadata.pop("widgets", None)
