@@ -30,7 +30,7 @@ REFERENCE = {
     "check_form_closure": closure.is_in_form_closure,
     "check_force_closure": closure.is_in_force_closure,
     "check_two_contact": closure.two_contact_force_closure,
-    "check_min_friction_square": lambda h, c: c / h,
+    "check_min_friction_square": lambda h, c, a: (c - a) / h if c > a else np.inf,
 }
 
 
@@ -197,16 +197,38 @@ def test_two_contact_mistakes_get_their_hints():
     assert failed_with(checks.check_two_contact(squeeze_only), "expanding pair", "expanding grasp")
 
 
-def test_min_friction_mistakes():
-    inverted = checks.check_min_friction_square(lambda h, c: h / c)
-    assert inverted.score == 0
-    assert "which length goes on top" in rows(inverted)["hidden case 2"][1]
-    assert checks.check_min_friction_square(lambda h, c: c / (2 * h)).score == 0
-    as_angle = checks.check_min_friction_square(lambda h, c: np.arctan(c / h))  # an angle, not a coefficient
-    assert failed_with(as_angle, "h = 1, c = 1/2", "the line from f1")
-    half = checks.check_min_friction_square(lambda h, c: c / (2 * h))
-    assert failed_with(half, "h = 1, c = 1/2", "meet at (c, h)")
+def test_min_friction_hidden_values_are_the_closed_form():
+    """The hidden values are sealed from a bisection on the LP; the derivation gives (c - a) / h."""
+    from gradelib.checks.lesson03 import _min_friction_cases
 
+    hidden = [case for case in _min_friction_cases() if case.hidden]
+    assert len(hidden) == 4 and any(case.args[2] < 0 for case in hidden) and any(case.args[2] > 0 for case in hidden)
+    for case in hidden:
+        h, c, a = case.args
+        assert np.isclose(case.reference(), (c - a) / h, rtol=1e-7)
+        assert not np.isclose(case.reference(), c / h)  # the homework's c / h (f1 at the origin) fails every hidden case
+
+
+def test_min_friction_mistakes():
+    ignores_a = checks.check_min_friction_square(lambda h, c, a: c / h)  # the section-2 answer, unchanged
+    assert rows(ignores_a)["the homework: a = 0"][0] == "passed" and ignores_a.score == 1
+    assert "horizontal run c - a" in rows(ignores_a)["hidden case 1"][1]
+    plus_a = checks.check_min_friction_square(lambda h, c, a: (c + a) / h if c > a else np.inf)
+    assert failed_with(plus_a, "hidden case 2", "the sign of a matters")
+    inverted = checks.check_min_friction_square(lambda h, c, a: h / (c - a) if c > a else np.inf)
+    assert failed_with(inverted, "hidden case 3", "which length goes on top")
+    assert inverted.score == 1  # only the never case
+    absolute = checks.check_min_friction_square(lambda h, c, a: abs(c - a) / h)
+    assert failed_with(absolute, "c < a: no friction suffices", "return np.inf")
+    assert absolute.score == absolute.total - 1
+    as_angle = checks.check_min_friction_square(lambda h, c, a: np.arctan((c - a) / h) if c > a else np.inf)
+    assert failed_with(as_angle, "the homework: a = 0", "the line from f1")
+    nan_never = checks.check_min_friction_square(lambda h, c, a: (c - a) / h if c > a else np.nan)
+    assert failed_with(nan_never, "c < a: no friction suffices", "np.inf")
+    numeric = checks.check_min_friction_square(  # a bisection on the LP is a correct answer too
+        lambda h, c, a: closure.minimum_friction(lambda mu: closure.is_in_force_closure(*checks.square_grasp(h, c, a), [mu, 0, 0]))
+    )
+    assert numeric.score == numeric.total
 
 
 def test_every_quiz_has_exactly_one_right_option():

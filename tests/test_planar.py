@@ -10,8 +10,12 @@ from gradelib.planar import (
     feasible_cor_regions,
     graphical_force_closure,
     graphical_form_closure,
+    is_inward_normal_at_vertex,
     plot_cor_regions,
+    region_centroid,
     region_polygon,
+    rotation_power,
+    vertex_inward_normals,
 )
 
 
@@ -44,14 +48,80 @@ def test_triangle_without_finger_3_has_the_derived_minus_region():
     W = grasp_wrench_matrix(TRIANGLE["normals"][keep], TRIANGLE["points"][keep])
     r = feasible_cor_regions(W)
     assert not r.closure and len(r.plus) == 0 and len(r.translations) == 0
-    # hand derivation (test_closure): the - region contains (5, 1); its vertices satisfy all lines
+    # hand derivation (test_closure): the - region is a triangle with the vertex (5, 1)
     poly = region_polygon(W, -1, (-10, 10, -10, 10))
     from matplotlib.path import Path
 
-    assert Path(poly).contains_point((5.0, 1.0))
-    for c in r.minus:  # every vertex lies on the closed - side of every line
-        for fx, fy, tau in W.T:
-            assert tau - (c[0] * fy - c[1] * fx) <= 1e-9
+    centre = region_centroid(W, -1)
+    assert Path(poly).contains_point(centre) and np.all(rotation_power(W, centre, -1) > 0.1)
+    for c in r.minus:  # every vertex lies on the closed - side of every line, on two of them
+        assert np.all(rotation_power(W, c, -1) >= -1e-9)
+        assert np.sum(np.isclose(rotation_power(W, c, -1), 0, atol=1e-9)) == 2
+    assert any(np.allclose(c, [5.0, 1.0]) for c in r.minus)  # lesson 02's old example was a vertex
+
+
+@pytest.mark.parametrize("drop, sign", [(3, -1), (4, +1)])
+def test_region_centroid_by_clipping_and_by_sampling(drop, sign):
+    """Lesson 02's interior points: exact vertices' centroid == clipped box polygon's == Monte Carlo."""
+    keep = [i for i in range(5) if i != drop - 1]
+    W = grasp_wrench_matrix(TRIANGLE["normals"][keep], TRIANGLE["points"][keep])
+    centre = region_centroid(W, sign)
+    clipped = region_polygon(W, sign, (-20, 20, -20, 20))  # Sutherland-Hodgman, not the pair vertices
+    x, y = clipped[:, 0], clipped[:, 1]
+    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+    by_clip = np.array([((x + np.roll(x, -1)) * cross).sum(), ((y + np.roll(y, -1)) * cross).sum()]) / (3 * cross.sum())
+    np.testing.assert_allclose(centre, by_clip, atol=1e-9)
+    rng = np.random.default_rng(drop)
+    pts = rng.uniform(-6, 8, size=(400_000, 2))
+    inside = np.all(sign * (W[2] - (pts[:, :1] * W[1] - pts[:, 1:] * W[0])) >= 0, axis=1)
+    np.testing.assert_allclose(pts[inside].mean(axis=0), centre, atol=0.02)
+    expected = {3: [3.724, 0.471], 4: [-5 / 3, 5 / 3]}[drop]
+    np.testing.assert_allclose(centre, expected, atol=5e-4)
+    assert np.all(rotation_power(W, centre, sign) > 0)
+    assert region_centroid(W, -sign) is None
+
+
+def test_region_centroid_unbounded_needs_a_box():
+    keep = [1, 2, 3, 4]  # finger 1 removed: a translation is feasible, the regions are unbounded
+    W = grasp_wrench_matrix(TRIANGLE["normals"][keep], TRIANGLE["points"][keep])
+    sign = 1 if len(feasible_cor_regions(W).plus) else -1
+    with pytest.raises(ValueError, match="unbounded"):
+        region_centroid(W, sign)
+    c = region_centroid(W, sign, box=(-10, 10, -10, 10))
+    assert c is not None and np.all(rotation_power(W, c, sign) > 0)
+    with pytest.raises(ValueError, match="sign must be"):
+        region_centroid(W, 2)
+
+
+def test_rotation_power_by_hand():
+    # finger at the origin pushing +y: a + rotation about (-1, 0) moves the origin with v = z x (0 - c) = (0, 1)
+    W = grasp_wrench_matrix([[0.0, 1.0]], [[0.0, 0.0]])
+    np.testing.assert_allclose(rotation_power(W, [-1.0, 0.0], +1), [1.0])
+    np.testing.assert_allclose(rotation_power(W, [2.0, 5.0], -1), [2.0])
+    with pytest.raises(ValueError, match="centre must have shape"):
+        rotation_power(W, [0.0, 0.0, 1.0], 1)
+
+
+def test_vertex_normal_cone_decides_the_homeworks_normal_5():
+    """Lesson 02: of the four directions 22.5 degrees from the vertical, only (-sin, cos) is a
+    normal of the triangle at (4, -2). Second method: the angle interval [90, 225] degrees."""
+    V = TRIANGLE["vertices"]
+    np.testing.assert_allclose(vertex_inward_normals(V, 2), [[-1 / np.sqrt(2), -1 / np.sqrt(2)], [0.0, 1.0]], atol=1e-12)
+    np.testing.assert_allclose(vertex_inward_normals(V[::-1], 0), vertex_inward_normals(V, 2)[::-1], atol=1e-12)  # orientation
+    s, c = np.sin(np.pi / 8), np.cos(np.pi / 8)
+    readings = [(-s, c), (s, c), (-s, -c), (s, -c)]
+    verdicts = [is_inward_normal_at_vertex(V, 2, n) for n in readings]
+    assert verdicts == [True, False, False, False]
+    angles = np.degrees(np.arctan2([n[1] for n in readings], [n[0] for n in readings])) % 360
+    assert verdicts == [bool(90 <= a <= 225) for a in angles]
+    np.testing.assert_allclose(TRIANGLE["normals"][4], readings[0])
+    for k in range(3):  # every edge normal is in its own vertex cones
+        for n in vertex_inward_normals(V, k):
+            assert is_inward_normal_at_vertex(V, k, n)
+    with pytest.raises(ValueError, match="enclose an area"):
+        vertex_inward_normals([[0, 0], [1, 0], [2, 0]], 1)
+    with pytest.raises(ValueError, match="k must be"):
+        vertex_inward_normals(V, 3)
 
 
 def test_translation_detected_as_cor_at_infinity():

@@ -86,21 +86,44 @@ def check_two_contact(fn) -> CheckResult:
     return run_check("check_two_contact", fn, _two_contact_cases())
 
 
+def _bisected_min_friction(h, c, a):
+    """The square's minimum friction by bisection on the LP verdict (sealing only; a second method)."""
+    forces, points = square_grasp(h, c, a)
+    return closure.minimum_friction(lambda mu: closure.is_in_force_closure(forces, points, [mu, 0.0, 0.0]))
+
+
+def _is_never(value) -> bool:
+    return bool(np.isposinf(np.asarray(value, dtype=float).item()))
+
+
 def _min_friction_cases() -> list:
+    """``fn(h, c, a)``: f1 moved to (a, 0) on the bottom face; the answer is (c - a) / h for c > a.
+
+    The hidden values are sealed from a bisection with the LP (``closure.minimum_friction``),
+    not from the closed form; ``tests/test_checks.py`` checks that the two agree.
+    """
+    offset = "f1 is at (a, 0) now: the line from f1 to (c, h), where f2 and f3 meet, has horizontal run c - a, not c"
     return [
-        Case("mu/example", "h = 1, c = 1/2", (1.0, 0.5),
-             "f2 and f3 meet at (c, h); f1's cone must contain the line from f1 to that point",
+        Case("mu/homework", "the homework: a = 0", (0.5, 0.25, 0.0),
+             "with a = 0 this is the derivation of section 2: f2 and f3 meet at (c, h); f1's cone must contain the line from f1 to that point",
              kind="scalar", expected=0.5),
-        Case("mu/homework", "", (0.5, 0.25), "evaluate your formula at the homework's values",
-             kind="scalar", hidden=True, reference=lambda: 0.25 / 0.5),
-        Case("mu/ratio", "", (0.8, 0.2), "check which length goes on top of your ratio",
-             kind="scalar", hidden=True, reference=lambda: 0.2 / 0.8),
-        Case("mu/large", "", (0.25, 0.5), "when c > h the grasp needs mu > 1",
-             kind="scalar", hidden=True, reference=lambda: 0.5 / 0.25),
+        Case("mu/never", "c < a: no friction suffices", (0.5, 0.1, 0.3),
+             "with c <= a the balance needs k_3 = mu (a_+ - a_-) <= 0 (f1's friction would have to push left, "
+             "like f3): not closure for any mu, return np.inf (not abs(c - a) / h, 0 or nan)",
+             judge=_is_never),
+        Case("mu/right", "", (0.5, 0.4, 0.1), offset, kind="scalar", hidden=True,
+             reference=lambda: _bisected_min_friction(0.5, 0.4, 0.1)),
+        Case("mu/left", "", (0.8, 0.2, -0.3), offset + " (a < 0 adds to the run: the sign of a matters)",
+             kind="scalar", hidden=True, reference=lambda: _bisected_min_friction(0.8, 0.2, -0.3)),
+        Case("mu/steep", "", (0.25, 0.45, 0.05),
+             "check which length goes on top of your ratio: mu is the tangent of the angle from f1's (vertical) normal, run over rise",
+             kind="scalar", hidden=True, reference=lambda: _bisected_min_friction(0.25, 0.45, 0.05)),
+        Case("mu/low", "", (0.9, -0.2, -0.35), offset + "; c may be negative too, only c > a matters",
+             kind="scalar", hidden=True, reference=lambda: _bisected_min_friction(0.9, -0.2, -0.35)),
     ]
 
 
 @_recorded
 def check_min_friction_square(fn) -> CheckResult:
-    """Check ``fn(h, c)`` -> the minimum friction coefficient of the square grasp (lesson 03)."""
+    """Check ``fn(h, c, a)`` -> the minimum friction of the square grasp with f1 at (a, 0) (lesson 03, exercise 3)."""
     return run_check("check_min_friction_square", fn, _min_friction_cases())
