@@ -261,6 +261,7 @@ def grasp_matrix_measures(normals, points, torque_scale=None) -> dict:
     d = points.shape[1]
     G[d:] /= rho
     s = np.linalg.svd(G, compute_uv=False)
+    s[s <= s.max() * max(G.shape) * np.finfo(float).eps] = 0.0  # numpy's rank tolerance: round-off is rank loss
     n = G.shape[0]
     s = np.concatenate([s, np.zeros(max(0, n - len(s)))])[:n]
     return {"min_singular_value": float(s.min()), "ellipsoid_volume": float(np.prod(s)),
