@@ -111,8 +111,10 @@ def main(argv=None):
 
     bar = sim.bar()
     centre = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])
+    # bisection to 0.0005: the two hand calculations are 0.0086 apart (it assumes monotone success: not so for the defaults)
     thresholds = {"hand_calculation_static": 0.5 * 9.81 / 20, "hand_calculation_lifting": 0.5 * 9.81 / 20 * (1 + np.pi**2 / 2 * 0.1 / 1.44 / 9.81),
-                  "tuned": sim.friction_threshold(bar, centre)}  # bisection assumes monotone success: not so for the defaults
+                  "tuned": sim.friction_threshold(bar, centre, tol=0.0005),
+                  "tuned_slip_at_most_1mm": sim.friction_threshold(bar, centre, tol=0.0005, slip_limit=0.001)}
 
     timing = speed(objects, 4 if args.smoke else 10)
     settings_table = ablation()
@@ -124,7 +126,7 @@ def main(argv=None):
     resamples = 200 if args.smoke else 2000
     aucs = sim.metric_aucs(rows, list(sim.METRICS) + [sim.OBJECT_BASELINE], resamples=resamples)
     within = sim.metric_aucs(rows, resamples=resamples, within_object=True)
-    per_object = sim.per_object_aucs(rows)
+    per_object = sim.per_object_aucs(rows, resamples=resamples)
     fc = np.array([r["force_closure"] for r in rows]) > 0
 
     def rate(successes):
@@ -146,18 +148,22 @@ def main(argv=None):
 
     lab = None
     if not args.smoke:
-        from scipy.stats import spearmanr
-
-        lab = {}
-        for tip in ("sphere", "pad"):
-            for force in (10.0, 30.0):
-                r = sim.lab_trials(gripper=sim.Gripper(tip=tip), grip_force=force)
-                real, simulated = [x["real"] for x in r], [x["sim"] for x in r]
-                lab[f"{tip}_{force:.0f}N"] = {"sim": simulated, "spearman": float(spearmanr(real, simulated).statistic)}
+        variants = [(tip, force) for tip in ("sphere", "pad") for force in (10.0, 30.0)]
+        runs = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1]) for v in variants}
+        real = [x["real"] for x in runs[variants[0]]]
+        counts = [[x["sim"] for x in runs[v]] for v in variants]
+        agree = sim.rank_agreement(real, counts, resamples=2000, permutations=20000)
+        lab = {"real": real, "grasps": [f"{x['object']} {x['grasp']}" for x in runs[variants[0]]]}
+        for (tip, force), c, a in zip(variants, counts, agree):
+            lab[f"{tip}_{force:.0f}N"] = {"sim": c, **a}
 
     lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
-             f"Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation {thresholds['hand_calculation_static']:.3f} at rest, "
-             f"{thresholds['hand_calculation_lifting']:.3f} with the lift's peak acceleration; simulated (tuned, bisection) {thresholds['tuned']:.3f}. "
+             "Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation "
+             f"{thresholds['hand_calculation_lifting']:.4f} with the lift's peak acceleration (static {thresholds['hand_calculation_static']:.4f}); "
+             f"simulated (tuned, bisection to 0.0005) {thresholds['tuned']:.4f} when success allows 2 cm of slip (strictly between the two: "
+             f"{thresholds['hand_calculation_static'] < thresholds['tuned'] < thresholds['hand_calculation_lifting']}), "
+             f"{thresholds['tuned_slip_at_most_1mm']:.4f} when it allows 1 mm ({abs(thresholds['tuned_slip_at_most_1mm'] - thresholds['hand_calculation_lifting']):.4f} "
+             "from the lifting value). "
              "MuJoCo's defaults: see the table (success is not monotone in friction there, so no bisection).", "",
              "Settings, one at a time (the bar at its centre, friction " + ", ".join(str(m) for m in ABLATION_MUS) + "):", "",
              "| settings | lowest friction that lifts | drops above it | slip at mu 0.5 (mm) | slip at mu 1 (mm) | worst slip when lifted (mm) |",
@@ -175,13 +181,19 @@ def main(argv=None):
               f"(with the metrics), success rate {gap['sphere_tips']['success_rate']:.2f}.", "",
               "| metric | ROC AUC pooled (95% interval, bootstrap over grasps) | within objects | " + " | ".join(objects) + " |",
               "|---|---|---|" + "---|" * len(objects)]
+
+    def cell(a):
+        return f"{a['auc']:.2f} ({a['ci'][0]:.2f} - {a['ci'][1]:.2f})" if np.isfinite(a["auc"]) else "nan"
+
     for name, a in aucs.items():
         w = within.get(name)
-        cells = " | ".join(f"{per_object[name][o]:.2f}" for o in objects) if name in per_object else " | ".join("" for _ in objects)
+        cells = " | ".join(cell(per_object[name][o]) for o in objects) if name in per_object else " | ".join("" for _ in objects)
         lines.append(f"| {name} | {a['auc']:.2f} ({a['ci'][0]:.2f} - {a['ci'][1]:.2f}) | "
                      + (f"{w['auc']:.2f} ({w['ci'][0]:.2f} - {w['ci'][1]:.2f})" if w else "--") + f" | {cells} |")
     lines += ["", f"`{sim.OBJECT_BASELINE}` is an oracle (it knows each object's success rate): pooled AUCs near it "
-              "measure which object is grasped more than which grasp."]
+              "measure which object is grasped more than which grasp. Per-object intervals resample that object's grasps; "
+              "the soft-finger metrics and the simulated fingertips share the torsional length metrics.PAD_GAMMA "
+              f"({1000 * sim.Gripper().gamma(0.5):.2f} mm at friction 0.5)."]
     lines += ["", "| variant | success rate | without force closure | with force closure |", "|---|---|---|---|"]
     for label in ("sphere_tips", "flat_pads", "mujoco_defaults"):
         g = gap[label]
@@ -191,10 +203,16 @@ def main(argv=None):
         lines += ["", f"Convex hull instead of CoACD parts (pawn, nozzle, gear): success {h['hull_success_rate']:.2f} vs "
                   f"{h['parts_success_rate']:.2f}; {h['grasps_whose_count_differs']} of {h['grasps']} grasps change their success count."]
     if lab:
-        lines += ["", "Lab grasps (10 grasps x 5 real lifts on Baxter) simulated 5 times each (real counts: data/lab/):", "",
-                  "| model | simulated successes | Spearman vs real successes |", "|---|---|---|"]
+        lines += ["", "Lab grasps (data/lab/: 10 grasps x 5 real lifts on Baxter) simulated 5 times each at their recorded poses; "
+                  "Spearman with a 95% bootstrap interval over grasps and permutation p-values (p_family: against the largest "
+                  "of the four variants' correlations under each shuffle):", "",
+                  "| model | successes (" + ", ".join(lab["grasps"]) + ") | total | Spearman vs real (95% interval) | p | p_family |",
+                  "|---|---|---|---|---|---|", f"| real | {lab['real']} | {sum(lab['real'])} | | | |"]
         for label, v in lab.items():
-            lines.append(f"| {label} | {v['sim']} | {v['spearman']:.2f} |")
+            if label in ("real", "grasps"):
+                continue
+            lines.append(f"| {label} | {v['sim']} | {sum(v['sim'])} | {v['spearman']:.2f} ({v['ci'][0]:.2f} - {v['ci'][1]:.2f}) | "
+                         f"{v['p']:.3f} | {v['p_family']:.3f} |")
     markdown = "\n".join(lines) + "\n"
     path = write_results("sim", {"baseline": BASELINE, "bar_thresholds": thresholds, "speed": timing,
                                  "study": {"grasps": len(rows), "repeats": repeats, "seconds": study_seconds},

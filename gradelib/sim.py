@@ -16,8 +16,12 @@ The contact model, stated because the trials are only as honest as it is:
   (MuJoCo's ``solref``/``solimp``). MuJoCo scales that softness by the mass the contact moves,
   so the light fingers get stiff settings of their own (0.1 mm penetration at 10 N; MuJoCo's
   defaults gave 2.2 mm at 10 N and 7 mm at 30 N, deeper than the 5 mm tip). Friction is Coulomb,
-  plus torsional friction (condim 4) whose coefficient is a length, ``mu * patch_radius * 2/3``:
-  the friction torque of a uniform circular patch of that radius per newton of normal force.
+  plus torsional friction (condim 4) whose coefficient is a length,
+  ``gamma = metrics.pad_gamma(mu, patch_radius) = (2/3) mu patch_radius``: the friction torque of a
+  uniform circular patch of that radius per newton of normal force. The patch radius is the
+  course's single pad value :data:`gradelib.metrics.PAD_PATCH_RADIUS` (4 mm), so at the lab's
+  friction 0.5 the simulated fingers and the study's metrics both use
+  :data:`gradelib.metrics.PAD_GAMMA` (1.33 mm), the value of lessons 06-08.
   Gripper geoms take precedence in contacts (MuJoCo otherwise uses the larger friction of the two
   geoms), so finger-object contacts have the trial's ``friction`` and object-table contacts
   ``table_friction``.
@@ -66,12 +70,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .metrics import PAD_PATCH_RADIUS, pad_gamma
 from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
            "run_trial", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
-           "per_object_aucs", "METRICS", "OBJECT_BASELINE"]
+           "per_object_aucs", "rank_agreement", "METRICS", "OBJECT_BASELINE"]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PARTS_FILE = DATA / "convex_parts.npz"
@@ -119,7 +124,9 @@ class Gripper:
     ``tip="sphere"``: spherical fingertips of ``tip_radius`` (the point contacts the metrics assume);
     ``tip="pad"``: flat square pads ``pad_size`` wide (the jaw axis is their normal).
     ``max_opening``: distance between the fingertip surfaces when open (metres).
-    ``patch_radius``: contact patch radius that sets torsional friction (see the module docstring).
+    ``patch_radius``: contact patch radius (m) that sets torsional friction, default the course's
+    :data:`gradelib.metrics.PAD_PATCH_RADIUS`; :meth:`gamma` gives the torsional length for a
+    friction coefficient (see the module docstring).
     """
 
     tip: str = "sphere"
@@ -128,7 +135,7 @@ class Gripper:
     max_opening: float = 0.085
     finger_length: float = 0.05
     finger_mass: float = 0.05
-    patch_radius: float = 0.002
+    patch_radius: float = PAD_PATCH_RADIUS
     close_speed: float = 0.1  # m/s of each finger's commanded position while closing
 
     def __post_init__(self):
@@ -138,6 +145,10 @@ class Gripper:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+
+    def gamma(self, friction: float) -> float:
+        """Torsional friction length (m) of a fingertip contact: ``metrics.pad_gamma(friction, patch_radius)``."""
+        return pad_gamma(friction, self.patch_radius)
 
     @property
     def half_thickness(self) -> float:
@@ -582,7 +593,7 @@ def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.
 
     model = build_scene(obj, gripper, settings, table_friction)
     for name in ("left_tip", "right_tip", "left_link", "right_link", "palm"):  # per-trial values in the cached model
-        model.geom_friction[model.geom(name).id] = [mu, mu * gripper.patch_radius * 2 / 3, 0.0]
+        model.geom_friction[model.geom(name).id] = [mu, gripper.gamma(mu), 0.0]
     for act in ("left", "right"):
         model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
     d = mujoco.MjData(model)
@@ -825,13 +836,14 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     ``grasp``, ``seed`` (the object's), ``contacts``, ``normals`` (outward), ``pose``,
     ``successes`` (of ``repeats``), ``outcomes`` (bool list), ``reasons``, and (with ``metrics``)
     the values of :func:`gradelib.metrics.two_finger_metrics` with the trials' friction, the
-    fingers' torsional friction length, the mass and the noise sizes (robust force closure moves
+    fingers' torsional friction length (:meth:`Gripper.gamma`, the same value MuJoCo's contacts
+    use; :data:`gradelib.metrics.PAD_GAMMA` at friction 0.5 with the default patch), the mass and the noise sizes (robust force closure moves
     each contact by ``noise.position`` on the mesh and draws friction per contact; the trials move
     the whole gripper and also turn it). Taught in lesson 11.
     """
     from .metrics import two_finger_metrics
 
-    gamma = friction * gripper.patch_radius * 2 / 3
+    gamma = gripper.gamma(friction)  # the fingers' own torsional length: metrics.PAD_GAMMA at friction 0.5
     rows = []
     for i, name in enumerate(objects):
         s = _seed(seed, i)
@@ -964,18 +976,84 @@ def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, withi
             for name in names}
 
 
-def per_object_aucs(rows, names=METRICS) -> dict:
-    """``{name: {object: AUC}}`` over each object's trials (nan where an object has one outcome only)."""
-    from .metrics import roc_auc
+def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -> dict:
+    """``{name: {object: {"auc", "ci", "se"}}}``: each metric's ROC AUC over one object's trials.
+
+    The interval is :func:`gradelib.metrics.bootstrap_auc`'s, resampling that object's grasps (its
+    repeats share one metric value); ``auc`` and ``ci`` are nan where an object has one outcome
+    only. With 16-20 grasps per object the intervals are wide: claim a metric ranks an object's
+    grasps better than a coin only where ``ci[0] > 0.5``, and one metric better than another only
+    where their intervals are apart (lesson 11).
+    """
+    from .metrics import bootstrap_auc
 
     out = {}
     for name in names:
         out[name] = {}
         for o in dict.fromkeys(r["object"] for r in rows):
             mine = [r for r in rows if r["object"] == o]
-            v = _scores(mine, name)
-            out[name][o] = roc_auc(np.repeat(v, [len(r["outcomes"]) for r in mine]), np.concatenate([r["outcomes"] for r in mine]))
+            groups = np.repeat(np.arange(len(mine)), [len(r["outcomes"]) for r in mine])
+            out[name][o] = bootstrap_auc(_scores(mine, name)[groups], np.concatenate([r["outcomes"] for r in mine]).astype(bool),
+                                         groups, resamples=resamples, seed=seed)
     return out
+
+
+def _spearman_rows(x, Y):
+    """Spearman correlation of ``x`` (n,) with each row of ``Y`` (k, n): Pearson of average ranks (nan if constant)."""
+    from scipy.stats import rankdata
+
+    rx = rankdata(x) - (len(x) + 1) / 2
+    RY = rankdata(Y, axis=1) - (Y.shape[1] + 1) / 2
+    den = np.sqrt((rx @ rx) * np.sum(RY * RY, axis=1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, RY @ rx / np.where(den > 0, den, 1.0), np.nan)
+
+
+def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 20000, seed: int = 0):
+    """Spearman rank correlation of simulated with real success counts, with its uncertainty.
+
+    Parameters
+    ----------
+    real : (K,) real success counts of K grasps.
+    simulated : (K,) simulated success counts of the same grasps, or (V, K): V model variants.
+    resamples : bootstrap resamples of the **grasps** (a grasp's real and simulated counts stay
+        together); resamples in which either side is constant have no correlation and are skipped.
+    permutations : random permutations of the grasps' simulated counts against their real ones.
+
+    Returns, per variant (a dict for a 1-D ``simulated``, a list of V dicts for 2-D):
+    ``spearman``; ``ci`` (low, high), the 95% percentile bootstrap interval; ``p``, the two-sided
+    permutation p-value ``(1 + #{|rho_perm| >= |rho|}) / (1 + permutations)``: how often counts
+    that carry no information about which grasp is which correlate this strongly; ``p_family``,
+    the same against the largest ``|rho_perm|`` over all V variants under one shared permutation
+    (max-statistic correction: trying V variants and reporting the best is accounted for);
+    ``resamples``, how many bootstrap resamples had a correlation. Taught in lesson 11.
+    """
+    x = as_float_array(real, "real").ravel()
+    Y = as_float_array(simulated, "simulated")
+    single = Y.ndim == 1
+    Y = Y[None] if single else Y
+    if Y.ndim != 2 or Y.shape[1] != x.size or x.size < 3:
+        raise ValueError(f"simulated must have shape (K,) or (V, K) with K = len(real) >= 3, got {Y.shape} and K = {x.size}")
+    for name, n in (("resamples", resamples), ("permutations", permutations)):
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError(f"{name} must be a positive integer, got {n!r}")
+    rng = np.random.default_rng(seed)
+    rho = _spearman_rows(x, Y)
+    perm = np.argsort(rng.random((int(permutations), x.size)), axis=1)
+    null = np.abs(np.stack([_spearman_rows(x, y[perm]) for y in Y]))  # (V, permutations); one permutation shared
+    top = np.nanmax(np.where(np.isfinite(null), null, -1.0), axis=0)
+    picks = rng.integers(0, x.size, (int(resamples), x.size))
+    out = []
+    for v, y in enumerate(Y):
+        boot = np.array([_spearman_rows(x[pick], y[pick][None])[0] for pick in picks])
+        boot = boot[np.isfinite(boot)]
+        finite = np.isfinite(rho[v])
+        out.append({"spearman": float(rho[v]),
+                    "ci": (float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))) if boot.size else (float("nan"),) * 2,
+                    "p": float((1 + np.sum(null[v] >= abs(rho[v]) - 1e-12)) / (1 + int(permutations))) if finite else float("nan"),
+                    "p_family": float((1 + np.sum(top >= abs(rho[v]) - 1e-12)) / (1 + int(permutations))) if finite else float("nan"),
+                    "resamples": int(boot.size)})
+    return out[0] if single else out
 
 
 if __name__ == "__main__":

@@ -17,18 +17,27 @@ def bar():
     return sim.bar()
 
 
-def threshold(obj, pose, settings=sim.TUNED, hi=3.0, **kwargs):
-    return sim.friction_threshold(obj, pose, hi=hi, tol=0.005, settings=settings, **kwargs)
+def threshold(obj, pose, settings=sim.TUNED, hi=3.0, tol=0.005, **kwargs):
+    return sim.friction_threshold(obj, pose, hi=hi, tol=tol, settings=settings, **kwargs)
 
 
-def test_bar_threshold_matches_hand_calculation(bar):
-    """0.5 kg bar, 10 N per finger: mu >= m g / (2 F) = 0.245 at rest; the lift's peak acceleration
-    (pi^2/2 * 0.1 m / (1.2 s)^2 = 0.34 m/s^2) raises it by the factor 1 + a/g to 0.254."""
-    mu = threshold(bar, CENTRE, grip_force=10.0)
-    static = 0.5 * 9.81 / (2 * 10.0)
-    lifting = static * (1 + np.pi**2 / 2 * 0.1 / 1.2**2 / 9.81)
-    assert static == pytest.approx(0.245, abs=1e-3)
-    assert abs(mu - lifting) < 0.01 and abs(mu - static) < 0.02
+STATIC = 0.5 * 9.81 / (2 * 10.0)  # m g / 2F: the bar at rest
+LIFTING = 0.5 * (9.81 + np.pi**2 / 2 * 0.1 / 1.2**2) / (2 * 10.0)  # m (g + a) / 2F at the lift's peak acceleration
+
+
+def test_bar_threshold_lies_between_the_hand_calculations(bar):
+    """0.5 kg bar, 10 N per finger: mu >= m g / (2 F) = 0.2453 at rest; the lift's peak acceleration
+    (pi^2/2 * 0.1 m / (1.2 s)^2 = 0.34 m/s^2) raises it by the factor 1 + a/g to 0.2538. The two
+    closed forms are 0.0086 apart, so the bisection runs to 0.0005 (at 0.005 it could not tell
+    them apart). The simulated threshold (success allows 2 cm of slip) must lie in the band
+    between them; with at most 1 mm of slip allowed it must be the lifting value."""
+    assert STATIC == pytest.approx(0.24525) and LIFTING == pytest.approx(0.25382, abs=1e-5)
+    mu = threshold(bar, CENTRE, grip_force=10.0, tol=0.0005)
+    assert STATIC < mu - 0.0005 and mu < LIFTING, mu  # strictly inside the band, not at either closed form
+    held = threshold(bar, CENTRE, grip_force=10.0, tol=0.0005, slip_limit=0.001)
+    assert abs(held - LIFTING) < 0.0005 and held - STATIC > 0.008, held
+    slip = [sim.run_trial(bar, CENTRE, friction=m).slip for m in (0.251, 0.253, 0.256)]
+    assert slip[0] > 0.005 and slip[0] > slip[1] > slip[2] and slip[2] < 5e-4  # it slips in the band, less toward m(g+a)/2F
     assert not sim.run_trial(bar, CENTRE, friction=0.22).success
     assert sim.run_trial(bar, CENTRE, friction=0.28).success
 
@@ -41,10 +50,26 @@ def test_bar_threshold_scales_with_grip_force(bar):
 @pytest.mark.parametrize("mu", [0.5, 1.0, 2.0])
 def test_off_centre_bar_pivots_at_any_friction(bar, mu):
     """Gripped 8 cm from its middle, gravity twists the bar about the jaw axis with 0.39 N m; the
-    fingertips' torsional friction resists at most 2 F mu (2 mm)(2/3) = 0.05 N m at mu = 2 (it would
-    take mu = 15, far beyond any real material)."""
+    fingertips' torsional friction resists at most 2 F gamma = 2 F (2/3) mu (4 mm) = 0.107 N m at
+    mu = 2 (it would take mu = 7.4, far beyond any real material)."""
+    need = 0.5 * 9.81 * 0.08 / (2 * 10.0 * sim.Gripper().gamma(1.0))
+    assert need == pytest.approx(0.5 * 9.81 * 0.08 / (2 * 10.0 * 2 / 3 * 0.004)) and need > 7
     t = sim.run_trial(bar, sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), friction=mu)
     assert t.reason == "rotated" and t.rotation > np.radians(20)
+
+
+def test_fingers_use_the_course_pad_gamma(bar):
+    """One torsional length for the whole course: the gripper's patch is metrics.PAD_PATCH_RADIUS,
+    MuJoCo's contacts get metrics.pad_gamma(mu, r) = (2/3) mu r, and at the lab's mu = 0.5 that is
+    metrics.PAD_GAMMA = 1.33 mm."""
+    from gradelib import metrics
+
+    assert sim.Gripper().patch_radius == metrics.PAD_PATCH_RADIUS
+    assert sim.Gripper().gamma(0.5) == pytest.approx(metrics.PAD_GAMMA) == pytest.approx(2 / 3 * 0.5 * 0.004)
+    for mu, gripper in ((0.5, sim.Gripper()), (0.8, sim.Gripper(tip="pad", patch_radius=0.006))):
+        model, _ = sim._placed(bar, CENTRE, gripper, sim.TUNED, 0.5, mu=mu)
+        for geom in ("left_tip", "right_tip"):
+            assert model.geom_friction[model.geom(geom).id][1] == pytest.approx(metrics.pad_gamma(mu, gripper.patch_radius))
 
 
 def test_mujoco_defaults_are_mujocos_own():
@@ -70,6 +95,12 @@ def test_mujoco_defaults_let_a_held_bar_creep(bar):
     assert creep["defaults"] > 0.005 and creep["tuned"] < 1e-4
     assert all(creep[k] < 0.8 * creep["defaults"] for k in ("impratio", "elliptic", "noslip"))
     assert sim.run_trial(bar, CENTRE, friction=1.0, settings=sim.MUJOCO_DEFAULTS).slip > 0.005
+    # no single setting removes the creep (lesson 11 once said "noslip alone: none"): noslip alone
+    # leaves a millimetre at mu 0.5 and a centimetre at the lowest friction that lifts
+    noslip = dataclasses.replace(sim.MUJOCO_DEFAULTS, noslip_iterations=10)
+    near = sim.run_trial(bar, CENTRE, friction=0.27, settings=noslip)
+    assert creep["noslip"] > 5e-4 and near.success and near.slip > 0.005
+    assert min(creep[k] for k in ("impratio", "elliptic", "noslip")) > 10 * creep["tuned"] + 1e-4
 
 
 def test_fingertip_contacts_are_stiff_and_use_the_finger_friction(bar):
@@ -88,6 +119,10 @@ def test_fingertip_contacts_are_stiff_and_use_the_finger_friction(bar):
         mujoco.mj_step(model, d)
     mixed = {tuple(sorted((model.geom(c.geom1).name, model.geom(c.geom2).name))): c.friction[0] for c in d.contact[:d.ncon]}
     assert mixed[("left_tip", "obj0")] == pytest.approx(0.7) and mixed[("obj0", "table")] == pytest.approx(0.3)
+    torsion = {tuple(sorted((model.geom(c.geom1).name, model.geom(c.geom2).name))): c.friction[2] for c in d.contact[:d.ncon]}
+    from gradelib.metrics import pad_gamma
+
+    assert torsion[("left_tip", "obj0")] == pytest.approx(pad_gamma(0.7))  # condim 4: the contact's torsional length
 
 
 def test_trials_are_deterministic_bit_for_bit(bar):
@@ -245,6 +280,12 @@ def test_grasp_study_rows_and_aucs():
     assert set(sim.METRICS) <= set(rows[0])
     aucs = sim.metric_aucs(rows, resamples=50)
     assert set(aucs) == set(sim.METRICS)
+    from gradelib import metrics
+
+    obj = sim.sim_object("cylinder", mass=0.25)
+    again = metrics.two_finger_metrics(rows[0]["contacts"], rows[0]["normals"], 0.5, metrics.PAD_GAMMA, 0.25, obj.com,
+                                       mesh=obj.mesh, sigma_position=0.002, sigma_mu=0.2, samples=50, seed=sim._seed(rows[0]["seed"], 0))
+    assert all(again[k] == pytest.approx(rows[0][k]) for k in sim.METRICS)  # the study's metrics use the course's gamma
 
 
 def test_rerun_with_the_same_model_reproduces_the_study():
@@ -275,12 +316,17 @@ def test_metric_aucs_pooled_within_and_per_object_on_known_rows():
     for obj, values, outcomes in (("A", [5.0, 6.0, 7.0], [[0, 0], [0, 1], [1, 1]]), ("B", [1.0, 2.0, 3.0], [[0, 1], [1, 1], [1, 1]])):
         for k, (v, o) in enumerate(zip(values, outcomes)):
             rows.append({"object": obj, "grasp": k, "outcomes": [bool(x) for x in o], "force_closure": v, "lever_arm_m": -v})
-    per = sim.per_object_aucs(rows, ["force_closure"])
+    per = sim.per_object_aucs(rows, ["force_closure"], resamples=200)
     within = sim.metric_aucs(rows, ["force_closure"], resamples=20, within_object=True)["force_closure"]["auc"]
     pooled = sim.metric_aucs(rows, ["force_closure", "lever_arm_m", sim.OBJECT_BASELINE], resamples=20)
     labels = np.concatenate([r["outcomes"] for r in rows])
     scores = np.repeat([r["force_closure"] for r in rows], 2)
-    assert per["force_closure"]["A"] == pytest.approx(roc_auc(scores[:6], labels[:6]))
+    assert per["force_closure"]["A"]["auc"] == pytest.approx(roc_auc(scores[:6], labels[:6]))
+    from gradelib.metrics import bootstrap_auc
+
+    assert per["force_closure"]["B"] == bootstrap_auc(scores[6:], labels[6:], np.repeat([0, 1, 2], 2), resamples=200)
+    lo, hi = per["force_closure"]["A"]["ci"]
+    assert lo <= per["force_closure"]["A"]["auc"] <= hi and hi == 1.0 and lo < 1.0  # grasps resampled: not a point
     assert within == pytest.approx(roc_auc(scores, labels, np.repeat(["A", "B"], 6)))
     assert pooled["force_closure"]["auc"] == pytest.approx(roc_auc(scores, labels))
     assert pooled["force_closure"]["auc"] < within
@@ -296,3 +342,28 @@ def test_convex_hull_invents_contacts_that_the_parts_do_not():
     on_parts, on_hull = sim.contact_offsets(parts, poses), sim.contact_offsets(hull, poses)
     assert np.all(on_parts[np.isfinite(on_parts)] < 5e-4) and np.isfinite(on_parts).sum() >= 4
     assert np.mean(on_hull[np.isfinite(on_hull)] > 1e-3) >= 0.5
+
+
+def test_rank_agreement_against_scipy_and_exact_enumeration():
+    """Spearman against scipy.stats.spearmanr; the permutation p-value against all 7! orderings."""
+    import itertools
+
+    from scipy.stats import spearmanr
+
+    real = np.array([5, 0, 4, 1, 4, 5, 0])
+    simulated = np.array([3, 1, 5, 0, 2, 4, 0])
+    a = sim.rank_agreement(real, simulated, resamples=500, permutations=20000)
+    rho = spearmanr(real, simulated).statistic
+    assert a["spearman"] == pytest.approx(rho)
+    exact = np.mean([abs(spearmanr(real, simulated[list(q)]).statistic) >= abs(rho) - 1e-12
+                     for q in itertools.permutations(range(7))])
+    assert a["p"] == pytest.approx(exact, abs=0.01) and a["p_family"] == a["p"]  # one variant: no correction
+    assert a["ci"][0] < rho < a["ci"][1] <= 1.0 and a["resamples"] > 400
+    both = sim.rank_agreement(real, np.stack([simulated, real[::-1]]), resamples=100, permutations=5000)
+    assert both[0]["spearman"] == pytest.approx(rho) and both[0]["p_family"] > both[0]["p"]  # two tries: a larger p
+    perfect = sim.rank_agreement(np.arange(8), np.arange(8) * 2, resamples=200, permutations=5000)
+    assert perfect["spearman"] == pytest.approx(1) and perfect["ci"] == pytest.approx((1, 1)) and perfect["p"] < 0.002
+    with pytest.raises(ValueError, match="simulated must have shape"):
+        sim.rank_agreement([1, 2, 3], [1, 2])
+    with pytest.raises(ValueError, match="permutations must be a positive integer"):
+        sim.rank_agreement([1, 2, 3], [1, 2, 3], permutations=0)
