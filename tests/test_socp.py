@@ -460,3 +460,25 @@ def test_is_admissible_agrees_with_the_independent_check():
     assert np.abs(wrench(pull, p2).sum(axis=0)).max() == 0
     assert not is_admissible(pull, n2, p2, 0.0, np.zeros(3))
     assert is_admissible(-pull, n2, p2, 0.0, np.zeros(3))  # the same squeeze pushing is fine
+
+
+def test_precomputed_heuristic_is_exact_on_the_axes_and_below_the_weighted_l1_bound():
+    """Lesson 04's statement: exact for w = a e_j (positive homogeneity of the optimum), never below the optimum,
+    and at most L(w) = sum_j (w_j)+ m_j^+ + (w_j)- m_j^- (triangle inequality), m_j^+- the optimal largest forces."""
+    rng = np.random.default_rng(11)
+    for d in (2, 3):
+        n, p = closure_grasp(rng, 4, d, 0.7)
+        fc = precompute_force_closure(n, p, 0.7)
+        m = np.linalg.norm(fc.solutions, axis=2).max(axis=1)
+        for u, m_u in zip(unit_wrenches(d), m):
+            for a in (0.2, 3.0):
+                opt = np.linalg.norm(grasp_optimization(n, p, 0.7, a * u), axis=1).max()
+                assert np.linalg.norm(fc(a * u), axis=1).max() == pytest.approx(opt, rel=1e-6) == pytest.approx(a * m_u, rel=1e-6)
+        strictly_between = 0
+        for w in rng.normal(size=(40, 3 if d == 2 else 6)):
+            h = np.linalg.norm(fc(w), axis=1).max()
+            opt = np.linalg.norm(grasp_optimization(n, p, 0.7, w), axis=1).max()
+            bound = np.maximum(w, 0) @ m[0::2] + np.maximum(-w, 0) @ m[1::2]
+            assert opt * (1 - 1e-6) <= h <= bound * (1 + 1e-9)
+            strictly_between += h > opt * 1.01
+        assert strictly_between >= 20  # off the axes it is in general above the optimum
