@@ -72,5 +72,6 @@ def test_ibvs_mistakes():
 def test_impedance_contact_case_catches_a_missing_force_term():
     no_force = lambda x, v, f, x_d, M, B, K, m: m * ((-B * v - K * (x - x_d)) / M)  # noqa: E731
     assert failed_with(checks.check_impedance_law(no_force), "in contact", "F_ext = -f_meas")
+    assert failed_with(checks.check_impedance_law(no_force), "rest position in simulation", "short of x_d")
     wrong_sign = lambda x, v, f, x_d, M, B, K, m: m * ((f - B * v - K * (x - x_d)) / M) - f  # noqa: E731
     assert failed_with(checks.check_impedance_law(wrong_sign), "in contact", "F_ext = -f_meas")

@@ -18,6 +18,11 @@ def _impedance_cases() -> list:
         run = control.simulate_1d(ctrl, control.Wall(0.0, 5000.0), 0.01, T=1.0, m=3.0)
         return bool(abs(run["f"][-1] - 500 * 5000 / 5500 * 0.01) < 1e-3)
 
+    def rest_position(fn):
+        ctrl = lambda t, x, v, f, x_d, dt: fn(x, v, f, x_d, 1.0, 60.0, 500.0, 3.0)  # noqa: E731
+        run = control.simulate_1d(ctrl, control.Wall(0.0, 5000.0), 0.01, T=1.0, m=3.0)
+        return bool(abs(run["x"][-1] - control.impedance_steady_state(500.0, 5000.0, 0.01)["x_ss"]) < 1e-6)
+
     ref = lambda x, v, f, x_d, M, B, K, m: m * ((-f - B * v - K * (x - x_d)) / M) + f  # noqa: E731
     return [
         Case("imp/free", "free space, behind x_d", (), "the stiffness pulls x toward x_d: -K_d (x - x_d), not -K_d (x_d - x)",
@@ -30,6 +35,9 @@ def _impedance_cases() -> list:
              judge=law_value((0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0), ref(0.0, 0.1, 0.0, 0.01, 1.0, 20.0, 500.0, 4.0))),
         Case("imp/steady", "steady force in simulation", (), "in contact the steady force must be K_d k_e / (K_d + k_e) (x_d - x_e)",
              judge=steady),
+        Case("imp/rest", "rest position in simulation", (),
+             "the robot yields to the wall: it rests at K_d x_d / (K_d + k_e), f / K_d short of x_d (a law that reaches x_d is a position controller)",
+             judge=rest_position),
     ]
 
 
