@@ -336,7 +336,7 @@ def gravity_resistance(normals, points, friction_coeffs, mass: float, com, gamma
         else:
             cons += [cp.norm(fi[:2]) <= mus[i] * fi[2]]
             if soft:
-                cons += [cp.abs(fi[3]) <= (gamma * fi[2] if (torsion == "decoupled" or mus[i] > 0) else 0)]
+                cons += [cp.abs(fi[3]) <= gamma * fi[2]]  # elliptic with mu = 0 or gamma = 0 reduces to this too
     problem = cp.Problem(cp.Minimize(t), cons)
     try:
         problem.solve(solver=cp.CLARABEL)

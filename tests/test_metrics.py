@@ -298,6 +298,8 @@ def test_elliptic_model_without_torsion_is_the_hard_contact():
         gravity_resistance(n, p, 0.5, 0.25, [0, 0, 0]), rel=1e-5)
     with pytest.raises(ValueError, match="torsion must be"):
         gravity_resistance(n, p, 0.5, 0.25, [0, 0, 0], soft=True, torsion="box")
+    for torsion in ("decoupled", "elliptic"):  # frictionless fingers neither lift nor pull (f_z >= 0 is explicit)
+        assert gravity_resistance(n, p, 0.0, 0.25, [0, 0, 0], gamma=0.001, soft=True, torsion=torsion) == np.inf
 
 
 def test_grasp_matrix_measures_use_the_torque_scale_and_are_unit_invariant():
