@@ -109,14 +109,15 @@ def lab_mesh(name: str, path=None):
     """The lab report's scanned mesh ``"pawn"`` or ``"nozzle"`` (metres, mesh frame), as shipped.
 
     Read from ``data/lab/<name>.ply`` (see :mod:`gradelib.datasets`) with ``process=False``, so the
-    triangles are the lab's own, in its order. The scans have holes (not watertight). Taught in
-    lessons 06, 07 and 11.
+    triangles are the lab's own, in its order. The pawn's scan has holes (not watertight); the
+    nozzle's, with its duplicate vertices merged in the shipped file, is closed. Taught in lessons
+    06, 07 and 11.
 
     Examples
     --------
     >>> m = lab_mesh("nozzle")
-    >>> len(m.faces), m.is_watertight
-    (1868, False)
+    >>> len(m.faces), m.is_watertight, lab_mesh("pawn").is_watertight
+    (1868, True, False)
     """
     import trimesh
 

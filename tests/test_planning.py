@@ -138,3 +138,133 @@ def test_accessibility_blocks_an_approach_through_the_table():
     assert accessible(contacts, [0, 0, -1.0], cloud)  # from above: the fingers pass beside the box
     assert not accessible(contacts, [0, 0, 1.0], cloud)  # from below: through the table
     assert not accessible(contacts, [0, 0, -1.0], cloud, workspace=([-1, -1, 0.0], [1, 1, 1]))
+
+
+# ---------------------------------------------------------------- lesson 07: sizes, noise, large faces
+from gradelib.metrics import PAD_GAMMA, robust_force_closure, wilson_interval  # noqa: E402
+from gradelib.planning import accessible_at_pose, lab_mesh, parallel_face_closure, transform_points  # noqa: E402
+
+
+def test_object_sizes_against_the_reports_position_noise():
+    extent = {name: float(np.ptp(lab_mesh(name).bounds, axis=0).max()) for name in ("pawn", "nozzle")}
+    assert extent["pawn"] == pytest.approx(0.150, abs=5e-4) and extent["nozzle"] == pytest.approx(0.171, abs=5e-4)
+    assert float(np.ptp(course_objects()["pawn"].bounds, axis=0).max()) == pytest.approx(0.078, abs=1e-9)
+    # mean length of a 3-D N(0, sigma^2 I) step, sigma sqrt(8/pi), against a sample mean: at the report's s = 1
+    # (sigma = 0.1 m) a contact moves on average more than the pawn's largest extent
+    steps = np.linalg.norm(0.1 * np.random.default_rng(0).normal(size=(200000, 3)), axis=1)
+    assert steps.mean() == pytest.approx(0.1 * np.sqrt(8 / np.pi), rel=5e-3)
+    assert 0.1 * np.sqrt(8 / np.pi) > extent["pawn"]
+
+
+def test_report_noise_makes_the_lab_grasps_indistinguishable():
+    lab, mesh = datasets.lab_grasps("nozzle"), lab_mesh("nozzle")
+
+    def intervals(sigma):
+        return [robust_force_closure(c, n, float(lab["mu"]), sigma_position=sigma, sigma_mu=0.2, samples=100, gamma=PAD_GAMMA,
+                                     mesh=mesh, seed=g)["ci"] for g, (c, n) in enumerate(zip(lab["grasp_vertices"], lab["inward_normals"]))]
+
+    fine, coarse = intervals(0.002), intervals(0.1)
+    assert min(h for _, h in fine) < max(lo for lo, _ in fine)  # at 2 mm two grasps' intervals are disjoint
+    assert min(h for _, h in coarse) >= max(lo for lo, _ in coarse)  # at 10 cm all intervals share a point
+    assert max(h for _, h in coarse) < 0.15
+
+
+def test_parallel_face_closure_closed_form_and_monte_carlo():
+    assert parallel_face_closure(0.03, 0.5, 0.005) == pytest.approx(1 - np.exp(-2.25), abs=1e-12)
+    # second method: sample the Rayleigh offset and the two friction multipliers directly
+    rng = np.random.default_rng(1)
+    n = 400000
+    offset = np.linalg.norm(0.005 * (rng.normal(size=(n, 2)) - rng.normal(size=(n, 2))), axis=1)
+    mus = 0.5 * np.exp(0.2 * rng.normal(size=(n, 2)))
+    assert parallel_face_closure(0.03, 0.5, 0.005, 0.2) == pytest.approx(np.mean(offset / 0.03 < mus.min(axis=1)), abs=4e-3)
+    with pytest.raises(ValueError, match="width"):
+        parallel_face_closure(0.0, 0.5, 0.005)
+    with pytest.raises(ValueError, match="sigma_mu"):
+        parallel_face_closure(0.03, 0.5, 0.005, -0.1)
+
+
+def test_large_faces_tolerate_positioning_error_better():
+    import trimesh
+
+    def p(side, seed=0):
+        box = trimesh.creation.box((side, 0.03, side))
+        return robust_force_closure([[0, -0.015, 0], [0, 0.015, 0]], [[0, 1.0, 0], [0, -1.0, 0]], 0.5, sigma_position=0.005,
+                                    sigma_mu=0.2, samples=2000, gamma=PAD_GAMMA, mesh=box, seed=seed)
+
+    small, medium, large = p(0.01), p(0.02), p(0.3)
+    assert small["ci"][1] < medium["ci"][0] and medium["ci"][1] < large["ci"][0]  # easier on larger faces, not harder
+    assert large["ci"][0] <= parallel_face_closure(0.03, 0.5, 0.005, 0.2) <= large["ci"][1]
+
+
+# ---------------------------------------------------------------- lesson 08: the textbook's test, accessibility at a pose
+def test_textbook_antipodal_test_recall_is_a_quarter_with_unoriented_normals():
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(4, radius=0.03)
+    pts, _ = _cloud(sphere, 3000, noise=0.0)
+    outward = pts / np.linalg.norm(pts, axis=1, keepdims=True)
+    rng = np.random.default_rng(5)
+    accepted = []
+    for _ in range(20):
+        perm = rng.permutation(len(pts))
+        a, b = perm[:1500], perm[1500:]
+        u = pts[b] - pts[a]
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        limit = 1 / np.sqrt(1 + 0.8**2)
+        truly = (np.sum(-outward[a] * u, axis=1) > limit) & (np.sum(-outward[b] * -u, axis=1) > limit)
+        s = rng.choice([-1.0, 1.0], size=len(pts))[:, None]
+        n = s * outward
+        textbook = (np.sum(n[a] * u, axis=1) > 0.5) & (np.sum(n[b] * -u, axis=1) > 0.5)  # the chapter's test, raw normals
+        accepted.append(textbook[truly])
+    accepted = np.concatenate(accepted)
+    lo, hi = wilson_interval(int(accepted.sum()), len(accepted))
+    assert len(accepted) > 300 and lo <= 0.25 <= hi and hi < 0.5  # one in four (both signs inward), not one in two
+
+
+def test_grasp_frame_is_finite_for_exactly_antipodal_pairs():
+    for axis in np.eye(3):
+        X = grasp_frame(-0.02 * axis, 0.02 * axis, [0, 0, 0])
+        assert np.all(np.isfinite(X))
+        np.testing.assert_allclose(X[:3, :3].T @ X[:3, :3], np.eye(3), atol=1e-12)
+        assert abs(X[:3, 2] @ axis) < 1e-12  # the approach is never the grasp axis
+
+
+def _lying_on_x():
+    X = np.eye(4)
+    X[:3, :3] = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]  # 90 degrees about x
+    return X
+
+
+def test_transform_points_and_bad_poses():
+    X = _lying_on_x()
+    X[:3, 3] = [0.1, 0.2, 0.3]
+    np.testing.assert_allclose(transform_points(X, [0.0, 1.0, 0.0]), [0.1, 0.2, 1.3])
+    np.testing.assert_allclose(transform_points(X, [[0, 0, 1.0], [1.0, 0, 0]]), [[0.1, -0.8, 0.3], [1.1, 0.2, 0.3]])
+    with pytest.raises(ValueError, match="rigid"):
+        transform_points(2 * np.eye(4), [0, 0, 0])
+
+
+def test_accessible_at_pose_matches_accessible_and_sees_the_target_table():
+    box = course_objects()["box"]  # 0.05 x 0.03 x 0.08 m, centred at the origin
+    pts, _ = _cloud(box, 1500, noise=0.0)
+    table = np.stack(np.meshgrid(np.linspace(-0.15, 0.15, 61), np.linspace(-0.15, 0.15, 61)), -1).reshape(-1, 2)
+    table = np.c_[table, np.full(len(table), -0.041)]
+    along_y = np.array([[0.0, -0.015, 0.0], [0.0, 0.015, 0.0]])  # across the 3 cm faces, jaw axis y
+    along_x = np.array([[-0.025, 0.0, 0.0], [0.025, 0.0, 0.0]])  # across the 5 cm faces, jaw axis x
+    for contacts in (along_y, along_x):  # identity pose: the same verdict as accessible on the object plus obstacles
+        assert accessible_at_pose(contacts, [0, 0, -1.0], pts, np.eye(4), obstacles=table) == accessible(contacts, [0, 0, -1.0],
+                                                                                                         np.vstack([pts, table]))
+    # a rigid motion of object and obstacles together changes nothing (second method: move the table too)
+    R = np.linalg.qr(np.random.default_rng(4).normal(size=(3, 3)))[0]
+    R *= np.sign(np.linalg.det(R))
+    M = np.eye(4)
+    M[:3, :3], M[:3, 3] = R, [0.2, -0.1, 0.05]
+    for contacts in (along_y, along_x):
+        assert accessible_at_pose(contacts, [0, 0, -1.0], pts, M, obstacles=transform_points(M, table)) == \
+            accessible_at_pose(contacts, [0, 0, -1.0], pts, np.eye(4), obstacles=table)
+    # laid on its side (90 degrees about x, resting on the table): the y jaw axis turns vertical, one finger under the box
+    X = _lying_on_x()
+    X[2, 3] = -0.041 + 0.002 - transform_points(X, pts)[:, 2].min()
+    assert accessible_at_pose(along_y, [0, 0, -1.0], pts, np.eye(4), obstacles=table)
+    assert not accessible_at_pose(along_y, [0, 0, -1.0], pts, X, obstacles=table)
+    assert accessible_at_pose(along_x, [0, 0, -1.0], pts, X, obstacles=table)  # the x jaw axis stays horizontal

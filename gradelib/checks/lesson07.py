@@ -25,6 +25,8 @@ def _grasp_frame_cases() -> list:
                 return bool(np.allclose(X[:3, 1], ref[:3, 1]))
             if part == "z":
                 return bool(np.allclose(X[:3, 2], ref[:3, 2]))
+            if part == "degenerate":
+                return bool(np.all(np.isfinite(X)) and np.allclose(X, ref))
             return bool(np.allclose(X, ref) and np.isclose(np.linalg.det(X[:3, :3]), 1.0))
 
         return judge
@@ -37,6 +39,10 @@ def _grasp_frame_cases() -> list:
              judge=frame((c1, c2, com), "z", None)),
         Case("frame/full", "a right-handed rotation", (), "x = y cross z (not z cross y): the rotation must have determinant +1",
              judge=frame((c1, c2, com), "full", None)),
+        Case("frame/degenerate", "centre of mass on the contact line", (),
+             "z - (z . y) y is zero here: fall back to the most downward direction orthogonal to y, (0, 0, -1) with its y "
+             "component removed, instead of dividing by a zero norm (the textbook chapter's frame turns NaN this way)",
+             judge=frame((np.array([-0.02, 0.0, 0.05]), np.array([0.02, 0.0, 0.05]), np.array([0.01, 0.0, 0.05])), "degenerate", None)),
     ]
 
 
