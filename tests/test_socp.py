@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from gradelib.closure import is_in_force_closure
@@ -482,3 +484,27 @@ def test_precomputed_heuristic_is_exact_on_the_axes_and_below_the_weighted_l1_bo
             assert opt * (1 - 1e-6) <= h <= bound * (1 + 1e-9)
             strictly_between += h > opt * 1.01
         assert strictly_between >= 20  # off the axes it is in general above the optimum
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([2, 3]), M=st.integers(1, 6),
+       frictionless_share=st.sampled_from([0.0, 0.5, 1.0]), resistible=st.booleans())
+def test_property_returned_forces_always_push(seed, d, M, frictionless_share, resistible):
+    """Any grasp, any wrench: grasp_optimization either raises InfeasibleGraspError or returns admissible forces
+    with f . n >= 0 at every contact; a resistible wrench (minus the wrench of pushing forces in the cones) is solved."""
+    rng = np.random.default_rng(seed)
+    n, p, mus = random_contacts(rng, M, d, frictionless_share)
+    if resistible:
+        local = np.hstack([rng.uniform(-1, 1, size=(M, d - 1)) * (mus / np.sqrt(d - 1))[:, None] * 0.9, np.ones((M, 1))])
+        local *= rng.uniform(0.1, 1.0, size=(M, 1))
+        w = -wrench(np.einsum("mij,mj->mi", contact_frame(n), local), p).sum(axis=0)
+    else:
+        w = rng.normal(size=3 if d == 2 else 6)
+    try:
+        f = grasp_optimization(n, p, mus, w)
+    except InfeasibleGraspError:
+        assert not resistible, "a wrench with a known admissible answer was called infeasible"
+        return
+    n_hat = n / np.linalg.norm(n, axis=1, keepdims=True)
+    assert np.all(np.sum(f * n_hat, axis=1) >= -1e-6 * (1 + np.abs(f).max())), "a contact pulls"
+    assert_admissible(f, n, p, mus, w, tol=1e-5)
