@@ -38,6 +38,12 @@ __all__ = [
     "ibvs_step",
     "simulate_ibvs",
     "simulate_pbvs",
+    "in_view",
+    "limit_twist",
+    "estimate_pose",
+    "p3p_solutions",
+    "hamming_distance",
+    "match_descriptors",
 ]
 
 
@@ -141,8 +147,13 @@ def _stacked_L(xy, Z):
 def ibvs_step(s, s_star, Z, Z_star=None, gain: float = 1.0, depth: str = "current") -> np.ndarray:
     """IBVS camera twist ``-gain L^+ (s - s*)`` for stacked normalised features (N, 2).
 
-    ``depth``: "current" (L at the current features and depths), "desired" (at ``s*``, ``Z*``) or
-    "mean" (the average of both matrices).
+    ``depth`` chooses the interaction matrix (Chaumette and Hutchinson 2006, section IV):
+
+    * "current": ``L(s, Z)``, the current features and their current depths ``Z``;
+    * "desired": ``L(s*, Z*)``, the matrix **at the goal** (goal features and goal depths), constant;
+    * "mean": ``(L(s, Z) + L(s*, Z*)) / 2``;
+    * "fixed": ``L(s, Z*)``, the current features with the fixed depths passed as ``Z_star`` (the
+      goal's depths, or one guessed constant such as the textbook chapter's 0.5 m).
     """
     s, s_star = as_float_array(s, "s").reshape(-1, 2), as_float_array(s_star, "s_star").reshape(-1, 2)
     e = (s - s_star).ravel()
@@ -152,31 +163,51 @@ def ibvs_step(s, s_star, Z, Z_star=None, gain: float = 1.0, depth: str = "curren
         L = _stacked_L(s_star, Z_star)
     elif depth == "mean":
         L = 0.5 * (_stacked_L(s, Z) + _stacked_L(s_star, Z_star))
+    elif depth == "fixed":
+        L = _stacked_L(s, np.broadcast_to(as_float_array(Z_star, "Z_star"), (len(s),)))
     else:
-        raise ValueError(f"depth must be 'current', 'desired' or 'mean', got {depth!r}")
+        raise ValueError(f"depth must be 'current', 'desired', 'mean' or 'fixed', got {depth!r}")
     return -gain * np.linalg.pinv(L) @ e
 
 
-def simulate_ibvs(P_W, X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: float = 1.0, depth: str = "current"):
+def _measured(P_C, K_true, K_assumed):
+    """Normalised features as a camera with intrinsics ``K_true`` measures them and a controller
+    that believes ``K_assumed`` converts them (both None: exact normalised coordinates)."""
+    if K_true is None and K_assumed is None:
+        return project(P_C)
+    K_true = K_assumed if K_true is None else K_true
+    K_assumed = K_true if K_assumed is None else K_assumed
+    return to_normalised(project(P_C, K_true), K_assumed)
+
+
+def simulate_ibvs(P_W, X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: float = 1.0, depth: str = "current",
+                  Z_fixed=None, K_true=None, K_assumed=None):
     """Simulate IBVS on world points ``P_W`` (N, 3) from ``X_WC0`` toward the view from ``X_WC_star``.
 
-    Returns a dict: ``t``, ``error`` (steps, 2N), ``X_WC`` (steps, 4, 4), ``twist`` (steps, 6), and
-    ``failed`` (a point went behind the camera or the camera ran away).
+    ``depth`` as in :func:`ibvs_step`; with "fixed", ``Z_fixed`` (scalar or (N,)) replaces the
+    goal depths. ``K_true``/``K_assumed``: the camera's real intrinsics and the ones the controller
+    uses to normalise pixels (a calibration error); the goal features are measured the same way
+    (a taught goal image). Returns a dict: ``t``, ``error`` (steps, 2N), ``features`` (steps, N, 2,
+    normalised with the true intrinsics when given, else exact), ``X_WC`` (steps, 4, 4), ``twist``
+    (steps, 6), and ``failed`` (a point went behind the camera or the camera ran away).
     """
     P_W = as_float_array(P_W, "P_W").reshape(-1, 3)
     P_star = _camera_points(X_WC_star, P_W)
-    s_star, Z_star = project(P_star), P_star[:, 2]
+    s_star, Z_star = _measured(P_star, K_true, K_assumed), P_star[:, 2]
+    if depth == "fixed" and Z_fixed is not None:
+        Z_star = np.broadcast_to(as_float_array(Z_fixed, "Z_fixed"), Z_star.shape)
     X = np.array(X_WC0, float)
-    rec = {"t": [], "error": [], "X_WC": [], "twist": []}
+    rec = {"t": [], "error": [], "features": [], "X_WC": [], "twist": []}
     failed = False
     for k in range(int(round(T / dt))):
         P_C = _camera_points(X, P_W)
         if np.any(P_C[:, 2] <= 1e-3) or np.abs(X[:3, 3]).max() > 1e3:
             failed = True
             break
-        s = project(P_C)
+        s = _measured(P_C, K_true, K_assumed)
         twist = ibvs_step(s, s_star, P_C[:, 2], Z_star, gain, depth)
-        for key, val in zip(rec, (k * dt, (s - s_star).ravel(), X.copy(), twist)):
+        true_s = project(P_C) if K_true is None else to_normalised(project(P_C, K_true), K_true)
+        for key, val in zip(rec, (k * dt, (s - s_star).ravel(), true_s, X.copy(), twist)):
             rec[key].append(val)
         X = X @ twist_exp(twist, dt)
     out = {k: np.array(v) for k, v in rec.items()}
@@ -184,22 +215,35 @@ def simulate_ibvs(P_W, X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain:
     return out
 
 
-def simulate_pbvs(X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: float = 1.0, P_W=None):
+def simulate_pbvs(X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: float = 1.0, P_W=None,
+                  K_true=None, K_assumed=None):
     """PBVS: ``v = -gain R^T t``-style control on the pose error ``X_C*C = X_WC*^-1 X_WC``.
 
     With ``(t, theta u)`` the translation and rotation vector of the error, the twist in the
     current camera frame is ``v = -gain R^T t, omega = -gain theta u`` (the camera moves along a
-    straight line in space and rotates about a fixed axis). Feature errors are recorded when
-    ``P_W`` is given.
+    straight line in space and rotates about a fixed axis). Feature errors and features (steps,
+    N, 2, exact normalised coordinates) are recorded when ``P_W`` is given.
+
+    The pose is the true one unless ``K_true`` and ``K_assumed`` are given: then the controller
+    sees pixels of ``P_W`` taken with ``K_true`` and estimates its pose with :func:`estimate_pose`
+    under ``K_assumed`` (a calibration error), and servoes that estimate to ``X_WC_star``.
     """
     X = np.array(X_WC0, float)
     X_star_inv = np.linalg.inv(X_WC_star)
-    rec = {"t": [], "X_WC": [], "twist": [], "error": []}
+    rec = {"t": [], "X_WC": [], "twist": [], "error": [], "features": []}
     if P_W is not None:
         P_W = as_float_array(P_W, "P_W").reshape(-1, 3)
         s_star = project(_camera_points(X_WC_star, P_W))
+    estimating = K_true is not None or K_assumed is not None
+    if estimating and (P_W is None or K_true is None or K_assumed is None):
+        raise ValueError("pose estimation needs P_W, K_true and K_assumed")
+    X_est = X.copy()
     for k in range(int(round(T / dt))):
-        E = X_star_inv @ X  # current camera in the desired camera frame
+        if estimating:
+            X_est = estimate_pose(project(_camera_points(X, P_W), K_true), P_W, K_assumed, X_est)
+        else:
+            X_est = X
+        E = X_star_inv @ X_est  # (estimated) current camera in the desired camera frame
         R, t = E[:3, :3], E[:3, 3]
         theta_u = Rotation.from_matrix(R).as_rotvec()
         twist = np.concatenate([-gain * R.T @ t, -gain * theta_u])
@@ -207,6 +251,147 @@ def simulate_pbvs(X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: floa
         rec["X_WC"].append(X.copy())
         rec["twist"].append(twist)
         if P_W is not None:
-            rec["error"].append((project(_camera_points(X, P_W)) - s_star).ravel())
+            s = project(_camera_points(X, P_W))
+            rec["features"].append(s)
+            rec["error"].append((s - s_star).ravel())
         X = X @ twist_exp(twist, dt)
     return {k: np.array(v) for k, v in rec.items()}
+
+# ----------------------------------------------------------------------------- view, calibration, P3P
+def in_view(uv, width: float, height: float) -> np.ndarray:
+    """True for pixels (..., 2) inside the image ``0 <= u < width, 0 <= v < height``."""
+    uv = np.asarray(uv, float)
+    return (uv[..., 0] >= 0) & (uv[..., 0] < width) & (uv[..., 1] >= 0) & (uv[..., 1] < height)
+
+
+def limit_twist(twist, v_max: float, w_max: float) -> np.ndarray:
+    """Scale a camera twist ``(v, omega)`` so that ``|v| <= v_max`` (m/s) and ``|omega| <= w_max`` (rad/s).
+
+    One common factor keeps the direction of the motion. The textbook chapter caps the norm of
+    the whole 6-vector instead, which adds metres per second to radians per second: the result
+    depends on the units chosen (lesson 10 shows it).
+    """
+    twist = as_float_array(twist, "twist")
+    if twist.shape != (6,):
+        raise ValueError(f"twist must have shape (6,), got {twist.shape}")
+    if not (v_max > 0 and w_max > 0):
+        raise ValueError(f"v_max and w_max must be positive, got {v_max!r} and {w_max!r}")
+    scale = min(1.0, v_max / max(np.linalg.norm(twist[:3]), 1e-300), w_max / max(np.linalg.norm(twist[3:]), 1e-300))
+    return twist * scale
+
+
+def _pose_from_params(p):
+    return np.linalg.inv(pose(p[:3], p[3:]))  # p parametrises X_CW; returns X_WC
+
+
+def estimate_pose(uv, P_W, K, X_WC_guess) -> np.ndarray:
+    """Camera pose ``X_WC`` from pixels ``uv`` (N, 2) of known points ``P_W`` (N, 3), intrinsics ``K``.
+
+    Least squares on the reprojection error (Gauss-Newton / trust region via scipy), started
+    from ``X_WC_guess``. With wrong intrinsics the estimate is wrong: PBVS then servoes to a wrong
+    pose (lesson 10).
+    """
+    from scipy.optimize import least_squares
+
+    uv, P_W, K = as_float_array(uv, "uv").reshape(-1, 2), as_float_array(P_W, "P_W").reshape(-1, 3), as_float_array(K, "K")
+    X_CW = np.linalg.inv(np.asarray(X_WC_guess, float))
+    p0 = np.r_[Rotation.from_matrix(X_CW[:3, :3]).as_rotvec(), X_CW[:3, 3]]
+
+    def residual(p):
+        P_C = P_W @ Rotation.from_rotvec(p[:3]).as_matrix().T + p[3:]
+        return (P_C[:, :2] / P_C[:, 2:3] @ K[:2, :2].T + K[:2, 2] - uv).ravel()
+
+    return _pose_from_params(least_squares(residual, p0, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12).x)
+
+
+def _rigid_transform(A, B):
+    """R, t minimising ||R A_i + t - B_i|| (Kabsch), A, B (N, 3)."""
+    ca, cb = A.mean(axis=0), B.mean(axis=0)
+    U, _, Vt = np.linalg.svd((A - ca).T @ (B - cb))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
+    R = Vt.T @ D @ U.T
+    return R, cb - R @ ca
+
+
+def p3p_solutions(bearings, P_W, grid: int = 20001) -> list:
+    """All camera poses ``X_WC`` that see three world points ``P_W`` (3, 3) along ``bearings`` (3, 3).
+
+    The distances ``d_i`` along the unit bearings satisfy the three laws of cosines
+    ``d_i^2 + d_j^2 - 2 d_i d_j cos(theta_ij) = |P_i - P_j|^2`` (Grunert 1841; Haralick et al., IJCV
+    1994, review the solutions). Solving the first two for ``d_2, d_3`` given ``d_1`` (two signs
+    each) leaves one equation in ``d_1``; its roots are bracketed on a grid of ``grid`` points and
+    refined by Brent's method. Three points give **up to four** poses (Fischler and Bolles 1981);
+    each reprojects the three points exactly, so a fourth point is needed to choose. Returns a
+    list of 4x4 poses (roots that touch the axis without crossing it can be missed).
+    """
+    from scipy.optimize import brentq
+
+    b = as_float_array(bearings, "bearings").reshape(3, 3)
+    b = b / np.linalg.norm(b, axis=1, keepdims=True)
+    P = as_float_array(P_W, "P_W").reshape(3, 3)
+    a12, a13, a23 = (np.linalg.norm(P[i] - P[j]) for i, j in ((0, 1), (0, 2), (1, 2)))
+    c12, c13, c23 = b[0] @ b[1], b[0] @ b[2], b[1] @ b[2]
+    s12, s13 = np.sqrt(max(1 - c12**2, 1e-300)), np.sqrt(max(1 - c13**2, 1e-300))
+    d_max = min(a12 / s12, a13 / s13)
+
+    def depths(d1, e2, e3):
+        d2 = d1 * c12 + e2 * np.sqrt(np.maximum(a12**2 - (d1 * s12) ** 2, 0.0))
+        d3 = d1 * c13 + e3 * np.sqrt(np.maximum(a13**2 - (d1 * s13) ** 2, 0.0))
+        return d2, d3, d2**2 + d3**2 - 2 * d2 * d3 * c23 - a23**2
+
+    d1 = np.linspace(d_max * 1e-9, d_max * (1 - 1e-12), int(grid))
+    found = []
+    for e2 in (1.0, -1.0):
+        for e3 in (1.0, -1.0):
+            f = depths(d1, e2, e3)[2]
+            for k in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
+                r = brentq(lambda d: depths(d, e2, e3)[2], d1[k], d1[k + 1], xtol=1e-15, rtol=1e-15)
+                d2, d3, _ = depths(r, e2, e3)
+                if d2 > 0 and d3 > 0:
+                    found.append(np.array([r, d2, d3]))
+    poses = []
+    for d in found:
+        R, t = _rigid_transform(P, d[:, None] * b)  # camera-frame points = R P_W + t
+        X_CW = np.eye(4)
+        X_CW[:3, :3], X_CW[:3, 3] = R, t
+        X = np.linalg.inv(X_CW)
+        if not any(np.allclose(X, Y, atol=1e-9) for Y in poses):
+            poses.append(X)
+    return poses
+
+
+# ----------------------------------------------------------------------------- descriptor matching
+def hamming_distance(a, b) -> np.ndarray:
+    """Bits that differ between packed binary descriptors ``a`` (N, B) and ``b`` (M, B) uint8: (N, M).
+
+    ORB (and BRIEF, BRISK) descriptors are bit strings packed in bytes; the distance between two
+    of them is the Hamming distance (OpenCV's ``NORM_HAMMING``). The textbook chapter matches ORB
+    descriptors with ``cv2.BFMatcher()``, whose default is ``NORM_L2``: the Euclidean distance
+    between the *byte values*, under which ``0b10000000`` is farther from ``0`` (128) than
+    ``0b01111111`` (127) though it differs in 1 bit, not 7. Lesson 10 measures what that does.
+    """
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype != np.uint8 or b.dtype != np.uint8:
+        raise TypeError(f"descriptors must be packed uint8 arrays, got {a.dtype} and {b.dtype}")
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    if a.shape[1] != b.shape[1]:
+        raise ValueError(f"descriptors must have the same number of bytes, got {a.shape[1]} and {b.shape[1]}")
+    return np.unpackbits(a[:, None, :] ^ b[None, :, :], axis=-1).sum(axis=-1)
+
+
+def match_descriptors(query, train, norm: str = "hamming", ratio: float = 0.75) -> np.ndarray:
+    """Nearest ``train`` row for each ``query`` row, or -1 where Lowe's ratio test rejects it.
+
+    ``norm``: "hamming" (bits) or "l2" (Euclidean distance between the byte values, OpenCV's
+    ``NORM_L2`` on uint8 descriptors). Returns (N,) indices.
+    """
+    if norm == "hamming":
+        D = hamming_distance(query, train).astype(float)
+    elif norm == "l2":
+        q, t = np.atleast_2d(query).astype(float), np.atleast_2d(train).astype(float)
+        D = np.sqrt(np.maximum((q**2).sum(1)[:, None] + (t**2).sum(1)[None, :] - 2 * q @ t.T, 0.0))
+    else:
+        raise ValueError(f"norm must be 'hamming' or 'l2', got {norm!r}")
+    order = np.argsort(D, axis=1, kind="stable")
+    best, second = np.take_along_axis(D, order[:, :2], axis=1).T
+    return np.where(best < ratio * second, order[:, 0], -1)

@@ -101,3 +101,178 @@ def test_pbvs_moves_on_a_straight_line():
     finer = simulate_pbvs(start, X_STAR, T=6.0, dt=0.001)["X_WC"][:, :3, 3]
     resid_fine = np.cross(finer - finer[0], d / np.linalg.norm(d))
     assert np.abs(resid_fine).max() < 0.2 * np.abs(resid).max()  # shrinks with the step
+
+
+# ---------------------------------------------------------------- issue 13: depth choices, PBVS weaknesses, P3P, matching
+from scipy.optimize import least_squares  # noqa: E402
+
+from gradelib.servo import (  # noqa: E402
+    estimate_pose,
+    hamming_distance,
+    in_view,
+    limit_twist,
+    match_descriptors,
+    p3p_solutions,
+    to_normalised,
+)
+
+P4 = np.array([[0.1, 0.1, 0], [-0.1, 0.1, 0], [-0.1, -0.1, 0], [0.1, -0.1, 0]])
+
+
+def _cam(X, P):
+    Xi = np.linalg.inv(X)
+    return P @ Xi[:3, :3].T + Xi[:3, 3]
+
+
+def test_desired_variant_is_the_goal_matrix_and_fixed_uses_current_features():
+    X0 = X_STAR @ pose((0.2, -0.2, 0.6), (0.1, 0.05, -0.3))
+    P_C, P_S = _cam(X0, P4), _cam(X_STAR, P4)
+    s, s_star = project(P_C), project(P_S)
+    e = (s - s_star).ravel()
+    stack = lambda feats, Z: np.vstack([interaction_matrix(x, y, z) for (x, y), z in zip(feats, Z)])  # noqa: E731
+    np.testing.assert_allclose(ibvs_step(s, s_star, P_C[:, 2], P_S[:, 2], depth="desired"), -np.linalg.pinv(stack(s_star, P_S[:, 2])) @ e)
+    np.testing.assert_allclose(ibvs_step(s, s_star, P_C[:, 2], P_S[:, 2], depth="fixed"), -np.linalg.pinv(stack(s, P_S[:, 2])) @ e)
+    assert not np.allclose(ibvs_step(s, s_star, P_C[:, 2], P_S[:, 2], depth="desired"), ibvs_step(s, s_star, P_C[:, 2], P_S[:, 2], depth="fixed"))
+    with pytest.raises(ValueError, match="'fixed'"):
+        ibvs_step(s, s_star, P_C[:, 2], P_S[:, 2], depth="goal")
+
+
+def _image_path_deviation(features):
+    a, b = features[0], features[-1]
+    d = (b - a) / np.linalg.norm(b - a, axis=1, keepdims=True)
+    rel = features - a
+    return float(np.abs(rel[..., 0] * d[:, 1] - rel[..., 1] * d[:, 0]).max())
+
+
+def test_depth_choices_as_lesson_10_reads_them():
+    X1 = X_STAR @ pose((0.2, -0.2, 0.6), (0.1, 0.05, -0.3))
+    runs = {name: simulate_ibvs(P4, X1, X_STAR, T=8.0, dt=0.01, depth=depth, Z_fixed=Zf)
+            for name, depth, Zf in [("current", "current", None), ("goal", "desired", None), ("fixed", "fixed", None), ("half", "fixed", 0.5)]}
+    e = {k: np.linalg.norm(r["error"], axis=1) for k, r in runs.items()}
+    assert e["current"][100] / e["current"][0] == pytest.approx(np.exp(-1.0), rel=0.02)  # e(1 s) = e(0) exp(-lambda t)
+    assert _image_path_deviation(runs["current"]["features"]) < 1e-3  # straight image paths
+    assert _image_path_deviation(runs["goal"]["features"]) > 0.03  # L(s*, Z*): curved ones
+    assert e["goal"][100] / e["goal"][0] > 0.42  # and a slower start
+    for k in ("current", "goal", "fixed"):
+        assert e[k][-1] < 1e-3 * 1.0 and not runs[k]["failed"]
+    assert e["half"][-1] > 0.01 * e["half"][0]  # the chapter's 0.5 m for a target at 1-1.3 m: not at 1% after 8 s
+
+
+def test_pbvs_features_leave_the_image_ibvs_stays_inside():
+    K = intrinsics(525, 320, 240)  # the textbook chapter's 640 x 480 camera
+    X_goal = pose((np.pi, 0, 0), (0, 0, 0.225))  # close to the square: corners 330 px from the centre
+    X0 = X_goal @ pose((0, 0, np.pi / 2), (0, 0, 0))  # a quarter turn about the optical axis
+    pb = simulate_pbvs(X0, X_goal, T=8.0, dt=0.01, P_W=P4)
+    ib = simulate_ibvs(P4, X0, X_goal, T=8.0, dt=0.01)
+    uv_pb, uv_ib = pb["features"] @ K[:2, :2].T + K[:2, 2], ib["features"] @ K[:2, :2].T + K[:2, 2]
+    assert in_view(uv_pb[0], 640, 480).all() and in_view(uv_pb[-1], 640, 480).all()
+    # PBVS turns the corners on circles of radius 330 px about the centre: out of a 480-pixel-high image
+    np.testing.assert_allclose(np.linalg.norm(uv_pb - K[:2, 2], axis=-1), 0.1 * np.sqrt(2) * 525 / 0.225, rtol=1e-6)
+    assert (~in_view(uv_pb, 640, 480)).any(axis=1).mean() > 0.4
+    assert uv_pb[..., 1].min() < -80
+    assert in_view(uv_ib, 640, 480).all() and np.linalg.norm(ib["error"][-1]) < 1e-3
+
+
+def test_pbvs_needs_a_calibrated_pose_ibvs_does_not():
+    K = intrinsics(525, 320, 240)
+    K_wrong = intrinsics(525 * 1.1, 320, 240)  # focal length 10% too long
+    X1 = X_STAR @ pose((0.2, -0.2, 0.6), (0.1, 0.05, -0.3))
+    uv = project(_cam(X1, P4), K)
+    np.testing.assert_allclose(estimate_pose(uv, P4, K, X_STAR), X1, atol=1e-9)  # right intrinsics: exact pose
+    pb = simulate_pbvs(X1, X_STAR, T=8.0, dt=0.04, P_W=P4, K_true=K, K_assumed=K_wrong)
+    ib = simulate_ibvs(P4, X1, X_STAR, T=8.0, dt=0.04, K_true=K, K_assumed=K_wrong)
+    # closed form: a fronto-parallel target seen with f' = 1.1 f looks 1.1 times farther, so PBVS stops at Z* / 1.1
+    final = pb["X_WC"][-1]
+    assert np.linalg.norm(final[:3, 3] - X_STAR[:3, 3]) == pytest.approx(1.0 - 1.0 / 1.1, rel=1e-3)
+    np.testing.assert_allclose(estimate_pose(project(_cam(final, P4), K), P4, K_wrong, final), X_STAR, atol=1e-3)  # e^-8 from converged
+    assert np.linalg.norm(ib["X_WC"][-1][:3, 3] - X_STAR[:3, 3]) < 1e-3  # the taught image is reached
+
+
+def _equilateral(side=0.2):
+    R = side / np.sqrt(3)
+    return np.array([[R * np.cos(a), R * np.sin(a), 0] for a in (0, 2 * np.pi / 3, 4 * np.pi / 3)])
+
+
+def test_p3p_four_solutions_on_the_symmetric_triangle():
+    P = _equilateral()
+    X_true = pose((np.pi, 0, 0), (0, 0, 0.3))
+    bearings = _cam(X_true, P)
+    sols = p3p_solutions(bearings, P)
+    assert len(sols) == 4 and any(np.allclose(X, X_true, atol=1e-9) for X in sols)
+    for X in sols:
+        np.testing.assert_allclose(project(_cam(X, P)), project(bearings), atol=1e-12)  # all see the same image
+    # second method: multi-start least squares on the laws of cosines finds the same distance triples
+    b = bearings / np.linalg.norm(bearings, axis=1, keepdims=True)
+    a = [np.linalg.norm(P[i] - P[j]) for i, j in ((0, 1), (0, 2), (1, 2))]
+
+    def laws(d):
+        return [np.linalg.norm(d[i] * b[i] - d[j] * b[j]) - a[k] for k, (i, j) in enumerate(((0, 1), (0, 2), (1, 2)))]
+
+    rng = np.random.default_rng(0)
+    found = []
+    for _ in range(300):
+        r = least_squares(laws, rng.uniform(0.05, 0.6, 3), bounds=(1e-6, np.inf), xtol=1e-15, ftol=1e-15)
+        if np.abs(r.fun).max() < 1e-10 and not any(np.allclose(r.x, f, atol=1e-6) for f in found):
+            found.append(r.x)
+    by_p3p = sorted(tuple(np.round(np.linalg.norm(_cam(X, P), axis=1), 6)) for X in sols)
+    assert sorted(tuple(np.round(f, 6)) for f in found) == by_p3p
+    # a fourth point tells them apart
+    P_extra = np.array([[0.05, 0.08, 0.0]])
+    errors = [np.abs(project(_cam(X, P_extra)) - project(_cam(X_true, P_extra))).max() for X in sols]
+    assert sorted(errors)[0] < 1e-12 and sorted(errors)[1] > 0.01
+
+
+def test_p3p_finds_the_true_pose_on_random_views():
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        P = np.c_[rng.uniform(-0.2, 0.2, (3, 2)), np.zeros(3)]
+        X = pose(rng.normal(scale=0.3, size=3) + [np.pi, 0, 0], np.r_[rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 1.0)])
+        Pc = _cam(X, P)
+        if np.any(Pc[:, 2] <= 0.05):
+            continue
+        sols = p3p_solutions(Pc, P)
+        assert 1 <= len(sols) <= 4 and any(np.allclose(S, X, atol=1e-7) for S in sols)
+
+
+def test_limit_twist_caps_each_part_in_its_own_units():
+    tw = np.array([0.02, 0.0, 0.0, 0.0, 0.0, 0.3])
+    np.testing.assert_allclose(limit_twist(tw, 0.05, 0.5), tw)  # inside both limits: unchanged
+    capped = limit_twist(np.array([0.2, 0.0, 0.0, 0.0, 0.0, 0.3]), 0.05, 0.5)
+    assert np.linalg.norm(capped[:3]) == pytest.approx(0.05) and np.linalg.norm(capped[3:]) == pytest.approx(0.075)
+    in_mm = limit_twist(np.r_[tw[:3] * 1000, tw[3:]], 50.0, 0.5)  # the same motion in mm/s: the same result
+    np.testing.assert_allclose(np.r_[in_mm[:3] / 1000, in_mm[3:]], limit_twist(tw, 0.05, 0.5))
+    chapter = lambda t, cap: t * cap / np.linalg.norm(t) if np.linalg.norm(t) > cap else t  # noqa: E731
+    m, mm = chapter(tw, 0.05), chapter(np.r_[tw[:3] * 1000, tw[3:]], 0.05)
+    assert not np.allclose(m[3:], mm[3:])  # the chapter's cap of the 6-vector norm depends on the units
+    with pytest.raises(ValueError, match="shape"):
+        limit_twist(np.zeros(3), 1.0, 1.0)
+
+
+def test_hamming_distance_and_why_l2_on_bytes_misranks():
+    rng = np.random.default_rng(0)
+    a, b = rng.integers(0, 256, (5, 32), dtype=np.uint8), rng.integers(0, 256, (7, 32), dtype=np.uint8)
+    by_hand = np.array([[sum(bin(int(x) ^ int(y)).count("1") for x, y in zip(r, s)) for s in b] for r in a])
+    np.testing.assert_array_equal(hamming_distance(a, b), by_hand)
+    one, seven, zero = np.array([[0b10000000]], np.uint8), np.array([[0b01111111]], np.uint8), np.zeros((1, 1), np.uint8)
+    assert hamming_distance(one, zero)[0, 0] == 1 and hamming_distance(seven, zero)[0, 0] == 7
+    assert np.linalg.norm(one.astype(float)) > np.linalg.norm(seven.astype(float))  # L2 on bytes: 128 > 127
+    train = rng.integers(0, 256, (500, 32), dtype=np.uint8)
+    bits = np.unpackbits(train[:200], axis=1)
+    for i in range(200):
+        bits[i, rng.choice(256, 60, replace=False)] ^= 1
+    query = np.packbits(bits, axis=1)
+    truth = np.arange(200)
+    ham, l2 = match_descriptors(query, train, "hamming"), match_descriptors(query, train, "l2")
+    assert (ham == truth).all()
+    assert (l2 >= 0).mean() < 0.2 and (match_descriptors(query, train, "l2", ratio=1.01) == truth).mean() < 0.7
+    with pytest.raises(TypeError, match="uint8"):
+        hamming_distance(a.astype(int), b)
+    with pytest.raises(ValueError, match="norm must be"):
+        match_descriptors(a, b, "l1")
+
+
+def test_pose_estimation_needs_its_inputs():
+    with pytest.raises(ValueError, match="pose estimation needs"):
+        simulate_pbvs(X_STAR, X_STAR, T=0.1, K_true=intrinsics(500, 0, 0))
+    np.testing.assert_allclose(to_normalised(project(_cam(X_STAR, P4), intrinsics(500, 10, 20)), intrinsics(500, 10, 20)),
+                               project(_cam(X_STAR, P4)), atol=1e-12)
