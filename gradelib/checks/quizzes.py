@@ -36,7 +36,7 @@ QUIZZES = {
              "min max_i ||f_i|| equals min s subject to ||f_i|| <= s: a linear objective and M more second-order cones."),
     "04.2": ("The precomputed unit-wrench combination f(w) = sum (w_j)+ f_j^+ + (w_j)- f_j^- is...",
              {"a": "optimal", "b": "admissible (balances w inside the cones) but generally suboptimal", "c": "generally infeasible"},
-             "A non-negative combination of admissible solutions is admissible (linear equilibrium, convex cones), but the largest force of a sum is usually above the optimum."),
+             "A non-negative combination of admissible solutions is admissible (linear equilibrium, convex cones, pushing normals). It is exact on the axes (w a multiple of one unit wrench), never below the optimum, and off the axes its largest force grows like a weighted l1 norm of w, above the optimum (lesson 04, section 7)."),
     "05.1": ("A clip at 10 degrees has acceleration label 0. What do we learn about that object's mu?",
              {"a": "mu = 0", "b": "mu >= tan(10 deg), only a lower bound", "c": "mu = tan(10 deg) exactly"},
              "Static friction holds the object whenever mu >= tan(theta): a zero label bounds mu from below and says nothing more."),
