@@ -7,8 +7,8 @@ Nothing here reads outside that folder, and nothing downloads.
 
 The lab data (Berkeley EECS 206B grasping lab, redistributed for teaching with attribution):
 
-* ``data/lab/<name>.ply``: the triangle meshes of the lab's ``pawn`` and ``nozzle`` (metres, mesh
-  frame), binary PLY with float32 vertices (read with :func:`gradelib.planning.lab_mesh`);
+* ``data/lab/<name>.ply``: the triangle meshes of the lab's ``pawn`` (a scan with holes) and ``nozzle``
+  (closed), metres, mesh frame, binary PLY with float32 vertices (read with :func:`gradelib.planning.lab_mesh`);
 * ``data/lab/<name>_grasps.npz``: five two-finger grasps per object, each executed five times on a
   real Baxter robot (:func:`lab_grasps`).
 
