@@ -41,15 +41,22 @@ compiles both and compares them with an empty model). What each tuned value does
 0.5 kg bar held at its centre (``benchmarks/sim.py``, ablation table; slip = how far the bar moves
 in the grip during the 2.2 s of lift and hold):
 
+* With all tuned settings the threshold (:func:`friction_threshold`, bisection to 0.0005) is 0.2505,
+  strictly between ``m g / 2F`` = 0.2453 at rest and ``m (g + a) / 2F`` = 0.2538 at the lift's peak
+  acceleration: in that band the bar slips in the grip during the lift, and a trial tolerates
+  2 cm of slip. With ``slip_limit=0.001`` the threshold is 0.2538, the lifting value (lesson 11,
+  ``tests/test_sim.py``).
 * With MuJoCo's defaults the bar is held at the right friction (0.27 against 0.254 by hand) but
   **creeps** 8-12 mm in the grip, and at friction 1.5-2 it is even dropped: success is not
   monotone in friction. With all tuned settings it moves less than 0.01 mm.
 * ``cone="elliptic"``: the Coulomb cone itself rather than a 4-edge pyramid; alone it cuts the
   creep to 6 mm.
 * ``impratio=10``: friction constraints ten times stiffer than normal ones (MuJoCo's documentation
-  recommends it with elliptic cones); alone it cuts the creep to about 1 mm.
+  recommends it with elliptic cones); alone it cuts the creep to about 1 mm at friction 0.5-1
+  (5 mm at 3).
 * ``noslip_iterations=10``: a post-pass that removes the residual tangential slip of soft
-  contacts; alone it removes the creep away from the threshold, not near it.
+  contacts; alone it removes the creep at friction 1 but leaves 1.5 mm at 0.5 and more than a
+  centimetre at the lowest friction that lifts. No one setting alone does what the three do.
 * ``condim=4``: torsional friction about the contact normal, so a grasp resists a little twisting
   about the jaw axis, as a real soft fingertip does (``condim=3`` resists none). No effect on the
   centred bar.
@@ -743,12 +750,18 @@ def contact_offsets(obj, grasp_poses, **kwargs) -> np.ndarray:
     return np.array(out)
 
 
-def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.005, **kwargs):
-    """Smallest finger friction coefficient that lifts ``obj``, by bisection on ``[0, hi]``.
+def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.0005, **kwargs):
+    """Smallest finger friction coefficient that lifts ``obj``, by bisection on ``[0, hi]`` to ``tol``.
 
-    Returns ``None`` when even ``hi`` fails (the grasp cannot be held by friction, or the settings
-    let it creep). Assumes success is monotone in friction. Keyword arguments go to :func:`run_trial`.
+    Returns the upper end of the final bracket (within ``tol`` above the threshold), or ``None``
+    when even ``hi`` fails (the grasp cannot be held by friction, or the settings let it creep).
+    Assumes success is monotone in friction. The default ``tol`` is finer than the 0.0086 between the
+    bar's static and lifting hand calculations, so a check can tell them apart. Keyword arguments
+    go to :func:`run_trial` (``slip_limit`` sets how much slip still counts as a lift).
     """
+    for name, value in (("hi", hi), ("tol", tol)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {value!r}")
     if not _lifts(obj, grasp_pose, hi, kwargs):
         return None
     lo = 0.0

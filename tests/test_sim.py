@@ -252,6 +252,8 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
         sim.Settings(cone="round")
     with pytest.raises(ValueError, match="approach must not be parallel"):
         sim.approach_frame([0, 0, 0], [0, 0, 0.01])
+    with pytest.raises(ValueError, match="tol must be a positive finite number"):
+        sim.friction_threshold(bar, CENTRE, tol=0.0)
     with pytest.raises(ValueError, match=r"grasp_poses must have shape \(K, 4, 4\)"):
         sim.run_trials(bar, CENTRE)
 
