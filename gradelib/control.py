@@ -19,7 +19,7 @@ Impedance control makes the robot behave like ``M_d xddot + B_d xdot + K_d (x - 
 ``w_n = sqrt((K_d + k_e) / M_d)``, damping ratio ``zeta = (B_d + b_e) / (2 sqrt(M_d (K_d + k_e)))``,
 and the steady contact force ``K_d k_e / (K_d + k_e) (x_d - x_e)``.
 
-The textbook chapter in the sources writes the law with errors ``x_d - x`` but the signs of a
+The textbook chapter writes the law with errors ``x_d - x`` but the signs of a
 law written for ``x - x_d`` (so its stiffness pushes the robot away from ``x_d``), and integrates
 its own velocity inside the controller instead of using the measured one; lesson 09 shows both.
 """
