@@ -10,8 +10,8 @@ Conventions
   in camera coordinates, ``Pdot = -v - omega x P``.
 * Normalised image coordinates ``x = X/Z, y = Y/Z``; pixels ``u = f_x x + c_x, v = f_y y + c_y``
   with the intrinsics ``K = [[f_x, 0, c_x], [0, f_y, c_y], [0, 0, 1]]``.
-* Quaternions, where used, are scipy's **scalar-last** ``(x, y, z, w)``. (The textbook chapter in
-  the sources multiplies quaternions unpacked as ``(w, x, y, z)`` but returns ``(x, y, z, w)``
+* Quaternions, where used, are scipy's **scalar-last** ``(x, y, z, w)``. (The textbook chapter
+  multiplies quaternions unpacked as ``(w, x, y, z)`` but returns ``(x, y, z, w)``
   and inverts them as ``(x, y, z, w)``: lesson 10 shows what that does.)
 
 The point-feature interaction matrix (Chaumette and Hutchinson, IEEE RAM 2006), ``sdot = L (v, omega)``:
