@@ -27,13 +27,16 @@ $(MATHJAX): | $(STAMP)
 	rm -rf $(VENV)/share/mathjax-$(MATHJAX_VERSION) && mv $(VENV)/share/mathjax-tmp/package $(VENV)/share/mathjax-$(MATHJAX_VERSION)
 	rm -rf $(VENV)/share/mathjax-tmp
 
-## Build the course: execute every lesson into build/, render HTML and an index, write figures/.
+## Build the course: execute every lesson into build/notebooks (one kernel per core), render the site into
+## build/html (Sphinx, offline MathJax), write figures/.
 course: $(STAMP) $(MATHJAX)
 	$(PY) -m gradelib.course build
 
-## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs.
+## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs, the site
+## in a browser; test files in parallel on every core (pytest-xdist), slowest first (tests/conftest.py).
 test: $(STAMP) $(MATHJAX)
-	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q
+	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q -n auto --dist loadfile \
+		--durations=15 --junitxml=build/test-report.xml
 
 ## The real-browser test alone (JupyterLab + headless Chromium; installs Debian's chromium as root if missing).
 browser-test: $(STAMP) $(MATHJAX)
