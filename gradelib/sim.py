@@ -77,6 +77,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .datasets import data_dir
 from .metrics import PAD_PATCH_RADIUS, pad_gamma
 from .validation import as_float_array
 
@@ -85,7 +86,8 @@ __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "Tria
            "run_trial", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
            "per_object_aucs", "rank_agreement", "METRICS", "OBJECT_BASELINE"]
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+DATA = data_dir()
+"""The course data folder (:func:`gradelib.datasets.data_dir`: ``data/``, or ``$GRADELIB_DATA``)."""
 PARTS_FILE = DATA / "convex_parts.npz"
 
 
