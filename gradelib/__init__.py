@@ -6,6 +6,7 @@ Each module is one concept and says in its docstring which lesson teaches it.
 module                 concept                                      lesson
 =====================  ===========================================  =========
 ``validation``         argument checks with clear ``ValueError``     all
+``datasets``           where the shipped data lives; lab grasps      06-11
 ``geometry``           cross matrix, wrench, contact frames          01
 ``closure``            cone edges, form/force closure LPs            01-03
 ``planar``             graphical planar method (CoR regions)         02-03
@@ -19,10 +20,10 @@ module                 concept                                      lesson
 ``sim``                MuJoCo grasp-and-lift trials, reality gap     11
 ``plotting``           course style, ``save_figure`` to figures/     all
 ``widgets``            interactive views (ipywidgets)                03-05
-``checks``             exercise checks and quizzes with hints        01-11
+``checks``             exercise checks (one module per lesson)       01-11
 ``release``            student copies (solutions replaced by stubs)  00
 ``grade``              grade a folder of submitted notebooks         00
-``course``             build, execute and render the notebooks       --
+``course``             execute the lessons, build the website        --
 =====================  ===========================================  =========
 
 Conventions (lesson 00): forces act on the object, normals point into it, a wrench is
