@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .datasets import DATA_ENV, data_dir
+
 __all__ = [
     "MATERIALS",
     "RampData",
@@ -52,7 +54,9 @@ MATERIALS = (
 )
 """The 15 Physics 101 materials (object-name prefixes of the ramp scenario)."""
 
-DEFAULT_DATA = Path(__file__).resolve().parents[1] / "data" / "phys101_synthetic.npz"
+DEFAULT_DATA = data_dir() / "phys101_synthetic.npz"
+"""The committed synthetic dataset: in :func:`gradelib.datasets.data_dir` (the repository's ``data/``,
+or the folder named by ``$GRADELIB_DATA`` for an installed gradelib), resolved at import."""
 
 _PATH = re.compile(r"^phys101/scenarios/ramp/(?P<object>[a-z_]+_\d+)/(?P<angle>\d+)_(?P<surface>\d+)/(?P<trial>\d+)/Camera_1\.mp4$")
 
@@ -309,11 +313,24 @@ def save(data: RampData, path) -> None:
                         seed=data.info.get("seed", -1))
 
 
-def load(path=DEFAULT_DATA) -> RampData:
-    """Read a dataset written by :func:`save` (default: the committed synthetic data)."""
-    path = Path(path)
+def load(path=None) -> RampData:
+    """Read a dataset written by :func:`save` (default: the committed synthetic data).
+
+    ``path=None`` reads ``phys101_synthetic.npz`` from :func:`gradelib.datasets.data_dir`, looked up
+    at call time (so ``$GRADELIB_DATA`` set after import is honoured).
+
+    Raises
+    ------
+    FileNotFoundError
+        Naming the file, and how to point an installed gradelib at the data (``GRADELIB_DATA``).
+    """
+    path = data_dir() / DEFAULT_DATA.name if path is None else Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"dataset not found: {path} (make it with: python -m gradelib.phys101)")
+        raise FileNotFoundError(
+            f"dataset not found: {path}. The course ships it in the repository's data/ folder "
+            f"(regenerate it with: python -m gradelib.phys101); an installed gradelib reads the folder "
+            f"named by the environment variable {DATA_ENV} (e.g. export {DATA_ENV}=/path/to/course/data)."
+        )
     z = np.load(path)
     info = {"mu": z["mu"], "g": float(z["g"]), "noise": float(z["noise"]), "seed": int(z["seed"])}
     return RampData(z["images"], z["theta"], z["accel"], z["material"], z["object"], z["trial"], str(z["units"]), info)
@@ -321,8 +338,9 @@ def load(path=DEFAULT_DATA) -> RampData:
 
 def default_datasets():
     """The committed course data: ``(train_val, held_out_30deg)``."""
-    train_val = load(DEFAULT_DATA)
-    held = load(DEFAULT_DATA.with_name("phys101_synthetic_30deg.npz"))
+    folder = data_dir()
+    train_val = load(folder / DEFAULT_DATA.name)
+    held = load(folder / "phys101_synthetic_30deg.npz")
     return train_val, held
 
 

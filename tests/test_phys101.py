@@ -128,3 +128,19 @@ def test_real_labels_reproduce_the_documented_floors():
     assert held_out["angle"] < 5 and held_out["object"] > floors["object"]
     with pytest.raises(ValueError, match="batch_size"):
         phys101.constant_floors(d, d, batch_size=0)
+
+
+def test_default_data_comes_from_the_data_folder_and_missing_data_says_how_to_set_it(tmp_path, monkeypatch):
+    from gradelib import datasets
+
+    assert phys101.DEFAULT_DATA == datasets.data_dir() / "phys101_synthetic.npz"
+    assert phys101.DEFAULT_DATA.is_file()
+    with pytest.raises(FileNotFoundError, match="GRADELIB_DATA") as err:
+        phys101.load(tmp_path / "none.npz")
+    assert "none.npz" in str(err.value)
+    monkeypatch.setenv("GRADELIB_DATA", str(tmp_path))  # looked up at call time
+    with pytest.raises(FileNotFoundError, match=str(tmp_path)):
+        phys101.load()
+    small = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=1, angles=(20,), size=16)
+    phys101.save(small, tmp_path / "phys101_synthetic.npz")
+    assert np.array_equal(phys101.load().accel, small.accel)
