@@ -180,3 +180,109 @@ def test_model_check_accepts_a_separate_softmax_layer():
     mu = L.Dense(1, use_bias=False, name="mu")(p)
     model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
     assert checks.check_model(lambda: model).score == 4
+
+
+# ---------------------------------------------------------------- problem 3 written the starter's way
+# The homework's model.py starter: ``AccelerationLaw(**kwargs)`` (no g_init), ``g`` a (1,) weight
+# starting at 16 (pixels/frame^2), ``mu, th = inputs``; ``build_model()`` with ``Input(name='img')``,
+# ``Input(name='th')``, ``Dense(32, softmax, name='p_class')``, ``Dense(1, name='mu')`` (default
+# bias), ``AccelerationLaw(name='a')((mu, th))`` and ``Model(inputs=[img_input, th], outputs=a)``.
+def _starter_law(formula):
+    keras, tf = physics._keras()
+
+    class AccelerationLaw(tf.keras.layers.Layer):
+        def __init__(self, **kwargs):
+            super().__init__(**kwargs)
+
+        def build(self, input_shape):
+            self.g = self.add_weight(name="g", shape=(1,), initializer=tf.keras.initializers.Constant(16), trainable=True)
+
+        def call(self, inputs):
+            mu, th = inputs
+            return formula(tf, self.g, mu, th)
+
+    return AccelerationLaw
+
+
+STARTER_LAWS = {
+    "tf.maximum": lambda tf, g, mu, th: g * tf.maximum(tf.sin(th) - mu * tf.cos(th), 0.0),
+    "tf.nn.relu": lambda tf, g, mu, th: tf.nn.relu(g * (tf.sin(th) - mu * tf.cos(th))),
+    "clip": lambda tf, g, mu, th: g * tf.clip_by_value(tf.math.sin(th) - mu * tf.math.cos(th), 0.0, 1e9),
+}
+
+
+@pytest.mark.parametrize("name", sorted(STARTER_LAWS))
+def test_starter_style_law_scores_full_marks(name):
+    law = _starter_law(STARTER_LAWS[name])
+    assert law().built is False and "g_init" not in law.__init__.__code__.co_varnames  # the starter's form
+    result = checks.check_acceleration_law(law)
+    assert result.score == result.total == 5, repr(result)
+
+
+def test_starter_style_law_mutants_fail_with_their_hint():
+    unclamped = checks.check_acceleration_law(_starter_law(lambda tf, g, mu, th: g * (tf.sin(th) - mu * tf.cos(th))))
+    assert failed_with(unclamped, "held: theta = 10 deg, mu = 0.3 (a = 0)", "max(0, sin theta - mu cos theta)")
+    assert unclamped.score == unclamped.total - 1
+    constant = checks.check_acceleration_law(_starter_law(lambda tf, g, mu, th: 16.0 * tf.maximum(tf.sin(th) - mu * tf.cos(th), 0.0)))
+    assert failed_with(constant, "g starts at g_init", "not a constant such as 16") and constant.score <= 1
+    degrees = checks.check_acceleration_law(
+        _starter_law(lambda tf, g, mu, th: g * tf.maximum(tf.sin(th * 180 / np.pi) - mu * tf.cos(th * 180 / np.pi), 0.0)))
+    assert failed_with(degrees, "theta = 20 deg, mu = 0.2", "radians")
+    keras, tf = physics._keras()
+
+    class NoWeight(tf.keras.layers.Layer):  # g a plain number: nothing to learn
+        def call(self, inputs):
+            mu, th = inputs
+            return 16.0 * tf.maximum(tf.sin(th) - mu * tf.cos(th), 0.0)
+
+    result = checks.check_acceleration_law(NoWeight)
+    assert result.score == 0 and any("no weight named 'g'" in hint for _, _, hint in result.rows)
+
+
+def test_starter_style_loss_scores_full_marks():
+    _, tf = physics._keras()
+
+    def loss(y, y_hat):  # the starter's signature, tf ops, a tiny constant under the root
+        return tf.sqrt(tf.reduce_sum(tf.square(tf.reshape(y, [-1]) - tf.reshape(y_hat, [-1]))) + 1e-12)
+
+    def loss_norm(y, y_hat):
+        d = tf.reshape(y - y_hat, [-1])
+        return tf.sqrt(tf.tensordot(d, d, 1) + 1e-9)
+
+    for fn in (loss, loss_norm):
+        result = checks.check_loss(fn)
+        assert result.score == result.total == 5, repr(result)
+
+
+def _starter_model(mu_bias=True, law=None):
+    keras, tf = physics._keras()
+    law = law or _starter_law(STARTER_LAWS["tf.maximum"])
+    img_input = tf.keras.Input(shape=(64, 64, 3), name="img")
+    th = tf.keras.Input(shape=(1,), name="th")
+    x = tf.keras.layers.Rescaling(1 / 255)(img_input)
+    x = tf.keras.layers.Conv2D(8, 5, strides=4, activation="relu")(x)
+    x = tf.keras.layers.Flatten()(x)
+    p_class = tf.keras.layers.Dense(32, activation="softmax", name="p_class")(x)
+    mu = tf.keras.layers.Dense(1, name="mu", use_bias=mu_bias)(p_class)
+    a = law(name="a")((mu, th))
+    return tf.keras.Model(inputs=[img_input, th], outputs=a)
+
+
+def test_starter_style_model_scores_full_marks():
+    for bias in (True, False):
+        result = checks.check_model(lambda b=bias: _starter_model(mu_bias=b))
+        assert result.score == result.total == 4, repr(result)
+
+
+def test_starter_style_model_mutant_fails():
+    keras, tf = physics._keras()
+
+    def relu_classes():
+        img_input = tf.keras.Input(shape=(64, 64, 3), name="img")
+        th = tf.keras.Input(shape=(1,), name="th")
+        p_class = tf.keras.layers.Dense(32, activation="relu", name="p_class")(tf.keras.layers.Flatten()(img_input))
+        mu = tf.keras.layers.Dense(1, name="mu")(p_class)
+        return tf.keras.Model(inputs=[img_input, th], outputs=_starter_law(STARTER_LAWS["tf.maximum"])(name="a")((mu, th)))
+
+    result = checks.check_model(relu_classes)
+    assert failed_with(result, "p_class is a softmax over 32", "softmax") and result.score < result.total

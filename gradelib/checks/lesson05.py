@@ -7,6 +7,45 @@ import numpy as np
 
 from .framework import Case, CheckResult, run_check
 
+def _takes_g_init(layer_cls) -> bool:
+    """Whether the layer's constructor names a ``g_init`` argument (the lesson's form)."""
+    import inspect
+
+    try:
+        params = inspect.signature(layer_cls.__init__).parameters
+    except (TypeError, ValueError):
+        return False
+    return "g_init" in params
+
+
+def _g_weight(layer):
+    """The layer's weight ``g``: the one named ``g``, else its only weight (None if neither)."""
+    weights = list(layer.weights)
+    named = [w for w in weights if str(w.name).split("/")[-1].split(":")[0] == "g"]
+    return named[0] if len(named) == 1 else (weights[0] if len(weights) == 1 else None)
+
+
+def _law_layer(layer_cls, g: float, mu, th):
+    """A built instance of ``layer_cls`` whose ``g`` is ``g``.
+
+    With a ``g_init`` argument (the lesson's form) the layer is constructed with ``g_init=g``;
+    without one (the homework's starter, ``AccelerationLaw(**kwargs)`` with ``g`` starting at 16)
+    it is constructed bare, built on ``[mu, th]``, and ``g`` is set through its weight.
+    """
+    from .. import physics
+
+    if _takes_g_init(layer_cls):
+        return layer_cls(g_init=g)
+    layer = layer_cls()
+    physics.evaluate_layer(layer, mu, th)  # builds it
+    w = _g_weight(layer)
+    if w is None:
+        raise ValueError("the layer has no g_init argument and no weight named 'g' to set: "
+                         "create g in build() with self.add_weight(name='g', ...)")
+    w.assign(np.full(tuple(w.shape), g, dtype="float32"))
+    return layer
+
+
 def _law_cases() -> list:
     from .. import physics
 
@@ -16,18 +55,19 @@ def _law_cases() -> list:
 
     def law_value(expected, mu, th, g=9.81):
         def judge(layer_cls):
-            out = physics.evaluate_layer(layer_cls(g_init=g), mu, th)
+            out = physics.evaluate_layer(_law_layer(layer_cls, g, mu, th), mu, th)
             return bool(np.allclose(np.ravel(out), expected, atol=1e-4))
 
         return judge
 
     def g_trainable(layer_cls):
-        layer = layer_cls(g_init=9.81)
+        layer = _law_layer(layer_cls, 9.81, mus, ths)
         physics.evaluate_layer(layer, mus, ths)
         return "g" in physics.trainable_weight_names(layer)
 
-    def g_learned_scale(layer_cls):
-        out = physics.evaluate_layer(layer_cls(g_init=2.0), [[0.1]], [[th20]])
+    def g_learned_scale(layer_cls):  # g_init honoured, or (no g_init) the output scales with the weight g
+        layer = _law_layer(layer_cls, 2.0, [[0.1]], [[th20]])
+        out = physics.evaluate_layer(layer, [[0.1]], [[th20]])
         return bool(np.allclose(np.ravel(out), 2.0 * (np.sin(th20) - 0.1 * np.cos(th20)), atol=1e-5))
 
     th10 = np.deg2rad(10.0)
@@ -43,17 +83,22 @@ def _law_cases() -> list:
              judge=law_value(9.81 * np.maximum(0, np.sin(th20) - mus.ravel() * np.cos(th20)), mus, ths)),
         Case("law/g-weight", "g is a trainable weight", (), "create g in build() with self.add_weight(name='g', trainable=True)",
              judge=g_trainable),
-        Case("law/g-init", "g starts at g_init", (), "initialise g from the g_init argument (the real labels are in pixels/frame^2)",
+        Case("law/g-init", "g starts at g_init", (),
+             "initialise g from the g_init argument (the real labels are in pixels/frame^2); without a g_init argument, "
+             "multiply by the weight self.g itself, not a constant such as 16 or 9.81",
              judge=g_learned_scale),
     ]
 
 
 def check_acceleration_law(layer_class) -> CheckResult:
-    """Check a Keras layer class ``layer_class(g_init=...)`` computing the ramp law (lesson 05).
+    """Check a Keras layer class computing the ramp law (lesson 05).
 
     The layer takes ``[mu, theta]`` and returns ``g max(0, sin theta - mu cos theta)``: the case
     "held" has ``mu > tan theta`` (label 0), so the homework's unclamped formula fails it (and
-    only it); ``keras.ops.relu`` and ``keras.ops.maximum(0, .)`` both pass.
+    only it); ``keras.ops.relu`` and ``keras.ops.maximum(0, .)`` both pass. The layer may take a
+    ``g_init`` argument (the lesson's ``layer_class(g_init=...)``) or none (the homework's starter
+    ``AccelerationLaw(**kwargs)``, ``g`` starting at 16): then ``g`` is set through the layer's
+    weight named ``g`` (or its only weight), of any shape (``()`` or the starter's ``(1,)``).
     """
     cases = _law_cases()
     return run_check("check_acceleration_law", lambda: layer_class, cases)
