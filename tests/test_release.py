@@ -5,9 +5,11 @@ import json
 import nbformat
 import pytest
 from nbclient import NotebookClient
+from test_student_copies import assert_no_written_answer
 
 from gradelib.course import lessons
-from gradelib.release import ReleaseError, release, strip_solutions, student_notebook
+from gradelib.release import (ReleaseError, is_instructor_only, nbgrader_markers, release, solution_regions, strip_answers,
+                              strip_solutions, student_notebook)
 
 
 def test_strip_keeps_indentation_and_surroundings():
@@ -27,10 +29,47 @@ def test_unpaired_markers_name_the_cell(src, match):
     assert "07_demo.ipynb, cell 1" in str(err.value)
 
 
-def test_marker_in_markdown_cell_is_an_error():
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("### BEGIN SOLUTION\nanswer\n### END SOLUTION")])
-    with pytest.raises(ReleaseError, match="demo.ipynb, cell 0: solution marker in a markdown cell"):
+def test_marker_in_raw_cell_is_an_error():
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_raw_cell("### BEGIN SOLUTION\nanswer\n### END SOLUTION")])
+    with pytest.raises(ReleaseError, match="demo.ipynb, cell 0: solution marker in a raw cell"):
         student_notebook(nb, "demo.ipynb")
+
+
+@pytest.mark.parametrize("begin, end", [("### BEGIN SOLUTION", "### END SOLUTION"),
+                                        ("<!-- ### BEGIN SOLUTION -->", "<!-- ### END SOLUTION -->"),
+                                        ("<!--### BEGIN SOLUTION-->", "  <!--   ### END SOLUTION -->")])
+def test_written_answer_in_markdown_becomes_your_answer_here(begin, end):
+    src = f"**Q.** Which subsets?\n\n{begin}\nThe subsets {{1, 2, 3, 4}} and $\\mu = c/h$.\n{end}\n\nNext."
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(src)])
+    out = student_notebook(nb, "demo.ipynb").cells[0].source
+    assert out == "**Q.** Which subsets?\n\nYOUR ANSWER HERE\n\nNext."
+    assert nb.cells[0].source == src  # the instructor copy is not modified
+
+
+@pytest.mark.parametrize("src, match", [
+    ("Q\n<!-- ### BEGIN SOLUTION -->\nA\n", "without '### END SOLUTION'"),
+    ("Q\n<!-- ### END SOLUTION -->\n", "without '### BEGIN SOLUTION'"),
+])
+def test_unpaired_markdown_markers_name_the_cell(src, match):
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("a"), nbformat.v4.new_markdown_cell(src)])
+    with pytest.raises(ReleaseError, match=match) as err:
+        student_notebook(nb, "07_demo.ipynb")
+    assert "07_demo.ipynb, cell 1" in str(err.value)
+
+
+def test_instructor_only_cells_are_dropped():
+    v4 = nbformat.v4
+    nb = v4.new_notebook(cells=[v4.new_code_cell("a = 1"), v4.new_code_cell("print(secret)", metadata={"tags": ["instructor-only"]}),
+                                v4.new_markdown_cell("verdicts", metadata={"tags": ["instructor-only", "x"]}), v4.new_code_cell("b = 2")])
+    assert [c.source for c in student_notebook(nb).cells] == ["a = 1", "b = 2"]
+    assert len(nb.cells) == 4
+
+
+def test_nbgrader_markers_round_trip():
+    src = "Q\n<!-- ### BEGIN SOLUTION -->\nA\n<!-- ### END SOLUTION -->\n"
+    assert nbgrader_markers(src) == "Q\n### BEGIN SOLUTION\nA\n### END SOLUTION\n"
+    assert strip_answers(nbgrader_markers(src)) == strip_answers(src) == "Q\nYOUR ANSWER HERE\n"
+    assert solution_regions(src) == ["A\n"]
 
 
 def test_release_of_every_lesson(tmp_path):
@@ -38,14 +77,15 @@ def test_release_of_every_lesson(tmp_path):
     assert [p.name for p in written] == [p.name for p in lessons()]
     for ref_path, stu_path in zip(lessons(), written):
         ref, stu = json.loads(ref_path.read_text()), json.loads(stu_path.read_text())
-        assert len(ref["cells"]) == len(stu["cells"])
-        for rc, sc in zip(ref["cells"], stu["cells"]):
+        kept = [c for c in ref["cells"] if not is_instructor_only(c)]
+        assert len(kept) == len(stu["cells"])
+        for rc, sc in zip(kept, stu["cells"]):
             rsrc, ssrc = "".join(rc["source"]), "".join(sc["source"])
+            assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
             if sc["cell_type"] == "code":
-                assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
                 assert sc["outputs"] == [] and sc["execution_count"] is None
             if "### BEGIN SOLUTION" in rsrc:
-                assert "raise NotImplementedError()" in ssrc
+                assert ("raise NotImplementedError()" if sc["cell_type"] == "code" else "YOUR ANSWER HERE") in ssrc
             else:
                 assert rsrc.rstrip("\n") == ssrc.rstrip("\n")
 
@@ -57,6 +97,8 @@ def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path, mo
     monkeypatch.setenv("GRADELIB_SMOKE", "1")  # outputs are not compared here: lesson 05 trains 2 epochs
     # (monkeypatch restores the environment: nbval kernels started later must not inherit SMOKE)
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
+    # the same run proves that no written answer leaked (helpers in tests/test_student_copies.py)
+    assert_no_written_answer(nbformat.read(path, as_version=4), nb, path.name)
     check_outputs = []
     for cell in nb.cells:
         if cell.cell_type != "code":
