@@ -50,6 +50,7 @@ __all__ = [
     "grasp_map",
     "socp_canonical_form",
     "solve_socp_canonical",
+    "solve_socp",
     "grasp_optimization",
     "grasp_optimization_cvxpy",
     "precompute_force_closure",
@@ -257,6 +258,81 @@ def solve_socp_canonical(data: SOCPData) -> np.ndarray:
     solution = solver.solve()
     return _check_solution(solution, np.asarray(solution.x))
 
+
+
+def solve_socp(x, As, bs, cs, ds, F, g, h, verbose: bool = False, solver=None) -> np.ndarray:
+    """The homework starter's helper: build and solve ``min h'x s.t. ||A_i x + b_i|| <= c_i'x + d_i, F x = g`` with cvxpy.
+
+    Same arguments, in the same order, as the starter code of the homework's problem 2 (taught
+    in lesson 04): a cvxpy variable and the canonical data of :class:`SOCPData` as lists over
+    the cones. Unlike the starter, which returns ``None`` for an infeasible or unbounded program
+    (so that the caller's ``x[:-1]`` fails with a ``TypeError``), this raises gradelib's typed
+    answer, :class:`InfeasibleGraspError` with cvxpy's status.
+
+    Parameters
+    ----------
+    x : cvxpy.Variable, shape (n,)
+        The optimisation variable (its ``value`` is set by the solve).
+    As : list of array_like, shapes (n_i, n)
+        Cone matrices; ``n_i = 0`` (an empty matrix) gives the half-line ``c_i'x + d_i >= 0``.
+    bs : list of array_like, shapes (n_i,), or scalars
+        Cone offsets (a scalar, as the starter's ``b = 0``, is broadcast).
+    cs : list of array_like, shapes (n,)
+    ds : list of float
+    F : array_like, shape (p, n)
+    g : array_like, shape (p,)
+    h : array_like, shape (n,)
+    verbose : bool
+        Print cvxpy's solver output.
+    solver : str, optional
+        A cvxpy solver name (``cp.ECOS``, ``cp.CLARABEL``, ...); cvxpy's default when None.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The optimal ``x`` (also left in ``x.value``).
+
+    Raises
+    ------
+    InfeasibleGraspError
+        When cvxpy reports the program infeasible, unbounded or unsolved (``status`` attribute).
+
+    Examples
+    --------
+    Minimise ``s`` subject to ``||(f1, f2)|| <= s`` and ``f1 + f2 = 2``: ``f = (1, 1)``, ``s = sqrt(2)``.
+
+    >>> import cvxpy as cp
+    >>> x = cp.Variable(3)
+    >>> A, c = np.array([[1.0, 0, 0], [0, 1.0, 0]]), np.array([0, 0, 1.0])
+    >>> np.round(solve_socp(x, [A], [0], [c], [0], np.array([[1.0, 1.0, 0]]), np.array([2.0]), c), 4)
+    array([1.    , 1.    , 1.4142])
+
+    With ``f1 >= 0`` (an empty ``A``) and ``f1 = -1`` there is no solution: a typed answer, not ``None``.
+
+    >>> solve_socp(x, [np.zeros((0, 3))], [0], [np.array([1.0, 0, 0])], [0], np.array([[1.0, 0, 0]]), np.array([-1.0]), c)
+    Traceback (most recent call last):
+    ...
+    gradelib.socp.InfeasibleGraspError: the SOCP has no solution (solver status: infeasible)
+    """
+    import cvxpy as cp
+
+    h = np.asarray(h, dtype=float).ravel()
+    n = h.size
+    constraints = []
+    for A, b, c, d in zip(As, bs, cs, ds):
+        A = np.asarray(A, dtype=float).reshape(-1, n)
+        t = np.asarray(c, dtype=float).ravel() @ x + float(np.asarray(d, dtype=float).item())
+        if A.shape[0] == 0:
+            constraints.append(t >= 0)
+        else:
+            b = np.broadcast_to(np.asarray(b, dtype=float).ravel(), (A.shape[0],))
+            constraints.append(cp.SOC(t, A @ x + b))
+    constraints.append(np.asarray(F, dtype=float) @ x == np.asarray(g, dtype=float).ravel())
+    problem = cp.Problem(cp.Minimize(h @ x), constraints)
+    problem.solve(solver=solver, verbose=verbose)
+    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
+        raise InfeasibleGraspError("the SOCP has no solution", problem.status)
+    return np.asarray(x.value, dtype=float)
 
 def _fixed_pattern(M: int, d: int):
     """(rows, cols) of every entry the Clarabel matrix of an (M, d) problem may hold.

@@ -79,7 +79,7 @@ def wrench_no_asarray(f, p):
 def test_wrench_mistakes_get_their_hints():
     assert failed_with(checks.check_wrench(wrench_f_cross_p), "planar torque sign", "order of the cross product")
     assert failed_with(checks.check_wrench(wrench_torque_first), "spatial layout", "force first")
-    assert failed_with(checks.check_wrench(wrench_no_asarray), "lists as input", "np.asarray")
+    assert failed_with(checks.check_wrench(wrench_no_asarray), "integer arrays", "f + [tau] adds tau")
 
 
 def edges_unscaled_tangent(f, mu):

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 import hashlib
 import itertools
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -20,7 +22,9 @@ class Case:
     """One reference case of a check.
 
     ``kind`` says how results are compared and sealed: "array", "edges" (rows in any order),
-    "bool", "bools" (one verdict per grasp) or "scalar". Visible cases carry ``expected`` or a
+    "rays" (rows in any order, each up to a positive scale: the cone they span), "grasp_map"
+    (column blocks of one contact each, up to a rotation of the contact's tangent axes about its
+    normal, see :func:`grasp_map_invariant`), "bool", "bools" (one verdict per grasp) or "scalar". Visible cases carry ``expected`` or a
     property ``judge``; hidden cases carry a ``reference`` used only to regenerate the seal.
     """
 
@@ -95,12 +99,95 @@ def _canonical(kind: str, value) -> Any:
         return tuple(bool(v) for v in np.asarray(value, dtype=bool).ravel())
     if kind == "scalar":
         return np.array([float(np.asarray(value, dtype=float).item())])
+    if kind == "grasp_map":
+        return grasp_map_invariant(value)
     arr = np.asarray(value, dtype=float)
+    if kind == "rays":
+        arr = np.atleast_2d(arr)
+        arr = arr / np.linalg.norm(arr, axis=1, keepdims=True)
+        order = np.lexsort(np.round(arr, 9).T[::-1])
+        return arr[order]
     if kind == "edges":
         arr = np.atleast_2d(arr)
         order = np.lexsort(np.round(arr, 9).T[::-1])
         return arr[order]
     return arr
+
+
+def grasp_map_invariant(Phi) -> np.ndarray:
+    """What a grasp map says independently of the tangent axes chosen at each contact.
+
+    ``Phi`` (3 x 2M planar, 6 x 3M spatial) has one column block per contact, ``[T_i; [p_i]x T_i]``
+    with ``T_i`` the contact frame (tangent axes first, the inward normal last). Any right-handed
+    frame with the normal last is as good as :func:`gradelib.geometry.contact_frame`: rotating the
+    tangent axes about the normal by ``R_i`` changes the block to ``Phi_i R_i``. Per block this
+    returns ``det(T_i)``, the normal column and ``B_t B_t'`` (``B_t`` the tangent columns), which are
+    unchanged by such a rotation and determine the block up to it; stacked, shape (M, 1 + r + r^2).
+    """
+    Phi = np.asarray(Phi, dtype=float)
+    if Phi.ndim != 2 or Phi.shape[0] not in (3, 6):
+        raise ValueError(f"a grasp map has 3 (planar) or 6 (spatial) rows, got shape {Phi.shape}")
+    d = 2 if Phi.shape[0] == 3 else 3
+    if Phi.shape[1] % d:
+        raise ValueError(f"a grasp map has {d} columns per contact, got {Phi.shape[1]} columns")
+    rows = []
+    for i in range(Phi.shape[1] // d):
+        block = Phi[:, i * d : (i + 1) * d]
+        tangent = block[:, :-1]
+        rows.append(np.concatenate([[np.linalg.det(block[:d])], block[:, -1], (tangent @ tangent.T).ravel()]))
+    return np.array(rows)
+
+
+def homework_args(args, spec) -> tuple:
+    """Deep copies of ``args`` in the homework's argument types (its starter code's).
+
+    ``spec`` names each argument's role: ``"vectors"`` (an (M, d) array becomes a list of M
+    arrays, as the starter's ``normals``, ``points``, ``forces``), ``"coeffs"`` (a friction
+    number or array becomes a list of M floats, one per contact: the starter indexes
+    ``friction_coeffs[i]``, M from the first ``"vectors"`` argument) or anything else (kept,
+    copied).
+    """
+    M = next((len(a) for a, role in zip(args, spec) if role == "vectors"), None)
+    out = []
+    for a, role in zip(args, spec):
+        if role == "vectors" and np.ndim(a) == 2:
+            out.append([np.array(row, dtype=float) for row in np.asarray(a, float)])
+        elif role == "coeffs" and M is not None:
+            out.append([float(v) for v in np.broadcast_to(np.asarray(a, float), (M,))])
+        else:
+            out.append(copy.deepcopy(a))
+    return tuple(out)
+
+
+def calling(fn: Callable, spec, passthrough=()) -> Callable:
+    """``fn`` called the homework's way: on :func:`homework_args` (copies), else as the lesson does.
+
+    A learner's function gets the homework's argument types first (lists of arrays, one friction
+    coefficient per contact). If it raises on them, it is called again on copies of the lesson's
+    types (stacked arrays, the case's own friction argument), so either style of answer is judged
+    on what it returns; when both raise, the first error is reported. ``NotImplementedError`` (a
+    stub) and the exception types in ``passthrough`` (an answer's typed verdict, e.g.
+    :class:`gradelib.socp.InfeasibleGraspError`) are raised at once. Solver warnings raised while
+    the learner's code runs are silenced (they would reach a graded cell's stderr).
+    """
+    def quiet(*args):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return fn(*args)
+
+    def called(*args):
+        try:
+            return quiet(*homework_args(args, spec))
+        except Exception as first:
+            if _is_stub(first) or isinstance(first, tuple(passthrough)):
+                raise
+            try:
+                return quiet(*copy.deepcopy(args))
+            except Exception:
+                raise first from None
+
+    called.__wrapped__ = fn
+    return called
 
 
 def _seed(case_id: str) -> int:
@@ -163,7 +250,7 @@ def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
     for case in cases:
         label = f"hidden case {next(hidden_count)}" if case.hidden else case.label
         try:
-            value = fn(*[np.copy(a) if isinstance(a, np.ndarray) else a for a in case.args])
+            value = fn(*copy.deepcopy(case.args))  # copies: a learner's function may modify its inputs
         except Exception as exc:  # the learner's code may raise anything; report it, keep going
             if _is_stub(exc):
                 result.rows.append((label, NOT_ATTEMPTED, ""))

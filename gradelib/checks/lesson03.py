@@ -7,7 +7,8 @@ import numpy as np
 
 from .. import closure
 from .grasps import square_grasp
-from .framework import Case, CheckResult, _recorded, run_check
+from .framework import Case, CheckResult, _recorded, calling, run_check
+from .lesson02 import LINPROG_HINT
 
 def _force_cases() -> list:
     rng = np.random.default_rng(103)
@@ -21,13 +22,14 @@ def _force_cases() -> list:
              "use the cone edges of every contact as the columns of F, then the form-closure LP",
              kind="bool", expected=True),
         Case("force/frictionless", "antipodal pair, mu = 0", (*antipodal, 0.0),
-             "a frictionless contact contributes only its normal; two normals cannot resist a sideways force",
+             "a frictionless contact contributes only its normal; two normals cannot resist a sideways force "
+             "(and if your LP finds k anyway: " + LINPROG_HINT + ")",
              kind="bool", expected=False),
         Case("force/square-06", "square, mu = 0.6", (sq_f, sq_p, np.array([0.6, 0.0, 0.0])),
              "only f1 has friction here: frictionless contacts keep one column each",
              kind="bool", expected=True),
         Case("force/square-boundary", "square, mu at threshold", (sq_f, sq_p, np.array([0.5, 0.0, 0.0])),
-             "closure is strict: with k >= 1 (not k >= 0) the boundary case is infeasible",
+             "closure is strict: with k >= 1 (not k >= 0) the boundary case is infeasible (" + LINPROG_HINT + ")",
              kind="bool", expected=False),
         Case("force/3d-two-hard", "", (np.array([[1.0, 0, 0], [-1, 0, 0]]), np.array([[-1.0, 0, 0], [1, 0, 0]]), 1.0),
              "two hard point contacts are never force closure in 3-D (no torque about their line)",
@@ -42,8 +44,12 @@ def _force_cases() -> list:
 
 @_recorded
 def check_force_closure(fn) -> CheckResult:
-    """Check ``fn(forces, points, friction_coeffs)`` -> bool (lesson 03)."""
-    return run_check("check_force_closure", fn, _force_cases())
+    """Check ``fn(forces, points, friction_coeffs)`` -> bool (lesson 03).
+
+    ``fn`` gets the homework's argument types (lists of arrays, one friction coefficient per
+    contact), or the lesson's (arrays, a number for all) if it fails on those.
+    """
+    return run_check("check_force_closure", calling(fn, ("vectors", "vectors", "coeffs")), _force_cases())
 
 
 def _two_contact_cases() -> list:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import socp
-from .framework import Case, CheckResult, _recorded, _run_split, run_check
+from .framework import Case, CheckResult, _recorded, _run_split, calling, run_check
 
 def two_finger_hold(mu: float, weight: float = 1.0, r: float = 0.05):
     """Two opposed fingers on the x axis holding ``weight`` (N) against gravity -z (lesson 04).
@@ -69,34 +69,49 @@ def _grasp_map_cases() -> list:
     two_n, two_p = np.array([[0.0, 1.0], [0.0, -1.0]]), np.array([[0.5, -1.0], [-0.5, 1.0]])
     return [
         Case("map/planar-one", "planar, one contact", (np.array([[0.0, 1.0]]), np.array([[1.0, 0.0]])),
-             "rows (fx, fy, tau): the torque row of contact i is p_i x (T_i f_i), with T_i = contact_frame(n_i)",
-             expected=[[1.0, 0.0], [0.0, 1.0], [0.0, 1.0]]),
+             "rows (fx, fy, tau): the torque row of contact i is p_i x (T_i f_i), with T_i = [t_i, n_i] (tangent, then normal)",
+             kind="grasp_map", expected=[[1.0, 0.0], [0.0, 1.0], [0.0, 1.0]]),
         Case("map/spatial-one", "spatial, one contact", (np.array([[-1.0, 0.0, 0.0]]), np.array([[1.0, 0.0, 0.0]])),
-             "stack T_i over [p_i]x T_i (6 x 3 per contact); use cross_matrix(p_i)",
-             expected=socp.grasp_map([[-1.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]])),
+             "stack T_i over [p_i]x T_i (6 x 3 per contact); use cross_matrix(p_i); T_i is a rotation whose last "
+             "column is the normal n_i (any tangent axes)",
+             kind="grasp_map", expected=socp.grasp_map([[-1.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]])),
         Case("map/order", "two contacts side by side", (two_n, two_p),
              "columns contact by contact: Phi = [block_1, block_2, ...], not interleaved",
-             expected=socp.grasp_map(two_n, two_p)),
+             kind="grasp_map", expected=socp.grasp_map(two_n, two_p)),
         Case("map/random", "", (n3, p3), "spatial case with three contacts (normalise the normals first)",
-             hidden=True, reference=lambda: socp.grasp_map(n3, p3)),
+             kind="grasp_map", hidden=True, reference=lambda: socp.grasp_map(n3, p3)),
     ]
 
 
 @_recorded
 def check_grasp_map(fn) -> CheckResult:
-    """Check ``fn(normals, points)`` -> the grasp map Phi (lesson 04, exercise 1)."""
-    return run_check("check_grasp_map", fn, _grasp_map_cases())
+    """Check ``fn(normals, points)`` -> the grasp map Phi (lesson 04, exercise 1).
+
+    Judged up to each contact's choice of tangent axes: any right-handed frame ``T_i`` with the
+    normal last gives a right grasp map (:func:`gradelib.checks.framework.grasp_map_invariant`).
+    """
+    return run_check("check_grasp_map", calling(fn, ("vectors", "vectors")), _grasp_map_cases())
 
 
 def _as_socp_data(value) -> "socp.SOCPData":
+    """Canonical data from :class:`gradelib.socp.SOCPData`, a dict, ``(h, A, b, c, d, F, g)``, or
+    the starter's ``solve_socp`` argument order ``(As, bs, cs, ds, F, g, h)`` (with or without the
+    cvxpy variable ``x`` first). Scalar ``b_i`` (the starter's ``b = 0``) are broadcast to ``A_i``'s rows."""
     if isinstance(value, dict):
         value = socp.SOCPData(**{k: value[k] for k in ("h", "A", "b", "c", "d", "F", "g")})
     if not isinstance(value, socp.SOCPData):
+        value = list(value)
+        if len(value) == 8:  # (x, As, bs, cs, ds, F, g, h): solve_socp's arguments
+            value = value[1:]
+        if len(value) == 7 and np.ndim(value[6]) == 1 and np.ndim(value[0]) != 1:  # (As, bs, cs, ds, F, g, h)
+            value = [value[6]] + value[:6]
         value = socp.SOCPData(*value)
+    h = np.asarray(value.h, float).ravel()
+    A = [np.asarray(a, float).reshape(-1, h.size) for a in value.A]
     return socp.SOCPData(
-        h=np.asarray(value.h, float), A=[np.asarray(a, float) for a in value.A], b=[np.asarray(v, float) for v in value.b],
-        c=[np.asarray(v, float) for v in value.c], d=[float(v) for v in value.d], F=np.asarray(value.F, float),
-        g=np.asarray(value.g, float),
+        h=h, A=A, b=[np.broadcast_to(np.asarray(v, float).ravel(), (a.shape[0],)).copy() for a, v in zip(A, value.b)],
+        c=[np.asarray(v, float).ravel() for v in value.c], d=[float(np.asarray(v, float).item()) for v in value.d],
+        F=np.asarray(value.F, float), g=np.asarray(value.g, float).ravel(),
     )
 
 
@@ -130,16 +145,15 @@ def _canonical_cases() -> list:
         h = _as_socp_data(value).h
         return bool(np.count_nonzero(h) == 1 and np.isclose(h.max(), 1.0))
 
+    # the equality constraints' sign, judged by the optimum on a grasp where balancing w_ext and -w_ext differ
+    # (frame and variable order free; on the symmetric hold both signs give the same optimum)
+    sign_n, sign_p = ring_grasp()
+    signed = (sign_n, sign_p, 0.5, np.array([1.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
+    signed_best = float(np.linalg.norm(socp.grasp_optimization(*signed), axis=1).max())
+
     def rhs_sign(value):  # F x = g must say Phi f + w_ext = 0, for either overall sign of (F, g)
-        data = _as_socp_data(value)
-        w = hold[3]
-        sigma = -float(data.g @ w) / float(w @ w)  # F = sigma [Phi 0] (columns in any order), g = -sigma w
-        if not (np.isclose(abs(sigma), 1.0) and np.allclose(data.g, -sigma * w)):
-            return False
-        F_f = np.delete(data.F, int(np.argmax(data.h)), axis=1) / sigma
-        Phi = socp.grasp_map(hold[0], hold[1])
-        canon = lambda A: A[:, np.lexsort(np.round(A, 9)[::-1])]  # noqa: E731  columns in a fixed order
-        return F_f.shape == Phi.shape and bool(np.allclose(canon(F_f), canon(Phi), atol=1e-9))
+        got = _solved_objective(_as_socp_data(value))
+        return got is not None and bool(np.isclose(got, signed_best, rtol=1e-5))
 
     def optimum(args, expected):
         def judge(value):
@@ -155,7 +169,7 @@ def _canonical_cases() -> list:
              "x = [f; s] has M*d + 1 = 7 entries; F = [Phi, 0] is 6 x 7; 2M = 4 cones (friction and epigraph), "
              "plus M = 2 push cones ||0|| <= f_n if you add them", judge=shapes),
         Case("canon/objective", "objective picks s", hold, "h = e_s: minimise only the epigraph variable s", judge=objective),
-        Case("canon/sign", "equality constraints", hold, "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext", judge=rhs_sign),
+        Case("canon/sign", "equality constraints", signed, "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext", judge=rhs_sign),
         Case("canon/optimum", "solves the two-finger hold", hold,
              "both cone families are needed: M friction cones ||f_t|| <= mu f_n and M epigraph cones ||f_i|| <= s",
              judge=optimum(hold, hold_best)),
@@ -174,9 +188,13 @@ def _canonical_cases() -> list:
 def check_canonical_form(fn) -> CheckResult:
     """Check ``fn(grasp_normals, points, friction_coeffs, wrench_ext)`` -> canonical SOCP data.
 
-    The result may be a :class:`gradelib.socp.SOCPData`, a dict or a tuple
-    ``(h, A, b, c, d, F, g)`` with lists ``A, b, c, d`` over the cones (lesson 04, exercise 2).
+    The result may be a :class:`gradelib.socp.SOCPData`, a dict, a tuple ``(h, A, b, c, d, F, g)``
+    with lists ``A, b, c, d`` over the cones, or the starter's ``solve_socp`` order
+    ``(As, bs, cs, ds, F, g, h)`` (lesson 04, exercise 2). Judged by what the data solve to, so the
+    order of ``x``, the contact frames and the overall sign of ``F x = g`` are free.
     """
+    fn = calling(fn, ("vectors", "vectors", "coeffs", "keep"))
+
     def solved(*args):
         value = _solved_objective(_as_socp_data(fn(*args)))
         return np.nan if value is None else value
@@ -201,7 +219,7 @@ def _optimization_cases() -> list:
         return lambda value: _admissible(value, args[0], args[1], args[2], args[3])
 
     def best(args, value):
-        return lambda f: _admissible(f, *args) and bool(np.isclose(np.linalg.norm(f, axis=1).max(), value, rtol=1e-4))
+        return lambda f: _admissible(f, *args) and bool(np.isclose(np.linalg.norm(np.asarray(f, float), axis=1).max(), value, rtol=1e-4))
 
     def raised_infeasible(value):
         return isinstance(value, socp.InfeasibleGraspError)
@@ -209,7 +227,8 @@ def _optimization_cases() -> list:
     hold_best = 1.0 * np.sqrt(1 + 1 / 0.25)
     return [
         Case("opt/planar", "homework planar case", planar,
-             "return world-frame forces, shape (M, d): rotate each local force with T_i", expected=[[0.5, 0.5], [-0.5, 0.5]]),
+             "return world-frame forces, shape (M, d) or a list of M forces: rotate each local force with T_i "
+             "(returning the local-frame forces x[:-1].reshape(M, d) is the common bug)", expected=[[0.5, 0.5], [-0.5, 0.5]]),
         Case("opt/admissible", "equilibrium and cones (3-D)", tilted,
              "check Phi f + w_ext = 0 and ||f_t|| <= mu f_n for your solution", judge=admissible(tilted)),
         Case("opt/hold", "two-finger hold optimum", hold,
@@ -264,6 +283,7 @@ def check_grasp_optimization(fn) -> CheckResult:
     ``fn`` raises :class:`gradelib.socp.InfeasibleGraspError` when no pushing forces inside the
     cones balance the wrench (the visible case "frictionless finger, only a pull balances").
     """
+    fn = calling(fn, ("vectors", "vectors", "coeffs", "keep"), passthrough=(socp.InfeasibleGraspError,))
     largest = lambda *args: float(np.linalg.norm(np.asarray(fn(*args), float), axis=1).max())  # noqa: E731
     catching = _catching_infeasible(fn)
 
@@ -290,12 +310,12 @@ def _precompute_cases() -> list:
 
     def scales(fc):
         w = queries[0]
-        return bool(np.allclose(fc(3.0 * w), 3.0 * fc(w), rtol=1e-6, atol=1e-9))
+        return bool(np.allclose(np.asarray(fc(3.0 * w), float), 3.0 * np.asarray(fc(w), float), rtol=1e-6, atol=1e-9))
 
     def no_better_than_optimum(fc):
         w = queries[1]
         opt = np.linalg.norm(socp.grasp_optimization(ring_n, ring_p, 0.6, w), axis=1).max()
-        return np.linalg.norm(fc(w), axis=1).max() >= opt * (1 - 1e-5)
+        return np.linalg.norm(np.asarray(fc(w), float), axis=1).max() >= opt * (1 - 1e-5)
 
     args = (ring_n, ring_p, 0.6)
     return [
@@ -315,8 +335,12 @@ def _precompute_cases() -> list:
 
 @_recorded
 def check_precompute(fn) -> CheckResult:
-    """Check ``fn(grasp_normals, points, friction_coeffs)`` -> ``force_closure(wrench_ext)`` (lesson 04)."""
+    """Check ``fn(grasp_normals, points, friction_coeffs)`` -> ``force_closure(wrench_ext)`` (lesson 04).
+
+    ``force_closure(w)`` may return an (M, d) array or a list of M forces (the starter's).
+    """
     cases = _precompute_cases()
+    fn = calling(fn, ("vectors", "vectors", "coeffs"))
     built = {}
 
     def run(*args):  # one precomputation per grasp, shared by the cases on that grasp
