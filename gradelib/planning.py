@@ -17,7 +17,7 @@ import numpy as np
 from .validation import as_vectors
 
 __all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "lab_mesh", "sample_mesh_grasps", "rank_grasps",
-           "parallel_face_closure", "estimate_normals", "antipodal_pairs", "accessible", "accessible_at_pose", "transform_points"]
+           "sample_jaw_grasps", "percentile_among", "lab_grasp_ranks", "parallel_face_closure", "estimate_normals", "antipodal_pairs", "accessible", "accessible_at_pose", "transform_points"]
 
 
 def grasp_frame(c1, c2, com) -> np.ndarray:
@@ -183,6 +183,186 @@ def rank_grasps(contacts, normals, metric) -> np.ndarray:
     """Indices of the candidates sorted by ``metric(contacts_k, outward_normals_k)``, best first."""
     scores = np.array([metric(c, n) for c, n in zip(contacts, normals)], float)
     return np.argsort(-scores, kind="stable")
+
+
+def sample_jaw_grasps(mesh, count: int = 200, width=(0.03, 0.075), table_z=None, clearance: float = 0.01, seed: int = 0):
+    """Parallel-jaw candidates where closing jaws touch a mesh first: the two ends of a line through it.
+
+    Samples ``count`` surface points. A point is a jaw contact only when one side of its face is open
+    (a ray from it along that side's normal hits nothing): that side is outside, whatever the mesh's
+    winding (the lab's pawn scan has holes and inward-wound faces). Along the opposite direction the
+    line crosses the object; the jaw closing from that end touches the **farthest** hit (a hollow
+    part's inner walls are never touched, unlike :func:`sample_mesh_grasps`'s first exit). Pairs are
+    kept when their distance is inside ``width`` (opening range, m) and, with ``table_z``, both
+    contacts are at least ``clearance`` above the table. Points with both sides blocked (no straight
+    jaw line from outside) or both open (a loose sheet) are dropped. Finger collisions along the
+    approach are not checked. Taught in lesson 07 (the lab's meshes).
+
+    Returns ``(contacts (K, 2, 3), outward_normals (K, 2, 3))``: each normal points out of the object,
+    away from the other contact (flip them before :mod:`gradelib.closure` / :mod:`gradelib.metrics`).
+    """
+    import trimesh
+
+    if int(count) != count or count < 1:
+        raise ValueError(f"count must be a positive integer, got {count!r}")
+    lo, hi = (float(w) for w in width)
+    if not 0 <= lo < hi:
+        raise ValueError(f"width must be (min, max) with 0 <= min < max, got {width!r}")
+    if not np.isfinite(clearance) or clearance < 0:
+        raise ValueError(f"clearance must be a non-negative finite number, got {clearance!r}")
+    tol = 1e-5 * float(np.ptp(mesh.bounds, axis=0).max())  # hits closer than this are the start face itself
+    points, faces = trimesh.sample.sample_surface(mesh, int(count), seed=seed)
+    n = np.asarray(mesh.face_normals[faces], float)
+    far = {}  # sign -> (distance of the farthest hit along sign * n, its point, its face); distance 0 = open
+    for sign in (1.0, -1.0):
+        hits, index, tri = mesh.ray.intersects_location(points, sign * n, multiple_hits=True)
+        dist = np.linalg.norm(hits - points[index], axis=1) if len(index) else np.zeros(0)
+        best = np.zeros(len(points))
+        where, face = np.zeros((len(points), 3)), np.full(len(points), -1)
+        for h, i, t, d in zip(hits, index, tri, dist):
+            if d > tol and d > best[i]:
+                best[i], where[i], face[i] = d, h, t
+        far[sign] = (best, where, face)
+    contacts, normals = [], []
+    for i in range(len(points)):
+        open_plus, open_minus = far[1.0][0][i] == 0, far[-1.0][0][i] == 0
+        if open_plus == open_minus:  # both sides blocked, or a loose sheet
+            continue
+        sign = 1.0 if open_plus else -1.0  # outward = sign * n; the line goes through along -sign * n
+        w, q, t = far[-sign][0][i], far[-sign][1][i], far[-sign][2][i]
+        if not lo <= w <= hi:
+            continue
+        if table_z is not None and min(points[i][2], q[2]) < float(table_z) + clearance:
+            continue
+        out = sign * n[i]
+        nq = np.asarray(mesh.face_normals[t], float)
+        nq = nq if nq @ out < 0 else -nq  # outward at q: away from the first contact
+        contacts.append([points[i], q])
+        normals.append([out, nq])
+    return np.array(contacts, float).reshape(-1, 2, 3), np.array(normals, float).reshape(-1, 2, 3)
+
+
+def _compare(values, candidates, lower_is_better: bool, rtol: float):
+    """(G, K) boolean ``worse`` and ``tied`` of each candidate against each value (ties within ``rtol``)."""
+    v = np.atleast_1d(np.asarray(values, float))
+    c = np.asarray(candidates, float).ravel()
+    if v.ndim != 1:
+        raise ValueError(f"values must be one-dimensional, got shape {np.shape(values)}")
+    if c.size == 0:
+        raise ValueError("candidates must hold at least one value")
+    if np.isnan(v).any() or np.isnan(c).any():
+        raise ValueError("values and candidates must not contain nan")
+    if not np.isfinite(rtol) or rtol < 0:
+        raise ValueError(f"rtol must be a non-negative finite number, got {rtol!r}")
+    sign = -1.0 if lower_is_better else 1.0
+    v, c = sign * v[:, None], sign * c[None, :]
+    with np.errstate(invalid="ignore"):
+        tied = (c == v) | (np.isfinite(v) & np.isfinite(c) & (np.abs(c - v) <= rtol * np.maximum(1.0, np.abs(v))))
+    return (c < v) & ~tied, tied, (c > v) & ~tied
+
+
+def percentile_among(values, candidates, lower_is_better: bool = False, rtol: float = 1e-6) -> np.ndarray:
+    """Mid-rank percentile of each value among candidate values: the share of candidates it beats.
+
+    ``100 (#{c worse than v} + #{c tied with v} / 2) / K`` for ``K`` candidates, so a value tied with
+    every candidate scores 50, one better than all scores 100, one worse than all 0. Values within
+    ``rtol`` (relative, absolute below 1) tie: the metrics come from LP and QP solvers whose equal
+    optima differ in the eighth digit. ``inf`` compares as itself (an impossible hold, gravity
+    resistance ``inf``, is worst when ``lower_is_better``). ``values`` (G,), ``candidates`` (K,) ->
+    (G,) percent. Taught in lesson 07.
+
+    Examples
+    --------
+    >>> percentile_among([2.0, 0.0, 9.0], [1.0, 2.0, 3.0, 4.0])
+    array([ 37.5,   0. , 100. ])
+    """
+    worse, tied, _ = _compare(values, candidates, lower_is_better, rtol)
+    return 100.0 * (worse.sum(axis=1) + 0.5 * tied.sum(axis=1)) / worse.shape[1]
+
+
+def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma=None, table: bool = True,
+                    clearance: float = 0.01, candidates=None, seed: int = 0) -> dict:
+    """Where recorded grasps rank among the course's candidates on the same mesh, under every metric.
+
+    Parameters
+    ----------
+    mesh : trimesh of the object (mesh frame, metres; :func:`lab_mesh`).
+    lab : dict of :func:`gradelib.datasets.lab_grasps`: ``grasp_vertices`` (G, 2, 3), outward
+        ``normals`` (G, 2, 3), ``mu``, ``mass`` (kg), ``min_opening``, ``max_opening`` (m).
+    count : surface samples for :func:`sample_jaw_grasps` (opening range = the lab's; with ``table``,
+        a table at the mesh's lowest point and ``clearance`` m above it).
+    samples : robust force closure's Monte Carlo size, the same for candidates and recorded grasps
+        (recorded grasp ``g`` uses seed ``g`` as :func:`gradelib.metrics.lab_trial_rows` does; every
+        candidate uses ``seed``: common random numbers, so a candidate's score does not depend on its
+        place in the list).
+    gamma : torsional friction length (m); default :data:`gradelib.metrics.PAD_GAMMA`.
+    candidates : optional ``(contacts (K, 2, 3), outward_normals (K, 2, 3))`` to score instead of sampling.
+
+    Every grasp is scored by :func:`gradelib.metrics.two_finger_metrics` (the lesson-06 numbers)
+    with the centre of mass of :func:`gradelib.metrics.lab_trial_rows` (the mesh's, or the vertex
+    mean when the scan is not watertight) and the same ``mesh`` for robust closure.
+
+    Returns
+    -------
+    dict with ``contacts``, ``normals`` (the candidates), ``com`` (3,), ``table_z`` (or None),
+    ``candidate_metrics`` and ``lab_metrics`` ({metric: (K,) / (G,)}), ``percentile`` ({metric: (G,)}
+    :func:`percentile_among`, metrics in :data:`gradelib.metrics.LOWER_IS_BETTER` reversed) and
+    ``rank`` ({metric: (G,) int}, 1 + the number of candidates better beyond the tie tolerance) and ``lab_line_ends``
+    (G,) bool: whether each recorded pair is the two ends of its jaw line through the mesh, as every
+    candidate is (False: the closing jaws would touch another part of the surface first). Taught in
+    lesson 07.
+    """
+    from .metrics import LAB_METRICS, LOWER_IS_BETTER, PAD_GAMMA, _object_com, two_finger_metrics
+
+    for key in ("grasp_vertices", "normals", "mu", "mass", "min_opening", "max_opening"):
+        if key not in lab:
+            raise ValueError(f"lab has no entry {key!r} (expected the dict of datasets.lab_grasps)")
+    if int(samples) != samples or samples < 1:
+        raise ValueError(f"samples must be a positive integer, got {samples!r}")
+    gamma = PAD_GAMMA if gamma is None else float(gamma)
+    mu, mass = float(lab["mu"]), float(lab["mass"])
+    com = _object_com(mesh)
+    table_z = float(mesh.bounds[0, 2]) if table else None
+    if candidates is None:
+        contacts, normals = sample_jaw_grasps(mesh, count, width=(lab["min_opening"], lab["max_opening"]), table_z=table_z,
+                                              clearance=clearance, seed=seed)
+    else:
+        contacts = as_vectors(candidates[0], "candidates[0]", dims=(3,), ndim=3)
+        normals = as_vectors(candidates[1], "candidates[1]", dims=(3,), ndim=3)
+        if contacts.shape[1:] != (2, 3) or normals.shape != contacts.shape:
+            raise ValueError(f"candidates must be two arrays of shape (K, 2, 3), got {contacts.shape} and {normals.shape}")
+    if len(contacts) == 0:
+        raise ValueError("no candidate grasp to compare with: sample more points (count) or check the opening range")
+
+    def score(pairs, normal_pairs, seeds):
+        rows = [two_finger_metrics(c, n, mu, gamma, mass, com, mesh=mesh, samples=int(samples), seed=int(s))
+                for c, n, s in zip(pairs, normal_pairs, seeds)]
+        return {m: np.array([r[m] for r in rows], float) for m in LAB_METRICS}
+
+    cand = score(contacts, normals, np.full(len(contacts), int(seed)))
+    rec = score(np.asarray(lab["grasp_vertices"], float), np.asarray(lab["normals"], float), range(len(lab["grasp_vertices"])))
+    percentile, rank = {}, {}
+    for m in LAB_METRICS:
+        low = m in LOWER_IS_BETTER
+        percentile[m] = percentile_among(rec[m], cand[m], lower_is_better=low)
+        rank[m] = 1 + _compare(rec[m], cand[m], low, 1e-6)[2].sum(axis=1)
+    return {"contacts": contacts, "normals": normals, "com": com, "table_z": table_z, "candidate_metrics": cand,
+            "lab_metrics": rec, "percentile": percentile, "rank": rank,
+            "lab_line_ends": _line_ends(mesh, np.asarray(lab["grasp_vertices"], float))}
+
+
+def _line_ends(mesh, pairs) -> np.ndarray:
+    """(G,) bool: no surface on the line through each contact pair beyond either contact."""
+    tol = 1e-5 * float(np.ptp(mesh.bounds, axis=0).max())
+    axis = pairs[:, 1] - pairs[:, 0]
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    ends = np.ones(len(pairs), bool)
+    for origin, direction in ((pairs[:, 0], -axis), (pairs[:, 1], axis)):
+        hits, index, _ = mesh.ray.intersects_location(origin, direction, multiple_hits=True)
+        for h, i in zip(hits, index):
+            if np.linalg.norm(h - origin[i]) > tol:
+                ends[i] = False
+    return ends
 
 
 def parallel_face_closure(width: float, mu: float, sigma_position: float, sigma_mu: float = 0.0) -> float:

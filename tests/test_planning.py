@@ -268,3 +268,108 @@ def test_accessible_at_pose_matches_accessible_and_sees_the_target_table():
     assert accessible_at_pose(along_y, [0, 0, -1.0], pts, np.eye(4), obstacles=table)
     assert not accessible_at_pose(along_y, [0, 0, -1.0], pts, X, obstacles=table)
     assert accessible_at_pose(along_x, [0, 0, -1.0], pts, X, obstacles=table)  # the x jaw axis stays horizontal
+
+
+# ----------------------------------------------------------------------------- the lab's meshes (lesson 07)
+def _box_lab(grasps):
+    """A lab-like dict of contact pairs on the course box (0.05 x 0.03 x 0.08 m, centred): outward normals from the faces."""
+    import trimesh
+
+    box = trimesh.creation.box((0.05, 0.03, 0.08))
+    pairs = np.asarray(grasps, float)
+    _, _, faces = box.nearest.on_surface(pairs.reshape(-1, 3))
+    normals = box.face_normals[faces].reshape(pairs.shape)
+    return box, {"grasp_vertices": pairs, "normals": normals, "mu": 0.5, "mass": 0.1, "min_opening": 0.0, "max_opening": 0.075}
+
+
+def test_percentile_among_closed_forms_and_input():
+    from gradelib.planning import percentile_among
+
+    c = np.array([3.0, 1.0, 4.0, 1.5, 9.0])
+    np.testing.assert_allclose(percentile_among(c, c), 100 * (np.argsort(np.argsort(c)) + 0.5) / 5)  # each its own mid-rank
+    np.testing.assert_allclose(percentile_among([7.0], [7.0]), [50.0])  # a candidate against itself alone
+    np.testing.assert_allclose(percentile_among([np.inf, 0.5, 10.0], c, lower_is_better=True), [0.0, 100.0, 0.0])
+    np.testing.assert_allclose(percentile_among([1.0], [1.0, 1.0, 0.0, 2.0]), [50.0])  # ties count half
+    np.testing.assert_allclose(percentile_among([1.0], [1.0 + 1e-12, 0.0]), [75.0])  # solver noise ties
+    np.testing.assert_allclose(percentile_among([1.0], [1.0 + 1e-12, 0.0], rtol=0.0), [50.0])
+    with pytest.raises(ValueError, match="candidates"):
+        percentile_among([1.0], [])
+    with pytest.raises(ValueError, match="nan"):
+        percentile_among([np.nan], [1.0])
+
+
+def test_jaw_grasps_are_the_ends_of_the_line_whatever_the_winding():
+    import trimesh
+
+    from gradelib.planning import sample_jaw_grasps, sample_mesh_grasps
+
+    box = trimesh.creation.box((0.05, 0.03, 0.08))
+    c, n = sample_jaw_grasps(box, 200, width=(0.0, 0.075), seed=3)
+    assert len(c) > 100
+    widths = np.linalg.norm(c[:, 1] - c[:, 0], axis=1)
+    assert np.all(np.isclose(widths, 0.05, atol=1e-9) | np.isclose(widths, 0.03, atol=1e-9))  # 0.08 exceeds the opening
+    np.testing.assert_allclose(n[:, 0], -n[:, 1], atol=1e-12)
+    assert np.all(np.einsum("ki,ki->k", n[:, 0], c[:, 0] - c[:, 1]) > 0)  # outward: away from the other contact
+    flipped = box.copy()
+    flipped.invert()  # inward-wound faces, as the lab's pawn scan
+    c2, n2 = sample_jaw_grasps(flipped, 200, width=(0.0, 0.075), seed=3)
+    assert len(c2) == len(c)  # the same points are kept (each face is one triangle pair either way) ...
+    _, _, faces = box.nearest.on_surface(c2.reshape(-1, 3))
+    np.testing.assert_allclose(n2.reshape(-1, 3), box.face_normals[faces], atol=1e-12)  # ... with the true outward normals
+    tube = trimesh.creation.annulus(r_min=0.01, r_max=0.02, height=0.1)  # hollow: first exits are the 1 cm wall
+    first, _ = sample_mesh_grasps(tube, 300, width=(0.03, 0.075), seed=0)
+    jaws, _ = sample_jaw_grasps(tube, 300, width=(0.03, 0.075), seed=0)
+    assert len(first) == 0 and len(jaws) > 30
+    np.testing.assert_allclose(np.linalg.norm(jaws[..., :2], axis=-1), 0.02, atol=1e-3)  # both on the outer wall
+
+
+def test_lab_grasp_ranks_known_ordering_on_a_box():
+    from gradelib.metrics import LAB_METRICS
+    from gradelib.planning import lab_grasp_ranks
+
+    centred = [[0, -0.015, 0], [0, 0.015, 0]]  # across the 3 cm faces through the centre of mass
+    corner = [[0.02, -0.015, 0.035], [0.02, 0.015, 0.035]]  # the same squeeze 5 mm from two edges
+    slanted = [[-0.02, -0.015, 0], [0.02, 0.015, 0]]  # line 53 degrees off the normals: outside the cones (mu 0.5)
+    box, lab = _box_lab([centred, corner, slanted])
+    r = lab_grasp_ranks(box, lab, count=120, samples=200, table=False)
+    p, v = r["percentile"], r["lab_metrics"]
+    np.testing.assert_allclose(v["force_closure"], [1, 1, 0])
+    np.testing.assert_allclose(v["lever_arm_m"][0], 0.0, atol=1e-12)
+    assert r["rank"]["lever_arm_m"][0] == 1 and r["rank"]["gravity_resistance_N"][0] == 1
+    for m in ("force_closure", "gravity_resistance_N", "robust_force_closure", "lever_arm_m", "ferrari_canny_L1"):
+        assert p[m][0] >= p[m][1], m
+    assert p["robust_force_closure"][0] > p["robust_force_closure"][1]
+    assert p["force_closure"][2] < p["force_closure"][1]
+    assert all(p[m][2] <= p[m][1] for m in ("force_closure", "robust_force_closure"))
+    assert r["lab_line_ends"].tolist() == [True, True, True]
+    assert set(p) == set(LAB_METRICS)
+
+
+def test_lab_grasp_ranks_self_and_order_invariance():
+    from gradelib.metrics import LAB_METRICS, lab_trial_rows
+    from gradelib.planning import lab_grasp_ranks, lab_mesh
+
+    z = datasets.lab_grasps("nozzle")
+    mesh = lab_mesh("nozzle")
+    one = {**z, "grasp_vertices": z["grasp_vertices"][:1], "normals": z["normals"][:1]}
+    r = lab_grasp_ranks(mesh, one, samples=100, candidates=(z["grasp_vertices"][:1], z["normals"][:1]), seed=0)
+    for m in LAB_METRICS:  # a grasp against itself: tied, the 50th percentile, rank 1
+        assert r["percentile"][m][0] == 50.0 and r["rank"][m][0] == 1, m
+    r = lab_grasp_ranks(mesh, z, count=200, samples=50, seed=0)
+    perm = np.random.default_rng(1).permutation(len(r["contacts"]))
+    q = lab_grasp_ranks(mesh, z, samples=50, candidates=(r["contacts"][perm], r["normals"][perm]), seed=0)
+    for m in LAB_METRICS:
+        np.testing.assert_array_equal(q["percentile"][m], r["percentile"][m])
+        np.testing.assert_array_equal(q["rank"][m], r["rank"][m])
+        np.testing.assert_array_equal(q["candidate_metrics"][m], r["candidate_metrics"][m][perm])
+    rows = lab_trial_rows({"nozzle": z}, {"nozzle": mesh}, samples=50)  # the lesson-06 numbers
+    for m in LAB_METRICS:
+        np.testing.assert_allclose(r["lab_metrics"][m], [row[m] for row in rows])
+    assert r["table_z"] == pytest.approx(mesh.bounds[0, 2])
+    assert np.all(r["contacts"][..., 2] >= r["table_z"] + 0.01)
+    widths = np.linalg.norm(r["contacts"][:, 1] - r["contacts"][:, 0], axis=1)
+    assert np.all((widths >= 0.03) & (widths <= 0.075))
+    with pytest.raises(ValueError, match="mu"):
+        lab_grasp_ranks(mesh, {k: v for k, v in z.items() if k != "mu"})
+    with pytest.raises(ValueError, match="no candidate"):
+        lab_grasp_ranks(mesh, {**z, "min_opening": 0.5, "max_opening": 0.6}, count=20)
