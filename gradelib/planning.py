@@ -300,14 +300,17 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
 
     Every grasp is scored by :func:`gradelib.metrics.two_finger_metrics` (the lesson-06 numbers)
     with the centre of mass of :func:`gradelib.metrics.lab_trial_rows` (the mesh's, or the vertex
-    mean when the scan is not watertight) and the same ``mesh`` for robust closure.
+    mean when the scan is not watertight) and the same ``mesh`` for robust closure, less its
+    zero-area faces (the pawn scan has two): they have no normal, so a perturbed contact projected
+    onto one has no direction; the vertices, and so the closest surface points, are unchanged.
 
     Returns
     -------
     dict with ``contacts``, ``normals`` (the candidates), ``com`` (3,), ``table_z`` (or None),
     ``candidate_metrics`` and ``lab_metrics`` ({metric: (K,) / (G,)}), ``percentile`` ({metric: (G,)}
     :func:`percentile_among`, metrics in :data:`gradelib.metrics.LOWER_IS_BETTER` reversed) and
-    ``rank`` ({metric: (G,) int}, 1 + the number of candidates better beyond the tie tolerance) and ``lab_line_ends``
+    ``rank`` ({metric: (G,) int}, 1 + the number of candidates better beyond the tie tolerance),
+    ``degenerate_faces`` (how many zero-area faces were left out) and ``lab_line_ends``
     (G,) bool: whether each recorded pair is the two ends of its jaw line through the mesh, as every
     candidate is (False: the closing jaws would touch another part of the surface first). Taught in
     lesson 07.
@@ -323,6 +326,11 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
     mu, mass = float(lab["mu"]), float(lab["mass"])
     com = _object_com(mesh)
     table_z = float(mesh.bounds[0, 2]) if table else None
+    good = np.linalg.norm(mesh.face_normals, axis=1) > 0.5  # trimesh gives zero-area faces a zero normal
+    scoring = mesh
+    if not good.all():
+        scoring = mesh.copy()
+        scoring.update_faces(good)
     if candidates is None:
         contacts, normals = sample_jaw_grasps(mesh, count, width=(lab["min_opening"], lab["max_opening"]), table_z=table_z,
                                               clearance=clearance, seed=seed)
@@ -335,7 +343,7 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
         raise ValueError("no candidate grasp to compare with: sample more points (count) or check the opening range")
 
     def score(pairs, normal_pairs, seeds):
-        rows = [two_finger_metrics(c, n, mu, gamma, mass, com, mesh=mesh, samples=int(samples), seed=int(s))
+        rows = [two_finger_metrics(c, n, mu, gamma, mass, com, mesh=scoring, samples=int(samples), seed=int(s))
                 for c, n, s in zip(pairs, normal_pairs, seeds)]
         return {m: np.array([r[m] for r in rows], float) for m in LAB_METRICS}
 
@@ -347,7 +355,7 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
         percentile[m] = percentile_among(rec[m], cand[m], lower_is_better=low)
         rank[m] = 1 + _compare(rec[m], cand[m], low, 1e-6)[2].sum(axis=1)
     return {"contacts": contacts, "normals": normals, "com": com, "table_z": table_z, "candidate_metrics": cand,
-            "lab_metrics": rec, "percentile": percentile, "rank": rank,
+            "lab_metrics": rec, "percentile": percentile, "rank": rank, "degenerate_faces": int(np.sum(~good)),
             "lab_line_ends": _line_ends(mesh, np.asarray(lab["grasp_vertices"], float))}
 
 

@@ -369,6 +369,12 @@ def test_lab_grasp_ranks_self_and_order_invariance():
     assert np.all(r["contacts"][..., 2] >= r["table_z"] + 0.01)
     widths = np.linalg.norm(r["contacts"][:, 1] - r["contacts"][:, 0], axis=1)
     assert np.all((widths >= 0.03) & (widths <= 0.075))
+    pawn, zp = lab_mesh("pawn"), datasets.lab_grasps("pawn")  # two zero-area faces, left out of the projection
+    rp = lab_grasp_ranks(pawn, zp, samples=50, candidates=(zp["grasp_vertices"], zp["normals"]))
+    assert rp["degenerate_faces"] == 2 and r["degenerate_faces"] == 0
+    rows = lab_trial_rows({"pawn": zp}, {"pawn": pawn}, samples=50)
+    for m in LAB_METRICS:
+        np.testing.assert_allclose(rp["lab_metrics"][m], [row[m] for row in rows])
     with pytest.raises(ValueError, match="mu"):
         lab_grasp_ranks(mesh, {k: v for k, v in z.items() if k != "mu"})
     with pytest.raises(ValueError, match="no candidate"):
