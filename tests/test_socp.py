@@ -508,3 +508,42 @@ def test_property_returned_forces_always_push(seed, d, M, frictionless_share, re
     n_hat = n / np.linalg.norm(n, axis=1, keepdims=True)
     assert np.all(np.sum(f * n_hat, axis=1) >= -1e-6 * (1 + np.abs(f).max())), "a contact pulls"
     assert_admissible(f, n, p, mus, w, tol=1e-5)
+
+
+# ---------------------------------------------------------------- the homework starter's solve_socp helper (issue 14)
+@pytest.mark.parametrize("solver", [None, "ECOS", "CLARABEL"])
+def test_solve_socp_matches_the_canonical_solver(solver):
+    """The starter's helper (cvxpy, any solver) and Clarabel on the same canonical data agree on the optimum."""
+    import cvxpy as cp
+
+    from gradelib.socp import socp_canonical_form, solve_socp, solve_socp_canonical
+
+    rng = np.random.default_rng(14)
+    a = 2 * np.pi * np.arange(3) / 3
+    points = 0.04 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    for _ in range(3):
+        w = rng.normal(size=6) * [1, 1, 1, 0.01, 0.01, 0.01]
+        data = socp_canonical_form(-points, points, [0.6, 0.5, 0.7], w)
+        x = cp.Variable(len(data.h))
+        got = solve_socp(x, data.A, data.b, data.c, data.d, data.F, data.g, data.h, solver=solver)
+        want = solve_socp_canonical(data)
+        assert np.isclose(data.h @ got, data.h @ want, rtol=1e-5)
+        assert np.allclose(data.F @ got, data.g, atol=1e-6) and np.allclose(x.value, got)
+
+
+def test_solve_socp_raises_the_typed_answer_when_infeasible():
+    import cvxpy as cp
+
+    from gradelib.socp import InfeasibleGraspError, socp_canonical_form, solve_socp
+
+    data = socp_canonical_form([[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [1.0, 0.0, 0.0])  # only a pull would balance
+    with pytest.raises(InfeasibleGraspError) as err:
+        solve_socp(cp.Variable(3), data.A, data.b, data.c, data.d, data.F, data.g, data.h, solver="ECOS")
+    assert "infeasible" in err.value.status
+    # the starter's scalar b_i = 0 and square A_i with zero rows are accepted
+    n = 3
+    A = np.zeros((n, n))
+    A[0, 0] = 1.0
+    x = cp.Variable(n)
+    got = solve_socp(x, [A], [0], [np.array([0.0, 0.0, 1.0])], [0], np.array([[1.0, 0.0, 0.0]]), np.array([2.0]), np.array([0.0, 0.0, 1.0]))
+    assert np.isclose(got[2], 2.0, rtol=1e-6)

@@ -93,6 +93,13 @@ def check_grasp_map(fn) -> CheckResult:
     return run_check("check_grasp_map", calling(fn, ("vectors", "vectors")), _grasp_map_cases())
 
 
+def _is_vector(v) -> bool:
+    try:
+        return np.asarray(v, dtype=float).ndim == 1
+    except (TypeError, ValueError):  # a list of matrices of different shapes
+        return False
+
+
 def _as_socp_data(value) -> "socp.SOCPData":
     """Canonical data from :class:`gradelib.socp.SOCPData`, a dict, ``(h, A, b, c, d, F, g)``, or
     the starter's ``solve_socp`` argument order ``(As, bs, cs, ds, F, g, h)`` (with or without the
@@ -103,7 +110,7 @@ def _as_socp_data(value) -> "socp.SOCPData":
         value = list(value)
         if len(value) == 8:  # (x, As, bs, cs, ds, F, g, h): solve_socp's arguments
             value = value[1:]
-        if len(value) == 7 and np.ndim(value[6]) == 1 and np.ndim(value[0]) != 1:  # (As, bs, cs, ds, F, g, h)
+        if len(value) == 7 and _is_vector(value[6]) and not _is_vector(value[0]):  # (As, bs, cs, ds, F, g, h)
             value = [value[6]] + value[:6]
         value = socp.SOCPData(*value)
     h = np.asarray(value.h, float).ravel()
