@@ -33,8 +33,17 @@ The contact model, stated because the trials are only as honest as it is:
   fingers are coupled (an equality constraint keeps them symmetric about the hand, as in the
   usual single-motor gripper); independent fingers let a gripped object slide along a tilted
   jaw axis until a finger hits its stop.
-* The approach is **not** simulated: the gripper appears at the grasp pose, open. A pose whose
-  fingers or palm would already overlap the object or the table is reported as ``"collision"``.
+* By default the approach is **not** simulated: the gripper appears at the grasp pose, open. A
+  pose whose fingers or palm would already overlap the object or the table is reported as
+  ``"collision"``. With ``run_trial(..., approach=d)`` the open hand starts at the pre-grasp pose
+  ``d`` metres back along the grasp frame's ``-z`` (the lab's waypoint "away from the object in
+  the inverse direction of the approach direction") and moves straight to the grasp pose at
+  ``approach_speed`` (default :data:`APPROACH_SPEED`), the object free on the table. The trial
+  fails as ``"approach_collision"`` when, from the start of the approach until the jaws start
+  to close, the hand or a finger touches the table, the object is pushed by more than
+  :data:`APPROACH_PUSH` (5 mm) or turned by more than :data:`APPROACH_TURN` (5 degrees), or the
+  gripper presses on the object with more than :data:`APPROACH_FORCE` (twice the object's
+  weight); see :func:`run_trial` for why.
 
 Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
 compiles both and compares them with an empty model). What each tuned value does, measured on the
@@ -83,7 +92,7 @@ from .validation import as_float_array
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
-           "run_trial", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
+           "run_trial", "APPROACH_SPEED", "APPROACH_PUSH", "APPROACH_TURN", "APPROACH_FORCE", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
            "per_object_aucs", "rank_agreement", "METRICS", "OBJECT_BASELINE"]
 
 DATA = data_dir()
@@ -549,6 +558,11 @@ class Trial:
     3-tuples (on a convex-hull model they can lie off the real surface: invented contacts);
     ``seconds``: simulated time; ``penetration`` (m): the deepest fingertip contact when the
     squeeze ends (MuJoCo's contacts are soft; the fingers' stiff settings keep it near 0.1 mm).
+    With an approach (``run_trial(..., approach=d)``), ``reason`` can also be
+    "approach_collision"; ``push`` (m) and ``turn`` (rad) are then the object's largest
+    displacement and rotation from the start of the approach until closing begins, and
+    ``approach_force`` (N) the largest total normal force of gripper-object contacts in that
+    time (all 0 without an approach).
     """
 
     success: bool
@@ -561,9 +575,23 @@ class Trial:
     points: tuple = ()
     seconds: float = 0.0
     penetration: float = 0.0
+    push: float = 0.0
+    turn: float = 0.0
+    approach_force: float = 0.0
 
 
 _PHASES = {"settle": 0.1, "squeeze": 0.2, "lift": 1.2, "hold": 1.0}
+
+APPROACH_SPEED = 0.1
+"""Default approach speed (m/s) of :func:`run_trial`: 10 cm/s, a slow final approach (the lab did not record its own)."""
+APPROACH_PUSH = 0.005
+"""Largest push of the object (m) during the approach that still counts as a clear approach."""
+APPROACH_TURN = float(np.radians(5.0))
+"""Largest turn of the object (rad) during the approach that still counts as a clear approach."""
+APPROACH_FORCE = 2.0
+"""Largest total gripper-object normal force during the approach, in multiples of the object's weight."""
+MAX_APPROACH_STEPS = 100_000
+"""Bound on the approach's simulation steps (``approach / approach_speed / timestep``): 200 s at 2 ms."""
 
 
 def _pose_of(d, body):
@@ -579,6 +607,27 @@ def _check_trial_args(friction, grip_force, lift, noise):
             raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
     if noise is not None and not isinstance(noise, TrialNoise):
         raise ValueError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r}")
+
+
+def _check_approach(approach, approach_speed, timestep):
+    """Checked approach distance (m, 0 = none) and speed (m/s); the step count must stay bounded."""
+    for name, value, lo in (("approach", approach, 0.0), ("approach_speed", approach_speed, None)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not np.isfinite(value) \
+                or (value < 0 if lo is not None else value <= 0):
+            kind = "non-negative" if lo is not None else "positive"
+            raise ValueError(f"{name} must be a {kind} finite number ({'m' if lo is not None else 'm/s'}), got {value!r}")
+    steps = int(np.ceil(float(approach) / float(approach_speed) / timestep)) if approach > 0 else 0
+    if steps > MAX_APPROACH_STEPS:
+        raise ValueError(f"approach / approach_speed must take at most {MAX_APPROACH_STEPS} steps of {timestep} s, "
+                         f"got {steps} ({approach!r} m at {approach_speed!r} m/s)")
+    return float(approach), float(approach_speed), steps
+
+
+def _pregrasp(X_OG, approach):
+    """The pre-grasp pose: ``X_OG`` moved ``approach`` metres back along its own ``-z`` (the fingers reach along ``+z``)."""
+    X = X_OG.copy()
+    X[:3, 3] -= approach * X_OG[:3, 2]
+    return X
 
 
 def _perturbed(X_OG, friction, noise, seed):
@@ -650,6 +699,72 @@ def _tip_contacts(model, d):
     return per_tip, points, depth
 
 
+def _approach_contacts(model, d, gripper_bodies, obj_body, table_geom):
+    """(gripper touches the table, total normal force (N) of gripper-object contacts) at this step."""
+    import mujoco
+
+    if not d.ncon:
+        return False, 0.0
+    geoms = np.asarray(d.contact.geom)[: d.ncon]  # (ncon, 2)
+    bodies = model.geom_bodyid[geoms]
+    mine = np.isin(bodies, gripper_bodies)
+    cross = mine[:, 0] != mine[:, 1]
+    if not cross.any():
+        return False, 0.0
+    if np.any(cross & np.any(geoms == table_geom, axis=1)):
+        return True, 0.0
+    force, f6 = 0.0, np.zeros(6)
+    for i in np.flatnonzero(cross & np.any(bodies == obj_body, axis=1)):
+        mujoco.mj_contactForce(model, d, int(i), f6)
+        force += abs(float(f6[0]))
+    return False, force
+
+
+APPROACH_WINDOW = 5
+"""Steps (10 ms; 1 mm of travel at 10 cm/s) over which the approach's contact force is averaged;
+the push and turn are checked at the end of each window and at the approach's last step."""
+
+
+def _approach(model, d, X_OG, obj, approach, speed, steps, settle):
+    """Settle at the pre-grasp pose, move the hand straight to ``X_OG`` and dwell ``settle`` steps.
+
+    Returns ``(clear, push, turn, force)``: ``clear`` False as soon as the gripper touches the
+    table, pushes the object more than :data:`APPROACH_PUSH`, turns it more than
+    :data:`APPROACH_TURN`, or presses on it with more than :data:`APPROACH_FORCE` times its weight
+    on average over :data:`APPROACH_WINDOW` steps (a sustained press, not a 2 ms impact peak).
+    ``force`` is the largest such window average.
+    """
+    import mujoco
+
+    mocap = model.body_mocapid[model.body("target").id]
+    body = model.body("object").id
+    gripper_bodies = np.array([model.body(n).id for n in ("hand", "left", "right")])
+    table = int(model.geom("table").id)
+    for _ in range(settle):
+        mujoco.mj_step(model, d)
+    start, goal = d.mocap_pos[mocap].copy(), X_OG[:3, 3] + np.array([0.0, 0.0, obj.rest_z])
+    p0, R0 = d.xpos[body].copy(), d.xmat[body].reshape(3, 3).copy()
+    limit = APPROACH_FORCE * obj.mass * 9.81
+    push = turn = force = window = 0.0
+    total = steps + settle
+    for i in range(total):
+        s = min(1.0, (i + 1) / steps)
+        d.mocap_pos[mocap] = start + s * (goal - start)
+        mujoco.mj_step(model, d)
+        table_hit, f = _approach_contacts(model, d, gripper_bodies, body, table)
+        window += f
+        if table_hit:
+            return False, push, turn, force
+        if (i + 1) % APPROACH_WINDOW and i != total - 1:
+            continue
+        force, window = max(force, window / APPROACH_WINDOW), 0.0
+        push = max(push, float(np.linalg.norm(d.xpos[body] - p0)))
+        turn = max(turn, float(np.arccos(np.clip((np.sum(R0 * d.xmat[body].reshape(3, 3)) - 1) / 2, -1, 1))))
+        if push > APPROACH_PUSH or turn > APPROACH_TURN or force > limit:
+            return False, push, turn, force
+    return True, push, turn, force
+
+
 def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Settings = TUNED,
                   table_friction: float = 0.5) -> bool:
     """Would the open gripper at ``grasp_pose`` (``X_OG``) overlap the standing object or the table?"""
@@ -660,7 +775,8 @@ def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Setti
 
 def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, noise: TrialNoise | None = None,
               seed: int = 0, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5,
-              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0)) -> Trial:
+              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0),
+              approach: float = 0.0, approach_speed: float = APPROACH_SPEED) -> Trial:
     """Grasp ``obj`` at ``grasp_pose`` (``X_OG``, object frame), lift it by ``lift`` and hold it 1 s.
 
     The object stands on the table (its frame ``rest_z`` above it). The open gripper is placed at
@@ -669,6 +785,26 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     peak acceleration 0.34 m/s^2 for 10 cm) and holds 1 s. ``friction`` is the finger-object
     coefficient (the fingers take precedence in MuJoCo's contact mixing). Deterministic: the same
     arguments give the same :class:`Trial` bit for bit.
+
+    ``approach`` (m, default 0: none) simulates the approach (lesson 11, section 7): after the
+    check that the open gripper at the grasp pose is clear ("collision" otherwise, as without an
+    approach), the open hand is placed ``approach`` metres back along the grasp frame's ``-z``
+    (overlapping the object or table there: "approach_collision"), waits 0.1 s, moves straight to
+    the grasp pose at ``approach_speed`` m/s (constant speed) and waits 0.1 s before closing;
+    the object is free to be pushed. The approach fails ("approach_collision") at the first step
+    at which
+
+    * a gripper geom touches the table (the table does not give way: a real arm would stop or
+      break something), or
+    * the object has moved more than :data:`APPROACH_PUSH` (5 mm) or turned more than
+      :data:`APPROACH_TURN` (5 degrees) since the approach started: more than twice the
+      position noise of the course's trials (2 mm, 3 degrees), so the jaws would close on
+      another grasp than the one scored (a touch that nudges it less is tolerated and the
+      trial goes on with the object where it now is), or
+    * the gripper-object contacts press with more than :data:`APPROACH_FORCE` times the
+      object's weight: more than sliding or tipping the object takes at the lab's table
+      friction (0.5), so the hand is jammed against an object the table holds in place (a
+      finger landing on it from above pushes it into the table and hardly moves it).
 
     Examples
     --------
@@ -681,6 +817,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     _check_trial_args(friction, grip_force, lift, noise)
+    approach, approach_speed, approach_steps = _check_approach(approach, approach_speed, settings.timestep)
     X_OG, mu = _perturbed(_check_pose(grasp_pose), friction, noise or TrialNoise(), seed)
     model, d = _placed(obj, X_OG, gripper, settings, float(table_friction), mu, grip_force)
     if _gripper_overlaps(model, d):
@@ -691,8 +828,18 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     open_q = gripper.max_opening / 2 + gripper.half_thickness
     overshoot = 0.03 + 2 * gripper.half_thickness  # commanded past the centre: the servo saturates at grip_force
     steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
-    for _ in range(steps["settle"]):
-        mujoco.mj_step(model, d)
+    push = turn = approach_force = 0.0
+    if approach_steps:
+        model, d = _placed(obj, _pregrasp(X_OG, approach), gripper, settings, float(table_friction), mu, grip_force)
+        if _gripper_overlaps(model, d):
+            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time))
+        clear, push, turn, approach_force = _approach(model, d, X_OG, obj, approach, approach_speed, approach_steps, steps["settle"])
+        if not clear:
+            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time), push=push, turn=turn,
+                         approach_force=approach_force)
+    else:
+        for _ in range(steps["settle"]):
+            mujoco.mj_step(model, d)
     touched = {"left_tip": False, "right_tip": False}
     for i in range(steps["close"] + steps["squeeze"]):
         q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
@@ -708,7 +855,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
     if min(per_tip.values()) == 0:
         reason = "ejected" if all(touched.values()) else "missed"
-        return Trial(False, reason, 0.0, 0.0, 0.0, len(points), mu, local, float(d.time), depth)
+        return Trial(False, reason, 0.0, 0.0, 0.0, len(points), mu, local, float(d.time), depth, push, turn, approach_force)
     X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
     z0 = float(d.xpos[obj_body][2])
     mocap = model.body_mocapid[model.body("target").id]
@@ -731,7 +878,8 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
         reason = "slipped"
     else:
         reason = "lifted"
-    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time), depth)
+    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time), depth,
+                 push, turn, approach_force)
 
 
 def contact_offsets(obj, grasp_poses, **kwargs) -> np.ndarray:
@@ -880,23 +1028,29 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
 
 def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
           grip_force: float = 10.0, mass: float = 0.25, decompose: bool = True,
-          gripper: Gripper = Gripper(), settings: Settings = TUNED) -> np.ndarray:
+          gripper: Gripper = Gripper(), settings: Settings = TUNED, approach: float = 0.0,
+          approach_speed: float = APPROACH_SPEED, reasons: bool = False):
     """Success counts (K,) of the poses of :func:`grasp_study` rows under another model variant.
 
     The same grasps, seeds (stored in the rows) and noise as the study, but another gripper
-    (pads), collision model (``decompose=False``: the convex hull) or solver settings: the
-    reality-gap experiments of lesson 11.
+    (pads), collision model (``decompose=False``: the convex hull), solver settings or an
+    approach (``approach`` m at ``approach_speed`` m/s, :func:`run_trial`): the reality-gap
+    experiments of lesson 11. ``reasons=True`` returns ``(counts, reasons)``, ``reasons`` a list
+    of K lists of the trials' :attr:`Trial.reason`, in the order of the rows' own ``reasons``.
     """
     out = np.zeros(len(rows), int)
+    why = [None] * len(rows)
     for name in dict.fromkeys(r["object"] for r in rows):
         obj = sim_object(name, mass=mass, decompose=decompose)
         idx = [i for i, r in enumerate(rows) if r["object"] == name]
         for i in idx:  # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
             trials = [run_trial(obj, rows[i]["pose"], friction=friction, grip_force=grip_force, noise=noise,
-                                seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings)
+                                seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings,
+                                approach=approach, approach_speed=approach_speed)
                       for r in range(int(repeats))]
             out[i] = sum(t.success for t in trials)
-    return out
+            why[i] = [t.reason for t in trials]
+    return (out, why) if reasons else out
 
 
 def _recorded_trials(path) -> dict:
@@ -919,7 +1073,7 @@ def _recorded_trials(path) -> dict:
 
 def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
                grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, objects=("pawn", "nozzle"),
-               gripper: Gripper = Gripper()) -> list:
+               gripper: Gripper = Gripper(), approach: float = 0.0, approach_speed: float = APPROACH_SPEED) -> list:
     """Simulate the lab report's recorded grasps and set them beside its real lift outcomes.
 
     By default the shipped lab data (:func:`gradelib.planning.lab_mesh`, :func:`gradelib.datasets.lab_grasps`;
@@ -927,6 +1081,8 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     or ``<name>.obj`` (mesh, metres) and ``<name>_grasps.npz`` (``tip_poses`` (K, 4, 4) in the mesh frame,
     ``results`` (K, R) real lifts, 1 = success). Lab values: friction 0.5 and mass 0.25 kg; the grip
     force is not recorded (10 N assumed). The meshes are scans with holes: the hull's inertia.
+    ``approach`` (m) and ``approach_speed`` (m/s): the lab's straight approach from its pre-grasp
+    waypoint (:func:`run_trial`; default none, the open gripper placed at the recorded pose).
     Returns one dict per grasp: ``object``, ``grasp``, ``real`` (successes), ``real_trials``, ``sim`` (successes of
     ``repeats``), ``reasons``.
     """
@@ -952,7 +1108,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
             X[:3, :3] = U @ Vt
             poses.append(X)
         trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, friction=friction,
-                            grip_force=grip_force, gripper=gripper)
+                            grip_force=grip_force, gripper=gripper, approach=approach, approach_speed=approach_speed)
         for k, row in enumerate(trials):
             real = results[k].astype(bool)
             rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),

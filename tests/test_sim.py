@@ -369,3 +369,81 @@ def test_rank_agreement_against_scipy_and_exact_enumeration():
         sim.rank_agreement([1, 2, 3], [1, 2])
     with pytest.raises(ValueError, match="permutations must be a positive integer"):
         sim.rank_agreement([1, 2, 3], [1, 2, 3], permutations=0)
+
+
+# ----------------------------------------------------------------------------- the approach (issue 15)
+BESIDE = sim.approach_frame([0.17, -0.015, 0], [0.17, 0.015, 0], approach=(1, 0, 0))  # open jaws 7 cm past the bar's end, reaching along +x
+
+
+def test_approach_that_sweeps_through_the_object_is_an_approach_collision(bar):
+    """The open gripper beside the bar's end is clear of bar and table (no approach: it closes on
+    nothing). Coming from 30 cm back along -x its palm sweeps along the bar, whose 3 cm width
+    lies between the open fingers: the bar is shoved or the palm jams on it. Backed off 17 cm,
+    the pre-grasp pose itself is inside the bar; 3 cm higher and backed off 30 cm along an
+    approach tilted 11 degrees upward, the pre-grasp fingertips are below the table top."""
+    assert not sim.pose_collides(bar, BESIDE)
+    assert sim.run_trial(bar, BESIDE).reason == "missed"
+    t = sim.run_trial(bar, BESIDE, approach=0.3)
+    assert t.reason == "approach_collision" and not t.success
+    weight = bar.mass * 9.81
+    assert t.push > sim.APPROACH_PUSH or t.turn > sim.APPROACH_TURN or t.approach_force > sim.APPROACH_FORCE * weight, t
+    assert sim.pose_collides(bar, sim._pregrasp(BESIDE, 0.17))
+    assert sim.run_trial(bar, BESIDE, approach=0.17).reason == "approach_collision"
+    up = sim.approach_frame([0.17, -0.015, 0.03], [0.17, 0.015, 0.03], approach=(1, 0, 0.2))
+    assert not sim.pose_collides(bar, up) and sim._pregrasp(up, 0.3)[2, 3] + bar.rest_z < -0.01
+    assert sim.run_trial(bar, up, approach=0.3).reason == "approach_collision"
+
+
+def test_pregrasp_is_backed_off_along_the_approach_axis():
+    """The pre-grasp origin is `approach` metres from the grasp origin, opposite the fingers' +z."""
+    X = sim.approach_frame([0.01, -0.015, 0.02], [0.01, 0.015, 0.02], approach=(0.3, 0.2, -1.0))
+    P = sim._pregrasp(X, 0.1)
+    assert np.allclose(P[:3, :3], X[:3, :3])
+    assert np.allclose(P[:3, 3] - X[:3, 3], -0.1 * X[:3, 2]) and np.isclose(np.linalg.norm(P[:3, 3] - X[:3, 3]), 0.1)
+    assert (P[:3, 3] - X[:3, 3]) @ np.array([0.3, 0.2, -1.0]) < 0  # backed off against the approach direction
+
+
+@pytest.mark.parametrize("pose, friction", [(CENTRE, 0.5), (CENTRE, 0.3), (sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), 0.5)])
+def test_a_clear_approach_keeps_every_seeded_outcome(bar, pose, friction):
+    """From 10 cm above, the open jaws come down on either side of the bar without touching it:
+    each noisy trial ends as it does without the approach (lifted at the centre, turned in the
+    grip 8 cm off it), the bar nudged by less than a millimetre (it settles on the table) and
+    never pressed."""
+    noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
+    for seed in range(3):
+        a = sim.run_trial(bar, pose, friction=friction, noise=noise, seed=seed)
+        b = sim.run_trial(bar, pose, friction=friction, noise=noise, seed=seed, approach=0.1)
+        assert (b.success, b.reason) == (a.success, a.reason), (seed, a.reason, b.reason)
+        assert b.push < 0.001 and b.turn < np.radians(0.5) and b.approach_force == 0.0
+        assert b.seconds > a.seconds + 1.0  # 10 cm at 10 cm/s plus the 0.1 s dwell
+
+
+def test_clear_approaches_keep_the_study_outcomes():
+    """The study's top-down box candidates are clear of the box along their whole approach."""
+    rows = sim.grasp_study(["box"], count=3, repeats=2, metrics=False)
+    counts, reasons = sim.rerun(rows, repeats=2, approach=0.1, reasons=True)
+    assert reasons == [r["reasons"] for r in rows] and list(counts) == [r["successes"] for r in rows]
+
+
+def test_trials_with_an_approach_are_deterministic(bar):
+    noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
+    a = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7, approach=0.05, approach_speed=0.2)
+    sim._MODELS.clear()
+    b = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7, approach=0.05, approach_speed=0.2)
+    assert a == b and a.push > 0  # every field, the approach's push included, bit for bit
+    c, d = sim.run_trial(bar, BESIDE, approach=0.3), sim.run_trial(bar, BESIDE, approach=0.3)
+    assert c == d and c.reason == "approach_collision"
+    assert sim.run_trial(bar, CENTRE, noise=noise, seed=3, approach=0.0) == sim.run_trial(bar, CENTRE, noise=noise, seed=3)
+
+
+def test_bad_approach_arguments_give_clear_errors(bar):
+    for value in (-0.1, np.nan, np.inf, "0.1", True, None):
+        with pytest.raises(ValueError, match="approach must be a non-negative finite number"):
+            sim.run_trial(bar, CENTRE, approach=value)
+    for value in (0.0, -0.1, np.inf, np.nan, "fast", False):
+        with pytest.raises(ValueError, match="approach_speed must be a positive finite number"):
+            sim.run_trial(bar, CENTRE, approach=0.1, approach_speed=value)
+    with pytest.raises(ValueError, match="at most 100000 steps"):
+        sim.run_trial(bar, CENTRE, approach=1.0, approach_speed=0.001)  # 500,000 steps of 2 ms
+    with pytest.raises(ValueError, match="approach must be"):
+        sim.lab_trials(repeats=1, approach=-1.0)
