@@ -81,11 +81,15 @@ def test_release_of_every_lesson(tmp_path):
         assert len(kept) == len(stu["cells"])
         for rc, sc in zip(kept, stu["cells"]):
             rsrc, ssrc = "".join(rc["source"]), "".join(sc["source"])
-            assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
             if sc["cell_type"] == "code":
+                assert "### BEGIN SOLUTION" not in ssrc and "### END SOLUTION" not in ssrc
                 assert sc["outputs"] == [] and sc["execution_count"] is None
-            if "### BEGIN SOLUTION" in rsrc:
-                assert ("raise NotImplementedError()" if sc["cell_type"] == "code" else "YOUR ANSWER HERE") in ssrc
+            else:  # lesson 00 names the markers in prose: only marker lines count
+                assert solution_regions(ssrc) == [] and "<!-- ### BEGIN" not in ssrc
+            if sc["cell_type"] == "code" and "### BEGIN SOLUTION" in rsrc:
+                assert "raise NotImplementedError()" in ssrc
+            elif sc["cell_type"] == "markdown" and solution_regions(rsrc):
+                assert ssrc.count("YOUR ANSWER HERE") == len(solution_regions(rsrc))
             else:
                 assert rsrc.rstrip("\n") == ssrc.rstrip("\n")
 

@@ -13,8 +13,9 @@ Two properties of every lesson's student copy:
   use the student's function or are tagged ``instructor-only``).
 
 Tokens a student is given anyway are not answers: those in the question (the text of the
-region's cell outside the region), in the student copy's code sources (the data of the lesson)
-and in the lesson's knowledge-check options.
+region's cell outside the region), in the student copy's code sources (the data of the lesson),
+in the lesson's knowledge checks (questions and options, in gradelib and in the lesson's
+"Knowledge check" cell) and in what the checks print before an attempt (their case labels).
 """
 
 import ast
@@ -91,6 +92,8 @@ def leaks(instructor, student, name: str = "notebook") -> list[str]:
     given_code = "\n".join(c.source for c in student.cells if c.cell_type == "code")
     lesson = name[:2]
     given_quiz = "\n".join(q + " " + " ".join(o.values()) for qid, (q, o, _) in QUIZZES.items() if qid.startswith(lesson + "."))
+    given_quiz += "\n".join(_cell_text(c) for c in student.cells if c.cell_type == "code" and ("checks.check_" in c.source or "checks.quiz(" in c.source))
+    given_quiz += "\n".join(c.source for c in student.cells if c.cell_type == "markdown" and c.source.startswith("## Knowledge check"))
     background = "\n".join(strip_answers(c.source) if c.cell_type == "markdown" else c.source for c in instructor.cells)
     text = "\n".join(_cell_text(c) for c in student.cells)
     flat_text, words_text = _norm(text), " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", text)))
@@ -139,7 +142,7 @@ def test_a_leak_is_found_in_markdown_and_in_outputs():
     assert leaks(instructor, student, "02_demo.ipynb") == []
     student.cells[1].outputs = [v4.new_output("stream", text="without finger 2: [1, 3, 4, 5] closure True\n")]
     assert leaks(instructor, student, "02_demo.ipynb") == ["list (1, 3, 4, 5)"]
-    student.cells.append(v4.new_markdown_cell("Recall: their labelled regions are empty, so mu = 0.5."))
+    student.cells.append(v4.new_markdown_cell("Recall: their labelled regions are empty, so at the homework's numbers mu = 0.5."))
     found = leaks(instructor, student, "02_demo.ipynb")
     assert "number 0.5" in found and any(f.startswith("sentence") for f in found)
 
@@ -163,13 +166,21 @@ def _gradelib_names() -> set:
     return names
 
 
-def exercise_functions(nb) -> dict:
-    """``{check: gradelib function name}`` for every ``checks.check_x(my_f)`` cell of a lesson."""
+def exercise_functions(nb, names=None) -> dict:
+    """``{check: gradelib function name}`` for every ``checks.check_x(my_f)`` cell of a lesson.
+
+    The counterpart of ``my_f`` is the ``gradelib`` function ``f``, or the only one whose name
+    starts with ``f_`` (``my_two_contact`` -> ``two_contact_force_closure``); an exercise without
+    one (``my_min_friction``: the lesson has only a bisection helper) is left out.
+    """
+    names = _gradelib_names() if names is None else names
     found = {}
     for cell in nb.cells:
         if cell.cell_type == "code":
             for check, student_fn in re.findall(r"checks\.(check_\w+)\(\s*my_(\w+)", cell.source):
-                found[check] = student_fn
+                candidates = [student_fn] if student_fn in names else [n for n in names if n.startswith(student_fn + "_")]
+                if len(candidates) == 1:
+                    found[check] = candidates[0]
     return found
 
 
@@ -195,8 +206,6 @@ def test_no_student_cell_uses_the_function_an_exercise_asks_for(path, request):
         request.applymarker(pytest.mark.xfail(reason="lesson not yet marked (issue 14, section 1)", strict=False))
     nb = nbformat.read(path, as_version=4)
     asked = exercise_functions(nb)
-    names = _gradelib_names()
-    assert all(f in names for f in asked.values()), {c: f for c, f in asked.items() if f not in names}
     student = student_notebook(nb, path.name)
     offending = [(index, f) for index, cell in enumerate(student.cells) if cell.cell_type == "code"
                  for f in asked.values() if references(cell.source, f)]
@@ -206,6 +215,8 @@ def test_no_student_cell_uses_the_function_an_exercise_asks_for(path, request):
 def test_exercise_functions_are_derived():
     nb = nbformat.read(next(p for p in lessons() if p.stem.startswith("02_")), as_version=4)
     assert exercise_functions(nb) == {"check_form_closure": "is_in_form_closure"}
+    nb3 = nbformat.read(next(p for p in lessons() if p.stem.startswith("03_")), as_version=4)
+    assert exercise_functions(nb3) == {"check_force_closure": "is_in_force_closure"}  # two_contact_*: two candidates
     assert references("print(is_in_form_closure(n, p))", "is_in_form_closure")
     assert references("list(map(closure.is_in_form_closure, grasps))", "is_in_form_closure")
     assert not references("from gradelib.closure import is_in_form_closure\nmy_is_in_form_closure(n, p)", "is_in_form_closure")

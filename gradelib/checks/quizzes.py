@@ -26,9 +26,19 @@ QUIZZES = {
     "03.1": ("Can two hard point contacts with large friction hold a 3-D object in force closure?",
              {"a": "yes, if they are antipodal", "b": "never", "c": "only if mu > 1"},
              "Every contact force meets the line through the two contacts, so no torque about that line can be resisted. Soft fingers (torsional friction) fix this."),
-    "03.2": ("The square of figure 2 needs mu > c / h. What is the verdict at mu = c / h exactly?",
+    "02.3": ("Which single finger can be taken away from the homework's triangle, leaving it in form closure?",
+             {"a": "finger 2, or finger 5", "b": "finger 3, or finger 4", "c": "finger 1 only", "d": "any one of the five"},
+             "Draw the feasible centres of rotation of each four-finger subset (lesson 02, section 5): a subset is in form closure exactly "
+             "when no + centre, no - centre and no translation survives. Without finger 1 nothing pushes in +x; fingers 3 and 4 push "
+             "along the same direction, so each is needed for its moment."),
+    "03.2": ("The square of figure 2 is force closure exactly when mu > mu_min. What is the verdict at mu = mu_min exactly?",
              {"a": "force closure", "b": "not force closure", "c": "it depends on the solver"},
              "At the threshold the only balancing combination has a zero coefficient on one cone edge: a boundary case, not closure (closure is strict)."),
+    "03.3": ("Homework problem 1 (vi): the minimum friction coefficient at f_1 of the square of figure 2, and its value at c = 1/4, h = 1/2?",
+             {"a": "h / c, so 2", "b": "c / h, so 1/2", "c": "c / (2 h), so 1/4", "d": "arctan(c / h), about 0.46"},
+             "Write the four wrench columns (two cone edges of f_1, w_2, w_3), solve the null vector row by row (x, y, moment), and ask "
+             "when all its coefficients can be positive; geometrically, f_1 must push through the point where the lines of f_2 and f_3 "
+             "meet. The coefficient is a ratio of lengths, not an angle."),
     "04.1": ("Why introduce the epigraph variable s with ||f_i|| <= s?",
              {"a": "to turn the max-norm objective into a linear objective with second-order cone constraints",
               "b": "to make the problem a linear program",
@@ -124,8 +134,10 @@ QUIZ_ANSWERS = {
     '01.2': '4913b3bd482c1c11d88f8731',
     '02.1': 'df63a7843574bc5bd25b0906',
     '02.2': '6c080e43cfbf9bb893b7bcf8',
+    '02.3': 'b27bd5b317f0b77370d24604',
     '03.1': '588a477f2fd7deb1c854ee78',
     '03.2': '959ab073b1009c10d2538464',
+    '03.3': 'b20134de8ef6ca67b12363a8',
     '04.1': '6615a6005a60fb0b752552da',
     '04.2': '659e45a6c59045fdf2a46aeb',
     '05.1': '777b6cc2c2f4a5f483aa7db4',
