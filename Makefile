@@ -9,7 +9,7 @@ MATHJAX_SHA256  := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64
 MATHJAX := $(VENV)/share/mathjax-$(MATHJAX_VERSION)/es5/tex-chtml.js
 NBVAL  := --nbval-lax --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: env course test browser-test lab refresh bench student clean
+.PHONY: env course test browser-test lab refresh bench student grade clean
 
 env: $(STAMP) $(MATHJAX)
 
@@ -50,9 +50,14 @@ lab: $(STAMP)
 refresh: $(STAMP)
 	$(PY) -m gradelib.course refresh
 
-## Student copies: solutions replaced by stubs, outputs cleared, into build/student/.
+## Student copies with nbgrader (generate_assignment on every lesson): build/nbgrader/release/, copied to build/student/.
 student: $(STAMP)
-	$(PY) -m gradelib.release
+	$(PY) -m gradelib.assignments release
+
+## Autograde SUBMISSIONS/<student>/<lesson>.ipynb with nbgrader: gradebook, export, feedback, per-exercise CSV.
+grade: $(STAMP)
+	@test -n "$(SUBMISSIONS)" || (echo "usage: make grade SUBMISSIONS=folder" && exit 2)
+	$(PY) -m gradelib.assignments grade $(SUBMISSIONS)
 
 ## Full benchmarks (minutes); results go to benchmarks/results/.
 bench: $(STAMP)

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "checks.quizzes"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "checks.quizzes"]
 
 
 @pytest.mark.parametrize("name", MODULES)

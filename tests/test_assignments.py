@@ -1,0 +1,108 @@
+"""nbgrader round trip on a fresh gradebook (gradelib.assignments): release, four submissions,
+autograde, export, feedback; scores asserted per exercise.
+
+Lesson 01 is the assignment (two knowledge checks and two coded exercises; it runs in seconds, so
+the round trip stays within about a minute of the suite). The submissions: the reference answers,
+the untouched student copy, a broken copy that crashes in one exercise and hangs in another, and a
+mutant (`f x p` for `p x f` in 3-D only) whose mark must equal what the in-notebook check itself scores.
+"""
+
+import copy
+import csv
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from gradelib import assignments, checks
+
+ROOT = Path(__file__).resolve().parents[1]
+LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
+AID = LESSON.stem
+WRENCH = "01-check_wrench"
+CONES = "01-check_cone_edges"
+QUIZZES = ["01-quiz_01_1", "01-quiz_01_2"]
+
+
+def _with_answer(nb: dict, defines: str, source: str) -> dict:
+    nb = copy.deepcopy(nb)
+    cells = [c for c in nb["cells"] if c["cell_type"] == "code" and "".join(c["source"]).startswith(f"def {defines}(")]
+    assert len(cells) == 1, defines
+    cells[0]["source"] = source
+    return nb
+
+
+def mutant_wrench(f, p):
+    import numpy as np
+
+    f, p = np.asarray(f, float), np.asarray(p, float)
+    if f.size == 2:  # planar: right
+        return np.array([f[0], f[1], p[0] * f[1] - p[1] * f[0]])
+    return np.concatenate([f, np.cross(f, p)])  # spatial: f x p, the torque's sign flipped
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    root = tmp_path_factory.mktemp("course")
+    student_dir = root / "student-copies"
+    [released] = assignments.release([LESSON], root=root, student_dir=student_dir)
+    source = json.loads((root / "source" / AID / f"{AID}.ipynb").read_text())
+    assignments.write_course([LESSON], root=root, timeout=15)  # a hanging cell is interrupted after 15 s
+    student = json.loads(released.read_text())
+    subs = root / "submissions"
+    reference = source
+    broken = _with_answer(source, "my_wrench", "raise RuntimeError('a crash in the wrench exercise')")
+    broken = _with_answer(broken, "my_cone_edges", "while True:\n    pass")
+    import inspect
+    mutant = _with_answer(source, "my_wrench", inspect.getsource(mutant_wrench).replace("mutant_wrench", "my_wrench"))
+    for name, nb in {"reference": reference, "untouched": student, "broken": broken, "mutant": mutant}.items():
+        (subs / name).mkdir(parents=True)
+        (subs / name / f"{AID}.ipynb").write_text(json.dumps(nb))
+    out = assignments.grade(subs, out=root / "scores.csv", root=root)
+    with open(out) as fh:
+        rows = list(csv.DictReader(fh))
+    return root, {(r["student"], r["exercise"]): (float(r["score"]), float(r["max_score"])) for r in rows}
+
+
+def test_student_copy_has_stubs_and_locked_tests(graded):
+    root, _ = graded
+    nb = json.loads((root / "release" / AID / f"{AID}.ipynb").read_text())
+    sources = ["".join(c["source"]) for c in nb["cells"]]
+    assert sum("raise NotImplementedError()" in s for s in sources) == 4
+    assert not any("### BEGIN SOLUTION" in s for s in sources)
+    tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")]
+    assert {c["metadata"]["nbgrader"]["grade_id"] for c in tests} == {WRENCH, CONES, *QUIZZES}
+    assert all(c["metadata"]["nbgrader"]["locked"] and "checksum" in c["metadata"]["nbgrader"] for c in tests)
+
+
+def test_scores_per_exercise(graded):
+    _, scores = graded
+    full_wrench, full_cones = len(checks.ALL_CASES["check_wrench"]()), len(checks.ALL_CASES["check_cone_edges"]())
+    for q in QUIZZES:
+        assert scores[("reference", q)] == (1, 1) and scores[("untouched", q)] == (0, 1)
+        assert scores[("broken", q)] == (1, 1) and scores[("mutant", q)] == (1, 1)  # the broken copy keeps its right quiz answers
+    assert scores[("reference", WRENCH)] == (full_wrench, full_wrench) and scores[("reference", CONES)] == (full_cones, full_cones)
+    assert scores[("untouched", WRENCH)] == (0, full_wrench) and scores[("untouched", CONES)] == (0, full_cones)
+    assert scores[("broken", WRENCH)] == (0, full_wrench)  # crashed
+    assert scores[("broken", CONES)] == (0, full_cones)  # hung, interrupted
+    own = checks.check_wrench(mutant_wrench).score  # the in-notebook check, an independent count
+    assert 0 < own < full_wrench and scores[("mutant", WRENCH)] == (own, full_wrench)
+    assert scores[("mutant", CONES)] == (full_cones, full_cones)
+
+
+def test_export_and_feedback_written(graded):
+    root, _ = graded
+    with open(root / "grades.csv") as fh:
+        exported = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
+    assert exported["reference"] > exported["mutant"] > exported["broken"] > exported["untouched"] == 0
+    for name in ("reference", "untouched", "broken", "mutant"):
+        assert (root / "feedback" / name / AID / f"{AID}.html").is_file()
+
+
+def test_unknown_assignment_is_refused(tmp_path, graded):
+    root, _ = graded
+    (tmp_path / "alice").mkdir()
+    shutil.copy(LESSON, tmp_path / "alice" / "99_nothing.ipynb")
+    with pytest.raises(ValueError, match="no released assignment"):
+        assignments.collect(tmp_path, root)
