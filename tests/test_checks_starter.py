@@ -198,3 +198,25 @@ def test_the_starters_none_for_infeasible_gets_the_typed_answer_hint():
     r = checks.check_grasp_optimization(returns_none_then_crashes)
     assert failed_with(r, "frictionless finger, only a pull balances", "raise InfeasibleGraspError")
     assert r.score == r.total - 1
+
+
+def test_an_answer_naming_a_solver_the_environment_lacks_is_judged_all_the_same():
+    import cvxpy as cp
+
+    assert "MOSEK" not in cp.installed_solvers()
+
+    def mosek_form_closure(normals, points):
+        F = np.column_stack([starter_answers.wrench(n, p) for n, p in zip(normals, points)])
+        if np.linalg.matrix_rank(F) < F.shape[0]:
+            return False
+        k = cp.Variable(F.shape[1])
+        prob = cp.Problem(cp.Minimize(cp.sum(k)), [F @ k == 0, k >= 1])
+        prob.solve(solver=cp.MOSEK)
+        return prob.status not in ["infeasible", "unbounded"]
+
+    solve = cp.Problem.solve
+    result = checks.check_form_closure(mosek_form_closure)
+    assert result.score == result.total, repr(result)
+    assert cp.Problem.solve is solve  # unpatched afterwards
+    with pytest.raises(cp.error.SolverError):
+        mosek_form_closure(checks.TRIANGLE["normals"], checks.TRIANGLE["points"])

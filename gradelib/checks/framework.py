@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import functools
 import hashlib
@@ -159,6 +160,34 @@ def homework_args(args, spec) -> tuple:
     return tuple(out)
 
 
+@contextlib.contextmanager
+def _any_cvxpy_solver():
+    """While active, ``problem.solve(solver=X)`` with a solver X that is not installed uses cvxpy's default.
+
+    The homework's starter names ``cp.ECOS`` (pinned in the course environment); a learner's
+    answer may name another (MOSEK, GUROBI, ...). Only patches cvxpy when it is already imported.
+    """
+    import sys
+
+    cp = sys.modules.get("cvxpy")
+    if cp is None:
+        yield
+        return
+    original = cp.Problem.solve
+    installed = set(cp.installed_solvers())
+
+    def solve(self, *args, **kwargs):
+        if isinstance(kwargs.get("solver"), str) and kwargs["solver"] not in installed:
+            kwargs["solver"] = None
+        return original(self, *args, **kwargs)
+
+    cp.Problem.solve = solve
+    try:
+        yield
+    finally:
+        cp.Problem.solve = original
+
+
 def calling(fn: Callable, spec, passthrough=()) -> Callable:
     """``fn`` called the homework's way: on :func:`homework_args` (copies), else as the lesson does.
 
@@ -168,10 +197,12 @@ def calling(fn: Callable, spec, passthrough=()) -> Callable:
     on what it returns; when both raise, the first error is reported. ``NotImplementedError`` (a
     stub) and the exception types in ``passthrough`` (an answer's typed verdict, e.g.
     :class:`gradelib.socp.InfeasibleGraspError`) are raised at once. Solver warnings raised while
-    the learner's code runs are silenced (they would reach a graded cell's stderr).
+    the learner's code runs are silenced (they would reach a graded cell's stderr), and a cvxpy
+    solver the environment lacks is replaced by cvxpy's default (:func:`_any_cvxpy_solver`), so an
+    answer is judged whatever solver it names.
     """
     def quiet(*args):
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _any_cvxpy_solver():
             warnings.simplefilter("ignore")
             return fn(*args)
 

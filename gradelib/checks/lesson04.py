@@ -289,6 +289,10 @@ def check_grasp_optimization(fn) -> CheckResult:
 
     ``fn`` raises :class:`gradelib.socp.InfeasibleGraspError` when no pushing forces inside the
     cones balance the wrench (the visible case "frictionless finger, only a pull balances").
+    It gets the homework's argument types (lists of arrays, ``friction_coeffs[i]`` per contact)
+    or the lesson's, may return an (M, d) array or a list of M world-frame forces, and is judged
+    by feasibility (equilibrium, cones, ``f_n >= 0``) and optimality (the largest force norm), so
+    any contact frames, formulation and solver will do.
     """
     fn = calling(fn, ("vectors", "vectors", "coeffs", "keep"), passthrough=(socp.InfeasibleGraspError,))
     largest = lambda *args: float(np.linalg.norm(np.asarray(fn(*args), float), axis=1).max())  # noqa: E731
