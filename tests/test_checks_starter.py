@@ -220,3 +220,10 @@ def test_an_answer_naming_a_solver_the_environment_lacks_is_judged_all_the_same(
     assert cp.Problem.solve is solve  # unpatched afterwards
     with pytest.raises(cp.error.SolverError):
         mosek_form_closure(checks.TRIANGLE["normals"], checks.TRIANGLE["points"])
+
+
+def test_zero_edges_fail_without_warnings():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = checks.check_cone_edges(lambda f, mu: [0 * np.asarray(f, float)] * (1 if mu == 0 else 2 if len(f) == 2 else 4))
+    assert result.score == 0 and not caught, [str(w.message) for w in caught]

@@ -105,7 +105,8 @@ def _canonical(kind: str, value) -> Any:
     arr = np.asarray(value, dtype=float)
     if kind == "rays":
         arr = np.atleast_2d(arr)
-        arr = arr / np.linalg.norm(arr, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a zero edge becomes nan: no match, no warning
+            arr = arr / np.linalg.norm(arr, axis=1, keepdims=True)
         order = np.lexsort(np.round(arr, 9).T[::-1])
         return arr[order]
     if kind == "edges":
@@ -289,7 +290,9 @@ def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
             result.rows.append((label, "error", f"{type(exc).__name__}: {exc}. Hint: {case.hint}"))
             continue
         try:
-            ok = _matches(case, value)
+            with warnings.catch_warnings():  # judging may run the learner's code (a returned function)
+                warnings.simplefilter("ignore")
+                ok = _matches(case, value)
         except Exception as exc:
             if _is_stub(exc):  # a stub reached while judging (a layer's build or call, a returned function)
                 result.rows.append((label, NOT_ATTEMPTED, ""))
