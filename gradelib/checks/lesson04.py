@@ -176,7 +176,10 @@ def _canonical_cases() -> list:
              "x = [f; s] has M*d + 1 = 7 entries; F = [Phi, 0] is 6 x 7; 2M = 4 cones (friction and epigraph), "
              "plus M = 2 push cones ||0|| <= f_n if you add them", judge=shapes),
         Case("canon/objective", "objective picks s", hold, "h = e_s: minimise only the epigraph variable s", judge=objective),
-        Case("canon/sign", "equality constraints", signed, "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext", judge=rhs_sign),
+        Case("canon/sign", "equality constraints", signed,
+             "Phi f + w_ext = 0 means F x = g with F = [Phi 0] and g = -w_ext (three fingers on a ring, where balancing "
+             "-w_ext costs less than w_ext; if 'solves the two-finger hold' passed, where both signs cost the same, "
+             "the sign of g is the suspect)", judge=rhs_sign),
         Case("canon/optimum", "solves the two-finger hold", hold,
              "both cone families are needed: M friction cones ||f_t|| <= mu f_n and M epigraph cones ||f_i|| <= s",
              judge=optimum(hold, hold_best)),
