@@ -395,3 +395,85 @@ def constant_floors(train: RampData, target: RampData, batch_size: int = 32) -> 
         raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
     return {by: float(np.sqrt(batch_size * np.mean((target.accel - constant_predictions(train, target, by)) ** 2)))
             for by in ("angle", "material", "object")}
+
+
+def expected_batch_l2(y, y_hat, batch_size: int = 32) -> float:
+    """``sqrt(batch_size * mean((y - y_hat)^2))``: the expected batch L2 error, in the labels' units.
+
+    The measure of :func:`constant_floors`, for any predictions (lesson 05 sets a network beside
+    the floors with it). It does not depend on how the clips are cut into batches.
+    """
+    y, y_hat = np.asarray(y, float).ravel(), np.asarray(y_hat, float).ravel()
+    if y.shape != y_hat.shape or y.size == 0:
+        raise ValueError(f"y and y_hat must hold the same positive number of entries, got {y.size} and {y_hat.size}")
+    if batch_size < 1:
+        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+    return float(np.sqrt(batch_size * np.mean((y - y_hat) ** 2)))
+
+
+def _group_keys(data: RampData, by: str) -> np.ndarray:
+    if by not in ("object", "material"):
+        raise ValueError(f"by must be 'object' or 'material', got {by!r}")
+    return np.asarray(data.object if by == "object" else data.material)
+
+
+def _best_mu(g: np.ndarray, s: np.ndarray, c: np.ndarray, y: np.ndarray):
+    """Per ``g`` (G,), the ``mu`` minimising ``sum_j (y_j - g max(0, s_j - mu c_j))^2`` and that minimum.
+
+    The cost is piecewise quadratic in ``mu`` with breaks at the clips' ``tan theta_j``: in each
+    piece the set of clips predicted to slide is fixed, and the piece's minimiser is the
+    stationary point of that quadratic clipped to the piece. Above every break nothing slides and
+    the cost is ``sum y^2`` for any ``mu``: the lowest such ``mu`` (the largest ``tan theta_j``) is
+    returned, a lower bound, not an estimate.
+    """
+    tans = np.unique(s / c)
+    edges = np.concatenate([[-np.inf], tans, [np.inf]])
+    best_cost = np.full(g.shape, np.inf)
+    best_mu = np.zeros(g.shape)
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        active = s / c > lo if np.isfinite(lo) else np.ones_like(s, bool)  # slide for every mu in (lo, hi)
+        fixed = np.sum(y[~active] ** 2)
+        if np.any(active):
+            sa, ca, ya = s[active], c[active], y[active]
+            mu = np.sum(ca * (g[:, None] * sa - ya), axis=1) / (g * np.sum(ca**2))
+            mu = np.clip(mu, lo if np.isfinite(lo) else -np.inf, hi)
+            pred = g[:, None] * np.maximum(0.0, sa - mu[:, None] * ca)
+            cost = np.sum((ya - pred) ** 2, axis=1) + fixed
+        else:
+            mu, cost = np.full(g.shape, lo), np.full(g.shape, fixed)
+        better = cost < best_cost - 1e-12
+        best_cost, best_mu = np.where(better, cost, best_cost), np.where(better, mu, best_mu)
+    return best_mu, best_cost
+
+
+def fit_law(data: RampData, by: str = "object", g_range=(0.5, 60.0)) -> dict:
+    """Least-squares fit of the clamped law ``a = g max(0, sin theta - mu_k cos theta)`` (lesson 05).
+
+    One ``mu_k`` per group (``by="object"`` or ``"material"``) and one shared ``g``, minimising the
+    squared error over all clips: for each ``g`` every group's best ``mu_k`` is exact (piecewise
+    quadratic, see :func:`_best_mu`), and ``g`` is found on a grid over ``g_range`` (step 0.01),
+    refined to 1e-4 around the best point. No network and no images: the reference the physics
+    net's learned ``g`` and ``mu`` are compared with, in the labels' units (pixels/frame^2 on the
+    real labels). A group that never slides gets ``mu_k = max tan theta``, only a lower bound
+    (``identified`` False).
+
+    Returns ``{"g", "mu" (K,), "groups" (K,), "identified" (K,) bool, "sse"}``.
+    """
+    keys = _group_keys(data, by)
+    groups = np.unique(keys)
+    th = np.asarray(data.theta, float)
+    s_all, c_all, y_all = np.sin(th), np.cos(th), np.asarray(data.accel, float)
+    lo, hi = float(g_range[0]), float(g_range[1])
+    if not 0 < lo < hi:
+        raise ValueError(f"g_range must be (low, high) with 0 < low < high, got {g_range!r}")
+
+    def total(g):
+        return sum(_best_mu(g, s_all[keys == k], c_all[keys == k], y_all[keys == k])[1] for k in groups)
+
+    grid = np.arange(lo, hi + 1e-9, 0.01)
+    g0 = grid[int(np.argmin(total(grid)))]
+    fine = np.arange(max(lo, g0 - 0.02), min(hi, g0 + 0.02) + 1e-12, 1e-4)
+    g = float(fine[int(np.argmin(total(fine)))])
+    mu = np.array([_best_mu(np.array([g]), s_all[keys == k], c_all[keys == k], y_all[keys == k])[0][0] for k in groups])
+    identified = np.array([bool(np.any(y_all[keys == k] != 0)) for k in groups])
+    return {"g": g, "mu": mu, "groups": groups, "identified": identified, "sse": float(total(np.array([g]))[0])}

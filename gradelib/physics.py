@@ -35,7 +35,7 @@ import os
 from functools import lru_cache
 
 __all__ = ["AccelerationLaw", "loss", "hinge_loss", "build_model", "build_baseline_model", "train", "predict", "batch_l2",
-           "mu_gradients", "quiet_tensorflow"]
+           "mu_gradients", "quiet_tensorflow", "build_object_model", "real_label_runs", "g_scale_guess"]
 
 
 def quiet_tensorflow() -> None:
@@ -213,10 +213,98 @@ def build_baseline_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=N
     return keras.Model(inputs={"img": img, "th": th}, outputs=a, name="baseline_net")
 
 
-def _arrays(data):
+def build_object_model(num_objects: int, num_classes: int = 32, embedding_dim: int = 16, g_init: float = 9.81,
+                       mu_range=(-0.1, 0.6), seed: int = 0):
+    """The physics net's head fed a learned per-object embedding instead of an image trunk (lesson 05).
+
+    Inputs ``obj`` (int object id in ``[0, num_objects)``, shape (N, 1)) and ``th`` (radians);
+    layers ``embedding`` (``num_objects x embedding_dim``), ``p_class`` (softmax over
+    ``num_classes``), ``mu`` (no bias, weights the per-class ``mu_i`` spread over ``mu_range``) and
+    ``a`` (:class:`AccelerationLaw`, clamped). The lesson's real-label images are rendered from the
+    object alone, so what an image trunk can learn from them is which object it is: this model is
+    that trunk made ideal (every training object recognised), and trains in seconds on the CPU.
+    It cannot say anything about an object that no training clip shows (its embedding stays at
+    its random start). :func:`train`, :func:`predict` and :func:`layer_outputs` accept it.
+    """
     import numpy as np
 
-    return {"img": data.images, "th": data.theta.reshape(-1, 1).astype(np.float32)}, data.accel.reshape(-1, 1).astype(np.float32)
+    if int(num_objects) < 1:
+        raise ValueError(f"num_objects must be a positive integer, got {num_objects!r}")
+    keras, _ = _keras()
+    keras.utils.set_random_seed(seed)
+    L = keras.layers
+    obj = keras.Input(shape=(1,), name="obj", dtype="int32")
+    th = keras.Input(shape=(1,), name="th")
+    e = L.Flatten()(L.Embedding(int(num_objects), embedding_dim, name="embedding")(obj))
+    p = L.Dense(num_classes, activation="softmax", name="p_class")(e)
+    spread = np.linspace(mu_range[0], mu_range[1], num_classes, dtype="float32").reshape(num_classes, 1)
+    mu = L.Dense(1, use_bias=False, name="mu", kernel_initializer=keras.initializers.Constant(spread))(p)
+    a = _layer_class()(g_init=g_init, name="a")([mu, th])
+    return keras.Model(inputs={"obj": obj, "th": th}, outputs=a, name="physics_object_net")
+
+
+def g_scale_guess(data) -> float:
+    """A starting ``g`` read off the labels: the 95th percentile of the 20-degree labels over ``sin 20 deg``.
+
+    An object with ``mu = 0`` would slide at ``g sin 20 deg``: the fastest clips are near that. In
+    the labels' units (pixels/frame^2 on the real labels); raises ``ValueError`` without sliding
+    20-degree clips.
+    """
+    import numpy as np
+
+    at20 = np.asarray(data.accel)[data.angle_deg() == 20]
+    if not np.any(at20 > 0):
+        raise ValueError("data has no sliding 20-degree clip to read a scale for g from")
+    return float(np.percentile(at20, 95) / np.sin(np.deg2rad(20)))
+
+
+def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int = 40, learning_rate: float = 0.03,
+                    g_init=None):
+    """Train :func:`build_object_model` on every (split, seed) pair; one record per run (lesson 05).
+
+    ``data`` is a :class:`gradelib.phys101.RampData` (the real labels, pixels/frame^2). Split
+    ``s`` is :func:`gradelib.phys101.homework_split` with ``seed=s`` (``s = 0`` is the homework's).
+    ``g_init`` defaults to :func:`g_scale_guess` (a scale read off the data). Each record:
+    ``split``, ``seed``, ``val`` and ``train`` (expected batch L2 error, as
+    :func:`gradelib.phys101.constant_floors`), ``floors`` (held-out constant floors of the split),
+    ``g`` (learned), ``mu`` (15,) mean predicted ``mu`` over all clips of each material,
+    ``unseen`` (validation clips whose object no training clip shows).
+    """
+    import numpy as np
+
+    from . import phys101
+
+    if g_init is None:
+        g_init = g_scale_guess(data)
+    num_objects = int(np.max(data.object)) + 1
+    runs = []
+    for split in split_seeds:
+        train_data, val_data = phys101.homework_split(data, seed=split)
+        floors = phys101.constant_floors(train_data, val_data)
+        for seed in model_seeds:
+            model = build_object_model(num_objects, g_init=g_init, seed=seed)
+            train(model, train_data, None, epochs=epochs, learning_rate=learning_rate, seed=seed, verbose=0)
+            runs.append({
+                "split": split, "seed": seed,
+                "val": phys101.expected_batch_l2(val_data.accel, predict(model, val_data)),
+                "train": phys101.expected_batch_l2(train_data.accel, predict(model, train_data)),
+                "floors": floors,
+                "g": float(np.ravel(model.get_layer("a").get_weights()[0])[0]),
+                "mu": learned_mu_per_material(model, data),
+                "unseen": int(np.sum(~np.isin(val_data.object, train_data.object))),
+            })
+    return runs
+
+
+def _arrays(data, model=None):
+    """Model inputs and labels of a dataset: ``img`` and ``th``, or ``obj`` and ``th`` for a model
+    built by :func:`build_object_model` (its input named ``obj``)."""
+    import numpy as np
+
+    names = {getattr(t, "name", None) for t in (model.inputs if model is not None else [])}
+    th = data.theta.reshape(-1, 1).astype(np.float32)
+    x = {"obj": np.asarray(data.object).reshape(-1, 1).astype(np.int32), "th": th} if "obj" in names else {"img": data.images, "th": th}
+    return x, data.accel.reshape(-1, 1).astype(np.float32)
 
 
 def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
@@ -243,11 +331,11 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     if verbose is None:  # a progress bar for a person (terminal or Jupyter), silence for tests and scripts
         interactive = sys.stdout.isatty() or "ipykernel" in sys.modules
         verbose = 1 if interactive and "PYTEST_CURRENT_TEST" not in os.environ else 0
-    x, y = _arrays(train_data)
+    x, y = _arrays(train_data, model)
     steps = epochs * -(-len(y) // batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
     model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss if loss_fn is None else loss_fn)
-    val = _arrays(val_data) if val_data is not None else None
+    val = _arrays(val_data, model) if val_data is not None else None
     history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose,
                         callbacks=callbacks)
     return history.history
@@ -261,7 +349,7 @@ def predict(model, data, clamp: bool = False):
     """
     import numpy as np
 
-    x, _ = _arrays(data)
+    x, _ = _arrays(data, model)
     out = model.predict(x, batch_size=256, verbose=0).ravel()
     return np.maximum(out, 0.0) if clamp else out
 
@@ -341,7 +429,7 @@ def layer_outputs(model, data, names=("p_class", "mu")) -> dict:
     """Outputs of the named layers of ``model`` on ``data`` (numpy arrays)."""
     keras, _ = _keras()
     probe = keras.Model(model.inputs, [model.get_layer(n).output for n in names])
-    x, _ = _arrays(data)
+    x, _ = _arrays(data, probe)
     outs = probe.predict(x, batch_size=256, verbose=0)
     outs = outs if isinstance(outs, (list, tuple)) else [outs]
     return {n: o for n, o in zip(names, outs)}

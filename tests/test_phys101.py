@@ -144,3 +144,44 @@ def test_default_data_comes_from_the_data_folder_and_missing_data_says_how_to_se
     small = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=1, angles=(20,), size=16)
     phys101.save(small, tmp_path / "phys101_synthetic.npz")
     assert np.array_equal(phys101.load().accel, small.accel)
+
+
+def test_fit_law_recovers_g_and_mu_of_noise_free_data():
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=2, noise=0.0, size=8)
+    fit = phys101.fit_law(d, "material")
+    assert fit["g"] == pytest.approx(9.81, abs=2e-4)
+    assert np.all(fit["identified"]) and np.allclose(fit["mu"], d.info["mu"], atol=1e-4)
+    assert fit["sse"] < 1e-6
+    # an object that never slides: mu only bounded below, by the largest tan(theta)
+    held = d.subset(np.flatnonzero(d.material == int(np.argmax(d.info["mu"]))))
+    held.accel = np.zeros_like(held.accel)
+    one = phys101.fit_law(held, "object", g_range=(5, 15))
+    assert not one["identified"][0] and one["mu"][0] == pytest.approx(np.tan(np.deg2rad(20)), abs=1e-6)
+    with pytest.raises(ValueError, match="by"):
+        phys101.fit_law(d, "angle")
+    with pytest.raises(ValueError, match="g_range"):
+        phys101.fit_law(d, "object", g_range=(3, 1))
+
+
+def test_best_mu_matches_a_brute_force_search():
+    rng = np.random.default_rng(4)
+    th = np.deg2rad(rng.choice([10.0, 20.0, 30.0], 9))
+    y = np.maximum(0, 7.0 * (np.sin(th) - 0.2 * np.cos(th)) + rng.normal(0, 0.3, 9))
+    g = np.array([4.0, 7.0, 11.0])
+    mu, cost = phys101._best_mu(g, np.sin(th), np.cos(th), y)
+    grid = np.linspace(-1, 1.5, 250001)
+    for k, gk in enumerate(g):
+        brute = ((y[None] - gk * np.maximum(0, np.sin(th)[None] - grid[:, None] * np.cos(th)[None])) ** 2).sum(axis=1)
+        assert cost[k] == pytest.approx(brute.min(), abs=1e-6)
+        assert mu[k] == pytest.approx(grid[np.argmin(brute)], abs=1e-4)
+
+
+def test_expected_batch_l2_is_the_floors_measure():
+    d = phys101.real_label_dataset(LOG, surface=1, size=8)
+    train, val = phys101.homework_split(d)
+    for by in ("angle", "material", "object"):
+        pred = phys101.constant_predictions(train, val, by)
+        assert phys101.expected_batch_l2(val.accel, pred) == pytest.approx(phys101.constant_floors(train, val)[by])
+    assert phys101.expected_batch_l2([3.0, 0.0], [0.0, 4.0], batch_size=2) == pytest.approx(5.0)
+    with pytest.raises(ValueError, match="same"):
+        phys101.expected_batch_l2([1.0], [1.0, 2.0])

@@ -198,3 +198,32 @@ def test_gradient_clipping_is_an_option_of_train():
     m = physics.build_model()
     physics.train(m, train, epochs=1)
     assert m.optimizer.clipnorm == 1.0
+
+
+def test_object_model_learns_g_and_mu_from_noise_free_labels():
+    """The per-object head (lesson 05's real-label section) recovers a known g and mu, and its
+    inputs are the object id, not the image."""
+    from gradelib import phys101
+
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=3, noise=0.0, size=8)
+    model = physics.build_object_model(int(d.object.max()) + 1, g_init=6.0, seed=0)
+    assert {t.name for t in model.inputs} == {"obj", "th"}
+    x, _ = physics._arrays(d, model)
+    assert set(x) == {"obj", "th"} and x["obj"].dtype == np.int32
+    physics.train(model, d, None, epochs=150, learning_rate=0.03, verbose=0)
+    g = float(np.ravel(model.get_layer("a").get_weights()[0])[0])
+    assert g == pytest.approx(9.81, rel=0.05)  # from 6.0
+    mu = physics.learned_mu_per_material(model, d)
+    assert np.median(np.abs(mu - d.info["mu"])) < 0.02
+    assert phys101.expected_batch_l2(d.accel, physics.predict(model, d)) < 0.3
+    with pytest.raises(ValueError, match="num_objects"):
+        physics.build_object_model(0)
+
+
+def test_real_label_runs_records():
+    from gradelib import phys101
+
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=6, noise=0.1, size=8)
+    runs = physics.real_label_runs(d, split_seeds=(0,), model_seeds=(0,), epochs=2)
+    assert len(runs) == 1 and set(runs[0]) == {"split", "seed", "val", "train", "floors", "g", "mu", "unseen"}
+    assert runs[0]["mu"].shape == (15,) and np.isfinite(runs[0]["val"]) and runs[0]["floors"] == phys101.constant_floors(*phys101.homework_split(d))
