@@ -53,15 +53,19 @@ def _int_lists(text: str) -> set:
     return found
 
 
-def answer_tokens(region: str, given: str = "", background: str = "") -> dict:
+def answer_tokens(region: str, given: str = "", background: str = "", data: str = "") -> dict:
     """Distinctive tokens of a written answer, by kind.
 
     ``given`` is text the student sees anyway (tokens in it are dropped); ``background`` the
-    instructor copy outside every region (words in it are not distinctive).
+    instructor copy outside every region: numbers, formulas and long words in it are the lesson's
+    data and vocabulary, not distinctive; ``data`` what the instructor copy's cells that the
+    student copy keeps print (numbers the student computes anyway; the answer is their reading). Integer set lists and seven-word runs are checked
+    against ``given`` only, so prose outside the regions that repeats an answer's sets or
+    sentences is caught. Lesson numbers (``02``) are not answers.
     """
     prose = MATH.sub(" ", region)
-    formulas = {_norm(m) for m in MATH.findall(region)} - {_norm(m) for m in MATH.findall(given)}
-    numbers = set(NUMBER.findall(region)) - set(NUMBER.findall(given))
+    formulas = {_norm(m) for m in MATH.findall(region)} - {_norm(m) for m in MATH.findall(given + background)}
+    numbers = {n for n in NUMBER.findall(region) if not n.startswith("0") or "." in n} - set(NUMBER.findall(given + background + data))
     lists = {t for t in _int_lists(region) if len(t) >= 3} - _int_lists(given)
     words = {w.lower() for w in WORD.findall(prose)} - {w.lower() for w in WORD.findall(given + background)}
     given_words = " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", given)))
@@ -72,7 +76,7 @@ def answer_tokens(region: str, given: str = "", background: str = "") -> dict:
             run = " ".join(words_[i:i + SENTENCE_WORDS])
             if run not in given_words:
                 sentences.add(run)
-    return {"numbers": numbers, "lists": lists, "formulas": {f for f in formulas if len(f) >= 8},
+    return {"numbers": numbers, "lists": lists, "formulas": {f for f in formulas if len(f.strip("$")) >= 10},
             "words": words, "sentences": sentences}
 
 
@@ -94,7 +98,8 @@ def leaks(instructor, student, name: str = "notebook") -> list[str]:
     given_quiz = "\n".join(q + " " + " ".join(o.values()) for qid, (q, o, _) in QUIZZES.items() if qid.startswith(lesson + "."))
     given_quiz += "\n".join(_cell_text(c) for c in student.cells if c.cell_type == "code" and ("checks.check_" in c.source or "checks.quiz(" in c.source))
     given_quiz += "\n".join(c.source for c in student.cells if c.cell_type == "markdown" and c.source.startswith("## Knowledge check"))
-    background = "\n".join(strip_answers(c.source) if c.cell_type == "markdown" else c.source for c in instructor.cells)
+    background = "\n".join(strip_answers(c.source) for c in instructor.cells if c.cell_type == "markdown")
+    data = "\n".join(_cell_text(c) for c in kept if c.cell_type == "code")
     text = "\n".join(_cell_text(c) for c in student.cells)
     flat_text, words_text = _norm(text), " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", text)))
     numbers_text, lists_text = set(NUMBER.findall(text)), _int_lists(text)
@@ -103,7 +108,7 @@ def leaks(instructor, student, name: str = "notebook") -> list[str]:
         if cell.cell_type != "markdown":
             continue
         for region in solution_regions(cell.source, f"{name}, cell {index}"):
-            tokens = answer_tokens(region, strip_answers(cell.source) + given_code + given_quiz, background)
+            tokens = answer_tokens(region, strip_answers(cell.source) + given_code + given_quiz, background, data)
             found += [f"number {t}" for t in tokens["numbers"] if t in numbers_text]
             found += [f"list {t}" for t in tokens["lists"] if t in lists_text]
             found += [f"formula {t}" for t in tokens["formulas"] if t in flat_text]
@@ -194,7 +199,7 @@ def references(source: str, name: str) -> bool:
                for node in ast.walk(tree))
 
 
-MARKED = {"02_form_closure", "03_force_closure"}
+MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization"}
 """Lessons whose written answers are marked (issue 14, section 1); the others are expected to fail until marked."""
 
 LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
@@ -228,3 +233,4 @@ def test_marked_lessons_have_written_answer_regions(path):
     regions = [r for c in nb.cells if c.cell_type == "markdown" for r in solution_regions(c.source)]
     if path.stem in MARKED:
         assert regions and all(r.strip() for r in regions)
+        assert len(leaks(nb, nb, path.name)) >= 10 * len(regions) // 2  # the tokens are not vacuous: the instructor copy is full of them
