@@ -227,3 +227,18 @@ def test_zero_edges_fail_without_warnings():
         warnings.simplefilter("always")
         result = checks.check_cone_edges(lambda f, mu: [0 * np.asarray(f, float)] * (1 if mu == 0 else 2 if len(f) == 2 else 4))
     assert result.score == 0 and not caught, [str(w.message) for w in caught]
+
+
+def test_the_starter_answers_need_what_the_checks_now_give():
+    """Not vacuous: called the lesson's way, or judged by one implementation's form, these answers fail."""
+    n = [np.array([1.0, 0.0]), np.array([-1.0, 0.0])]
+    p = [np.array([-1.0, 0.0]), np.array([1.0, 0.0])]
+    with pytest.raises(TypeError):  # friction_coeffs[i] on one number
+        starter_answers.is_in_force_closure(n, p, 0.5)
+    with pytest.raises(AttributeError):  # points[0].shape on a list of lists
+        starter_answers.grasp_optimization([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], [1.0, 1.0], np.array([0.0, -1.0, 0.0]))
+    f = np.array([0.0, 2.0])
+    assert not np.allclose(np.sort(np.array(starter_answers.cone_edges_rotated(f, 0.5)), axis=0),
+                           np.sort(closure.cone_edges(f, 0.5), axis=0))  # same cone, other lengths
+    normals, points = checks.ring_grasp()
+    assert not np.allclose(starter_answers.grasp_map(list(normals), list(points)), socp.grasp_map(normals, points))  # other frames
