@@ -42,8 +42,8 @@ The contact model, stated because the trials are only as honest as it is:
   fails as ``"approach_collision"`` when, from the start of the approach until the jaws start
   to close, the hand or a finger touches the table, the object is pushed by more than
   :data:`APPROACH_PUSH` (5 mm) or turned by more than :data:`APPROACH_TURN` (5 degrees), or the
-  gripper presses on the object with more than :data:`APPROACH_FORCE` (twice the object's
-  weight); see :func:`run_trial` for why.
+  gripper presses on the object with more than :data:`APPROACH_FORCE` times the object's weight
+  on average over 10 ms; see :func:`run_trial` for why.
 
 Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
 compiles both and compares them with an empty model). What each tuned value does, measured on the
@@ -802,9 +802,10 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
       another grasp than the one scored (a touch that nudges it less is tolerated and the
       trial goes on with the object where it now is), or
     * the gripper-object contacts press with more than :data:`APPROACH_FORCE` times the
-      object's weight: more than sliding or tipping the object takes at the lab's table
-      friction (0.5), so the hand is jammed against an object the table holds in place (a
-      finger landing on it from above pushes it into the table and hardly moves it).
+      object's weight on average over :data:`APPROACH_WINDOW` steps: more than sliding or
+      tipping the object takes at the lab's table friction (0.5), so the hand is jammed against
+      an object the table holds in place (a finger landing on it from above pushes it into the
+      table and hardly moves it). The average ignores the 2 ms force peak of a mere graze.
 
     Examples
     --------
@@ -1084,7 +1085,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     ``approach`` (m) and ``approach_speed`` (m/s): the lab's straight approach from its pre-grasp
     waypoint (:func:`run_trial`; default none, the open gripper placed at the recorded pose).
     Returns one dict per grasp: ``object``, ``grasp``, ``real`` (successes), ``real_trials``, ``sim`` (successes of
-    ``repeats``), ``reasons``.
+    ``repeats``), ``reasons``, and per trial the approach's ``push`` (m) and ``turn`` (rad) (:class:`Trial`; 0 without one).
     """
     from .datasets import lab_grasps
     from .planning import lab_mesh, load_mesh
@@ -1112,7 +1113,8 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
         for k, row in enumerate(trials):
             real = results[k].astype(bool)
             rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),
-                         "sim": sum(t.success for t in row), "reasons": [t.reason for t in row]})
+                         "sim": sum(t.success for t in row), "reasons": [t.reason for t in row],
+                         "push": [t.push for t in row], "turn": [t.turn for t in row]})
     return rows
 
 
