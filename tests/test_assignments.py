@@ -3,7 +3,7 @@ autograde, export, feedback; scores asserted per exercise.
 
 Lesson 01 is the assignment (two knowledge checks and two coded exercises; it runs in seconds, so
 the round trip stays within about a minute of the suite). The submissions: the reference answers,
-the untouched student copy, a broken copy that crashes in one exercise and hangs in another, and a
+answers in the homework starter's style (`tests/starter_answers.py`), the untouched student copy, a broken copy that crashes in one exercise and hangs in another, and a
 mutant (`f x p` for `p x f` in 3-D only) whose mark must equal what the in-notebook check itself scores.
 """
 
@@ -56,7 +56,10 @@ def graded(tmp_path_factory):
     broken = _with_answer(broken, "my_cone_edges", "while True:\n    pass")
     import inspect
     mutant = _with_answer(source, "my_wrench", inspect.getsource(mutant_wrench).replace("mutant_wrench", "my_wrench"))
-    for name, nb in {"reference": reference, "untouched": student, "broken": broken, "mutant": mutant}.items():
+    import starter_answers as sa
+    starter = _with_answer(source, "my_wrench", inspect.getsource(sa.wrench_loop).replace("def wrench_loop(", "def my_wrench("))
+    starter = _with_answer(starter, "my_cone_edges", inspect.getsource(sa.cone_edges_rotated).replace("def cone_edges_rotated(", "def my_cone_edges("))
+    for name, nb in {"reference": reference, "starter": starter, "untouched": student, "broken": broken, "mutant": mutant}.items():
         (subs / name).mkdir(parents=True)
         (subs / name / f"{AID}.ipynb").write_text(json.dumps(nb))
     out = assignments.grade(subs, out=root / "scores.csv", root=root)
@@ -71,9 +74,11 @@ def test_student_copy_has_stubs_and_locked_tests(graded):
     sources = ["".join(c["source"]) for c in nb["cells"]]
     assert sum("raise NotImplementedError()" in s for s in sources) == 4
     assert not any("### BEGIN SOLUTION" in s for s in sources)
-    tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")]
+    tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade") and c["cell_type"] == "code"]
     assert {c["metadata"]["nbgrader"]["grade_id"] for c in tests} == {WRENCH, CONES, *QUIZZES}
     assert all(c["metadata"]["nbgrader"]["locked"] and "checksum" in c["metadata"]["nbgrader"] for c in tests)
+    written = [c for c in nb["cells"] if c["cell_type"] == "markdown" and c["metadata"].get("nbgrader", {}).get("grade")]
+    assert written and all(c["metadata"]["nbgrader"]["solution"] and "YOUR ANSWER HERE" in "".join(c["source"]) for c in written)
 
 
 def test_scores_per_exercise(graded):
@@ -82,7 +87,8 @@ def test_scores_per_exercise(graded):
     for q in QUIZZES:
         assert scores[("reference", q)] == (1, 1) and scores[("untouched", q)] == (0, 1)
         assert scores[("broken", q)] == (1, 1) and scores[("mutant", q)] == (1, 1)  # the broken copy keeps its right quiz answers
-    assert scores[("reference", WRENCH)] == (full_wrench, full_wrench) and scores[("reference", CONES)] == (full_cones, full_cones)
+    for who in ("reference", "starter"):
+        assert scores[(who, WRENCH)] == (full_wrench, full_wrench) and scores[(who, CONES)] == (full_cones, full_cones), who
     assert scores[("untouched", WRENCH)] == (0, full_wrench) and scores[("untouched", CONES)] == (0, full_cones)
     assert scores[("broken", WRENCH)] == (0, full_wrench)  # crashed
     assert scores[("broken", CONES)] == (0, full_cones)  # hung, interrupted
@@ -96,7 +102,8 @@ def test_export_and_feedback_written(graded):
     with open(root / "grades.csv") as fh:
         exported = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
     assert exported["reference"] > exported["mutant"] > exported["broken"] > exported["untouched"] == 0
-    for name in ("reference", "untouched", "broken", "mutant"):
+    assert exported["starter"] == exported["reference"]
+    for name in ("reference", "starter", "untouched", "broken", "mutant"):
         assert (root / "feedback" / name / AID / f"{AID}.html").is_file()
 
 
