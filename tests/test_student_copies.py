@@ -56,19 +56,20 @@ def _int_lists(text: str) -> set:
 def answer_tokens(region: str, given: str = "", background: str = "", data: str = "") -> dict:
     """Distinctive tokens of a written answer, by kind.
 
-    ``given`` is text the student sees anyway (tokens in it are dropped); ``background`` the
-    instructor copy outside every region: numbers, formulas and long words in it are the lesson's
-    data and vocabulary, not distinctive; ``data`` what the instructor copy's cells that the
-    student copy keeps print (numbers the student computes anyway; the answer is their reading). Integer set lists and seven-word runs are checked
-    against ``given`` only, so prose outside the regions that repeats an answer's sets or
-    sentences is caught. Lesson numbers (``02``) are not answers.
+    ``given`` is text the student sees anyway (tokens in it are dropped). ``background`` is the
+    instructor copy's markdown outside every region: numbers, formulas, long words and seven-word
+    runs in it are the lesson's data and vocabulary (a lesson may teach a fact before a question
+    asks for it). ``data`` is what the kept cells of the instructor copy print: numbers the
+    student computes anyway (the answer is their reading). Integer set lists are checked against
+    ``given`` only, so prose or output outside the regions that repeats an answer's sets is
+    caught. Lesson numbers (``02``) are not answers.
     """
     prose = MATH.sub(" ", region)
     formulas = {_norm(m) for m in MATH.findall(region)} - {_norm(m) for m in MATH.findall(given + background)}
     numbers = {n for n in NUMBER.findall(region) if not n.startswith("0") or "." in n} - set(NUMBER.findall(given + background + data))
     lists = {t for t in _int_lists(region) if len(t) >= 3} - _int_lists(given)
     words = {w.lower() for w in WORD.findall(prose)} - {w.lower() for w in WORD.findall(given + background)}
-    given_words = " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", given)))
+    given_words = " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", given + "\n" + background)))
     sentences = set()
     for sentence in re.split(r"(?<=[.:;!?])\s+", prose):
         words_ = [w.lower() for w in re.findall(r"[A-Za-z]+", sentence)]
@@ -199,7 +200,8 @@ def references(source: str, name: str) -> bool:
                for node in ast.walk(tree))
 
 
-MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization"}
+MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization",
+          "06_grasp_quality_metrics", "08_antipodal_grasps_from_point_clouds", "09_force_and_impedance_control", "10_visual_servoing"}
 """Lessons whose written answers are marked (issue 14, section 1); the others are expected to fail until marked."""
 
 LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
