@@ -6,8 +6,13 @@ and MuJoCo's default solver settings on the same trials; for the metrics, the co
 (ROC AUC 0.5). The lab comparison uses the shipped lab data (``data/lab/``) and the convex parts of
 its meshes committed in ``data/convex_parts.npz``.
 
-    python benchmarks/sim.py            # full run (about 5 minutes), results/sim.{json,md}
-    python benchmarks/sim.py --smoke    # seconds
+The approach (issue 15): the lab's straight approach from a pre-grasp waypoint
+(``run_trial(..., approach=APPROACH)``) is compared with the open gripper placed at the grasp
+pose, trial by trial (outcome kinds and successes changed) and by the Spearman correlation of the
+lab's simulated and real counts before and after; the throughput is measured with it too.
+
+    python benchmarks/sim.py            # full run (about 8 minutes), results/sim.{json,md}
+    python benchmarks/sim.py --smoke    # a minute or two
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from gradelib import sim  # noqa: E402
 BASELINE = ("real time (real-time factor 1), one process, and MuJoCo's default settings for speed; "
             "constant predictor (AUC 0.5) and the object oracle for metrics")
 OBJECTS = ("pawn", "nozzle", "gear", "box", "cylinder")
+APPROACH = 0.10  # m back from the grasp pose (the lab's waypoint distance is not recorded), at sim.APPROACH_SPEED
 
 
 def speed(objects, count):
@@ -53,17 +59,17 @@ _OBJECTS = {}
 
 
 def _trial(job):
-    name, pose = job
+    name, pose, approach = job
     if name not in _OBJECTS:
         _OBJECTS[name] = sim.sim_object(name, mass=0.25)
-    return sim.run_trial(_OBJECTS[name], pose).success
+    return sim.run_trial(_OBJECTS[name], pose, approach=approach).reason
 
 
-def throughput(rows, workers):
+def throughput(rows, workers, approach=0.0):
     """Trials per second over the study's grasps with 1 process and with ``workers`` processes."""
     from concurrent.futures import ProcessPoolExecutor
 
-    jobs = [(r["object"], r["pose"]) for r in rows]
+    jobs = [(r["object"], r["pose"], approach) for r in rows]
     for job in jobs[:: max(1, len(jobs) // 5)]:
         _trial(job)  # warm the object and model caches of this process
     start = time.perf_counter()
@@ -123,6 +129,13 @@ def main(argv=None):
     study_seconds = time.perf_counter() - start
     trials = sum(len(r["outcomes"]) for r in rows)
     parallel = throughput(rows, 2)
+    parallel_approach = throughput(rows, 2, approach=APPROACH)
+    load = os.getloadavg()
+    _, approach_reasons = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True)
+    pairs = [(a, b) for r, w in zip(rows, approach_reasons) for a, b in zip(r["reasons"], w)]
+    study_approach = {"trials": len(pairs), "outcome_kind_changed": sum(a != b for a, b in pairs),
+                      "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in pairs),
+                      "approach_collisions": sum(b == "approach_collision" for _, b in pairs)}
     resamples = 200 if args.smoke else 2000
     aucs = sim.metric_aucs(rows, list(sim.METRICS) + [sim.OBJECT_BASELINE], resamples=resamples)
     within = sim.metric_aucs(rows, resamples=resamples, within_object=True)
@@ -156,6 +169,24 @@ def main(argv=None):
         lab = {"real": real, "grasps": [f"{x['object']} {x['grasp']}" for x in runs[variants[0]]]}
         for (tip, force), c, a in zip(variants, counts, agree):
             lab[f"{tip}_{force:.0f}N"] = {"sim": c, **a}
+        start = time.perf_counter()
+        with_approach = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], approach=APPROACH) for v in variants}
+        lab_approach_seconds = time.perf_counter() - start
+        counts_after = [[x["sim"] for x in with_approach[v]] for v in variants]
+        both = sim.rank_agreement(real, counts + counts_after, resamples=2000, permutations=20000)  # family: all eight
+        lab_approach = {}
+        for i, (tip, force) in enumerate(variants):
+            before = [x for r in runs[(tip, force)] for x in r["reasons"]]
+            after = [x for r in with_approach[(tip, force)] for x in r["reasons"]]
+            lab_approach[f"{tip}_{force:.0f}N"] = {
+                "sim_before": counts[i], "sim_after": counts_after[i], "before": both[i], "after": both[len(variants) + i],
+                "outcome_kind_changed": sum(a != b for a, b in zip(before, after)),
+                "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in zip(before, after)),
+                "approach_collisions": after.count("approach_collision"),
+                "largest_push_mm": 1000 * max(p for r in with_approach[(tip, force)] for p in r["push"]),
+                "largest_turn_deg": float(np.degrees(max(t for r in with_approach[(tip, force)] for t in r["turn"])))}
+        lab["approach"] = lab_approach
+        lab["approach_seconds"] = lab_approach_seconds
 
     lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
              "Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation "
@@ -175,8 +206,20 @@ def main(argv=None):
     for name, t in timing.items():
         lines.append(f"| {name} | {t['tuned']['ms_per_trial']:.1f} | {t['tuned']['real_time_factor']:.0f} | "
                      f"{t['mujoco_defaults']['ms_per_trial']:.1f} | {t['tuned_cost_vs_defaults']:.2f} |")
+    loaded = load[0] > 1.5
     lines += ["", f"Throughput on the study's grasps: {parallel['trials_per_second_1_process']:.1f} trials/s in one process, "
-              f"{parallel['trials_per_second_2_processes']:.1f} trials/s in 2 processes ({parallel['speedup']:.2f}x; same outcomes).",
+              f"{parallel['trials_per_second_2_processes']:.1f} trials/s in 2 processes ({parallel['speedup']:.2f}x; same outcomes). "
+              f"With the approach ({100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s): "
+              f"{parallel_approach['trials_per_second_1_process']:.1f} trials/s in one process, "
+              f"{parallel_approach['trials_per_second_2_processes']:.1f} in 2 ({parallel_approach['speedup']:.2f}x; same outcomes). "
+              f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of the "
+              "throughput runs" + (": **timed under load** (other jobs share the cores), the rates are lower than on an idle machine."
+                                   if loaded else "."),
+              "", f"Approach on the study's trials: outcome kind changed in {study_approach['outcome_kind_changed']} of "
+              f"{study_approach['trials']}, success in {study_approach['success_changed']}; approach collisions "
+              f"{study_approach['approach_collisions']} (rule: sim.run_trial; table touched, object pushed > "
+              f"{1000 * sim.APPROACH_PUSH:.0f} mm or turned > {np.degrees(sim.APPROACH_TURN):.0f} deg, or pressed with > "
+              f"{sim.APPROACH_FORCE:.0f} x its weight over 10 ms).",
               "", f"Study: {len(rows)} grasps x {repeats} noisy repeats = {trials} trials in {study_seconds:.0f} s "
               f"(with the metrics), success rate {gap['sphere_tips']['success_rate']:.2f}.", "",
               "| metric | ROC AUC pooled (95% interval, bootstrap over grasps) | within objects | " + " | ".join(objects) + " |",
@@ -211,12 +254,30 @@ def main(argv=None):
         for label, v in lab.items():
             if label in ("real", "grasps"):
                 continue
+            if label in ("approach", "approach_seconds"):
+                continue
             lines.append(f"| {label} | {v['sim']} | {sum(v['sim'])} | {v['spearman']:.2f} ({v['ci'][0]:.2f} - {v['ci'][1]:.2f}) | "
                          f"{v['p']:.3f} | {v['p_family']:.3f} |")
+        lines += ["", f"The same lab grasps with the approach ({100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s, same seeds; "
+                  f"{lab['approach_seconds']:.0f} s for the four variants). Spearman before and after with 95% bootstrap "
+                  "intervals over grasps, p and p_family (family: the eight rows, four variants without and four with the approach):", "",
+                  "| model | successes with approach | outcome kinds changed | successes changed | approach collisions | "
+                  "largest push (mm) / turn (deg) | Spearman before (95%), p, p_family | Spearman after (95%), p, p_family |",
+                  "|---|---|---|---|---|---|---|---|"]
+
+        def rho(a):
+            return f"{a['spearman']:.2f} ({a['ci'][0]:.2f} - {a['ci'][1]:.2f}), {a['p']:.3f}, {a['p_family']:.3f}"
+
+        for label, v in lab["approach"].items():
+            lines.append(f"| {label} | {v['sim_after']} | {v['outcome_kind_changed']} of 50 | {v['success_changed']} | "
+                         f"{v['approach_collisions']} | {v['largest_push_mm']:.1f} / {v['largest_turn_deg']:.1f} | "
+                         f"{rho(v['before'])} | {rho(v['after'])} |")
     markdown = "\n".join(lines) + "\n"
     path = write_results("sim", {"baseline": BASELINE, "bar_thresholds": thresholds, "speed": timing,
                                  "study": {"grasps": len(rows), "repeats": repeats, "seconds": study_seconds},
-                                 "throughput": parallel, "settings_ablation": settings_table, "aucs": aucs,
+                                 "throughput": parallel, "throughput_with_approach": parallel_approach,
+                                 "load_average": load, "approach": {"distance_m": APPROACH, "speed_m_per_s": sim.APPROACH_SPEED,
+                                                                    "study": study_approach}, "settings_ablation": settings_table, "aucs": aucs,
                                  "aucs_within_object": within, "aucs_per_object": per_object, "reality_gap": gap, "lab": lab},
                          args.smoke, markdown)
     print(markdown)
