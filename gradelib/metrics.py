@@ -488,7 +488,10 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
 
     Each sample perturbs every contact position by N(0, sigma_position^2 I) (metres); with a
     ``mesh`` (trimesh) the perturbed point is projected back to the surface and takes that point's
-    (flipped, inward) face normal; without one, each normal is tilted by N(0, sigma_normal^2)
+    (flipped, inward) face normal, or the contact's own normal on a zero-area face. The face normals
+    are taken as the mesh gives them: a scan wound inside out (the lab's pawn) gives outward normals,
+    which the two-finger tests accept (they are symmetric under flipping both), but three or more
+    hard contacts need a consistently oriented mesh (``trimesh.repair.fix_normals``); without one, each normal is tilted by N(0, sigma_normal^2)
     radians about a random tangent axis. Friction is multiplied by ``exp(N(0, sigma_mu^2))``, so
     it never turns negative. Two contacts with ``gamma`` use the soft-finger test; otherwise
     hard contacts and the batch LP. All samples are decided at once (vectorised).
@@ -510,6 +513,9 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
         closest, _, faces = mesh.nearest.on_surface(P.reshape(-1, 3))
         P = closest.reshape(samples, M, 3)
         Nn = -mesh.face_normals[faces].reshape(samples, M, 3)
+        # a zero-area face has no normal (trimesh gives a zero vector): keep the contact's own there
+        degenerate = np.linalg.norm(Nn, axis=-1) < 0.5
+        Nn[degenerate] = np.broadcast_to(normals, (samples, M, 3))[degenerate]
     else:
         Nn = np.broadcast_to(normals, (samples, M, d)).copy()
         if sigma_normal > 0:

@@ -437,3 +437,23 @@ def test_two_finger_singular_value_is_unit_free():
     b = two_finger_metrics(1000 * c, n, 0.5, 1.3, 0.25, [0, 0, 0], samples=20)  # millimetres, gamma in mm
     assert a["min_singular_value"] == pytest.approx(b["min_singular_value"], rel=1e-9)
     assert a["ferrari_canny_L1"] == pytest.approx(b["ferrari_canny_L1"], rel=1e-9)
+
+
+def test_robust_force_closure_on_inside_out_and_degenerate_meshes():
+    """Two soft fingers on a mesh wound inside out (the lab's pawn) get the same estimate as on the
+    right one (flipping both normals keeps the two-finger verdict), and a zero-area face under a
+    sample does not crash (it keeps the contact's own normal)."""
+    import trimesh
+
+    box = trimesh.creation.box((0.04, 0.04, 0.04))
+    inverted = trimesh.Trimesh(box.vertices, box.faces[:, ::-1], process=False)
+    contacts = np.array([[-0.02, 0.0, 0.0], [0.02, 0.0, 0.0]])
+    inward = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    kw = dict(sigma_position=0.004, samples=300, seed=3, gamma=0.001)
+    right = robust_force_closure(contacts, inward, 0.5, mesh=box, **kw)
+    wrong_way = robust_force_closure(contacts, inward, 0.5, mesh=inverted, **kw)
+    assert right["p"] == wrong_way["p"] and 0 < right["p"] <= 1
+    v = np.vstack([box.vertices, box.vertices[:1], box.vertices[:1], box.vertices[:1]])
+    f = np.vstack([box.faces, [[8, 9, 10]]])  # a zero-area face
+    degenerate = trimesh.Trimesh(v, f, process=False)
+    assert 0 <= robust_force_closure(contacts, inward, 0.5, mesh=degenerate, **kw)["p"] <= 1
