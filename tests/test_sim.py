@@ -447,3 +447,19 @@ def test_bad_approach_arguments_give_clear_errors(bar):
         sim.run_trial(bar, CENTRE, approach=1.0, approach_speed=0.001)  # 500,000 steps of 2 ms
     with pytest.raises(ValueError, match="approach must be"):
         sim.lab_trials(repeats=1, approach=-1.0)
+
+
+def test_a_sliding_push_is_not_a_jam_but_a_press_limit_catches_it(bar, monkeypatch):
+    """With the push and turn rules switched off, the palm shoves the bar along the table: to
+    slide it the contacts must push with at least the table's friction, 0.5 m g, and the 10 ms
+    average stays below the jam limit of 2 m g (so the force rule alone lets a push through and
+    the trial goes on). With a press limit of 0.3 m g the same approach fails at first touch."""
+    monkeypatch.setattr(sim, "APPROACH_PUSH", 1.0)
+    monkeypatch.setattr(sim, "APPROACH_TURN", np.pi)
+    weight = bar.mass * 9.81
+    t = sim.run_trial(bar, BESIDE, approach=0.3)
+    assert t.reason != "approach_collision" and t.push > 0.1  # shoved 10+ cm
+    assert 0.5 * weight < t.approach_force < sim.APPROACH_FORCE * weight, t.approach_force / weight
+    monkeypatch.setattr(sim, "APPROACH_FORCE", 0.3)
+    t = sim.run_trial(bar, BESIDE, approach=0.3)
+    assert t.reason == "approach_collision" and t.push < 0.001 and t.approach_force > 0.3 * weight
