@@ -211,6 +211,16 @@ def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4,
     return np.concatenate(columns, axis=0).T
 
 
+def _batch_contacts(forces, points, friction_coeffs, num_edges):
+    """Validated ``(forces (N, M, d) unit, points (N, M, d), mus (N, M), num_edges)`` of a batch of grasps."""
+    forces = as_unit_vectors(forces, "forces", ndim=3)
+    points = as_vectors(points, "points", ndim=3)
+    if points.shape != forces.shape:
+        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", forces.shape[:2])
+    return forces, points, mus, _check_num_edges(num_edges)
+
+
 def grasp_wrench_matrix_batch(forces, points, friction_coeffs=0.0, num_edges: int = 4) -> np.ndarray:
     """The wrench matrices of a stack of grasps with the same number of contacts, in one pass.
 
@@ -230,13 +240,8 @@ def grasp_wrench_matrix_batch(forces, points, friction_coeffs=0.0, num_edges: in
         normal wrench, so every grasp has the same number of columns; duplicate columns do not
         change the cone they span, nor any closure verdict.
     """
-    forces = as_unit_vectors(forces, "forces", ndim=3)
-    points = as_vectors(points, "points", ndim=3)
-    if points.shape != forces.shape:
-        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    forces, points, mus, num_edges = _batch_contacts(forces, points, friction_coeffs, num_edges)
     N, M, d = forces.shape
-    mus = as_coefficients(friction_coeffs, "friction_coeffs", (N, M))
-    num_edges = _check_num_edges(num_edges)
     n = 3 if d == 2 else 6
     edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
     W = wrench(edges, points[:, :, None, :]).reshape(N, -1, n)  # (N, M k, n)
@@ -571,13 +576,8 @@ def is_in_force_closure_batch(
     after ``max_pivots`` go into block-diagonal HiGHS LPs in which each grasp has its own slack
     ``t_b`` (``_positive_span_lp``), so one grasp's infeasibility cannot spoil another's answer.
     """
-    forces = as_unit_vectors(forces, "forces", ndim=3)
-    points = as_vectors(points, "points", ndim=3)
-    if points.shape != forces.shape:
-        raise ValueError(f"points must have the shape of forces {forces.shape}, got {points.shape}")
+    forces, points, mus, num_edges = _batch_contacts(forces, points, friction_coeffs, num_edges)
     N, M, d = forces.shape
-    mus = as_coefficients(friction_coeffs, "friction_coeffs", (N, M))
-    num_edges = _check_num_edges(num_edges)
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
     if isinstance(max_pivots, bool) or not isinstance(max_pivots, (int, np.integer)) or max_pivots < 0:

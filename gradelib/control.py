@@ -412,6 +412,20 @@ def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: flo
     return out
 
 
+def _held(raw: np.ndarray, hold: int) -> np.ndarray:
+    """True where ``raw`` has been true for at least ``hold`` consecutive steps (a detector's alarm)."""
+    run = np.zeros(len(raw), dtype=int)
+    for k in range(len(raw)):
+        run[k] = run[k - 1] + 1 if raw[k] and k > 0 else int(raw[k])
+    return run >= hold
+
+
+def _first_alarm(t, alarms: np.ndarray):
+    """Time of the first true entry of ``alarms``, or None."""
+    found = np.flatnonzero(alarms)
+    return float(t[found[0]]) if found.size else None
+
+
 class SlipDetector:
     """Flags incipient slip when the fraction of taxels at their friction limit exceeds ``frac``.
 
@@ -426,16 +440,11 @@ class SlipDetector:
     def detect(self, normal: np.ndarray, shear: np.ndarray) -> np.ndarray:
         """Alarm per time step for arrays (steps, taxels)."""
         at_limit = shear >= self.ratio * self.mu_est * np.maximum(normal, 1e-9)
-        raw = at_limit.mean(axis=1) >= self.frac
-        run = np.zeros(len(raw), dtype=int)
-        for k in range(len(raw)):
-            run[k] = run[k - 1] + 1 if raw[k] and k > 0 else int(raw[k])
-        return run >= self.hold
+        return _held(at_limit.mean(axis=1) >= self.frac, self.hold)
 
     def first_alarm(self, t, normal, shear):
         """Time of the first alarm in a recorded episode, or None."""
-        alarms = np.flatnonzero(self.detect(normal, shear))
-        return float(t[alarms[0]]) if alarms.size else None
+        return _first_alarm(t, self.detect(normal, shear))
 
     def reset(self) -> None:
         self._run = 0
@@ -522,16 +531,11 @@ class RimSlipDetector:
         """Alarm per time step for arrays (steps, taxels)."""
         st = self.statistics(normal, shear)
         fast, slow = self._raw(st["u_fast"], st["u_slow"])
-        raw = fast & slow
-        run = np.zeros(len(raw), dtype=int)
-        for k in range(len(raw)):
-            run[k] = run[k - 1] + 1 if raw[k] and k > 0 else int(raw[k])
-        return run >= self.hold
+        return _held(fast & slow, self.hold)
 
     def first_alarm(self, t, normal, shear):
         """Time of the first alarm in a recorded episode, or None."""
-        alarms = np.flatnonzero(self.detect(normal, shear))
-        return float(t[alarms[0]]) if alarms.size else None
+        return _first_alarm(t, self.detect(normal, shear))
 
     def reset(self) -> None:
         self._filters = None
