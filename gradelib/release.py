@@ -12,7 +12,10 @@ every lesson. The committed lesson is the instructor copy; the student copy diff
   nbgrader's plain ``### BEGIN SOLUTION`` / ``### END SOLUTION`` or the same inside an HTML
   comment, ``<!-- ### BEGIN SOLUTION -->`` / ``<!-- ### END SOLUTION -->``. The lessons use the
   comment form, which renders as nothing in the instructor copy (the plain form would render as
-  a heading); :func:`nbgrader_markers` turns it into the plain form for nbgrader;
+  a heading). nbgrader 0.9's ``ClearSolutions`` takes any line containing ``BEGIN SOLUTION`` as
+  a marker, so it reads both forms; :func:`nbgrader_markers` writes the plain form for tools
+  that want it, and :func:`solution_regions` tells a marker line from prose that merely names
+  the markers (lesson 00 does, in code spans);
 * **instructor-only cells**: a cell tagged ``instructor-only`` (for instance one that prints an
   exercise's answer by calling the ``gradelib`` function the exercise asks the student to write)
   is dropped.
