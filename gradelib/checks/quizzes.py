@@ -81,6 +81,14 @@ QUIZZES = {
              {"a": "meshes store inward normals", "b": "mesh normals point outward; the course's contact normals point into the object",
               "c": "it does not matter"},
              "Forces act on the object along the inward normal; a mesh's face normals point out of the solid."),
+    "07.2": ("The lab report: successful grasps \"tend to occur on large faces, where the tolerance in positioning is harder\". "
+             "What does a positioning error of a few millimetres do to a squeeze across two large parallel faces, compared with small ones?",
+             {"a": "it breaks closure more often: there is more room to miss the face's centre",
+              "b": "it breaks closure less often: the contacts stay on the same faces, with the same normals",
+              "c": "the face size makes no difference to closure"},
+             "Follow one displaced contact: where does it land, and with which normal, on a large face and on a small one? Closure of a "
+             "squeeze depends on the normals and the line between the contacts, not on the distance from the face's centre "
+             "(lesson 07, section 4 computes it against the closed form of unbounded faces)."),
     "08.1": ("PCA gives a point cloud's normals up to sign. How does this lesson fix the sign?",
              {"a": "it doesn't need to", "b": "it flips each normal to point away from an interior point (the centroid)",
               "c": "it takes the sign from the friction coefficient"},
@@ -149,6 +157,7 @@ QUIZ_ANSWERS = {
     '06.1': '16179b129aeaa244953c62fe',
     '06.2': '98d39850d4edce5cd324daba',
     '07.1': '89c2345c5f26c3490be3056a',
+    '07.2': 'a9b15bc500fcbd810493fd7e',
     '08.1': '7b747521d2ebfe232c8b8d8b',
     '11.1': '64f867ef1e04a0a8a093fa7f',
     '11.2': '6b1c643e3812c5ab0c7263e3',
