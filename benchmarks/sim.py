@@ -160,9 +160,10 @@ def main(argv=None):
                                 "grasps_whose_count_differs": int(np.sum(s_parts != s_hull)), "grasps": len(concave)}
 
     lab = None
-    if not args.smoke:
+    lab_repeats = 1 if args.smoke else 5  # the smoke run exercises the lab comparison with one trial per grasp
+    if lab_repeats:  # always: 5 trials per grasp in a full run, 1 in a smoke run
         variants = [(tip, force) for tip in ("sphere", "pad") for force in (10.0, 30.0)]
-        runs = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1]) for v in variants}
+        runs = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], repeats=lab_repeats) for v in variants}
         real = [x["real"] for x in runs[variants[0]]]
         counts = [[x["sim"] for x in runs[v]] for v in variants]
         agree = sim.rank_agreement(real, counts, resamples=2000, permutations=20000)
@@ -170,7 +171,8 @@ def main(argv=None):
         for (tip, force), c, a in zip(variants, counts, agree):
             lab[f"{tip}_{force:.0f}N"] = {"sim": c, **a}
         start = time.perf_counter()
-        with_approach = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], approach=APPROACH) for v in variants}
+        with_approach = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], approach=APPROACH, repeats=lab_repeats)
+                         for v in variants}
         lab_approach_seconds = time.perf_counter() - start
         counts_after = [[x["sim"] for x in with_approach[v]] for v in variants]
         both = sim.rank_agreement(real, counts + counts_after, resamples=2000, permutations=20000)  # family: all eight
@@ -187,6 +189,7 @@ def main(argv=None):
                 "largest_turn_deg": float(np.degrees(max(t for r in with_approach[(tip, force)] for t in r["turn"])))}
         lab["approach"] = lab_approach
         lab["approach_seconds"] = lab_approach_seconds
+        lab["repeats"] = lab_repeats
 
     lines = [f"# Simulated grasp trials (MuJoCo, {os.cpu_count()} cores)", "", f"Baseline: {BASELINE}.", "",
              "Bar (0.5 kg, 10 N per finger) friction threshold: hand calculation "
@@ -246,7 +249,8 @@ def main(argv=None):
         lines += ["", f"Convex hull instead of CoACD parts (pawn, nozzle, gear): success {h['hull_success_rate']:.2f} vs "
                   f"{h['parts_success_rate']:.2f}; {h['grasps_whose_count_differs']} of {h['grasps']} grasps change their success count."]
     if lab:
-        lines += ["", "Lab grasps (data/lab/: 10 grasps x 5 real lifts on Baxter) simulated 5 times each at their recorded poses; "
+        lines += ["", "Lab grasps (data/lab/: 10 grasps x 5 real lifts on Baxter) "
+                  f"simulated {lab_repeats} time(s) each at their recorded poses; "
                   "Spearman with a 95% bootstrap interval over grasps and permutation p-values (p_family: against the largest "
                   "of the four variants' correlations under each shuffle):", "",
                   "| model | successes (" + ", ".join(lab["grasps"]) + ") | total | Spearman vs real (95% interval) | p | p_family |",
@@ -254,7 +258,7 @@ def main(argv=None):
         for label, v in lab.items():
             if label in ("real", "grasps"):
                 continue
-            if label in ("approach", "approach_seconds"):
+            if label in ("approach", "approach_seconds", "repeats"):
                 continue
             lines.append(f"| {label} | {v['sim']} | {sum(v['sim'])} | {v['spearman']:.2f} ({v['ci'][0]:.2f} - {v['ci'][1]:.2f}) | "
                          f"{v['p']:.3f} | {v['p_family']:.3f} |")
@@ -269,7 +273,7 @@ def main(argv=None):
             return f"{a['spearman']:.2f} ({a['ci'][0]:.2f} - {a['ci'][1]:.2f}), {a['p']:.3f}, {a['p_family']:.3f}"
 
         for label, v in lab["approach"].items():
-            lines.append(f"| {label} | {v['sim_after']} | {v['outcome_kind_changed']} of 50 | {v['success_changed']} | "
+            lines.append(f"| {label} | {v['sim_after']} | {v['outcome_kind_changed']} of {lab_repeats * len(lab['real'])} | {v['success_changed']} | "
                          f"{v['approach_collisions']} | {v['largest_push_mm']:.1f} / {v['largest_turn_deg']:.1f} | "
                          f"{rho(v['before'])} | {rho(v['after'])} |")
     markdown = "\n".join(lines) + "\n"
