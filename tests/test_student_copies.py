@@ -201,8 +201,17 @@ def references(source: str, name: str) -> bool:
 
 
 MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization",
-          "06_grasp_quality_metrics", "07_grasp_planning_on_meshes", "08_antipodal_grasps_from_point_clouds", "09_force_and_impedance_control", "10_visual_servoing"}
+          "06_grasp_quality_metrics", "07_grasp_planning_on_meshes",
+          "08_antipodal_grasps_from_point_clouds", "09_force_and_impedance_control", "10_visual_servoing",
+          "11_simulated_grasp_trials"}
 """Lessons whose written answers are marked (issue 14, section 1); the others are expected to fail until marked."""
+
+STILL_CALLED = {"05_learning_intuitive_physics": {"build_model": "sections 4-9 train and study the course's network before exercise 3 "
+                                                                 "asks for my_build_model (defined at the end, a stub in the copy); "
+                                                                 "the cells that print physics.loss and the non-negative variant are "
+                                                                 "instructor-only"}}
+"""Exercise counterparts a marked lesson's student copy still calls, with the reason (an open point of issue 14:
+the release has no student-only cells, so these cells cannot use the student's function and still run)."""
 
 LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
 
@@ -213,6 +222,9 @@ def test_no_student_cell_uses_the_function_an_exercise_asks_for(path, request):
         request.applymarker(pytest.mark.xfail(reason="lesson not yet marked (issue 14, section 1)", strict=False))
     nb = nbformat.read(path, as_version=4)
     asked = exercise_functions(nb)
+    still = STILL_CALLED.get(path.stem, {})
+    assert set(still) <= set(asked.values()), f"STILL_CALLED names no exercise of {path.stem}: {set(still) - set(asked.values())}"
+    asked = {check: f for check, f in asked.items() if f not in still}
     student = student_notebook(nb, path.name)
     offending = [(index, f) for index, cell in enumerate(student.cells) if cell.cell_type == "code"
                  for f in asked.values() if references(cell.source, f)]

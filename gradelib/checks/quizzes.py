@@ -54,6 +54,12 @@ QUIZZES = {
              {"a": "it has more parameters", "b": "the law a = g (sin theta - mu cos theta) is built in, so only mu must be recognised",
               "c": "it was trained on that angle"},
              "The baseline must learn how a depends on theta from two angles and extrapolates a guess; the physics net knows the dependence."),
+    "05.3": ("Homework problem 3 (v): which change makes every learned mu_i non-negative?",
+             {"a": "the softmax on p_class", "b": "the clamp max(0, .) of the law layer",
+              "c": "weight decay (an L2 penalty) on the mu kernel",
+              "d": "a constraint on the mu kernel (Keras NonNeg), or mu_i = softplus(w_i)"},
+             "Follow where each change acts (on the p_i, on the acceleration, or on the mu_i themselves) and whether it only "
+             "discourages a negative mu_i or rules it out; mu = sum_i p_i mu_i (lesson 05, section 8 trains the variant that rules it out)."),
     "09.1": ("Why use impedance control rather than pure position control for contact tasks?",
              {"a": "it is faster",
               "b": "it sets how force responds to position error, so contact forces stay bounded when the environment is not where the model says",
@@ -101,6 +107,18 @@ QUIZZES = {
              {"a": "the simulator ignores friction", "b": "a flat pad touches where the surface is parallel to the pad, and on a cylinder those tangent points are antipodal",
               "c": "pads add suction"},
              "The metric scores the sampled points; a pad makes its own contacts, wherever the sampled points were."),
+    "11.3": ("Added alone to MuJoCo's default settings, which tuned setting stops the held bar creeping in the grip at every "
+             "friction that lifts it (lesson 11, section 3)?",
+             {"a": "the elliptic friction cone", "b": "impratio 10", "c": "the noslip pass", "d": "none of the three alone"},
+             "Read each row of the one-setting table at every friction that lifts, not only at mu 0.5: its slip at mu 0.5, at mu 1 "
+             "and its worst lifted slip, against the tuned settings' 0.1 mm."),
+    "11.4": ("Pooled over the five objects, an oracle that knows only each object's success rate scores a ROC AUC above 0.7. "
+             "What does that say about pooled AUCs?",
+             {"a": "the oracle ranks the grasps on each object well",
+              "b": "a pooled AUC also compares a success on one object with a failure on another, so ranking the objects earns credit",
+              "c": "the bootstrap over grasps inflates pooled AUCs"},
+             "Ask which pairs of trials a pooled AUC compares, and what the oracle can say about two grasps on the same object "
+             "(the within-object AUC, roc_auc(..., strata=object), compares only pairs on one object)."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -150,6 +168,7 @@ QUIZ_ANSWERS = {
     '04.2': '659e45a6c59045fdf2a46aeb',
     '05.1': '777b6cc2c2f4a5f483aa7db4',
     '05.2': 'ced99794658ee3f212b7a483',
+    '05.3': '874a5a0936148918a0085a04',
     '09.1': '59ce601fcbe778b8fafbb777',
     '09.2': '935f84b9e3848ef297f4151a',
     '10.1': '0053bb3b9aae0fc8a5345314',
@@ -161,5 +180,7 @@ QUIZ_ANSWERS = {
     '08.1': '7b747521d2ebfe232c8b8d8b',
     '11.1': '64f867ef1e04a0a8a093fa7f',
     '11.2': '6b1c643e3812c5ab0c7263e3',
+    '11.3': '0b1038d70d87bcc58892eb4a',
+    '11.4': '3e87d6eb2a47b482f72fdbd5',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
