@@ -9,8 +9,9 @@ from gradelib import checks, closure
 
 
 def test_sealed_values_are_up_to_date():
-    """Hashes must match exactly; projections to 1e-8 (solver results differ in the last digits
-    depending on which problems the cached solver saw before; the checks compare to 1e-6)."""
+    """Hashes must match exactly; projections to a tenth of the checks' own tolerance
+    (1e-6 (1 + max |proj|)): solver-derived values differ in their last digits with the order in
+    which the cached solvers saw their problems, which parallel test runs change."""
     from gradelib import _sealed
 
     fresh = {}
@@ -21,7 +22,8 @@ def test_sealed_values_are_up_to_date():
         if "hash" in value:
             assert stored == value, f"{key}: run python -m gradelib.checks --regenerate"
         else:
-            assert stored["shape"] == value["shape"] and np.allclose(stored["proj"], value["proj"], rtol=0, atol=1e-8), key
+            tol = 1e-7 * (1.0 + np.abs(stored["proj"]).max())
+            assert stored["shape"] == value["shape"] and np.allclose(stored["proj"], value["proj"], rtol=0, atol=tol), key
 
 
 REFERENCE = {
