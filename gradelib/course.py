@@ -26,7 +26,7 @@ import shutil
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -211,7 +211,8 @@ def build(workers: int | None = None) -> None:
     # the two slowest lessons (training, simulation) first, so that they do not start last
     order = sorted(paths, key=lambda p: p.stem[:2] not in ("05", "11"))
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        for name, seconds in pool.map(lambda p: _execute_into(p, folder), order):
+        for future in as_completed([pool.submit(_execute_into, p, folder) for p in order]):  # a line as each one finishes
+            name, seconds = future.result()
             times[name] = seconds
             print(f"{name}: executed in {seconds:.1f} s", flush=True)
     executed = time.perf_counter() - start
