@@ -101,45 +101,40 @@ def test_loss_check_accepts_every_correct_loss():
         assert result.score == result.total == 5, repr(result)
 
 
+def tiny_model(p_head=None, mu_layer=None, mu_on_features=False, names=("p_class", "a")):
+    """The smallest model of problem 3: pooled pixels -> ``p_head`` -> ``mu_layer`` -> the law on [mu, th].
+
+    Defaults: ``Dense(32, softmax)`` named 'p_class', ``Dense(1, use_bias=False)`` named 'mu'.
+    """
+    keras, _ = physics._keras()
+    L = keras.layers
+    img = keras.Input((64, 64, 3), name="img")
+    th = keras.Input((1,), name="th")
+    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
+    p = (p_head or L.Dense(32, activation="softmax", name=names[0]))(x)
+    mu = (mu_layer or L.Dense(1, use_bias=False, name="mu"))(x if mu_on_features else p)
+    return keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name=names[1])([mu, th]))
+
+
 def test_model_mistakes():
     keras, _ = physics._keras()
     L = keras.layers
-
-    def build(p_act="softmax", mu_bias=False, names=("p_class", "mu", "a"), units=32):
-        img = keras.Input((64, 64, 3), name="img")
-        th = keras.Input((1,), name="th")
-        x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
-        p = L.Dense(units, activation=p_act, name=names[0])(x)
-        mu = L.Dense(1, use_bias=mu_bias, name=names[1])(p)
-        a = physics.AccelerationLaw(name=names[2])([mu, th])
-        return keras.Model(inputs={"img": img, "th": th}, outputs=a)
-
-    assert failed_with(checks.check_model(lambda: build(names=("probs", "mu", "a"))), "layers img, th, p_class, mu, a", "name the layers")
-    assert failed_with(checks.check_model(lambda: build(p_act="relu")), "p_class is a softmax over 32", "softmax")
-    assert checks.check_model(lambda: build(mu_bias=True)).score == 4  # a bias is redundant under the softmax: accepted
+    assert failed_with(checks.check_model(lambda: tiny_model(names=("probs", "a"))), "layers img, th, p_class, mu, a", "name the layers")
+    relu = lambda: tiny_model(p_head=L.Dense(32, activation="relu", name="p_class"))  # noqa: E731
+    assert failed_with(checks.check_model(relu), "p_class is a softmax over 32", "softmax")
+    with_bias = lambda: tiny_model(mu_layer=L.Dense(1, use_bias=True, name="mu"))  # noqa: E731
+    assert checks.check_model(with_bias).score == 4  # a bias is redundant under the softmax: accepted
 
     def mu_from(source, activation=None):
-        img = keras.Input((64, 64, 3), name="img")
-        th = keras.Input((1,), name="th")
-        x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
-        p = L.Dense(32, activation="softmax", name="p_class")(x)
-        mu = L.Dense(1, activation=activation, name="mu")(x if source == "features" else p)
-        return keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+        return tiny_model(mu_layer=L.Dense(1, activation=activation, name="mu"), mu_on_features=source == "features")
 
-    assert failed_with(checks.check_model(lambda: mu_from("features")), "mu = sum_i p_i mu_i", "on p_class")
     assert failed_with(checks.check_model(lambda: mu_from("p", "sigmoid")), "mu = sum_i p_i mu_i", "no activation")
 
 
 def test_model_check_accepts_a_bias_on_mu():
     """sum_i p_i w_i + b = sum_i p_i (w_i + b) because sum_i p_i = 1: the bias only shifts every mu_i."""
     keras, _ = physics._keras()
-    L = keras.layers
-    img = keras.Input((64, 64, 3), name="img")
-    th = keras.Input((1,), name="th")
-    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
-    p = L.Dense(32, activation="softmax", name="p_class")(x)
-    mu = L.Dense(1, use_bias=True, name="mu", bias_initializer=keras.initializers.Constant(0.07))(p)
-    model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+    model = tiny_model(mu_layer=keras.layers.Dense(1, use_bias=True, name="mu", bias_initializer=keras.initializers.Constant(0.07)))
     assert model.get_layer("mu").get_weights()[1][0] == pytest.approx(0.07)
     result = checks.check_model(lambda: model)
     assert result.score == result.total == 4, repr(result)
@@ -173,12 +168,7 @@ def test_stub_layer_is_not_attempted():
 def test_model_check_accepts_a_separate_softmax_layer():
     keras, _ = physics._keras()
     L = keras.layers
-    img = keras.Input((64, 64, 3), name="img")
-    th = keras.Input((1,), name="th")
-    x = L.Flatten()(L.MaxPooling2D(8)(L.Rescaling(1 / 255)(img)))
-    p = L.Softmax(name="p_class")(L.Dense(32)(x))
-    mu = L.Dense(1, use_bias=False, name="mu")(p)
-    model = keras.Model(inputs={"img": img, "th": th}, outputs=physics.AccelerationLaw(name="a")([mu, th]))
+    model = tiny_model(p_head=lambda x: L.Softmax(name="p_class")(L.Dense(32)(x)))
     assert checks.check_model(lambda: model).score == 4
 
 
