@@ -151,6 +151,10 @@ def nbgrader_notebook(nb, lesson: str):
         elif cell.cell_type == "markdown" and solution_regions(cell.source, f"{lesson}, a markdown cell"):
             answers += 1
             cell.metadata["nbgrader"] = _meta(f"{lesson}-written-{answers}", solution=True, grade=True, points=1.0)
+        elif cell.cell_type == "markdown" and "SOLUTION" in cell.source:
+            # prose that names the markers (lesson 00): nbgrader reads any line holding "BEGIN SOLUTION"
+            # as a marker, so join the words with a no-break space, which renders the same
+            cell.source = cell.source.replace("BEGIN SOLUTION", "BEGIN\u00a0SOLUTION").replace("END SOLUTION", "END\u00a0SOLUTION")
         cells.append(cell)
     out.cells = cells
     return out

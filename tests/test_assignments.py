@@ -113,3 +113,15 @@ def test_unknown_assignment_is_refused(tmp_path, graded):
     shutil.copy(LESSON, tmp_path / "alice" / "99_nothing.ipynb")
     with pytest.raises(ValueError, match="no released assignment"):
         assignments.collect(tmp_path, root)
+
+
+def test_prose_naming_the_markers_is_not_read_as_a_region():
+    """Lesson 00 names `### BEGIN SOLUTION` in its prose; nbgrader reads any line holding the words
+    as a marker, so the source notebook must not hold them outside real regions."""
+    import nbformat
+
+    nb = assignments.nbgrader_notebook(nbformat.read(ROOT / "notebooks" / "00_course_map.ipynb", as_version=4), "00")
+    for cell in nb.cells:
+        if not cell.metadata.get("nbgrader", {}).get("solution"):
+            assert "BEGIN SOLUTION" not in cell.source and "END SOLUTION" not in cell.source
+    assert any("BEGIN\u00a0SOLUTION" in c.source for c in nb.cells)  # still shown to the reader
