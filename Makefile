@@ -35,7 +35,7 @@ course: $(STAMP) $(MATHJAX)
 ## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs, the site
 ## in a browser; test files in parallel on every core (pytest-xdist), slowest first (tests/conftest.py).
 test: $(STAMP) $(MATHJAX)
-	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q -n auto --dist loadfile \
+	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q -n auto --dist loadgroup --no-loadscope-reorder \
 		--durations=15 --junitxml=build/test-report.xml
 
 ## The real-browser test alone (JupyterLab + headless Chromium; installs Debian's chromium as root if missing).

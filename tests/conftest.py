@@ -4,6 +4,7 @@ import os
 from pathlib import Path
 
 import matplotlib
+import pytest
 
 matplotlib.use("Agg")
 
@@ -23,13 +24,29 @@ def failed_with(result, case_label, hint_fragment):
     return status in ("FAILED", "error") and hint_fragment in message
 
 
-# The slowest files first, so that `pytest -n 2 --dist loadfile` (make test) starts them early and
-# the two workers finish together (measured: lesson 05 trains for minutes, the student copies run
-# every lesson, the browser test starts JupyterLab and Chromium).
+# The slowest work first, so that `pytest -n auto --dist loadgroup --no-loadscope-reorder` (make test)
+# starts it early and the workers finish together (measured: lesson 05 trains, the student copies run
+# every lesson, the browser test starts JupyterLab and Chromium). Without --no-loadscope-reorder xdist
+# would reorder the work by the number of tests in each file and start the long notebooks last.
 SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "test_release.py", "11_simulated_grasp_trials.ipynb", "test_browser.py",
               "test_sim.py", "test_grade.py", "test_benchmarks.py", "07_grasp_planning_on_meshes.ipynb", "06_grasp_quality_metrics.ipynb"]
+
+# Tests that are each as long as a whole file (one student copy executed per lesson): each is its own
+# unit of work, so the workers can share them. Everything else runs file by file (a notebook's cells
+# share one kernel; a test file's module fixtures are built once).
+SPLIT = {"test_release.py::test_student_notebook_runs_with_every_check_not_attempted"}
+
+
+def _group(item) -> str:
+    path = Path(str(item.fspath)).name
+    base = item.nodeid.split("[", 1)[0].rsplit("/", 1)[-1]
+    if base in SPLIT:
+        return path + "::" + item.nodeid.split("[", 1)[-1].rstrip("]").replace("[", "_").replace("@", "_")
+    return path
 
 
 def pytest_collection_modifyitems(session, config, items):
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
     items.sort(key=lambda item: rank.get(Path(str(item.fspath)).name, len(rank)))  # stable: file order kept otherwise
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group(_group(item)))
