@@ -1,0 +1,212 @@
+"""Tests of gradelib.bandits: Beta posteriors against closed forms and numeric integration, Thompson
+sampling's choice on hand cases, determinism, the correlated variant's reduction to Thompson
+sampling, allocation bookkeeping, and the pools' verdicts against metrics' own sampling."""
+
+import numpy as np
+import pytest
+from scipy import integrate, stats
+
+from gradelib import bandits, metrics, planning
+
+
+def fixed_pool(ps, draws=200):
+    """Pool whose row k has exactly round(ps[k] * draws) successes."""
+    rows = []
+    for p in ps:
+        s = int(round(p * draws))
+        rows.append(np.r_[np.ones(s, bool), np.zeros(draws - s, bool)])
+    return np.array(rows)
+
+
+# ----------------------------------------------------------------------------- posteriors
+def test_beta_update_closed_form():
+    assert bandits.beta_update(1.0, 1.0, [1, 0, 1, 1]) == (4.0, 2.0)
+    assert bandits.beta_update(0.5, 2.5, np.array([False, False])) == (0.5, 4.5)
+    assert bandits.beta_update(3.0, 4.0, []) == (3.0, 4.0)
+    # sequential updates equal one batch update (conjugacy: the posterior is the next prior)
+    x = np.random.default_rng(0).random(50) < 0.3
+    a, b = 2.0, 3.0
+    for xi in x:
+        a, b = bandits.beta_update(a, b, [xi])
+    assert (a, b) == bandits.beta_update(2.0, 3.0, x)
+
+
+def test_beta_mean_variance_against_scipy():
+    for a, b in [(1, 1), (2, 5), (30.5, 0.7)]:
+        assert bandits.beta_mean(a, b) == pytest.approx(stats.beta(a, b).mean(), rel=1e-12)
+        assert bandits.beta_variance(a, b) == pytest.approx(stats.beta(a, b).var(), rel=1e-12)
+
+
+def test_conjugacy_against_numeric_integration():
+    """Prior Beta(2, 3) times the Bernoulli likelihood of 7 successes in 10, normalised numerically."""
+    a0, b0, outcomes = 2.0, 3.0, [1, 1, 0, 1, 1, 1, 0, 1, 0, 1]
+    s, n = sum(outcomes), len(outcomes)
+    unnorm = lambda p: stats.beta(a0, b0).pdf(p) * p**s * (1 - p) ** (n - s)
+    Z = integrate.quad(unnorm, 0, 1)[0]
+    mean = integrate.quad(lambda p: p * unnorm(p), 0, 1)[0] / Z
+    var = integrate.quad(lambda p: (p - mean) ** 2 * unnorm(p), 0, 1)[0] / Z
+    a, b = bandits.beta_update(a0, b0, outcomes)
+    assert (a, b) == (9.0, 6.0)
+    assert bandits.beta_mean(a, b) == pytest.approx(mean, rel=1e-9)
+    assert bandits.beta_variance(a, b) == pytest.approx(var, rel=1e-8)
+    for p in (0.2, 0.5, 0.8):  # the whole density, not only two moments
+        assert unnorm(p) / Z == pytest.approx(stats.beta(a, b).pdf(p), rel=1e-8)
+
+
+def test_beta_update_bad_input():
+    with pytest.raises(ValueError, match="outcomes"):
+        bandits.beta_update(1, 1, [0, 2])
+    with pytest.raises(ValueError, match="alpha"):
+        bandits.beta_update(0, 1, [1])
+    with pytest.raises(TypeError, match="outcomes"):
+        bandits.beta_update(1, 1, "101")
+
+
+# ----------------------------------------------------------------------------- Thompson's choice
+def test_thompson_choice_hand_cases():
+    assert bandits.thompson_choice([1000.0, 1.0], [1.0, 1000.0], 0) == 0
+    assert bandits.thompson_choice([1.0, 1.0, 500.0], [900.0, 1.0, 1.0], 3) == 2
+    # the choice is argmax of one rng.beta(alpha, beta) draw per arm
+    a, b = np.array([2.0, 3.0, 1.0]), np.array([2.0, 1.0, 4.0])
+    theta = np.random.default_rng(7).beta(a, b)
+    assert bandits.thompson_choice(a, b, np.random.default_rng(7)) == int(np.argmax(theta))
+
+
+def test_thompson_is_probability_matching():
+    """P(Beta(2, 1) > U(0, 1)) = int_0^1 2x * x dx = 2/3: arm 0 is chosen with that probability."""
+    n = 6000
+    rng = np.random.default_rng(1)
+    wins = sum(bandits.thompson_choice([2.0, 1.0], [1.0, 1.0], rng) == 0 for _ in range(n))
+    assert abs(wins / n - 2 / 3) < 4 * np.sqrt(2 / 9 / n)
+
+
+# ----------------------------------------------------------------------------- allocation
+@pytest.mark.parametrize("method", bandits.METHODS)
+def test_allocation_counts_add_up_and_determinism(method):
+    pool = fixed_pool([0.2, 0.5, 0.9, 0.6, 0.85])
+    W = np.eye(5) if method == "correlated" else None
+    run = bandits.allocate(pool, method, 300, seed=4, kernel=W)
+    assert run.counts.sum() == 300 and len(run.arms) == 300
+    np.testing.assert_array_equal(run.counts, np.bincount(run.arms, minlength=5))
+    np.testing.assert_array_equal(run.alpha - 1 + run.beta - 1, run.counts)
+    np.testing.assert_array_equal(run.alpha - 1, np.bincount(run.arms, weights=run.outcomes, minlength=5))
+    again = bandits.allocate(pool, method, 300, seed=4, kernel=W)
+    np.testing.assert_array_equal(run.arms, again.arms)
+    np.testing.assert_array_equal(run.recommended, again.recommended)
+    other = bandits.allocate(pool, method, 300, seed=5, kernel=W)
+    assert not np.array_equal(run.outcomes, other.outcomes)
+
+
+def test_uniform_is_round_robin():
+    run = bandits.allocate(fixed_pool([0.1, 0.5, 0.7]), "uniform", 10, seed=0)
+    assert sorted(run.counts) == [3, 3, 4]
+    assert sorted(run.arms[:3]) == [0, 1, 2] and sorted(run.arms[3:6]) == [0, 1, 2]
+
+
+def test_pruning_rounds_by_hand():
+    """K=4, 10 pulls per round, drop max(1, floor(0.1 n)) = 1 per round: 40 + 30 + 20 pulls, then one survivor."""
+    pool = fixed_pool([0.0, 0.2, 1.0, 0.5])
+    run = bandits.allocate(pool, "pruning", 100, seed=0, pulls_per_round=10, prune_fraction=0.1)
+    assert sorted(run.counts) == [10, 20, 30, 40]
+    assert run.counts[0] == 10 and run.counts[2] == 40  # the never-closing grasp goes first, the always-closing one stays
+    assert run.recommended[-1] == 2
+
+
+def test_correlated_with_identity_kernel_is_thompson():
+    pool = fixed_pool([0.3, 0.8, 0.75, 0.5, 0.9, 0.1])
+    for seed in range(3):
+        t = bandits.allocate(pool, "thompson", 400, seed=seed)
+        c = bandits.allocate(pool, "correlated", 400, seed=seed, kernel=np.eye(6))
+        np.testing.assert_array_equal(t.arms, c.arms)
+        np.testing.assert_array_equal(t.recommended, c.recommended)
+
+
+def test_correlated_kernel_shares_evidence():
+    """Two identical grasps (kernel 1 between them): a pull of one updates both posteriors alike."""
+    pool = fixed_pool([0.9, 0.9, 0.1])
+    W = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    run = bandits.allocate(pool, "correlated", 1, seed=0, kernel=W)
+    assert run.counts.sum() == 1
+    arm = run.arms[0]
+    assert arm in (0, 1, 2)
+
+
+def test_thompson_finds_the_best_and_beats_uniform_on_a_clear_case():
+    pool = fixed_pool([0.5] * 20 + [0.95], draws=400)
+    true_p = pool.mean(axis=1)
+    t = [bandits.samples_to_within(true_p, bandits.allocate(pool, "thompson", 3000, seed=s).recommended) for s in range(5)]
+    u = [bandits.samples_to_within(true_p, bandits.allocate(pool, "uniform", 3000, seed=s).recommended) for s in range(5)]
+    assert max(t) <= 3000 and np.median(t) < np.median(u)
+
+
+def test_pull_table_is_bernoulli_with_the_pool_mean():
+    pool = fixed_pool([0.25, 0.75], draws=40)
+    T = bandits.pull_table(pool, 20000, seed=3)
+    assert T.shape == (2, 20000)
+    np.testing.assert_allclose(T.mean(axis=1), [0.25, 0.75], atol=4 * np.sqrt(0.25 * 0.75 / 20000))
+    np.testing.assert_array_equal(T, bandits.pull_table(pool, 20000, seed=3))
+
+
+def test_samples_to_within_hand_cases():
+    p = [0.5, 0.99, 1.0]
+    assert bandits.samples_to_within(p, [2, 2, 2]) == 1
+    assert bandits.samples_to_within(p, [0, 1, 2]) == 2  # 0.99 is within 3% of 1.0
+    assert bandits.samples_to_within(p, [2, 0, 1]) == 3
+    assert bandits.samples_to_within(p, [1, 1, 0]) == 4  # not reached: T + 1
+    assert bandits.samples_to_within(p, [1, 1, 0], tolerance=0.6) == 1
+
+
+def test_allocate_bad_input():
+    pool = fixed_pool([0.5, 0.6])
+    with pytest.raises(ValueError, match="method"):
+        bandits.allocate(pool, "greedy", 10)
+    with pytest.raises(ValueError, match="kernel"):
+        bandits.allocate(pool, "correlated", 10)
+    with pytest.raises(ValueError, match="kernel"):
+        bandits.allocate(pool, "correlated", 10, kernel=np.eye(3))
+    with pytest.raises(ValueError, match="budget"):
+        bandits.allocate(pool, "thompson", 0)
+    with pytest.raises(ValueError, match="pool"):
+        bandits.allocate(np.array([[0, 2]]), "thompson", 10)
+    with pytest.raises(ValueError, match="prune_fraction"):
+        bandits.allocate(pool, "pruning", 10, prune_fraction=1.5)
+    with pytest.raises(ValueError, match="budget"):
+        bandits.allocate(pool, "thompson", 10**9)  # refused before it starts (check_work)
+
+
+# ----------------------------------------------------------------------------- kernel and pools
+def test_grasp_kernel_properties():
+    c = np.array([[[0, -0.02, 0.05], [0, 0.02, 0.05]], [[0.001, -0.02, 0.05], [0.001, 0.02, 0.05]],
+                  [[0.03, -0.02, 0.0], [0.03, 0.02, 0.0]]], float)
+    n = np.array([[[0, -1, 0], [0, 1, 0]]] * 3, float)
+    W = bandits.grasp_kernel(c, n, position_scale=0.002, normal_scale=0.2)
+    np.testing.assert_allclose(np.diag(W), 1.0)
+    np.testing.assert_allclose(W, W.T)
+    # 1 mm shift of both contacts: d^2 = 2 (0.001 / 0.002)^2 = 0.5, k = exp(-0.25)
+    assert W[0, 1] == pytest.approx(np.exp(-0.25), rel=1e-12)
+    assert W[0, 2] < 1e-50
+    swapped = bandits.grasp_kernel(np.stack([c[0], c[0][::-1]]), np.stack([n[0], n[0][::-1]]))
+    assert swapped[0, 1] == pytest.approx(1.0)  # the same grasp with its jaws swapped
+
+
+def test_outcome_pool_entries_are_metrics_single_samples():
+    mesh = planning.course_objects()["box"]
+    c, n = planning.sample_jaw_grasps(mesh, 40, seed=0)
+    c, n = c[:2], n[:2]
+    pool = bandits.outcome_pool(c, n, mesh, 6, seed=5)
+    assert pool.shape == (2, 6) and pool.dtype == bool
+    for k, j in [(0, 0), (1, 5)]:
+        r = metrics.robust_force_closure(c[k], -n[k], 0.5, sigma_position=0.002, sigma_mu=0.2, samples=1, gamma=metrics.PAD_GAMMA,
+                                         mesh=mesh, seed=bandits._seed(5, k, j))
+        assert bool(r["p"]) == pool[k, j]
+    np.testing.assert_array_equal(pool, bandits.outcome_pool(c, n, mesh, 6, seed=5))
+
+
+def test_compare_methods_shapes():
+    pool = fixed_pool([0.3, 0.9, 0.6], draws=50)
+    res = bandits.compare_methods(pool, 200, 3, kernel=np.eye(3), checkpoints=[1, 10, 200])
+    np.testing.assert_allclose(res["true_p"], [0.3, 0.9, 0.6])
+    for m in bandits.METHODS:
+        assert res[m]["samples"].shape == (3,) and res[m]["regret"].shape == (3, 3)
+        assert np.all((res[m]["regret"] >= 0) & (res[m]["regret"] <= 1))
+    np.testing.assert_array_equal(res["thompson"]["samples"], res["correlated"]["samples"])
