@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .validation import as_unit_vectors, as_vectors
+from .validation import as_real_scalar, as_unit_vectors, as_vectors
 
 __all__ = ["cross_matrix", "cross2", "wrench", "flip_torque", "reference_shift", "contact_frame", "rotation_2d"]
 
@@ -54,13 +54,26 @@ def cross_matrix(p) -> np.ndarray:
 def cross2(a, b) -> np.ndarray:
     """Planar cross product ``a_x b_y - a_y b_x`` (the z component of the 3-D cross product).
 
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 2)
+        Planar vectors; their leading axes broadcast.
+
+    Returns
+    -------
+    ndarray, shape (...)
+
     Examples
     --------
     >>> float(cross2([0.0, 1.0], [1.0, 0.0]))
     -1.0
     """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
+    a = as_vectors(a, "a", dims=(2,))
+    b = as_vectors(b, "b", dims=(2,))
+    try:
+        np.broadcast_shapes(a.shape, b.shape)
+    except ValueError:
+        raise ValueError(f"a and b must have broadcastable shapes, got {a.shape} and {b.shape}") from None
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
@@ -201,11 +214,14 @@ def contact_frame(normal) -> np.ndarray:
 def rotation_2d(theta) -> np.ndarray:
     """Planar rotation matrix by ``theta`` radians (counter-clockwise), shape (2, 2).
 
+    ``theta`` is one finite real number (NaN, infinity, complex, bools and strings are refused).
+
     Examples
     --------
     >>> np.round(rotation_2d(np.pi / 2), 12)
     array([[ 0., -1.],
            [ 1.,  0.]])
     """
+    theta = as_real_scalar(theta, "theta")
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s], [s, c]])

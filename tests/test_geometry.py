@@ -88,3 +88,51 @@ def test_reference_shift_moves_the_torque_point(d):
     np.testing.assert_allclose(np.linalg.inv(T), reference_shift(-q), atol=1e-12)
     with pytest.raises(ValueError, match="q must"):
         reference_shift(np.ones((2, d)))
+
+
+# ---------------------------------------------------------------- issue 18: bad input and extreme scales
+@pytest.mark.parametrize("a, b, exc, match", [
+    ([1.0], [2.0], ValueError, "a must have vectors of length 2"),
+    ([1.0, 0.0], [1.0, 0.0, 0.0], ValueError, "b must have vectors of length 2"),
+    ([[1.0, 0.0]] * 3, [[1.0, 0.0]] * 2, ValueError, "a and b must have broadcastable shapes"),
+    ([np.nan, 0.0], [1.0, 0.0], ValueError, "a must be finite"),
+    (None, [1.0, 0.0], TypeError, "a must be numeric"),
+    ([1.0, 0.0], [1j, 0.0], TypeError, "b must be real"),
+])
+def test_cross2_names_the_bad_argument(a, b, exc, match):
+    with pytest.raises(exc, match=match):
+        cross2(a, b)
+
+
+def test_cross2_broadcasts_and_matches_np_cross():
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(2, 7, 2))
+    np.testing.assert_allclose(cross2(a, b), np.cross(np.c_[a, np.zeros(7)], np.c_[b, np.zeros(7)])[:, 2], atol=1e-15)
+    np.testing.assert_allclose(cross2(a, b[0]), cross2(a, np.broadcast_to(b[0], a.shape)))
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-150, 1e150, 1e200, 1e300])
+def test_contact_frame_is_a_rotation_at_extreme_scales(scale):
+    """The norm of [1e200, 1e200, 0] overflows in float64; the frame must still be the unit-scale one."""
+    for n in ([1.0, 1.0, 0.0], [0.3, -2.0, 1.0], [1.0, 2.0]):
+        T = contact_frame(np.array(n) * scale)
+        d = len(n)
+        np.testing.assert_allclose(T.T @ T, np.eye(d), atol=1e-12)
+        assert np.linalg.det(T) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(T, contact_frame(n), atol=1e-14)
+
+
+@pytest.mark.parametrize("theta, exc, match", [
+    (np.nan, ValueError, "theta must be finite"), (np.inf, ValueError, "theta must be finite"),
+    ("1.0", TypeError, "theta must be numeric"), (1 + 1j, TypeError, "theta must be real"),
+    (True, TypeError, "theta must be numbers"), ([0.1, 0.2], ValueError, "theta must be a single number"),
+])
+def test_rotation_2d_refuses_what_is_not_one_angle(theta, exc, match):
+    with pytest.raises(exc, match=match):
+        rotation_2d(theta)
+
+
+def test_rotation_2d_accepts_numpy_scalars_and_composes():
+    a, b = np.float32(0.25), np.float64(1.1)
+    np.testing.assert_allclose(rotation_2d(a) @ rotation_2d(b), rotation_2d(float(a) + float(b)), atol=1e-7)
+    np.testing.assert_array_equal(rotation_2d(np.int64(0)), np.eye(2))
