@@ -27,7 +27,16 @@ from scipy import sparse
 from scipy.optimize import linprog
 
 from .geometry import contact_frame, wrench
-from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
+from .validation import (
+    as_choice,
+    as_coefficients,
+    as_count,
+    as_float_array,
+    as_nonnegative,
+    as_positive,
+    as_unit_vectors,
+    as_vectors,
+)
 
 __all__ = [
     "ClosureSolverError",
@@ -51,10 +60,21 @@ class ClosureSolverError(RuntimeError):
     """The LP solver returned neither "optimal" nor "infeasible" (numerical trouble)."""
 
 
+#: Largest number of pyramid edges per contact (the LPs grow linearly with it).
+MAX_EDGES = 1024
+
+#: Batch methods of :func:`is_in_force_closure_batch` and :func:`form_closure_program_batch`.
+BATCH_METHODS = ("auto", "compiled", "simplex")
+
+#: ``method="auto"`` loads the compiled kernel for a batch of at least this many grasps (or when
+#: it is already loaded in this process): loading it costs about a second (numba's import and
+#: its cached machine code; a few seconds more the first time on a machine, when it compiles),
+#: which the numpy simplex spends on about 50,000 grasps.
+AUTO_COMPILED_MIN_BATCH = 50_000
+
+
 def _check_num_edges(num_edges) -> int:
-    if isinstance(num_edges, bool) or not isinstance(num_edges, (int, np.integer)) or num_edges < 3:
-        raise ValueError(f"num_edges must be an integer >= 3, got {num_edges!r}")
-    return int(num_edges)
+    return as_count(num_edges, "num_edges", minimum=3, maximum=MAX_EDGES)
 
 
 def _normalised_points(points: np.ndarray) -> np.ndarray:
@@ -62,10 +82,16 @@ def _normalised_points(points: np.ndarray) -> np.ndarray:
 
     Closure is invariant under both (each is an invertible linear map of wrench space), and the
     solvers' absolute tolerances then mean the same thing for a 1 mm part and a 10 m beam.
+    Offsets beyond 1e150 or below 1e-150 are first divided by their largest component, so the
+    squares neither overflow nor underflow (points at 1e300 keep their verdicts).
     """
     if points.shape[-2] == 0:
         return points
     centred = points - points.mean(axis=-2, keepdims=True)
+    big = np.abs(centred).max(axis=(-2, -1), keepdims=True)
+    extreme = (big > 1e150) | ((big < 1e-150) & (big > 0))
+    if np.any(extreme):
+        centred = np.where(extreme, centred / np.where(extreme, big, 1.0), centred)
     rms = np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=-1))[..., None, None]
     return centred / np.where(rms > 0, rms, 1.0)
 
@@ -288,39 +314,53 @@ def form_closure_program(F) -> bool:
     return bool(_positive_span_lp(F[None])[0])
 
 
-def form_closure_program_batch(F, max_pivots: int = 60, chunk: int = 1000) -> np.ndarray:
+def _check_batch_options(max_pivots, chunk, method):
+    max_pivots = as_count(max_pivots, "max_pivots", minimum=0, maximum=100_000)
+    chunk = as_count(chunk, "chunk", minimum=1)
+    method = as_choice(method, "method", BATCH_METHODS)
+    return max_pivots, chunk, method
+
+
+def form_closure_program_batch(F, max_pivots: int = 60, chunk: int = 1000, method: str = "auto") -> np.ndarray:
     """:func:`form_closure_program` for a stack of wrench matrices, decided together.
 
     Parameters
     ----------
     F : array_like, shape (B, n, c)
         ``B`` matrices whose columns are wrenches (n = 3 planar, 6 spatial).
-    max_pivots, chunk : int
+    max_pivots, chunk, method
         As in :func:`is_in_force_closure_batch`, which calls this function.
 
     Returns
     -------
     ndarray of bool, shape (B,)
-        Full rank and ``F_b k = 0, k >= 1`` feasible: a batched SVD for the rank, the phase-1
-        simplex vectorised over the stack, block-diagonal HiGHS LPs for grasps still pivoting.
+        Full rank and ``F_b k = 0, k >= 1`` feasible. ``method="simplex"`` (the reference): a
+        batched SVD for the rank, the phase-1 simplex vectorised over the stack, block-diagonal
+        HiGHS LPs for grasps still pivoting. ``method="compiled"``: the same simplex grasp by
+        grasp in compiled code (see :func:`is_in_force_closure_batch`).
     """
     F = as_float_array(F, "F")
     if F.ndim != 3 or F.shape[1] == 0:
         raise ValueError(f"F must have shape (B, n, c), one wrench matrix per grasp, got {F.shape}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
-    if isinstance(max_pivots, bool) or not isinstance(max_pivots, (int, np.integer)) or max_pivots < 0:
-        raise ValueError(f"max_pivots must be a non-negative integer, got {max_pivots!r}")
+    max_pivots, chunk, method = _check_batch_options(max_pivots, chunk, method)
+    B, n, c = F.shape
+    if B == 0 or c <= n:  # n or fewer columns never positively span R^n
+        return np.zeros(B, dtype=bool)
+    if _use_compiled(method, B):
+        return _decide_compiled(np.ascontiguousarray(F), max_pivots, chunk)
+    return _decide_reference(F, max_pivots, chunk)
+
+
+def _decide_reference(F: np.ndarray, max_pivots: int, chunk: int) -> np.ndarray:
+    """The reference batch decision (``method="simplex"``): SVD rank, numpy simplex, HiGHS."""
     B, n, c = F.shape
     verdict = np.zeros(B, dtype=bool)
-    if B == 0 or c <= n:  # n or fewer columns never positively span R^n
-        return verdict
     candidates = np.flatnonzero(np.linalg.matrix_rank(F) == n)
     feasible, finished = _phase_one_simplex(F[candidates], max_pivots=max_pivots)
     verdict[candidates] = feasible
     rest = candidates[~finished]
-    for start in range(0, rest.size, int(chunk)):
-        idx = rest[start : start + int(chunk)]
+    for start in range(0, rest.size, chunk):
+        idx = rest[start : start + chunk]
         try:
             verdict[idx] = _positive_span_lp(F[idx])
         except ClosureSolverError:  # decide this chunk grasp by grasp, so one cannot spoil the rest
@@ -546,15 +586,19 @@ def _positive_span_lp(F: np.ndarray) -> np.ndarray:
 
 
 def is_in_force_closure_batch(
-    forces, points, friction_coeffs, num_edges: int = 4, max_pivots: int = 60, chunk: int = 1000
+    forces, points, friction_coeffs, num_edges: int = 4, max_pivots: int = 60, chunk: int = 1000, method: str = "auto"
 ) -> np.ndarray:
     """Force closure of many grasps at once, with the verdicts of :func:`is_in_force_closure`.
+
+    Taught in lesson ``03_force_closure`` (many grasps at once); used by the robust metrics of
+    :mod:`gradelib.metrics`.
 
     Parameters
     ----------
     forces : array_like, shape (N, M, d)
         Contact forces of N grasps with M contacts each (inward normals), d = 2 or 3.
     points : array_like, shape (N, M, d)
+        Contact points in the object frame (any unit: the verdicts are scale-free).
     friction_coeffs : float or array_like, shape (N, M)
     num_edges : int
         Pyramid edges in 3-D.
@@ -562,6 +606,14 @@ def is_in_force_closure_batch(
         Simplex pivots before a grasp is handed to HiGHS (0 sends every grasp to HiGHS).
     chunk : int
         Grasps per sparse HiGHS LP (memory and solver-time trade-off).
+    method : {"auto", "compiled", "simplex"}
+        ``"simplex"``: the numpy simplex vectorised over the batch (the reference).
+        ``"compiled"``: the same simplex grasp by grasp in machine code (needs numba, the
+        ``scale`` extra); loading it costs about a second per process (numba's import and its
+        cached code; 2-3 s more the first time on a machine, when it compiles).
+        ``"auto"``: compiled when numba is installed and either the kernel is already loaded
+        or the batch has at least ``AUTO_COMPILED_MIN_BATCH`` grasps, else the numpy simplex.
+        All three give the same verdicts (``tests/test_closure.py``).
 
     Returns
     -------
@@ -569,27 +621,278 @@ def is_in_force_closure_batch(
 
     Notes
     -----
-    Exact, in three stages: rank-deficient grasps are rejected by a batched SVD (as in
+    Exact, in three stages: rank-deficient grasps are rejected (as in
     :func:`form_closure_program`); planar two-contact grasps use the closed form of
     :func:`two_contact_force_closure`; every other grasp is decided by the homework's LP, solved
-    by a phase-1 simplex vectorised over the batch (``_phase_one_simplex``). Grasps still pivoting
-    after ``max_pivots`` go into block-diagonal HiGHS LPs in which each grasp has its own slack
-    ``t_b`` (``_positive_span_lp``), so one grasp's infeasibility cannot spoil another's answer.
+    by phase 1 of the simplex method (``_phase_one_simplex``, Dantzig's rule). Grasps still
+    pivoting after ``max_pivots`` go into block-diagonal HiGHS LPs in which each grasp has its
+    own slack ``t_b`` (``_positive_span_lp``), so one grasp's infeasibility cannot spoil another's
+    answer.
+
+    The compiled kernel builds each grasp's wrench columns with the same floating-point
+    operations as :func:`grasp_wrench_matrix_batch` (identical matrices), runs the same pivots
+    as the numpy simplex, and needs a rank test only for the grasps that phase 1 finds feasible
+    (an infeasible one is not in closure whatever its rank). That test is a QR factorisation with
+    pivoting: a ratio ``|R_nn| / |R_11| > 1e-9`` proves full rank (it bounds
+    ``sigma_min / sigma_max`` from below by about 1e-11, far above the SVD's threshold
+    ``max(n, c) eps``); a grasp below it, or one still pivoting, is decided by the reference path
+    (SVD rank, numpy simplex, HiGHS). So every verdict is the reference's.
+
+    Examples
+    --------
+    >>> forces = [[[1, 0], [-1, 0], [0, 1]], [[1, 0], [1, 0], [0, 1]]]
+    >>> points = [[[-1, 0], [1, 0], [0, -1]], [[-1, 0], [-1, 1], [0, -1]]]
+    >>> is_in_force_closure_batch(forces, points, 0.5)
+    array([ True, False])
     """
     forces, points, mus, num_edges = _batch_contacts(forces, points, friction_coeffs, num_edges)
     N, M, d = forces.shape
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
-    if isinstance(max_pivots, bool) or not isinstance(max_pivots, (int, np.integer)) or max_pivots < 0:
-        raise ValueError(f"max_pivots must be a non-negative integer, got {max_pivots!r}")
+    max_pivots, chunk, method = _check_batch_options(max_pivots, chunk, method)
     if N == 0:
         return np.zeros(0, dtype=bool)
     if M == 0:
         raise ValueError(f"forces must hold at least one contact per grasp, got shape {forces.shape}")
     if d == 2 and M == 2:
         return two_contact_force_closure(points, forces, mus)
-    F = grasp_wrench_matrix_batch(forces, _normalised_points(points), mus, num_edges)  # (N, n, c)
-    return form_closure_program_batch(F, max_pivots=max_pivots, chunk=chunk)
+    points = _normalised_points(points)
+    k = 2 if d == 2 else num_edges
+    if M * k <= (3 if d == 2 else 6):  # too few columns to positively span the wrench space
+        return np.zeros(N, dtype=bool)
+    if _use_compiled(method, N):
+        F = _wrench_columns_compiled(forces, points, mus, num_edges)
+        return _decide_compiled(F, max_pivots, chunk)
+    F = grasp_wrench_matrix_batch(forces, points, mus, num_edges)  # (N, n, c)
+    return _decide_reference(F, max_pivots, chunk)
+
+
+# ------------------------------------------------------------------ compiled kernel (numba)
+# Plain Python loops that numba compiles (``_kernels``); each grasp is a few hundred flops, so
+# the per-grasp overhead of numpy (temporary arrays, copies of the whole tableau per pivot) is
+# what the compiled version removes. The same functions run (slowly) without numba in tests.
+
+_KERNELS = {}
+
+
+def _kernels() -> dict:
+    """The compiled kernels, compiled or loaded from numba's cache on first use."""
+    if not _KERNELS:
+        import numba
+
+        jit = numba.njit(cache=True, nogil=True)
+        _KERNELS.update(columns=jit(_wrench_columns_loops), simplex=jit(_phase_one_loops), rank=jit(_rank_ratio_loops))
+    return _KERNELS
+
+
+def _numba_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+def _use_compiled(method: str, batch: int) -> bool:
+    if method == "simplex":
+        return False
+    if method == "compiled":
+        if not _numba_installed():
+            raise ValueError('method="compiled" needs numba (pip install "gradelib[scale]"); use method="simplex"')
+        return True
+    return bool(_KERNELS) or (batch >= AUTO_COMPILED_MIN_BATCH and _numba_installed())
+
+
+def _wrench_columns_compiled(forces, points, mus, num_edges) -> np.ndarray:
+    """:func:`grasp_wrench_matrix_batch` of validated contacts by the compiled kernel (same values)."""
+    N, M, d = forces.shape
+    k = 2 if d == 2 else num_edges
+    if d == 2:
+        cosines, sines = np.array([1.0, -1.0]), np.zeros(2)
+    else:
+        angles = 2.0 * np.pi * np.arange(num_edges) / num_edges
+        cosines, sines = np.cos(angles), np.sin(angles)
+    F = np.empty((N, 3 if d == 2 else 6, M * k))
+    _kernels()["columns"](
+        np.ascontiguousarray(forces), np.ascontiguousarray(points), np.ascontiguousarray(mus), cosines, sines, F
+    )
+    return F
+
+
+def _decide_compiled(F: np.ndarray, max_pivots: int, chunk: int) -> np.ndarray:
+    """Verdicts of the stack F (B, n, c) by the compiled simplex; the doubtful ones by the reference."""
+    kernels = _kernels()
+    B = F.shape[0]
+    feasible = np.zeros(B, dtype=bool)
+    finished = np.zeros(B, dtype=bool)
+    kernels["simplex"](F, max_pivots, 1e-9, feasible, finished, np.zeros(B, dtype=np.int64))
+    verdict = feasible & finished
+    check = np.flatnonzero(verdict)
+    ratios = np.zeros(check.size)
+    kernels["rank"](F, check, ratios)
+    doubtful = np.concatenate([np.flatnonzero(~finished), check[ratios <= 1e-9]])
+    if doubtful.size:
+        verdict[doubtful] = _decide_reference(F[doubtful], max_pivots, chunk)
+    return verdict
+
+
+def _wrench_columns_loops(forces, points, mus, cosines, sines, F):
+    """Fill F[b, :, i k + j] with the wrench of edge j of contact i of grasp b.
+
+    The arithmetic of :func:`grasp_wrench_matrix_batch` operation by operation (the force is
+    normalised twice, as there; the frame is :func:`gradelib.geometry.contact_frame`'s), so the
+    matrices are identical. ``cosines, sines`` (k,): the edge angles (planar: ``(1, -1), (0, 0)``
+    with the tangent ``(n_y, -n_x)`` as the first axis).
+    """
+    N, M, d = forces.shape
+    k = cosines.shape[0]
+    for b in range(N):
+        for i in range(M):
+            f0 = forces[b, i, 0]
+            f1 = forces[b, i, 1]
+            f2 = forces[b, i, 2] if d == 3 else 0.0
+            length = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+            f0, f1, f2 = f0 / length, f1 / length, f2 / length
+            length = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+            scale = mus[b, i] * length
+            n0, n1, n2 = f0 / length, f1 / length, f2 / length
+            x0, x1, x2 = n1, -n0, 0.0  # planar tangent
+            y0, y1, y2 = 0.0, 0.0, 0.0
+            if d == 3:  # x: the world axis least aligned with n, made orthogonal to it
+                a0, a1, a2 = abs(n0), abs(n1), abs(n2)
+                if a0 <= a1 and a0 <= a2:
+                    x0, x1, x2 = 1.0 - n0 * n0, -n0 * n1, -n0 * n2
+                elif a1 <= a2:
+                    x0, x1, x2 = -n1 * n0, 1.0 - n1 * n1, -n1 * n2
+                else:
+                    x0, x1, x2 = -n2 * n0, -n2 * n1, 1.0 - n2 * n2
+                xl = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+                x0, x1, x2 = x0 / xl, x1 / xl, x2 / xl
+                y0, y1, y2 = n1 * x2 - n2 * x1, n2 * x0 - n0 * x2, n0 * x1 - n1 * x0
+            p0 = points[b, i, 0]
+            p1 = points[b, i, 1]
+            p2 = points[b, i, 2] if d == 3 else 0.0
+            for j in range(k):
+                col = i * k + j
+                e0 = f0 + scale * (cosines[j] * x0 + sines[j] * y0)
+                e1 = f1 + scale * (cosines[j] * x1 + sines[j] * y1)
+                F[b, 0, col] = e0
+                F[b, 1, col] = e1
+                if d == 2:
+                    F[b, 2, col] = p0 * e1 - p1 * e0
+                else:
+                    e2 = f2 + scale * (cosines[j] * x2 + sines[j] * y2)
+                    F[b, 2, col] = e2
+                    F[b, 3, col] = p1 * e2 - p2 * e1
+                    F[b, 4, col] = p2 * e0 - p0 * e2
+                    F[b, 5, col] = p0 * e1 - p1 * e0
+
+
+def _phase_one_loops(F, max_pivots, tol, feasible, finished, pivots):
+    """``_phase_one_simplex`` grasp by grasp: the same tableau, pricing, ratio test and tolerances.
+
+    Writes ``feasible[b]``, ``finished[b]`` (False when still pivoting after ``max_pivots`` or
+    stuck) and ``pivots[b]`` (pivots made) for every grasp of F (B, m, c).
+    """
+    B, m, c = F.shape
+    width = c + m + 1
+    T = np.empty((m, width))
+    obj = np.empty(width)
+    col = np.empty(m)
+    for b in range(B):
+        for r in range(m):  # [F | I | -F 1], rows flipped so that the right-hand side is >= 0
+            rhs = 0.0
+            for q in range(c):
+                rhs += F[b, r, q]
+            rhs = -rhs
+            sign = -1.0 if rhs < 0.0 else 1.0
+            for q in range(c):
+                T[r, q] = F[b, r, q] * sign
+            for q in range(m):
+                T[r, c + q] = 1.0 if q == r else 0.0
+            T[r, width - 1] = rhs * sign
+        for q in range(width):  # reduced costs of phase 1 and, last, minus the objective
+            s = 0.0
+            for r in range(m):
+                s += T[r, q]
+            obj[q] = 0.0 if c <= q < c + m else -s
+        feasible[b] = False
+        finished[b] = False
+        pivots[b] = 0
+        for pivot in range(max_pivots + 1):
+            j = 0
+            for q in range(1, width - 1):  # Dantzig: the most negative reduced cost (first on ties)
+                if obj[q] < obj[j]:
+                    j = q
+            if obj[j] >= -tol:  # optimal: feasible when the artificials sum to zero
+                scale = 0.0
+                for r in range(m):
+                    scale += abs(T[r, width - 1])
+                feasible[b] = -obj[width - 1] <= tol * (1.0 + scale)
+                finished[b] = True
+                break
+            if pivot == max_pivots:
+                break
+            i = -1
+            best = np.inf
+            for r in range(m):  # ratio test: the leaving row (first on ties)
+                col[r] = T[r, j]
+                if col[r] > tol:
+                    ratio = max(T[r, width - 1], 0.0) / col[r]
+                    if ratio < best:
+                        best, i = ratio, r
+            if i < 0:  # no usable row (cannot happen in exact arithmetic): left to the reference
+                break
+            for q in range(width):
+                T[i, q] = T[i, q] / col[i]
+            for r in range(m):
+                if r != i:
+                    for q in range(width):
+                        T[r, q] = T[r, q] - col[r] * T[i, q]
+            factor = obj[j]
+            for q in range(width):
+                obj[q] = obj[q] - factor * T[i, q]
+            pivots[b] += 1
+
+
+def _rank_ratio_loops(F, grasps, ratios):
+    """``ratios[g] = |R_nn| / |R_11|`` of a QR with row pivoting of ``F[grasps[g]]`` (n x c).
+
+    Modified Gram-Schmidt, each step taking the remaining row of largest norm. ``R_11`` is the
+    largest row norm (at most ``sigma_max``) and ``|R_nn|`` at most ``21 sigma_min`` for n <= 6
+    (the pivoted-QR bound ``sqrt(4^n + 6n - 1) / 3``), so a ratio above 1e-9 proves
+    ``sigma_min / sigma_max > 1e-11 / sqrt(n)``: full rank.
+    """
+    n, c = F.shape[1], F.shape[2]
+    R = np.empty((n, c))
+    for g in range(grasps.shape[0]):
+        b = grasps[g]
+        for r in range(n):
+            for q in range(c):
+                R[r, q] = F[b, r, q]
+        first = 0.0
+        ratios[g] = 0.0
+        for step in range(n):
+            best, best_norm = step, -1.0
+            for r in range(step, n):
+                s = 0.0
+                for q in range(c):
+                    s += R[r, q] * R[r, q]
+                if s > best_norm:
+                    best, best_norm = r, s
+            for q in range(c):
+                R[step, q], R[best, q] = R[best, q], R[step, q]
+            norm = np.sqrt(best_norm)
+            if step == 0:
+                first = norm
+            if norm == 0.0 or first == 0.0:
+                break
+            if step == n - 1:
+                ratios[g] = norm / first
+            for q in range(c):
+                R[step, q] = R[step, q] / norm
+            for r in range(step + 1, n):
+                dot = 0.0
+                for q in range(c):
+                    dot += R[r, q] * R[step, q]
+                for q in range(c):
+                    R[r, q] = R[r, q] - dot * R[step, q]
 
 
 def two_contact_force_closure(points, normals, friction_coeffs) -> np.ndarray:
