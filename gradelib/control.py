@@ -30,7 +30,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import as_float_array
+from .validation import (
+    as_bool,
+    as_choice,
+    as_count,
+    as_float_array,
+    as_nonnegative,
+    as_positive,
+    as_probability,
+    as_real_scalar,
+    as_shape,
+    check_same_length,
+    check_work,
+)
 
 __all__ = [
     "Wall",
@@ -54,18 +66,38 @@ __all__ = [
 ]
 
 
-def _positive(value, name):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+_positive = as_positive  # step sizes, masses, time constants: positive and finite
+_non_negative = as_nonnegative  # gains, damping, noise: non-negative and finite
+
+
+def _step(dt, name="dt") -> float:
+    """A controller's step ``dt`` (positive, finite), checked cheaply on the per-step path."""
+    if type(dt) is float and 0.0 < dt < np.inf:
+        return dt
+    return as_positive(dt, name)
+
+
+def _positive_or_inf(value, name) -> float:
+    """A saturation limit: positive, ``np.inf`` meaning none."""
+    if isinstance(value, (float, np.floating)) and not isinstance(value, bool) and value == np.inf:
+        return float("inf")
+    return as_positive(value, name)
+
+
+def _callable(value, name):
+    if not callable(value):
+        raise TypeError(f"{name} must be callable, got {type(value).__name__}")
     return value
 
 
-def _non_negative(value, name):
-    value = float(value)
-    if not np.isfinite(value) or value < 0:
-        raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
-    return value
+def _seed(seed, name="seed") -> int:
+    return as_count(seed, name, minimum=0)
+
+
+def _n_steps(T, dt, name="T / dt", per_step: int = 1) -> int:
+    """Number of fixed steps of a run, refused up front when it would run away."""
+    check_work(T / dt * per_step, name if per_step == 1 else f"{name} (times {per_step} values per step)")
+    return int(round(T / dt))
 
 
 @dataclass(frozen=True)
@@ -75,6 +107,11 @@ class Wall:
     x_e: float = 0.0
     k_e: float = 5000.0
     b_e: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "x_e", as_real_scalar(self.x_e, "x_e"))
+        object.__setattr__(self, "k_e", as_nonnegative(self.k_e, "k_e"))
+        object.__setattr__(self, "b_e", as_nonnegative(self.b_e, "b_e"))
 
     def force_on_robot(self, x: float, v: float) -> float:
         """``F_ext``: zero out of contact, ``-k_e (x - x_e) - b_e v`` (never pulling) in contact."""
@@ -95,9 +132,7 @@ class ImpedanceController:
 
     def __init__(self, M_d: float, B_d: float, K_d: float, m: float, force_window: int = 1):
         self.M_d, self.B_d, self.K_d, self.m = _positive(M_d, "M_d"), _non_negative(B_d, "B_d"), _non_negative(K_d, "K_d"), _positive(m, "m")
-        if int(force_window) != force_window or force_window < 1:
-            raise ValueError(f"force_window must be a positive integer, got {force_window!r}")
-        self.force_window = int(force_window)
+        self.force_window = as_count(force_window, "force_window", minimum=1, maximum=10**6)
         self._forces = []
 
     def __call__(self, t, x, v, f_meas, x_d, dt):
@@ -124,6 +159,7 @@ class AdmittanceController:
         self.vr = 0.0
 
     def __call__(self, t, x, v, f_meas, x_d, dt):
+        dt = _step(dt)
         if self.xr is None:
             self.xr = x
         F_ext = -f_meas
@@ -144,21 +180,21 @@ class PIDForceController:
 
     def __init__(self, kp, ki, kd=0.0, u_max=np.inf, tau_d=0.005, T_t=None, anti_windup=True, bias=0.0):
         self.kp, self.ki, self.kd = _non_negative(kp, "kp"), _non_negative(ki, "ki"), _non_negative(kd, "kd")
-        self.u_max = float(u_max)
-        if not self.u_max > 0:
-            raise ValueError(f"u_max must be positive, got {u_max!r}")
+        kp, ki, kd = self.kp, self.ki, self.kd
+        self.u_max = _positive_or_inf(u_max, "u_max")
         self.tau_d = _positive(tau_d, "tau_d")
         # default tracking time constant: T_t = T_i = kp / ki (the PI rule; sqrt(T_i T_d) with a D term)
         T_i = kp / ki if ki > 0 and kp > 0 else 1.0
         self.T_t = _positive(T_t, "T_t") if T_t is not None else (np.sqrt(T_i * kd / kp) if kd > 0 and kp > 0 else T_i)
-        self.anti_windup = bool(anti_windup)
-        self.bias = float(bias)
+        self.anti_windup = as_bool(anti_windup, "anti_windup")
+        self.bias = as_real_scalar(bias, "bias")
         self.integral = 0.0
         self.d_filtered = 0.0
         self.prev_f = None
         self.history = []
 
     def __call__(self, t, x, v, f_meas, f_d, dt):
+        dt = _step(dt)
         e = f_d - f_meas
         if self.prev_f is None:
             self.prev_f = f_meas
@@ -185,22 +221,32 @@ def moving_average_lag(n: int, dt: float) -> float:
     >>> round(moving_average_lag(10, 1e-3) * 1000, 3)
     4.5
     """
-    if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
-    return (int(n) - 1) * _positive(dt, "dt") / 2
+    n = as_count(n, "n", minimum=1)
+    return (n - 1) * _positive(dt, "dt") / 2
 
 
 def simulate_1d(controller, wall: Wall, target, T: float = 1.0, dt: float = 1e-4, m: float = 1.0, x0: float = None,
                 v0: float = 0.0, noise: float = 0.0, seed: int = 0, u_max: float = np.inf):
     """Simulate the 1-D plant under ``controller(t, x, v, f_meas, target(t) or target, dt)``.
 
-    Returns a dict of arrays ``t, x, v, f`` (true contact force on the wall) and ``u``.
+    ``T`` and ``dt`` (s) are positive and finite; runs longer than
+    :data:`gradelib.validation.MAX_STEPS` steps are refused before they start. ``noise`` is the
+    force sensor's standard deviation (N), ``u_max`` the actuator limit (N, ``np.inf``: none).
+
+    Returns a dict of arrays ``t, x, v, f`` (true contact force on the wall) and ``u``, each of
+    shape (round(T / dt),).
     """
+    _callable(controller, "controller")
+    if not isinstance(wall, Wall):
+        raise TypeError(f"wall must be a Wall, got {type(wall).__name__}")
+    if not callable(target):
+        as_real_scalar(target, "target")
     dt, T, m = _positive(dt, "dt"), _positive(T, "T"), _positive(m, "m")
+    noise, seed, u_max = _non_negative(noise, "noise"), _seed(seed), _positive_or_inf(u_max, "u_max")
+    n = _n_steps(T, dt)
     rng = np.random.default_rng(seed)
-    n = int(round(T / dt))
-    x = wall.x_e if x0 is None else float(x0)
-    v = float(v0)
+    x = wall.x_e if x0 is None else as_real_scalar(x0, "x0")
+    v = as_real_scalar(v0, "v0")
     out = {k: np.empty(n) for k in ("t", "x", "v", "f", "u")}
     for k in range(n):
         t = k * dt
@@ -255,7 +301,7 @@ def impedance_steady_state(K_d: float, k_e: float, x_d: float, x_e: float = 0.0)
     (0.909, 4.545, 9.091)
     """
     K_d, k_e = _positive(K_d, "K_d"), _positive(k_e, "k_e")
-    x_d, x_e = float(x_d), float(x_e)
+    x_d, x_e = as_real_scalar(x_d, "x_d"), as_real_scalar(x_e, "x_e")
     if x_d <= x_e:  # the set point is outside the wall: no contact at rest
         return {"x_ss": x_d, "f_ss": 0.0, "offset": 0.0}
     x_ss = (K_d * x_d + k_e * x_e) / (K_d + k_e)
@@ -264,11 +310,22 @@ def impedance_steady_state(K_d: float, k_e: float, x_d: float, x_e: float = 0.0)
 
 
 def step_metrics(t, y, y_final=None, band=0.02) -> dict:
-    """Measured overshoot (fraction of the step) and settling time (within ``band``) of a step response."""
-    t, y = np.asarray(t), np.asarray(y)
+    """Measured overshoot (fraction of the step) and settling time (within ``band``) of a step response.
+
+    ``t`` (n,) increasing times (s) and ``y`` (n,) the response, n >= 2; ``y_final`` the value the
+    step goes to (default ``y[-1]``), which must differ from ``y[0]``; ``band`` a positive fraction
+    of the step. Returns ``{"overshoot", "settling"}`` (settling ``inf`` if it never settles).
+    """
+    t, y = as_shape(t, "t", (None,)), as_shape(y, "y", (None,))
+    check_same_length(t=t, y=y)
+    if len(t) < 2:
+        raise ValueError(f"t and y must hold at least two samples, got {len(t)}")
+    band = _positive(band, "band")
     y0 = y[0]
-    y_final = y[-1] if y_final is None else y_final
+    y_final = y[-1] if y_final is None else as_real_scalar(y_final, "y_final")
     step = y_final - y0
+    if step == 0:
+        raise ValueError(f"y_final must differ from y[0] (a step response needs a step), both are {y0:g}")
     overshoot = max(0.0, float(np.max((y - y0) / step) - 1.0))
     outside = np.flatnonzero(np.abs(y - y_final) > band * abs(step))
     settling = float(t[outside[-1] + 1] - t[0]) if outside.size and outside[-1] + 1 < len(t) else (0.0 if not outside.size else np.inf)
@@ -287,11 +344,16 @@ class HybridController:
 
     def __init__(self, m, kp=400.0, kv=40.0, kf=0.5, ki=20.0, bv=40.0, S=(1.0, 0.0)):
         self.m = _positive(m, "m")
-        self.kp, self.kv, self.kf, self.ki, self.bv = kp, kv, kf, ki, bv
-        self.S = np.diag(as_float_array(S, "S"))
+        self.kp, self.kv, self.kf, self.ki, self.bv = (_non_negative(g, name) for g, name in
+                                                       ((kp, "kp"), (kv, "kv"), (kf, "kf"), (ki, "ki"), (bv, "bv")))
+        S = as_shape(S, "S", (2,))
+        if np.any((S < 0) | (S > 1)):
+            raise ValueError(f"S must hold selection weights in [0, 1] (1 = position-controlled), got {S.tolist()}")
+        self.S = np.diag(S)
         self.integral = 0.0
 
     def __call__(self, t, p, v, f_meas, ref, dt):
+        dt = _step(dt)
         x_d, v_d, f_d = ref
         u_pos = self.m * (self.kp * (np.asarray(x_d) - p) + self.kv * (np.asarray(v_d) - v))
         e_f = f_d - f_meas[1]  # normal force error (pressing is positive)
@@ -307,10 +369,20 @@ def simulate_planar(controller, reference, T=2.0, dt=1e-4, m=1.0, y_e=0.0, k_e=2
     """Planar point mass over a compliant table (normal ``+y``, surface at ``y_e``) with Coulomb
     friction ``mu_table`` opposing sliding. ``reference(t)`` returns ``(x_d (2,), v_d (2,), f_d)``.
 
-    Returns arrays ``t, p (n, 2), v (n, 2), f_normal, f_tangential``.
+    ``T``, ``dt`` (s), ``m`` (kg) positive; ``k_e``, ``b_e``, ``mu_table`` and ``noise``
+    non-negative; runs longer than :data:`gradelib.validation.MAX_STEPS` steps are refused.
+
+    Returns arrays ``t, p (n, 2), v (n, 2), f_normal, f_tangential`` with ``n = round(T / dt)``.
     """
-    rng = np.random.default_rng(seed)
-    n = int(round(_positive(T, "T") / _positive(dt, "dt")))
+    _callable(controller, "controller")
+    _callable(reference, "reference")
+    T, dt, m = _positive(T, "T"), _positive(dt, "dt"), _positive(m, "m")
+    y_e = as_real_scalar(y_e, "y_e")
+    k_e, b_e, mu_table, noise = (_non_negative(x, name) for x, name in
+                                 ((k_e, "k_e"), (b_e, "b_e"), (mu_table, "mu_table"), (noise, "noise")))
+    p0 = as_shape(p0, "p0", (2,))
+    n = _n_steps(T, dt)
+    rng = np.random.default_rng(_seed(seed))
     p, v = np.array(p0, float), np.zeros(2)
     out = {"t": np.empty(n), "p": np.empty((n, 2)), "v": np.empty((n, 2)), "f_normal": np.empty(n), "f_tangential": np.empty(n)}
     for k in range(n):
@@ -338,8 +410,7 @@ class TaxelArray:
     n: int = 5
 
     def __post_init__(self):
-        if int(self.n) != self.n or self.n < 2:
-            raise ValueError(f"n must be an integer >= 2, got {self.n!r}")
+        self.n = as_count(self.n, "n", minimum=2, maximum=100)
         g = np.linspace(-1, 1, self.n)
         r2 = g[:, None] ** 2 + g[None, :] ** 2
         w = np.sqrt(np.clip(1.2 - r2, 0.05, None))
@@ -377,12 +448,23 @@ def slip_episode(pad: TaxelArray, mu: float, load_rate: float, N0: float, T: flo
     (grip-force reaction); sensor noise is Gaussian, relative to ``N0`` (standard deviation
     ``noise * N0`` newtons on every reading).
 
+    ``mu``, ``N0`` (N), ``T`` and ``dt`` (s) are positive; ``load_rate`` (N/s), ``noise`` and
+    ``L_max`` (N) non-negative; episodes of more than :data:`gradelib.validation.MAX_STEPS` readings
+    (steps times taxels) are refused before they start.
+
     Returns a dict: ``t``, ``N``, ``L``, ``shear`` (n_steps, taxels), ``normal``, ``slip`` (bool per
     step: gross slip), ``onset`` (first gross-slip time or None).
     """
+    if not isinstance(pad, TaxelArray):
+        raise TypeError(f"pad must be a TaxelArray, got {type(pad).__name__}")
     mu = _positive(mu, "mu")
-    rng = np.random.default_rng(seed)
-    steps = int(round(T / dt))
+    load_rate, N0 = _non_negative(load_rate, "load_rate"), _positive(N0, "N0")
+    T, dt, noise = _positive(T, "T"), _positive(dt, "dt"), _non_negative(noise, "noise")
+    if controller is not None:
+        _callable(controller, "controller")
+    L_max = None if L_max is None else _non_negative(L_max, "L_max")
+    steps = _n_steps(T, dt, per_step=pad.weights.size)
+    rng = np.random.default_rng(_seed(seed))
     w = pad.weights
     share = w**0.3 / np.sum(w**0.3)  # the load spreads more evenly than the pressure: rim taxels carry
     t = np.arange(steps) * dt        # more shear per unit normal force and reach their limit first
@@ -435,29 +517,48 @@ class SlipDetector:
 
     def __init__(self, mu_est: float, ratio: float = 0.95, frac: float = 0.5, hold: int = 3):
         self.mu_est = _positive(mu_est, "mu_est")
-        self.ratio, self.frac, self.hold = float(ratio), float(frac), int(hold)
+        self.ratio, self.frac = _positive(ratio, "ratio"), as_probability(frac, "frac")
+        self.hold = as_count(hold, "hold", minimum=1)
 
     def detect(self, normal: np.ndarray, shear: np.ndarray) -> np.ndarray:
         """Alarm per time step for arrays (steps, taxels)."""
+        normal, shear = _readings(normal, shear, 2)
         at_limit = shear >= self.ratio * self.mu_est * np.maximum(normal, 1e-9)
         return _held(at_limit.mean(axis=1) >= self.frac, self.hold)
 
     def first_alarm(self, t, normal, shear):
         """Time of the first alarm in a recorded episode, or None."""
-        return _first_alarm(t, self.detect(normal, shear))
+        return _first_alarm_time(t, self.detect(normal, shear))
 
     def reset(self) -> None:
         self._run = 0
 
     def update(self, normal, shear) -> bool:
         """Online version of :meth:`detect` for one sample (taxels,); call :meth:`reset` first."""
-        at_limit = np.asarray(shear) >= self.ratio * self.mu_est * np.maximum(np.asarray(normal), 1e-9)
+        normal, shear = _readings(normal, shear, 1)
+        at_limit = shear >= self.ratio * self.mu_est * np.maximum(normal, 1e-9)
         self._run = getattr(self, "_run", 0) + 1 if at_limit.mean() >= self.frac else 0
         return self._run >= self.hold
 
     def friction_estimate(self) -> float:
         """The friction coefficient this detector assumes (``mu_est``)."""
         return self.mu_est
+
+
+def _readings(normal, shear, ndim):
+    """Taxel readings ``normal`` and ``shear`` of one shape: (steps, taxels) or (taxels,)."""
+    normal, shear = as_float_array(normal, "normal"), as_float_array(shear, "shear")
+    shape = "(steps, taxels)" if ndim == 2 else "(taxels,)"
+    if normal.ndim != ndim or normal.shape != shear.shape or normal.size == 0:
+        raise ValueError(f"normal and shear must be non-empty arrays {shape} of one shape, got {normal.shape} and {shear.shape}")
+    return normal, shear
+
+
+def _first_alarm_time(t, alarms):
+    t = as_shape(t, "t", (None,))
+    if len(t) != len(alarms):
+        raise ValueError(f"t must have one time per reading: t has {len(t)}, normal and shear have {len(alarms)}")
+    return _first_alarm(t, alarms)
 
 
 def _ema_coefficient(tau, dt):
@@ -494,9 +595,7 @@ class RimSlipDetector:
         self.a_fast, self.a_slow = _ema_coefficient(tau_fast, dt), _ema_coefficient(tau_slow, dt)
         self.threshold, self.slow_threshold = _positive(threshold, "threshold"), _non_negative(slow_threshold, "slow_threshold")
         self.rim_fraction, self.z = _positive(rim_fraction, "rim_fraction"), _non_negative(z, "z")
-        if int(hold) != hold or hold < 1:
-            raise ValueError(f"hold must be a positive integer, got {hold!r}")
-        self.hold = int(hold)
+        self.hold = as_count(hold, "hold", minimum=1)
         self.reset()
 
     def _statistics(self, nf, sf, ns, ss):
@@ -519,9 +618,7 @@ class RimSlipDetector:
         """Filtered statistics of a recorded episode (steps, taxels): ``u_fast``, ``u_slow``, ``mu_hat`` (steps,)."""
         from scipy.signal import lfilter
 
-        normal, shear = np.asarray(normal, float), np.asarray(shear, float)
-        if normal.ndim != 2 or normal.shape != shear.shape:
-            raise ValueError(f"normal and shear must be arrays (steps, taxels) of one shape, got {normal.shape} and {shear.shape}")
+        normal, shear = _readings(normal, shear, 2)
         ema = lambda x, a: lfilter([a], [1.0, a - 1.0], x, axis=0)  # noqa: E731  y_k = y_{k-1} + a (x_k - y_{k-1}), y_{-1} = 0
         u_fast, u_slow, mu_hat = self._statistics(ema(normal, self.a_fast), ema(shear, self.a_fast),
                                                   ema(normal, self.a_slow), ema(shear, self.a_slow))
@@ -535,7 +632,7 @@ class RimSlipDetector:
 
     def first_alarm(self, t, normal, shear):
         """Time of the first alarm in a recorded episode, or None."""
-        return _first_alarm(t, self.detect(normal, shear))
+        return _first_alarm_time(t, self.detect(normal, shear))
 
     def reset(self) -> None:
         self._filters = None
@@ -544,7 +641,9 @@ class RimSlipDetector:
 
     def update(self, normal, shear) -> bool:
         """Online version of :meth:`detect` for one sample (taxels,); call :meth:`reset` first."""
-        x = [np.asarray(normal, float), np.asarray(shear, float)]
+        x = list(_readings(normal, shear, 1))
+        if self._filters is not None and self._filters[0].shape != x[0].shape:
+            raise ValueError(f"normal must have as many taxels as the earlier samples ({self._filters[0].shape[0]}), got {x[0].shape[0]}; call reset() first")
         if self._filters is None:
             self._filters = [np.zeros_like(x[0]) for _ in range(4)]
         nf, sf, ns, ss = self._filters
@@ -576,11 +675,16 @@ def slip_benchmark_episodes(n: int = 40, seed: int = 0, mu: float = 0.5, N0: flo
     limit). Returns ``{"slipping", "quiet", "rates", "peaks", "mu", "N0"}``. Used by lesson 09 and
     by the tests that pin the detectors' rates.
     """
-    if quiet not in ("ramp", "hold"):
-        raise ValueError(f"quiet must be 'ramp' or 'hold', got {quiet!r}")
-    if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
+    as_choice(quiet, "quiet", ("ramp", "hold"))
+    n = as_count(n, "n", minimum=1, maximum=10_000)
+    seed, mu, N0, T, noise = _seed(seed), _positive(mu, "mu"), _positive(N0, "N0"), _positive(T, "T"), _non_negative(noise, "noise")
+    rates, peaks = _interval(rates, "rates"), _interval(peaks, "peaks")
+    if peaks[1] >= 1:
+        raise ValueError(f"peaks must be fractions of mu N0 below 1 (non-slipping episodes), got {peaks}")
     pad = TaxelArray(5) if pad is None else pad
+    if not isinstance(pad, TaxelArray):
+        raise TypeError(f"pad must be a TaxelArray, got {type(pad).__name__}")
+    check_work(2 * n * T / 1e-3 * pad.weights.size, "n x T / dt (times the pad's taxels)")
     rng = np.random.default_rng(seed)
     r = rng.uniform(*rates, size=int(n))
     p = rng.uniform(*peaks, size=int(n))
@@ -594,6 +698,21 @@ def slip_benchmark_episodes(n: int = 40, seed: int = 0, mu: float = 0.5, N0: flo
     return {"slipping": slipping, "quiet": quiet_eps, "rates": r, "peaks": p, "mu": float(mu), "N0": float(N0)}
 
 
+def _interval(pair, name):
+    """A (low, high) pair of positive finite numbers with low <= high."""
+    arr = as_shape(pair, name, (2,))
+    if not 0 < arr[0] <= arr[1]:
+        raise ValueError(f"{name} must be (low, high) with 0 < low <= high, got {arr.tolist()}")
+    return float(arr[0]), float(arr[1])
+
+
+def _detector(detector, name="detector", methods=("first_alarm",)):
+    missing = [m for m in methods if not callable(getattr(detector, m, None))]
+    if missing:
+        raise TypeError(f"{name} must be a slip detector (SlipDetector, RimSlipDetector) with {', '.join(missing)}, got {type(detector).__name__}")
+    return detector
+
+
 def evaluate_slip_detector(detector, episodes: dict) -> dict:
     """Warning and false-alarm rates of a detector on :func:`slip_benchmark_episodes`, with Wilson 95% intervals.
 
@@ -604,6 +723,14 @@ def evaluate_slip_detector(detector, episodes: dict) -> dict:
     """
     from .metrics import wilson_interval
 
+    _detector(detector)
+    if not isinstance(episodes, dict):
+        raise TypeError(f"episodes must be the dict of slip_benchmark_episodes, got {type(episodes).__name__}")
+    for key in ("slipping", "quiet", "mu", "N0"):
+        if key not in episodes:
+            raise ValueError(f"episodes has no entry {key!r} (expected the dict of slip_benchmark_episodes)")
+    if not episodes["slipping"] or not episodes["quiet"]:
+        raise ValueError("episodes must hold at least one slipping and one quiet episode")
     mu_N = episodes["mu"] * episodes["N0"]
     warned, leads, loads = 0, [], []
     for ep in episodes["slipping"]:
@@ -632,6 +759,8 @@ def grip_force_controller(detector, margin: float = 1.5, N_max: float = 60.0):
     ``margin * (measured total shear) / mu`` (never lower it, never above ``N_max``), with ``mu``
     the detector's :meth:`friction_estimate` (``mu_est`` of :class:`SlipDetector`, the measured
     ``mu_hat`` of :class:`RimSlipDetector`)."""
+    _detector(detector, methods=("reset", "update", "friction_estimate"))
+    margin, N_max = _positive(margin, "margin"), _positive(N_max, "N_max")
     detector.reset()
 
     def controller(t, normal, shear, N):

@@ -121,18 +121,18 @@ def test_grip_reaction_prevents_gross_slip():
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: ImpedanceController(0.0, 1.0, 1.0, 1.0), "M_d must be a positive"),
+    (lambda: ImpedanceController(0.0, 1.0, 1.0, 1.0), "M_d must be positive"),
     (lambda: PIDForceController(1.0, 1.0, u_max=0.0), "u_max must be positive"),
-    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, dt=-1.0), "dt must be a positive"),
-    (lambda: TaxelArray(1), "n must be an integer >= 2"),
-    (lambda: SlipDetector(-0.1), "mu_est must be a positive"),
-    (lambda: RimSlipDetector(sigma=0.0), "sigma must be a positive"),
-    (lambda: RimSlipDetector(sigma=0.05, hold=0), "hold must be a positive integer"),
-    (lambda: RimSlipDetector(0.05).detect(np.zeros(25), np.zeros(25)), "normal and shear must be arrays"),
-    (lambda: slip_benchmark_episodes(2, quiet="flat"), "quiet must be 'ramp' or 'hold'"),
-    (lambda: ImpedanceController(1, 1, 1, 1, force_window=0), "force_window must be a positive integer"),
-    (lambda: moving_average_lag(0, 1e-3), "n must be a positive integer"),
-    (lambda: impedance_steady_state(0.0, 1.0, 0.01), "K_d must be a positive"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, dt=-1.0), "dt must be positive"),
+    (lambda: TaxelArray(1), "n must be at least 2"),
+    (lambda: SlipDetector(-0.1), "mu_est must be positive"),
+    (lambda: RimSlipDetector(sigma=0.0), "sigma must be positive"),
+    (lambda: RimSlipDetector(sigma=0.05, hold=0), "hold must be at least 1"),
+    (lambda: RimSlipDetector(0.05).detect(np.zeros(25), np.zeros(25)), "normal and shear must be non-empty arrays"),
+    (lambda: slip_benchmark_episodes(2, quiet="flat"), "quiet must be one of 'ramp', 'hold'"),
+    (lambda: ImpedanceController(1, 1, 1, 1, force_window=0), "force_window must be at least 1"),
+    (lambda: moving_average_lag(0, 1e-3), "n must be at least 1"),
+    (lambda: impedance_steady_state(0.0, 1.0, 0.01), "K_d must be positive"),
 ])
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
@@ -247,3 +247,109 @@ def test_grip_reaction_with_the_rim_detector_prevents_gross_slip():
     held = slip_episode(pad, 0.5, 4.0, N0=5.0, seed=1, controller=grip_force_controller(det))
     assert held["onset"] is None and held["N"][-1] > held["L"][-1] / 0.5
     assert det.friction_estimate() == pytest.approx(0.5, rel=0.1)
+
+
+# ---------------------------------------------------------------- issue 18: bad input, runaway work
+import time  # noqa: E402
+
+from gradelib import control  # noqa: E402
+from gradelib.validation import MAX_STEPS  # noqa: E402
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, T=1.0, dt=1e-12), r"T / dt asks for 1e\+12 steps"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, T=1.0, dt=0.0), "dt must be positive"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, T=np.inf), "T must be finite"),
+    (lambda: slip_episode(TaxelArray(5), 0.5, 1.0, 5.0, dt=1e-9), "T / dt .* asks for"),
+    (lambda: slip_episode(TaxelArray(5), 0.5, 1.0, 5.0, dt=0.0), "dt must be positive"),
+    (lambda: control.simulate_planar(lambda *a: np.zeros(2), lambda t: (np.zeros(2), np.zeros(2), 1.0), dt=1e-10),
+     "T / dt asks for"),
+])
+def test_runaway_runs_are_refused_before_they_start(call, match):
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=match):
+        call()
+    assert time.perf_counter() - start < 5.0  # refused up front (it used to hang or allocate TiB)
+
+
+def test_work_bound_is_the_shared_limit():
+    """Just under the limit the size check passes (the run itself is not started here)."""
+    assert control._n_steps(1.0, 1.0 / MAX_STEPS) == MAX_STEPS
+    with pytest.raises(ValueError, match="more than the limit"):
+        control._n_steps(1.0, 1.0 / (2 * MAX_STEPS))
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3, np.nan, "0.001", None])
+def test_controllers_refuse_a_bad_step(dt):
+    """PIDForceController(...)(..., dt=0) was a ZeroDivisionError; every controller names dt."""
+    for ctrl, args in ((PIDForceController(1.0, 1.0), (0.0, 0.0, 0.0, 1.0, 2.0)),
+                       (control.AdmittanceController(1.0, 1.0, 1.0, 1.0), (0.0, 0.0, 0.0, 1.0, 0.01)),
+                       (control.HybridController(1.0), (0.0, np.zeros(2), np.zeros(2), np.zeros(2), (np.zeros(2), np.zeros(2), 1.0)))):
+        with pytest.raises((ValueError, TypeError), match="dt must"):
+            ctrl(*args, dt)
+
+
+def test_pid_step_with_numpy_scalars_equals_the_float_step():
+    a, b = PIDForceController(2.0, 5.0, kd=0.1), PIDForceController(np.float32(2.0), np.int64(5), kd=np.float64(0.1))
+    for k in range(5):
+        assert a(k * 1e-3, 0, 0, 0.5 * k, 2.0, 1e-3) == pytest.approx(b(k * 1e-3, 0, 0, 0.5 * k, 2.0, np.float32(1e-3)), rel=1e-6)
+
+
+@pytest.mark.parametrize("t, y, kwargs, exc, match", [
+    ([], [], {}, ValueError, "at least two samples"),
+    ([0.0, 1.0], [0.0, 1.0, 2.0], {}, ValueError, "t and y must have the same length"),
+    ([0.0, 1.0], [1.0, 1.0], {}, ValueError, "y_final must differ"),
+    ([0.0, 1.0], [0.0, np.nan], {}, ValueError, "y must be finite"),
+    ([0.0, 1.0], [0.0, 1.0], {"band": 0.0}, ValueError, "band must be positive"),
+    ([[0.0, 1.0]], [[0.0, 1.0]], {}, ValueError, r"t must have shape \(n,\)"),
+    ("ab", [0.0, 1.0], {}, TypeError, "t must be numeric"),
+])
+def test_step_metrics_bad_input(t, y, kwargs, exc, match):
+    """step_metrics([], []) was an IndexError."""
+    with pytest.raises(exc, match=match):
+        step_metrics(t, y, **kwargs)
+
+
+def test_step_metrics_closed_form_on_a_sampled_second_order_step():
+    r = control.second_order_metrics(1.0, 2.0, 100.0)
+    t = np.linspace(0.0, 3.0, 30001)
+    wd, s = r["wd"], r["zeta"] * r["wn"]
+    y = 1 - np.exp(-s * t) * (np.cos(wd * t) + s / wd * np.sin(wd * t))
+    m = step_metrics(t, y, y_final=1.0)
+    assert m["overshoot"] == pytest.approx(r["overshoot"], rel=1e-4)
+
+
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda: Wall(k_e=-1.0), ValueError, "k_e must be non-negative"),
+    (lambda: Wall(x_e="0"), TypeError, "x_e must be numeric"),
+    (lambda: ImpedanceController(1, 1, 1, 1, force_window=2.5), TypeError, "force_window must be an integer"),
+    (lambda: ImpedanceController(1, 1, 1, True), TypeError, "m must be numbers"),
+    (lambda: PIDForceController(1.0, 1.0, anti_windup="yes"), TypeError, "anti_windup must be True or False"),
+    (lambda: PIDForceController(1.0, 1.0, u_max=np.nan), ValueError, "u_max must be finite"),
+    (lambda: PIDForceController(1j, 1.0), TypeError, "kp must be real"),
+    (lambda: control.HybridController(1.0, S=(1.0, 0.0, 0.0)), ValueError, r"S must have shape \(2,\)"),
+    (lambda: control.HybridController(1.0, kp=-1.0), ValueError, "kp must be non-negative"),
+    (lambda: TaxelArray(5.0), TypeError, "n must be an integer"),
+    (lambda: TaxelArray(10**4), ValueError, "n must be at most 100"),
+    (lambda: slip_episode("pad", 0.5, 1.0, 5.0), TypeError, "pad must be a TaxelArray"),
+    (lambda: slip_episode(TaxelArray(5), 0.5, -1.0, 5.0), ValueError, "load_rate must be non-negative"),
+    (lambda: slip_episode(TaxelArray(5), 0.5, 1.0, 5.0, controller=3), TypeError, "controller must be callable"),
+    (lambda: simulate_1d("ctrl", Wall(), 0.0), TypeError, "controller must be callable"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), 0.0, 0.0), TypeError, "wall must be a Wall"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), None), TypeError, "target must be numeric"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, noise=-0.1), ValueError, "noise must be non-negative"),
+    (lambda: simulate_1d(ImpedanceController(1, 1, 1, 1), Wall(), 0.0, seed=-1), ValueError, "seed must be at least 0"),
+    (lambda: SlipDetector(0.5, frac=1.5), ValueError, "frac must be a probability"),
+    (lambda: SlipDetector(0.5).detect(np.zeros((3, 4)), np.zeros((3, 5))), ValueError, "normal and shear must be"),
+    (lambda: SlipDetector(0.5).first_alarm([0.0], np.zeros((3, 4)), np.zeros((3, 4))), ValueError, "t must have one time per reading"),
+    (lambda: slip_benchmark_episodes(0), ValueError, "n must be at least 1"),
+    (lambda: slip_benchmark_episodes(2, rates=(6.0, 2.0)), ValueError, "rates must be"),
+    (lambda: slip_benchmark_episodes(2, peaks=(0.8, 1.2)), ValueError, "peaks must be"),
+    (lambda: control.evaluate_slip_detector(SlipDetector(0.5), {"slipping": []}), ValueError, "episodes has no entry"),
+    (lambda: control.evaluate_slip_detector("detector", {}), TypeError, "detector must be a slip detector"),
+    (lambda: control.grip_force_controller(object()), TypeError, "detector must be a slip detector"),
+    (lambda: control.grip_force_controller(SlipDetector(0.5), margin=0.0), ValueError, "margin must be positive"),
+])
+def test_constructors_and_helpers_name_the_bad_argument(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
