@@ -25,7 +25,17 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .validation import as_float_array
+from .validation import (
+    as_choice,
+    as_count,
+    as_float_array,
+    as_nonnegative,
+    as_positive,
+    as_real_scalar,
+    as_shape,
+    as_vectors,
+    check_work,
+)
 
 __all__ = [
     "intrinsics",
@@ -48,33 +58,79 @@ __all__ = [
 
 
 def intrinsics(f: float, cx: float, cy: float, fy: float | None = None) -> np.ndarray:
-    """The 3x3 intrinsic matrix of a pinhole camera (pixels)."""
-    fy = f if fy is None else fy
+    """The 3x3 intrinsic matrix of a pinhole camera (pixels).
+
+    ``f`` (and ``fy``, default ``f``) are positive focal lengths in pixels; ``cx, cy`` the
+    principal point (pixels).
+
+    Examples
+    --------
+    >>> intrinsics(800, 320, 240)
+    array([[800.,   0., 320.],
+           [  0., 800., 240.],
+           [  0.,   0.,   1.]])
+    """
+    f = as_positive(f, "f")
+    fy = f if fy is None else as_positive(fy, "fy")
+    cx, cy = as_real_scalar(cx, "cx"), as_real_scalar(cy, "cy")
     return np.array([[f, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
 
 
-def _check_depth(Z):
-    Z = as_float_array(Z, "Z")
+def _check_depth(Z, name="Z"):
+    Z = as_float_array(Z, name)
     if np.any(Z <= 0):
-        raise ValueError(f"Z must be positive (points in front of the camera), got min {Z.min():g}")
+        raise ValueError(f"{name} must be positive (points in front of the camera), got min {Z.min():g}")
     return Z
 
 
+def _intrinsic_matrix(K, name="K") -> np.ndarray:
+    """A 3x3 intrinsic matrix with positive focal lengths ``K[0, 0], K[1, 1]``."""
+    K = as_shape(K, name, (3, 3))
+    if not (K[0, 0] > 0 and K[1, 1] > 0):
+        raise ValueError(f"{name} must have positive focal lengths K[0, 0] and K[1, 1], got {K[0, 0]:g} and {K[1, 1]:g}")
+    return K
+
+
+def _transform(X, name) -> np.ndarray:
+    """A 4x4 rigid transform (rotation and translation), checked to 1e-6."""
+    X = as_shape(X, name, (4, 4))
+    R = X[:3, :3]
+    if not (np.allclose(R.T @ R, np.eye(3), atol=1e-6) and np.linalg.det(R) > 0 and np.allclose(X[3], [0, 0, 0, 1])):
+        raise ValueError(f"{name} must be a 4x4 rigid transform (a rotation, a translation, last row 0 0 0 1)")
+    return X
+
+
+def _points(P, name, dim=3) -> np.ndarray:
+    """Points (N, dim) (or one point (dim,)) as an (N, dim) array, N >= 1."""
+    P = as_vectors(P, name, dims=(dim,))
+    if P.ndim > 2 or P.size == 0:
+        raise ValueError(f"{name} must be an array of points (N, {dim}) with N >= 1, got shape {P.shape}")
+    return P.reshape(-1, dim)
+
+
 def project(P_C, K=None) -> np.ndarray:
-    """Project camera-frame points (N, 3) to normalised coordinates (N, 2), or pixels if ``K`` is given."""
-    P = as_float_array(P_C, "P_C").reshape(-1, 3)
-    Z = _check_depth(P[:, 2])
+    """Project camera-frame points (N, 3) to normalised coordinates (N, 2), or pixels if ``K`` is given.
+
+    Every point must be in front of the camera (``Z > 0``); ``K`` is a 3x3 intrinsic matrix.
+
+    Examples
+    --------
+    >>> project([[0.1, -0.2, 2.0]])
+    array([[ 0.05, -0.1 ]])
+    """
+    P = _points(P_C, "P_C")
+    Z = _check_depth(P[:, 2], "P_C[:, 2] (depth Z)")
     xy = P[:, :2] / Z[:, None]
     if K is None:
         return xy
-    K = as_float_array(K, "K")
+    K = _intrinsic_matrix(K)
     return xy @ K[:2, :2].T + K[:2, 2]
 
 
 def to_normalised(uv, K) -> np.ndarray:
-    """Pixels (N, 2) to normalised coordinates (N, 2)."""
-    uv = as_float_array(uv, "uv").reshape(-1, 2)
-    K = as_float_array(K, "K")
+    """Pixels (N, 2) to normalised coordinates (N, 2) with the 3x3 intrinsic matrix ``K``."""
+    uv = _points(uv, "uv", 2)
+    K = _intrinsic_matrix(K)
     return (uv - K[:2, 2]) / np.array([K[0, 0], K[1, 1]])
 
 
@@ -87,8 +143,10 @@ def interaction_matrix(x, y, Z) -> np.ndarray:
     array([[-0.5,  0. ,  0. ,  0. , -1. ,  0. ],
            [ 0. , -0.5,  0. ,  1. , -0. , -0. ]])
     """
-    Z = float(_check_depth(Z))
-    x, y = float(x), float(y)
+    Z = as_real_scalar(Z, "Z")
+    if not Z > 0:
+        raise ValueError(f"Z must be positive (a point in front of the camera), got {Z:g}")
+    x, y = as_real_scalar(x, "x"), as_real_scalar(y, "y")
     return np.array([[-1 / Z, 0.0, x / Z, x * y, -(1 + x * x), y], [0.0, -1 / Z, y / Z, 1 + y * y, -x * y, -x]])
 
 
@@ -101,17 +159,34 @@ def interaction_matrix_pixels(u, v, Z, K) -> np.ndarray:
     array([[-400. ,    0. , -150. ,   75. , -912.5, -200. ],
            [   0. , -400. , -100. ,  850. ,  -75. ,  300. ]])
     """
-    K = as_float_array(K, "K")
-    if K.shape != (3, 3):
-        raise ValueError(f"K must be the 3x3 intrinsic matrix, got shape {K.shape}")
+    K = _intrinsic_matrix(K)
+    u, v = as_real_scalar(u, "u"), as_real_scalar(v, "v")
     x, y = to_normalised([[u, v]], K)[0]
     return np.diag([K[0, 0], K[1, 1]]) @ interaction_matrix(x, y, Z)
 
 
 def twist_exp(twist, dt: float) -> np.ndarray:
-    """4x4 transform of moving with the body twist ``(v, omega)`` for ``dt`` seconds (exact exponential)."""
-    twist = as_float_array(twist, "twist")
-    v, w = twist[:3] * dt, twist[3:] * dt
+    """4x4 transform of moving with the body twist ``(v, omega)`` for ``dt`` seconds (exact exponential).
+
+    ``twist`` (6,): linear velocity (m/s) then angular velocity (rad/s), camera frame; ``dt`` a
+    finite real number of seconds. A motion too large to represent in floating point is refused.
+
+    Examples
+    --------
+    >>> np.round(twist_exp([1.0, 0, 0, 0, 0, 0], 0.5)[:3, 3], 12)
+    array([0.5, 0. , 0. ])
+    """
+    twist = as_shape(twist, "twist", (6,))
+    dt = as_real_scalar(dt, "dt")
+    with np.errstate(over="ignore", invalid="ignore"):
+        v, w = twist[:3] * dt, twist[3:] * dt
+        X = _twist_exp(v, w)
+    if not np.all(np.isfinite(X)):
+        raise ValueError("twist and dt give a motion too large to represent (twist * dt overflows)")
+    return X
+
+
+def _twist_exp(v, w) -> np.ndarray:
     theta = np.linalg.norm(w)
     W = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
     if theta < 1e-12:
@@ -128,7 +203,15 @@ def twist_exp(twist, dt: float) -> np.ndarray:
 
 
 def pose(rotvec=(0, 0, 0), translation=(0, 0, 0)) -> np.ndarray:
-    """4x4 transform from a rotation vector (radians) and a translation."""
+    """4x4 transform from a rotation vector ``rotvec`` (3,) (radians) and a ``translation`` (3,) (m).
+
+    Examples
+    --------
+    >>> pose(translation=(1, 2, 3))[:3, 3]
+    array([1., 2., 3.])
+    """
+    rotvec = as_shape(rotvec, "rotvec", (3,))
+    translation = as_shape(translation, "translation", (3,))
     X = np.eye(4)
     X[:3, :3] = Rotation.from_rotvec(rotvec).as_matrix()
     X[:3, 3] = translation
@@ -155,7 +238,17 @@ def ibvs_step(s, s_star, Z, Z_star=None, gain: float = 1.0, depth: str = "curren
     * "fixed": ``L(s, Z*)``, the current features with the fixed depths passed as ``Z_star`` (the
       goal's depths, or one guessed constant such as the textbook chapter's 0.5 m).
     """
-    s, s_star = as_float_array(s, "s").reshape(-1, 2), as_float_array(s_star, "s_star").reshape(-1, 2)
+    s, s_star = _points(s, "s", 2), _points(s_star, "s_star", 2)
+    if s.shape != s_star.shape:
+        raise ValueError(f"s and s_star must hold the same number of features, got {len(s)} and {len(s_star)}")
+    gain = as_nonnegative(gain, "gain")
+    as_choice(depth, "depth", ("current", "desired", "mean", "fixed"))
+    if depth != "desired":
+        Z = _depths(Z, "Z", len(s))
+    if depth != "current":
+        if Z_star is None:
+            raise TypeError(f"Z_star must be given (depths) with depth={depth!r}")
+        Z_star = _depths(Z_star, "Z_star", len(s))
     e = (s - s_star).ravel()
     if depth == "current":
         L = _stacked_L(s, Z)
@@ -168,6 +261,26 @@ def ibvs_step(s, s_star, Z, Z_star=None, gain: float = 1.0, depth: str = "curren
     else:
         raise ValueError(f"depth must be 'current', 'desired', 'mean' or 'fixed', got {depth!r}")
     return -gain * np.linalg.pinv(L) @ e
+
+
+def _depths(Z, name, n) -> np.ndarray:
+    """Positive depths: one per feature (n,), or one number for all."""
+    Z = _check_depth(Z, name)
+    if Z.ndim > 1 or (Z.ndim == 1 and Z.shape[0] not in (1, n)):
+        raise ValueError(f"{name} must be a number or one depth per feature ({n},), got shape {Z.shape}")
+    return np.broadcast_to(Z.reshape(-1) if Z.ndim else Z, (n,))
+
+
+def _run_length(T, dt) -> int:
+    """Number of control steps of a run of ``T`` seconds at ``dt``, refused when it would run away."""
+    T, dt = as_positive(T, "T"), as_positive(dt, "dt")
+    check_work(T / dt, "T / dt")
+    return int(round(T / dt))
+
+
+def _cameras(K_true, K_assumed):
+    return (None if K_true is None else _intrinsic_matrix(K_true, "K_true"),
+            None if K_assumed is None else _intrinsic_matrix(K_assumed, "K_assumed"))
 
 
 def _measured(P_C, K_true, K_assumed):
@@ -191,15 +304,22 @@ def simulate_ibvs(P_W, X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain:
     normalised with the true intrinsics when given, else exact), ``X_WC`` (steps, 4, 4), ``twist``
     (steps, 6), and ``failed`` (a point went behind the camera or the camera ran away).
     """
-    P_W = as_float_array(P_W, "P_W").reshape(-1, 3)
+    P_W = _points(P_W, "P_W")
+    X_WC0, X_WC_star = _transform(X_WC0, "X_WC0"), _transform(X_WC_star, "X_WC_star")
+    steps = _run_length(T, dt)
+    gain = as_nonnegative(gain, "gain")
+    as_choice(depth, "depth", ("current", "desired", "mean", "fixed"))
+    K_true, K_assumed = _cameras(K_true, K_assumed)
     P_star = _camera_points(X_WC_star, P_W)
+    if np.any(P_star[:, 2] <= 0):
+        raise ValueError("P_W must be in front of the camera at X_WC_star (positive depth at the goal)")
     s_star, Z_star = _measured(P_star, K_true, K_assumed), P_star[:, 2]
     if depth == "fixed" and Z_fixed is not None:
         Z_star = np.broadcast_to(as_float_array(Z_fixed, "Z_fixed"), Z_star.shape)
     X = np.array(X_WC0, float)
     rec = {"t": [], "error": [], "features": [], "X_WC": [], "twist": []}
     failed = False
-    for k in range(int(round(T / dt))):
+    for k in range(steps):
         P_C = _camera_points(X, P_W)
         if np.any(P_C[:, 2] <= 1e-3) or np.abs(X[:3, 3]).max() > 1e3:
             failed = True
@@ -228,17 +348,20 @@ def simulate_pbvs(X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: floa
     sees pixels of ``P_W`` taken with ``K_true`` and estimates its pose with :func:`estimate_pose`
     under ``K_assumed`` (a calibration error), and servoes that estimate to ``X_WC_star``.
     """
-    X = np.array(X_WC0, float)
-    X_star_inv = np.linalg.inv(X_WC_star)
+    X = _transform(X_WC0, "X_WC0").copy()
+    X_star_inv = np.linalg.inv(_transform(X_WC_star, "X_WC_star"))
+    steps = _run_length(T, dt)
+    gain = as_nonnegative(gain, "gain")
+    K_true, K_assumed = _cameras(K_true, K_assumed)
     rec = {"t": [], "X_WC": [], "twist": [], "error": [], "features": []}
     if P_W is not None:
-        P_W = as_float_array(P_W, "P_W").reshape(-1, 3)
+        P_W = _points(P_W, "P_W")
         s_star = project(_camera_points(X_WC_star, P_W))
     estimating = K_true is not None or K_assumed is not None
     if estimating and (P_W is None or K_true is None or K_assumed is None):
         raise ValueError("pose estimation needs P_W, K_true and K_assumed")
     X_est = X.copy()
-    for k in range(int(round(T / dt))):
+    for k in range(steps):
         if estimating:
             X_est = estimate_pose(project(_camera_points(X, P_W), K_true), P_W, K_assumed, X_est)
         else:
@@ -259,8 +382,9 @@ def simulate_pbvs(X_WC0, X_WC_star, T: float = 5.0, dt: float = 0.01, gain: floa
 
 # ----------------------------------------------------------------------------- view, calibration, P3P
 def in_view(uv, width: float, height: float) -> np.ndarray:
-    """True for pixels (..., 2) inside the image ``0 <= u < width, 0 <= v < height``."""
-    uv = np.asarray(uv, float)
+    """True for pixels (..., 2) inside the image ``0 <= u < width, 0 <= v < height`` (pixels)."""
+    uv = as_vectors(uv, "uv", dims=(2,))
+    width, height = as_positive(width, "width"), as_positive(height, "height")
     return (uv[..., 0] >= 0) & (uv[..., 0] < width) & (uv[..., 1] >= 0) & (uv[..., 1] < height)
 
 
@@ -271,11 +395,8 @@ def limit_twist(twist, v_max: float, w_max: float) -> np.ndarray:
     the whole 6-vector instead, which adds metres per second to radians per second: the result
     depends on the units chosen (lesson 10 shows it).
     """
-    twist = as_float_array(twist, "twist")
-    if twist.shape != (6,):
-        raise ValueError(f"twist must have shape (6,), got {twist.shape}")
-    if not (v_max > 0 and w_max > 0):
-        raise ValueError(f"v_max and w_max must be positive, got {v_max!r} and {w_max!r}")
+    twist = as_shape(twist, "twist", (6,))
+    v_max, w_max = as_positive(v_max, "v_max"), as_positive(w_max, "w_max")
     scale = min(1.0, v_max / max(np.linalg.norm(twist[:3]), 1e-300), w_max / max(np.linalg.norm(twist[3:]), 1e-300))
     return twist * scale
 
@@ -293,8 +414,12 @@ def estimate_pose(uv, P_W, K, X_WC_guess) -> np.ndarray:
     """
     from scipy.optimize import least_squares
 
-    uv, P_W, K = as_float_array(uv, "uv").reshape(-1, 2), as_float_array(P_W, "P_W").reshape(-1, 3), as_float_array(K, "K")
-    X_CW = np.linalg.inv(np.asarray(X_WC_guess, float))
+    uv, P_W, K = _points(uv, "uv", 2), _points(P_W, "P_W"), _intrinsic_matrix(K)
+    if len(uv) != len(P_W):
+        raise ValueError(f"uv and P_W must hold one pixel per point, got {len(uv)} and {len(P_W)}")
+    if len(uv) < 3:
+        raise ValueError(f"uv and P_W must hold at least 3 points to fix a pose, got {len(uv)}")
+    X_CW = np.linalg.inv(_transform(X_WC_guess, "X_WC_guess"))
     p0 = np.r_[Rotation.from_matrix(X_CW[:3, :3]).as_rotvec(), X_CW[:3, 3]]
 
     def residual(p):
@@ -326,9 +451,11 @@ def p3p_solutions(bearings, P_W, grid: int = 20001) -> list:
     """
     from scipy.optimize import brentq
 
-    b = as_float_array(bearings, "bearings").reshape(3, 3)
-    b = b / np.linalg.norm(b, axis=1, keepdims=True)
-    P = as_float_array(P_W, "P_W").reshape(3, 3)
+    from .validation import as_unit_vectors
+
+    b = as_unit_vectors(as_shape(bearings, "bearings", (3, 3)), "bearings")
+    P = as_shape(P_W, "P_W", (3, 3))
+    grid = as_count(grid, "grid", minimum=2, maximum=10**7)
     a12, a13, a23 = (np.linalg.norm(P[i] - P[j]) for i, j in ((0, 1), (0, 2), (1, 2)))
     c12, c13, c23 = b[0] @ b[1], b[0] @ b[2], b[1] @ b[2]
     s12, s13 = np.sqrt(max(1 - c12**2, 1e-300)), np.sqrt(max(1 - c13**2, 1e-300))
@@ -370,13 +497,23 @@ def hamming_distance(a, b) -> np.ndarray:
     between the *byte values*, under which ``0b10000000`` is farther from ``0`` (128) than
     ``0b01111111`` (127) though it differs in 1 bit, not 7. Lesson 10 measures what that does.
     """
-    a, b = np.asarray(a), np.asarray(b)
-    if a.dtype != np.uint8 or b.dtype != np.uint8:
-        raise TypeError(f"descriptors must be packed uint8 arrays, got {a.dtype} and {b.dtype}")
-    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    a, b = _descriptors(a, "a"), _descriptors(b, "b")
     if a.shape[1] != b.shape[1]:
         raise ValueError(f"descriptors must have the same number of bytes, got {a.shape[1]} and {b.shape[1]}")
     return np.unpackbits(a[:, None, :] ^ b[None, :, :], axis=-1).sum(axis=-1)
+
+
+def _descriptors(d, name) -> np.ndarray:
+    """Packed binary descriptors (N, B) (or one, (B,)) of dtype uint8, N, B >= 1."""
+    if d is None or isinstance(d, (str, bytes)):
+        raise TypeError(f"{name} must be packed uint8 descriptors, got {type(d).__name__}")
+    d = np.asarray(d)
+    if d.dtype != np.uint8:
+        raise TypeError(f"{name} must be packed uint8 descriptors, got dtype {d.dtype}")
+    d = np.atleast_2d(d)
+    if d.ndim != 2 or d.size == 0:
+        raise ValueError(f"{name} must be descriptors (N, B) with N, B >= 1, got shape {d.shape}")
+    return d
 
 
 def match_descriptors(query, train, norm: str = "hamming", ratio: float = 0.75) -> np.ndarray:
@@ -385,13 +522,18 @@ def match_descriptors(query, train, norm: str = "hamming", ratio: float = 0.75) 
     ``norm``: "hamming" (bits) or "l2" (Euclidean distance between the byte values, OpenCV's
     ``NORM_L2`` on uint8 descriptors). Returns (N,) indices.
     """
+    as_choice(norm, "norm", ("hamming", "l2"))
+    ratio = as_positive(ratio, "ratio")  # above 1: every nearest neighbour is kept (no ratio test)
+    q, t = _descriptors(query, "query"), _descriptors(train, "train")
+    if q.shape[1] != t.shape[1]:
+        raise ValueError(f"query and train must have the same number of bytes, got {q.shape[1]} and {t.shape[1]}")
+    if len(t) < 2:
+        raise ValueError(f"train must hold at least 2 descriptors (the ratio test needs a second best), got {len(t)}")
     if norm == "hamming":
-        D = hamming_distance(query, train).astype(float)
-    elif norm == "l2":
-        q, t = np.atleast_2d(query).astype(float), np.atleast_2d(train).astype(float)
-        D = np.sqrt(np.maximum((q**2).sum(1)[:, None] + (t**2).sum(1)[None, :] - 2 * q @ t.T, 0.0))
+        D = hamming_distance(q, t).astype(float)
     else:
-        raise ValueError(f"norm must be 'hamming' or 'l2', got {norm!r}")
+        q, t = q.astype(float), t.astype(float)
+        D = np.sqrt(np.maximum((q**2).sum(1)[:, None] + (t**2).sum(1)[None, :] - 2 * q @ t.T, 0.0))
     order = np.argsort(D, axis=1, kind="stable")
     best, second = np.take_along_axis(D, order[:, :2], axis=1).T
     return np.where(best < ratio * second, order[:, 0], -1)

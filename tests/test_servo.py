@@ -46,7 +46,7 @@ def test_depth_guard():
         interaction_matrix(0.1, 0.2, 0.0)
     with pytest.raises(ValueError, match="Z must be positive"):
         interaction_matrix_pixels(1, 2, -1.0, K)
-    with pytest.raises(ValueError, match="K must be the 3x3"):
+    with pytest.raises(ValueError, match=r"K must have shape \(3, 3\)"):
         interaction_matrix_pixels(1, 2, 1.0, np.eye(2))
 
 
@@ -276,3 +276,65 @@ def test_pose_estimation_needs_its_inputs():
         simulate_pbvs(X_STAR, X_STAR, T=0.1, K_true=intrinsics(500, 0, 0))
     np.testing.assert_allclose(to_normalised(project(_cam(X_STAR, P4), intrinsics(500, 10, 20)), intrinsics(500, 10, 20)),
                                project(_cam(X_STAR, P4)), atol=1e-12)
+
+
+# ---------------------------------------------------------------- issue 18: bad input, runaway work
+import time  # noqa: E402
+
+from gradelib import servo  # noqa: E402
+
+
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda: project([[0.1, 0.2, 1.0]], np.eye(2)), ValueError, r"K must have shape \(3, 3\)"),  # was an IndexError
+    (lambda: project(np.ones((2, 6))), ValueError, "P_C must have vectors of length 3"),  # returned (4, 2)
+    (lambda: project([[0.1, 0.2, 0.0]]), ValueError, "depth Z"),
+    (lambda: project([[0.1, 0.2, 1.0]], np.zeros((3, 3))), ValueError, "K must have positive focal lengths"),
+    (lambda: project([]), ValueError, "P_C must have vectors of length 3"),
+    (lambda: servo.to_normalised([[1.0, 2.0, 3.0]], K), ValueError, "uv must have vectors of length 2"),
+    (lambda: twist_exp([1.0, 0.0, 0.0], 0.1), ValueError, r"twist must have shape \(6,\)"),  # was an IndexError
+    (lambda: twist_exp(np.ones(6), np.nan), ValueError, "dt must be finite"),
+    (lambda: twist_exp(np.full(6, 1e300), 1e10), ValueError, "too large to represent"),
+    (lambda: pose(translation=(np.nan, 0, 0)), ValueError, "translation must be finite"),  # was a NaN pose
+    (lambda: pose(rotvec=(0, 0)), ValueError, r"rotvec must have shape \(3,\)"),
+    (lambda: intrinsics("800", 500, 500), TypeError, "f must be numeric"),  # was a string array
+    (lambda: intrinsics(800, 500, 500, fy=-1.0), ValueError, "fy must be positive"),
+    (lambda: intrinsics(800, None, 500), TypeError, "cx must be numeric"),
+    (lambda: interaction_matrix(0.1, 0.2, [1.0, 2.0]), ValueError, "Z must be a single number"),
+    (lambda: interaction_matrix(True, 0.2, 1.0), TypeError, "x must be numbers"),
+    (lambda: ibvs_step(np.zeros((4, 2)), np.zeros((3, 2)), 1.0), ValueError, "s and s_star must hold the same number"),
+    (lambda: ibvs_step(np.zeros((4, 2)), np.zeros((4, 2)), [1.0, 2.0]), ValueError, "Z must be a number or one depth per feature"),
+    (lambda: ibvs_step(np.zeros((4, 2)), np.zeros((4, 2)), 1.0, depth="desired"), TypeError, "Z_star must be given"),
+    (lambda: ibvs_step(np.zeros((4, 2)), np.zeros((4, 2)), 1.0, depth="goal"), ValueError, "depth must be one of"),
+    (lambda: ibvs_step(np.zeros((4, 2)), np.zeros((4, 2)), 1.0, gain=-1.0), ValueError, "gain must be non-negative"),
+    (lambda: simulate_pbvs(X_STAR, X_STAR, T=1.0, dt=1e-12), ValueError, "T / dt asks for"),  # used to hang
+    (lambda: simulate_pbvs(X_STAR, X_STAR, dt=0.0), ValueError, "dt must be positive"),
+    (lambda: simulate_pbvs(np.eye(3), X_STAR), ValueError, r"X_WC0 must have shape \(4, 4\)"),
+    (lambda: simulate_pbvs(X_STAR, 2 * X_STAR), ValueError, "X_WC_star must be a 4x4 rigid transform"),
+    (lambda: simulate_ibvs(np.zeros((4, 3)), X_STAR, X_STAR, dt=1e-12), ValueError, "T / dt asks for"),
+    (lambda: simulate_ibvs(np.zeros((4, 3)), X_STAR, X_STAR, K_true=np.eye(2)), ValueError, "K_true must have shape"),
+    (lambda: servo.in_view([[1.0, 2.0]], 0.0, 480), ValueError, "width must be positive"),
+    (lambda: servo.limit_twist(np.zeros(6), np.inf, 1.0), ValueError, "v_max must be finite"),
+    (lambda: servo.estimate_pose(np.zeros((4, 2)), np.zeros((3, 3)), K, X_STAR), ValueError, "uv and P_W must hold one pixel per point"),
+    (lambda: servo.estimate_pose(np.zeros((4, 2)), np.zeros((4, 3)), K, "guess"), TypeError, "X_WC_guess must be numeric"),
+    (lambda: servo.p3p_solutions(np.eye(3)[:2], np.eye(3)), ValueError, r"bearings must have shape \(3, 3\)"),
+    (lambda: servo.p3p_solutions(np.zeros((3, 3)), np.eye(3)), ValueError, "bearings must not contain zero vectors"),
+    (lambda: servo.p3p_solutions(np.eye(3), np.eye(3), grid=2.5), TypeError, "grid must be an integer"),
+    (lambda: servo.hamming_distance(np.zeros((2, 4), np.uint8), "ab"), TypeError, "b must be packed uint8"),
+    (lambda: servo.match_descriptors(np.zeros((2, 4), np.uint8), np.zeros((1, 4), np.uint8)), ValueError, "train must hold at least 2"),
+    (lambda: servo.match_descriptors(np.zeros((2, 4), np.uint8), np.zeros((3, 4), np.uint8), ratio=0.0), ValueError, "ratio must be positive"),
+])
+def test_bad_input_names_the_argument(call, exc, match):
+    start = time.perf_counter()
+    with pytest.raises(exc, match=match):
+        call()
+    assert time.perf_counter() - start < 5.0
+
+
+def test_valid_inputs_accept_numpy_scalars_and_keep_their_values():
+    np.testing.assert_array_equal(intrinsics(np.float32(800), np.int64(500), 500), K)
+    P = np.array([[0.1, -0.2, 2.0], [0.0, 0.3, 1.5]])
+    np.testing.assert_allclose(project(P, K), (P[:, :2] / P[:, 2:]) * 800 + 500)
+    np.testing.assert_allclose(project(P[0]), [P[0, :2] / P[0, 2]])  # one point: (1, 2)
+    X = twist_exp(np.r_[0.2, 0.0, 0.0, 0.0, 0.0, np.pi], np.float32(1.0))  # half a turn about z while moving along x
+    np.testing.assert_allclose(X[:3, :3], np.diag([-1.0, -1.0, 1.0]), atol=1e-6)
+    np.testing.assert_allclose(X[:3, 3], [0.0, 0.4 / np.pi, 0.0], atol=1e-6)  # V v = (sin th / th, (1 - cos th) / th) v
