@@ -356,3 +356,41 @@ ANSWERS = {
                                  ("world-frame forces, ECOS", grasp_optimization_world)],
     "check_precompute": [("starter F matrix, list", precompute_force_closure), ("loop", precompute_force_closure_loop)],
 }
+
+
+# ---------------------------------------------------------------- lesson 12 (not in the homework): plain-Python answers
+def beta_update_loop(alpha, beta, outcomes):
+    """Count closures into alpha and failures into beta, one outcome at a time."""
+    for x in outcomes:
+        if x:
+            alpha = alpha + 1
+        else:
+            beta = beta + 1
+    return alpha, beta
+
+
+def thompson_choice_loop(alpha, beta, seed):
+    """One Beta draw per arm from one generator, in arm order, then the index of the largest."""
+    rng = np.random.default_rng(seed)
+    best, best_theta = 0, -1.0
+    for k in range(len(alpha)):
+        theta = rng.beta(alpha[k], beta[k])
+        if theta > best_theta:
+            best, best_theta = k, theta
+    return best
+
+
+ANSWERS["check_beta_update"] = [("loop over outcomes", beta_update_loop)]
+ANSWERS["check_thompson_choice"] = [("loop over arms", thompson_choice_loop)]
+
+
+def crop_angle_two_points(camera, center, axis):
+    """Project the centre and a point 1 cm along the jaw axis; the angle of the pixel difference."""
+    c = np.asarray(center, dtype=float)
+    a = np.asarray(axis, dtype=float)
+    uv, _ = camera.project(np.array([c, c + 0.01 * a]))
+    du, dv = uv[1] - uv[0]
+    return np.arctan2(dv, du)
+
+
+ANSWERS["check_crop_angle"] = [("project two points", crop_angle_two_points)]

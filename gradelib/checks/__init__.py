@@ -1,7 +1,7 @@
 """Exercise checks: run a learner's function on reference cases and report with hints.
 
 Used by the exercise cells of every lesson: ``checks.check_wrench(wrench)`` and so on. One module
-per lesson (``lesson01`` ... ``lesson11``) holds that lesson's cases, hidden cases and hints; ``framework``
+per lesson (``lesson01`` ... ``lesson12``) holds that lesson's cases, hidden cases and hints; ``framework``
 holds the machinery, ``quizzes`` the knowledge checks, ``grasps`` the homework's fixed grasps. Each
 check runs visible cases (their expected values may be shown on failure) and hidden cases (their
 expected values are stored only as salted hashes or random projections in
@@ -41,6 +41,7 @@ from .lesson08 import _antipodal_cases, check_antipodal
 from .lesson09 import _contact_metric_cases, _impedance_cases, check_contact_metrics, check_impedance_law
 from .lesson10 import _ibvs_cases, _interaction_cases, check_ibvs_step, check_interaction_matrix
 from .lesson11 import _roc_auc_cases, check_roc_auc
+from .lesson12 import _beta_update_cases, _crop_angle_cases, _thompson_cases, check_beta_update, check_crop_angle, check_thompson_choice
 from .quizzes import QUIZ_ANSWERS, QUIZZES, quiz
 
 __all__ = [
@@ -68,6 +69,9 @@ __all__ = [
     "check_grasp_frame",
     "check_antipodal",
     "check_roc_auc",
+    "check_beta_update",
+    "check_thompson_choice",
+    "check_crop_angle",
     "quiz",
     "TRIANGLE",
     "square_grasp",
@@ -98,6 +102,9 @@ ALL_CASES = {
     "check_grasp_frame": _grasp_frame_cases,
     "check_antipodal": _antipodal_cases,
     "check_roc_auc": _roc_auc_cases,
+    "check_beta_update": _beta_update_cases,
+    "check_thompson_choice": _thompson_cases,
+    "check_crop_angle": _crop_angle_cases,
 }
 
 

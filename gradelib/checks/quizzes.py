@@ -119,6 +119,25 @@ QUIZZES = {
               "c": "the bootstrap over grasps inflates pooled AUCs"},
              "Ask which pairs of trials a pooled AUC compares, and what the oracle can say about two grasps on the same object "
              "(the within-object AUC, roc_auc(..., strata=object), compares only pairs on one object)."),
+    "12.1": ("Why does Thompson sampling keep sampling a grasp whose posterior mean is below the leader's?",
+             {"a": "it adds an exploration bonus proportional to the posterior's standard deviation",
+              "b": "it pulls each grasp with the posterior probability that it is the best, and an uncertain posterior still reaches above the leader's",
+              "c": "it pulls a random grasp a fixed fraction of the time"},
+             "Probability matching: theta_k ~ Beta(alpha_k, beta_k) and the largest draw is pulled, so a grasp is pulled as often as "
+             "the posterior thinks it might be the best. A wide posterior wins some draws; a grasp surely worse almost never does."),
+    "12.2": ("From a uniform prior, a grasp closed in 3 of 4 perturbed force-closure tests. Its posterior mean robust probability?",
+             {"a": "3/4", "b": "4/6, about 0.67", "c": "3/5"},
+             "Beta(1, 1) updated by 3 successes and 1 failure is Beta(4, 2), mean 4 / (4 + 2): the prior acts as one success and one failure."),
+    "12.3": ("In some seeds iterative pruning never gets within 3% of the best grasp, however many samples it spends. Why?",
+             {"a": "its budget is too small", "b": "a grasp pruned on a few noisy samples is never sampled again, so losing the best one early is final",
+              "c": "it uses the wrong prior"},
+             "Pruning decides on posterior means after a few samples per grasp; Thompson sampling never rules a grasp out, it only samples it less."),
+    "12.4": ("The correlated variant counts an outcome on grasp j as k_ij of a success or failure of grasp i. What goes wrong with a kernel far "
+             "wider than the distances over which robust probability changes?",
+             {"a": "nothing: more shared evidence is always better", "b": "it becomes independent Thompson sampling",
+              "c": "each grasp's posterior is dominated by its neighbours', so a good grasp among poor neighbours is underrated"},
+             "Shared evidence is a bias toward the neighbours' probability: it pays while neighbours are alike (a few millimetres, the "
+             "position noise) and misleads beyond."),
 }
 """Knowledge checks: question, options and explanation (the answers are stored hashed below)."""
 
@@ -182,5 +201,9 @@ QUIZ_ANSWERS = {
     '11.2': '6b1c643e3812c5ab0c7263e3',
     '11.3': '0b1038d70d87bcc58892eb4a',
     '11.4': '3e87d6eb2a47b482f72fdbd5',
+    '12.1': '8ca44e1ce2c0b735714fb036',
+    '12.2': 'fab81f10d6b64638f0340a0c',
+    '12.3': '3d644b5f098f8e0111b8fdec',
+    '12.4': 'aefae549e224847d8637ed5c',
 }
 """Salted hashes of the right option of each quiz (tests check that exactly one option matches)."""
