@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .validation import as_float_array
+
 __all__ = ["DATA_ENV", "data_dir", "data_file", "LAB_OBJECTS", "lab_grasps"]
 
 DATA_ENV = "GRADELIB_DATA"
@@ -89,9 +91,20 @@ def lab_grasps(name: str, path=None) -> dict:
         lift succeeded (grasp k, trial r); the lab's parameters ``mu`` (0.5), ``gamma`` (0.1, the
         lab's torsional coefficient: read as a length it is 10 cm, see lesson 06), ``mass`` (kg),
         ``min_opening`` and ``max_opening`` (m).
+
+    Raises
+    ------
+    FileNotFoundError
+        When the file does not exist.
+    ValueError
+        When it is not a readable ``.npz`` (truncated, not a zip, pickled objects), lacks one of
+        the arrays, or holds one of the wrong shape, non-finite values, lift results other than
+        0 and 1, or a parameter that is not one finite number; the message names the file and key.
     """
-    if name not in LAB_OBJECTS:
+    if not isinstance(name, str) or name not in LAB_OBJECTS:
         raise ValueError(f"name must be one of {LAB_OBJECTS}, got {name!r}")
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a path to an .npz file, got {type(path).__name__}")
     path = data_file(f"lab/{name}_grasps.npz") if path is None else Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"lab grasp file not found: {path}")
@@ -105,9 +118,18 @@ def lab_grasps(name: str, path=None) -> dict:
             raise ValueError(f"{path} has no array {key!r} (keys: {sorted(out)})")
         if out[key].shape != shape:
             raise ValueError(f"{path}: {key} has shape {out[key].shape}, expected {shape}")
+        try:
+            as_float_array(out[key], key)
+        except ValueError as exc:  # ArgumentTypeError included: strings, complex, NaN
+            raise ValueError(f"{path}: {exc}") from None
+    if not np.isin(out["results"], (0, 1)).all():
+        raise ValueError(f"{path}: results must hold 0 (failed lift) or 1 (lifted) only")
     out["results"] = out["results"].astype(int)
     out["inward_normals"] = -out["normals"]
     for key in _LAB_PARAMETERS:
         if key in out:
-            out[key] = float(out[key])
+            value = out[key]
+            if value.size != 1 or value.dtype.kind not in "iuf" or not np.isfinite(value).all():
+                raise ValueError(f"{path}: {key} must be one finite number, got {value!r:.60}")
+            out[key] = float(value.reshape(()))
     return out

@@ -12,9 +12,20 @@ downward direction orthogonal to ``y`` when that degenerates) and ``x = y cross 
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
-from .validation import as_vectors
+from .validation import (
+    as_bool,
+    as_count,
+    as_float_array,
+    as_nonnegative,
+    as_positive,
+    as_real_scalar,
+    as_shape,
+    as_vectors,
+)
 
 __all__ = ["grasp_frame", "rotation_angle", "course_objects", "load_mesh", "lab_mesh", "sample_mesh_grasps", "rank_grasps",
            "sample_jaw_grasps", "percentile_among", "lab_grasp_ranks", "parallel_face_closure", "estimate_normals", "antipodal_pairs", "accessible", "accessible_at_pose", "transform_points"]
@@ -54,8 +65,15 @@ def grasp_frame(c1, c2, com) -> np.ndarray:
 
 
 def rotation_angle(R1, R2) -> float:
-    """Angle (radians) of the rotation ``R1^T R2``."""
-    c = (np.trace(np.asarray(R1).T @ np.asarray(R2)) - 1) / 2
+    """Angle (radians, in [0, pi]) of the rotation ``R1^T R2`` between two 3x3 rotations.
+
+    Examples
+    --------
+    >>> round(rotation_angle(np.eye(3), np.diag([1.0, -1.0, -1.0])), 6)
+    3.141593
+    """
+    R1, R2 = as_shape(R1, "R1", (3, 3)), as_shape(R2, "R2", (3, 3))
+    c = (np.trace(R1.T @ R2) - 1) / 2
     return float(np.arccos(np.clip(c, -1.0, 1.0)))
 
 
@@ -94,15 +112,50 @@ def course_objects() -> dict:
 
 def load_mesh(path):
     """Load a user mesh file (any format trimesh reads) as one triangle mesh; errors name the file."""
+    return _read_mesh(path, "path")
+
+
+def _read_mesh(path, name, **kwargs):
+    """Read a mesh file; every failure is a ValueError naming the argument ``name`` and the file."""
     import trimesh
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path to a mesh file, got {type(path).__name__}")
     try:
-        mesh = trimesh.load(path, force="mesh")
+        mesh = trimesh.load(path, force="mesh", **kwargs)
     except Exception as exc:
-        raise ValueError(f"could not read a mesh from {path}: {exc}") from None
-    if len(mesh.faces) == 0:
-        raise ValueError(f"{path} holds no triangles")
+        raise ValueError(f"{name}: could not read a mesh from {str(path)!r} ({type(exc).__name__}: {exc})") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise ValueError(f"{name}: {str(path)!r} holds no triangles")
     return mesh
+
+
+def _mesh(mesh, name="mesh"):
+    """A ``trimesh.Trimesh`` with at least one face, or a path to a mesh file (read here)."""
+    import trimesh
+
+    if isinstance(mesh, (str, os.PathLike)):
+        return _read_mesh(mesh, name)
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise TypeError(f"{name} must be a trimesh.Trimesh or a path to a mesh file, got {type(mesh).__name__}")
+    if len(mesh.faces) == 0:
+        raise ValueError(f"{name} holds no triangles")
+    return mesh
+
+
+def _opening(width, name="width"):
+    """An opening range (min, max) in metres with 0 <= min < max."""
+    w = as_shape(width, name, (2,))
+    if not 0 <= w[0] < w[1]:
+        raise ValueError(f"{name} must be (min, max) with 0 <= min < max, got {w.tolist()}")
+    return float(w[0]), float(w[1])
+
+
+def _candidate_arguments(count, width, table_z, clearance, seed):
+    count = as_count(count, "count", minimum=1, maximum=10**6)
+    lo, hi = _opening(width)
+    table_z = None if table_z is None else as_real_scalar(table_z, "table_z")
+    return count, lo, hi, table_z, as_nonnegative(clearance, "clearance"), as_count(seed, "seed")
 
 
 def lab_mesh(name: str, path=None):
@@ -123,16 +176,11 @@ def lab_mesh(name: str, path=None):
 
     from .datasets import LAB_OBJECTS, data_file
 
-    if name not in LAB_OBJECTS:
+    if not isinstance(name, str) or name not in LAB_OBJECTS:
         raise ValueError(f"name must be one of {LAB_OBJECTS}, got {name!r}")
-    path = data_file(f"lab/{name}.ply") if path is None else path
-    try:
-        mesh = trimesh.load(path, process=False, force="mesh")
-    except Exception as exc:
-        raise ValueError(f"could not read a mesh from {path}: {exc}") from None
-    if len(mesh.faces) == 0:
-        raise ValueError(f"{path} holds no triangles")
-    return mesh
+    if path is None:
+        return _read_mesh(data_file(f"lab/{name}.ply"), "name", process=False)
+    return _read_mesh(path, "path", process=False)
 
 
 # ----------------------------------------------------------------------------- candidates
@@ -149,12 +197,9 @@ def sample_mesh_grasps(mesh, count: int = 200, width=(0.0, 0.075), table_z=None,
     """
     import trimesh
 
-    if int(count) != count or count < 1:
-        raise ValueError(f"count must be a positive integer, got {count!r}")
-    lo, hi = (float(w) for w in width)
-    if not 0 <= lo < hi:
-        raise ValueError(f"width must be (min, max) with 0 <= min < max, got {width!r}")
-    points, faces = trimesh.sample.sample_surface(mesh, int(count), seed=seed)
+    mesh = _mesh(mesh)
+    count, lo, hi, table_z, clearance, seed = _candidate_arguments(count, width, table_z, clearance, seed)
+    points, faces = trimesh.sample.sample_surface(mesh, count, seed=seed)
     n1 = mesh.face_normals[faces]
     origins = points - 1e-6 * n1
     hits, ray_index, tri = mesh.ray.intersects_location(origins, -n1, multiple_hits=True)
@@ -180,9 +225,36 @@ def sample_mesh_grasps(mesh, count: int = 200, width=(0.0, 0.075), table_z=None,
 
 
 def rank_grasps(contacts, normals, metric) -> np.ndarray:
-    """Indices of the candidates sorted by ``metric(contacts_k, outward_normals_k)``, best first."""
-    scores = np.array([metric(c, n) for c, n in zip(contacts, normals)], float)
+    """Indices of the candidates sorted by ``metric(contacts_k, outward_normals_k)``, best first.
+
+    ``contacts`` and ``normals`` (K, 2, 3) as :func:`sample_mesh_grasps` returns them; ``metric``
+    a callable returning one real score per grasp (higher is better; ``inf`` allowed, NaN refused).
+    """
+    contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=3)
+    normals = as_vectors(normals, "normals", dims=(3,), ndim=3)
+    if contacts.shape[1] != 2 or normals.shape != contacts.shape:
+        raise ValueError(f"contacts and normals must both have shape (K, 2, 3), got {contacts.shape} and {normals.shape}")
+    if not callable(metric):
+        raise TypeError(f"metric must be callable, got {type(metric).__name__}")
+    scores = _scores([metric(c, n) for c, n in zip(contacts, normals)], "metric's scores")
     return np.argsort(-scores, kind="stable")
+
+
+def _scores(x, name) -> np.ndarray:
+    """Real scores (..., may be +-inf, never NaN), as floats."""
+    if x is None or isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be numbers, got {type(x).__name__}")
+    try:
+        raw = np.asarray(x)
+    except ValueError:
+        raise ValueError(f"{name} must be a rectangular array of numbers (got a ragged sequence)") from None
+    if raw.dtype.kind not in "iuf":
+        as_float_array(x, name)  # raises the kind error (complex, bools, strings)
+        raw = np.asarray(x, float)
+    arr = raw.astype(float)
+    if np.isnan(arr).any():
+        raise ValueError(f"{name} must not contain NaN")
+    return arr
 
 
 def sample_jaw_grasps(mesh, count: int = 200, width=(0.03, 0.075), table_z=None, clearance: float = 0.01, seed: int = 0):
@@ -203,13 +275,8 @@ def sample_jaw_grasps(mesh, count: int = 200, width=(0.03, 0.075), table_z=None,
     """
     import trimesh
 
-    if int(count) != count or count < 1:
-        raise ValueError(f"count must be a positive integer, got {count!r}")
-    lo, hi = (float(w) for w in width)
-    if not 0 <= lo < hi:
-        raise ValueError(f"width must be (min, max) with 0 <= min < max, got {width!r}")
-    if not np.isfinite(clearance) or clearance < 0:
-        raise ValueError(f"clearance must be a non-negative finite number, got {clearance!r}")
+    mesh = _mesh(mesh)
+    count, lo, hi, table_z, clearance, seed = _candidate_arguments(count, width, table_z, clearance, seed)
     tol = 1e-5 * float(np.ptp(mesh.bounds, axis=0).max())  # hits closer than this are the start face itself
     points, faces = trimesh.sample.sample_surface(mesh, int(count), seed=seed)
     n = np.asarray(mesh.face_normals[faces], float)
@@ -244,16 +311,14 @@ def sample_jaw_grasps(mesh, count: int = 200, width=(0.03, 0.075), table_z=None,
 
 def _compare(values, candidates, lower_is_better: bool, rtol: float):
     """(G, K) boolean ``worse`` and ``tied`` of each candidate against each value (ties within ``rtol``)."""
-    v = np.atleast_1d(np.asarray(values, float))
-    c = np.asarray(candidates, float).ravel()
+    v = np.atleast_1d(_scores(values, "values"))
+    c = _scores(candidates, "candidates").ravel()
     if v.ndim != 1:
         raise ValueError(f"values must be one-dimensional, got shape {np.shape(values)}")
     if c.size == 0:
         raise ValueError("candidates must hold at least one value")
-    if np.isnan(v).any() or np.isnan(c).any():
-        raise ValueError("values and candidates must not contain nan")
-    if not np.isfinite(rtol) or rtol < 0:
-        raise ValueError(f"rtol must be a non-negative finite number, got {rtol!r}")
+    rtol = as_nonnegative(rtol, "rtol")
+    lower_is_better = as_bool(lower_is_better, "lower_is_better")
     sign = -1.0 if lower_is_better else 1.0
     v, c = sign * v[:, None], sign * c[None, :]
     with np.errstate(invalid="ignore"):
@@ -317,13 +382,17 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
     """
     from .metrics import LAB_METRICS, LOWER_IS_BETTER, PAD_GAMMA, _object_com, two_finger_metrics
 
+    mesh = _mesh(mesh)
+    if not isinstance(lab, dict):
+        raise TypeError(f"lab must be the dict of datasets.lab_grasps, got {type(lab).__name__}")
     for key in ("grasp_vertices", "normals", "mu", "mass", "min_opening", "max_opening"):
         if key not in lab:
             raise ValueError(f"lab has no entry {key!r} (expected the dict of datasets.lab_grasps)")
-    if int(samples) != samples or samples < 1:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    gamma = PAD_GAMMA if gamma is None else float(gamma)
-    mu, mass = float(lab["mu"]), float(lab["mass"])
+    samples = as_count(samples, "samples", minimum=1, maximum=10**6)
+    count, seed = as_count(count, "count", minimum=1, maximum=10**6), as_count(seed, "seed")
+    table, clearance = as_bool(table, "table"), as_nonnegative(clearance, "clearance")
+    gamma = PAD_GAMMA if gamma is None else as_nonnegative(gamma, "gamma")
+    mu, mass = as_nonnegative(lab["mu"], "lab['mu']"), as_positive(lab["mass"], "lab['mass']")
     com = _object_com(mesh)
     table_z = float(mesh.bounds[0, 2]) if table else None
     good = np.linalg.norm(mesh.face_normals, axis=1) > 0.5  # trimesh gives zero-area faces a zero normal
@@ -397,11 +466,8 @@ def parallel_face_closure(width: float, mu: float, sigma_position: float, sigma_
     """
     from scipy import integrate, stats
 
-    for name, value in (("width", width), ("mu", mu), ("sigma_position", sigma_position)):
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    if not np.isfinite(sigma_mu) or sigma_mu < 0:
-        raise ValueError(f"sigma_mu must be a non-negative finite number, got {sigma_mu!r}")
+    width, mu, sigma_position = as_positive(width, "width"), as_positive(mu, "mu"), as_positive(sigma_position, "sigma_position")
+    sigma_mu = as_nonnegative(sigma_mu, "sigma_mu")
 
     def hold(x):
         r = float(width) * float(mu) * np.exp(float(sigma_mu) * x)
@@ -426,9 +492,10 @@ def estimate_normals(points, k: int = 16, interior=None) -> np.ndarray:
     from scipy.spatial import cKDTree
 
     points = as_vectors(points, "points", dims=(3,), ndim=2)
-    if int(k) != k or not 3 <= k <= len(points):
-        raise ValueError(f"k must be an integer between 3 and the number of points, got {k!r}")
-    _, idx = cKDTree(points).query(points, k=int(k))
+    if len(points) < 3:
+        raise ValueError(f"points must hold at least 3 points, got {len(points)}")
+    k = as_count(k, "k", minimum=3, maximum=len(points))
+    _, idx = cKDTree(points).query(points, k=k)
     nb = points[idx] - points[idx].mean(axis=1, keepdims=True)  # (N, k, 3)
     cov = np.einsum("nki,nkj->nij", nb, nb)
     _, vecs = np.linalg.eigh(cov)
@@ -451,12 +518,17 @@ def antipodal_pairs(points, outward_normals, mu: float, width=(0.0, 0.075), coun
     """
     from scipy.spatial import cKDTree
 
+    from .validation import as_unit_vectors
+
     points = as_vectors(points, "points", dims=(3,), ndim=2)
-    n_in = -as_vectors(outward_normals, "outward_normals", dims=(3,), ndim=2)
-    n_in /= np.linalg.norm(n_in, axis=1, keepdims=True)
-    lo, hi = (float(w) for w in width)
-    limit = 1.0 / np.sqrt(1.0 + float(mu) ** 2)
-    rng = np.random.default_rng(seed)
+    n_in = -as_unit_vectors(outward_normals, "outward_normals", dims=(3,), ndim=2)
+    if len(n_in) != len(points):
+        raise ValueError(f"points and outward_normals must have the same length ({len(points)} and {len(n_in)})")
+    mu = as_nonnegative(mu, "mu")
+    lo, hi = _opening(width)
+    count = as_count(count, "count", minimum=1)
+    limit = 1.0 / np.sqrt(1.0 + mu**2)
+    rng = np.random.default_rng(as_count(seed, "seed"))
     tree = cKDTree(points)
     found = set()
     for i in rng.choice(len(points), size=min(int(count), len(points)), replace=False):
@@ -484,16 +556,19 @@ def accessible(contacts, approach, cloud, finger_radius: float = 0.006, finger_l
     cylinder (beyond ``exclude`` behind the contact) blocks the grasp. With ``workspace = (lo, hi)``
     (two 3-vectors) both contacts must also lie inside that box.
     """
-    contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=2)
-    z = as_vectors(approach, "approach", dims=(3,), ndim=1)
-    z = z / np.linalg.norm(z)
+    from .validation import as_unit_vectors
+
+    contacts = as_shape(contacts, "contacts", (2, 3))
+    if np.allclose(contacts[0], contacts[1], rtol=0, atol=1e-12):
+        raise ValueError("contacts must be two distinct points")
+    z = as_unit_vectors(approach, "approach", dims=(3,), ndim=1)
     cloud = as_vectors(cloud, "cloud", dims=(3,), ndim=2)
+    finger_radius, finger_length = as_positive(finger_radius, "finger_radius"), as_positive(finger_length, "finger_length")
+    exclude, clearance = as_nonnegative(exclude, "exclude"), as_nonnegative(clearance, "clearance")
     if workspace is not None:
-        lo, hi = (np.asarray(b, float) for b in workspace)
+        lo, hi = as_shape(workspace, "workspace", (2, 3))
         if np.any(contacts < lo) or np.any(contacts > hi):
             return False
-    if contacts.shape != (2, 3):
-        raise ValueError(f"contacts must have shape (2, 3), got {contacts.shape}")
     for c, other in ((contacts[0], contacts[1]), (contacts[1], contacts[0])):
         out = (c - other) / np.linalg.norm(c - other)
         rel = cloud - (c + (finger_radius + clearance) * out)
@@ -506,12 +581,26 @@ def accessible(contacts, approach, cloud, finger_radius: float = 0.006, finger_l
 
 
 def transform_points(X, points) -> np.ndarray:
-    """Points (N, 3) or (3,) moved by the 4x4 pose ``X``: ``R p + t``."""
-    X = np.asarray(X, float)
-    if X.shape != (4, 4) or not np.allclose(X[:3, :3].T @ X[:3, :3], np.eye(3), atol=1e-9) or np.linalg.det(X[:3, :3]) < 0:
-        raise ValueError(f"X must be a 4x4 rigid transform (rotation and translation), got {np.round(X, 4).tolist()}")
-    p = np.asarray(points, float)
+    """Points (N, 3) or (3,) moved by the 4x4 pose ``X``: ``R p + t``.
+
+    Examples
+    --------
+    >>> transform_points(np.eye(4), [1.0, 2.0, 3.0])
+    array([1., 2., 3.])
+    """
+    X = _rigid(X, "X")
+    p = as_vectors(points, "points", dims=(3,))
+    if p.ndim > 2:
+        raise ValueError(f"points must have shape (N, 3) or (3,), got {p.shape}")
     return p @ X[:3, :3].T + X[:3, 3]
+
+
+def _rigid(X, name) -> np.ndarray:
+    """A 4x4 rigid transform (rotation to 1e-9, determinant +1)."""
+    X = as_shape(X, name, (4, 4))
+    if not np.allclose(X[:3, :3].T @ X[:3, :3], np.eye(3), atol=1e-9) or np.linalg.det(X[:3, :3]) < 0:
+        raise ValueError(f"{name} must be a 4x4 rigid transform (rotation and translation), got {np.round(X, 4).tolist()}")
+    return X
 
 
 def accessible_at_pose(contacts, approach, cloud, X_WO, obstacles=None, **kwargs) -> bool:
@@ -527,7 +616,7 @@ def accessible_at_pose(contacts, approach, cloud, X_WO, obstacles=None, **kwargs
     contacts = as_vectors(contacts, "contacts", dims=(3,), ndim=2)
     approach = as_vectors(approach, "approach", dims=(3,), ndim=1)
     cloud = as_vectors(cloud, "cloud", dims=(3,), ndim=2)
-    X_WO = np.asarray(X_WO, float)
+    X_WO = _rigid(X_WO, "X_WO")
     scene = transform_points(X_WO, cloud)
     if obstacles is not None:
         scene = np.vstack([scene, as_vectors(obstacles, "obstacles", dims=(3,), ndim=2)])

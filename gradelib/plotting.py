@@ -16,6 +16,8 @@ import os
 import re
 from pathlib import Path
 
+from .validation import as_count, as_positive
+
 __all__ = ["COURSE_STYLE", "FIGSIZE", "use_course_style", "figure_dir", "save_figure", "new_figure"]
 
 FIGSIZE = (6.4, 4.8)
@@ -55,11 +57,17 @@ def figure_dir() -> Path:
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, width: float | None = None, height: float | None = None, **kwargs):
-    """``plt.subplots`` in the course style; width and height in inches default to FIGSIZE."""
+    """``plt.subplots`` in the course style; width and height in inches default to FIGSIZE.
+
+    ``nrows``, ``ncols`` are counts from 1 to 20; ``width``, ``height`` positive (inches, at most 50).
+    """
     import matplotlib.pyplot as plt
 
+    nrows, ncols = as_count(nrows, "nrows", minimum=1, maximum=20), as_count(ncols, "ncols", minimum=1, maximum=20)
+    width = FIGSIZE[0] if width is None else as_positive(width, "width", maximum=50.0)
+    height = FIGSIZE[1] if height is None else as_positive(height, "height", maximum=50.0)
     use_course_style()
-    size = (width or FIGSIZE[0], height or FIGSIZE[1])
+    size = (width, height)
     kwargs.setdefault("layout", "constrained")
     return plt.subplots(nrows, ncols, figsize=size, **kwargs)
 
@@ -74,6 +82,10 @@ def save_figure(fig, name: str) -> Path:
         File stem: lower-case letters, digits, ``_`` and ``-`` only (for example
         ``"02_triangle_subsets"``; lessons prefix their number).
     """
+    from matplotlib.figure import Figure
+
+    if not isinstance(fig, Figure):
+        raise TypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     if not isinstance(name, str) or not re.fullmatch(r"[a-z0-9_\-]+", name):
         raise ValueError(f"name must be a file stem of lower-case letters, digits, '_' or '-', got {name!r}")
     path = figure_dir() / f"{name}.png"

@@ -13,6 +13,7 @@ import numpy as np
 from .closure import is_in_force_closure
 from .planar import plot_cor_regions
 from .socp import InfeasibleGraspError, grasp_optimization
+from .validation import as_coefficients, as_count, as_nonnegative, as_positive, as_real_scalar, as_shape
 
 __all__ = ["square_contact", "closure_view", "closure_widget", "grasp_force_view", "grasp_force_widget",
            "physics_view", "physics_browser"]
@@ -32,7 +33,7 @@ def square_contact(s: float):
     >>> square_contact(0.5)
     (array([0., 0.]), array([0., 1.]))
     """
-    s = float(s) % 4.0
+    s = as_real_scalar(s, "s") % 4.0
     side, t = int(s), s - int(s)
     a, b = SQUARE[side], SQUARE[(side + 1) % 4]
     point = a + t * (b - a)
@@ -49,10 +50,13 @@ def closure_view(positions, friction_coeffs, ax=None):
     """
     import matplotlib.pyplot as plt
 
+    positions = as_shape(positions, "positions", (None,))
+    if not 1 <= len(positions) <= 12:
+        raise ValueError(f"positions must hold 1 to 12 perimeter coordinates, got {len(positions)}")
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (len(positions),))
     contacts = [square_contact(s) for s in positions]
     points = np.array([c[0] for c in contacts])
     normals = np.array([c[1] for c in contacts])
-    mus = np.broadcast_to(np.asarray(friction_coeffs, float), (len(points),))
     fig = None
     if ax is None:
         fig, ax = plt.subplots(figsize=(5.0, 5.0))
@@ -70,6 +74,8 @@ def _output_widgets():
 
 def closure_widget(positions=(0.5, 2.25, 1.5), mu=0.6):
     """Sliders for each contact's perimeter position and the friction coefficient (lesson 03)."""
+    positions = as_shape(positions, "positions", (None,))
+    mu = as_nonnegative(mu, "mu", maximum=1.5)
     W = _output_widgets()
     import matplotlib.pyplot as plt
 
@@ -98,6 +104,8 @@ def grasp_force_view(direction_deg: float, magnitude: float = 1.0, mu: float = 0
     """
     import matplotlib.pyplot as plt
 
+    direction_deg = as_real_scalar(direction_deg, "direction_deg")
+    magnitude, mu = as_positive(magnitude, "magnitude"), as_nonnegative(mu, "mu")
     normals = np.array([[1.0, 0.0], [-1.0, 0.0]])
     points = np.array([[-1.0, 0.0], [1.0, 0.0]])
     a = np.deg2rad(direction_deg)
@@ -124,6 +132,7 @@ def grasp_force_view(direction_deg: float, magnitude: float = 1.0, mu: float = 0
 
 def grasp_force_widget(mu: float = 0.8):
     """A slider for the external force direction; shows the optimal contact forces (lesson 04)."""
+    mu = as_positive(mu, "mu", maximum=2.0)
     W = _output_widgets()
     import matplotlib.pyplot as plt
 
@@ -153,7 +162,8 @@ def physics_view(model, data, index: int):
     from . import physics
     from .phys101 import MATERIALS
 
-    one = data.subset([int(index)])
+    index = as_count(index, "index", minimum=0, maximum=len(data) - 1)
+    one = data.subset([index])
     outs = physics.layer_outputs(model, one)
     p = outs["p_class"][0]
     info = {"material": MATERIALS[int(one.material[0])], "angle_deg": int(one.angle_deg()[0]), "label": float(one.accel[0]),

@@ -80,3 +80,59 @@ def test_lab_meshes_use_committed_convex_parts():
     for name in datasets.LAB_OBJECTS:
         parts = sim._committed_parts(planning.lab_mesh(name))
         assert parts is not None and len(parts) >= 2, name
+
+
+# ---------------------------------------------------------------- issue 18: malformed files name the file and key
+def _good_arrays():
+    g = datasets.lab_grasps("pawn")
+    return {k: g[k] for k in ("grasp_vertices", "normals", "tip_poses", "results", "mu", "mass")}
+
+
+@pytest.mark.parametrize("damage, match", [
+    ("truncate", "pawn_grasps.npz is not a readable .npz"),
+    ("empty", "pawn_grasps.npz is not a readable .npz"),
+    ("drop normals", "has no array 'normals'"),
+    ("nan vertices", "grasp_vertices must be finite"),
+    ("results 2", "results must hold 0"),
+    ("mu array", "mu must be one finite number"),
+    ("mu string", "mu must be one finite number"),
+    ("object array", "not a readable .npz"),
+])
+def test_malformed_grasp_files_raise_value_error_naming_file_and_key(tmp_path, damage, match):
+    """A truncated .npz raised BadZipFile and a key-less one KeyError; now ValueError naming both."""
+    arrays = _good_arrays()
+    path = tmp_path / "pawn_grasps.npz"
+    if damage == "drop normals":
+        del arrays["normals"]
+    elif damage == "nan vertices":
+        arrays["grasp_vertices"] = arrays["grasp_vertices"].copy()
+        arrays["grasp_vertices"][0, 0, 0] = np.nan
+    elif damage == "results 2":
+        arrays["results"] = np.full((5, 5), 2)
+    elif damage == "mu array":
+        arrays["mu"] = np.array([0.5, 0.5])
+    elif damage == "mu string":
+        arrays["mu"] = np.array("0.5")
+    elif damage == "object array":
+        arrays["results"] = np.array([None] * 25, dtype=object).reshape(5, 5)
+    np.savez(path, **arrays)
+    if damage == "truncate":
+        path.write_bytes(path.read_bytes()[:200])
+    elif damage == "empty":
+        path.write_bytes(b"")
+    with pytest.raises(ValueError, match=match):
+        datasets.lab_grasps("pawn", path)
+
+
+def test_grasp_file_round_trip_and_bad_arguments(tmp_path):
+    path = tmp_path / "pawn_grasps.npz"
+    np.savez(path, **_good_arrays())
+    g = datasets.lab_grasps("pawn", str(path))
+    np.testing.assert_array_equal(g["results"], datasets.lab_grasps("pawn")["results"])
+    assert g["mu"] == 0.5 and isinstance(g["mu"], float)
+    with pytest.raises(TypeError, match="path must be a path"):
+        datasets.lab_grasps("pawn", 123)
+    with pytest.raises(ValueError, match="name must be one of"):
+        datasets.lab_grasps(None)
+    with pytest.raises(TypeError, match="name must be a file name"):
+        datasets.data_file(None)

@@ -294,7 +294,7 @@ def test_percentile_among_closed_forms_and_input():
     np.testing.assert_allclose(percentile_among([1.0], [1.0 + 1e-12, 0.0], rtol=0.0), [50.0])
     with pytest.raises(ValueError, match="candidates"):
         percentile_among([1.0], [])
-    with pytest.raises(ValueError, match="nan"):
+    with pytest.raises(ValueError, match="values must not contain NaN"):
         percentile_among([np.nan], [1.0])
 
 
@@ -379,3 +379,69 @@ def test_lab_grasp_ranks_self_and_order_invariance():
         lab_grasp_ranks(mesh, {k: v for k, v in z.items() if k != "mu"})
     with pytest.raises(ValueError, match="no candidate"):
         lab_grasp_ranks(mesh, {**z, "min_opening": 0.5, "max_opening": 0.6}, count=20)
+
+
+# ---------------------------------------------------------------- issue 18: bad input
+from gradelib import planning  # noqa: E402
+
+_BOX = None
+
+
+def _box():
+    global _BOX
+    if _BOX is None:
+        _BOX = course_objects()["box"]
+    return _BOX
+
+
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda: planning.sample_mesh_grasps("box"), ValueError, "mesh: could not read a mesh from 'box'"),  # was an AttributeError
+    (lambda: planning.sample_mesh_grasps(42), TypeError, "mesh must be a trimesh.Trimesh or a path"),
+    (lambda: planning.sample_jaw_grasps(None), TypeError, "mesh must be a trimesh.Trimesh or a path"),
+    (lambda: planning.sample_mesh_grasps(_box(), 2.5), TypeError, "count must be an integer"),
+    (lambda: planning.sample_mesh_grasps(_box(), 10, width=(0.0, np.nan)), ValueError, "width must be finite"),
+    (lambda: planning.sample_mesh_grasps(_box(), 10, clearance=-1.0), ValueError, "clearance must be non-negative"),
+    (lambda: planning.sample_jaw_grasps(_box(), 10, table_z="0"), TypeError, "table_z must be numeric"),
+    (lambda: planning.antipodal_pairs(np.zeros((4, 3)), np.ones((4, 3)), mu=-0.5), ValueError, "mu must be non-negative"),  # was accepted
+    (lambda: planning.antipodal_pairs(np.zeros((4, 3)), np.ones((3, 3)), mu=0.5), ValueError, "points and outward_normals must have the same length"),
+    (lambda: planning.antipodal_pairs(np.zeros((4, 3)), np.zeros((4, 3)), mu=0.5), ValueError, "outward_normals must not contain zero"),
+    (lambda: planning.antipodal_pairs(np.zeros((4, 3)), np.ones((4, 3)), mu=0.5, count=True), TypeError, "count must be an integer"),
+    (lambda: planning.rotation_angle(np.eye(2), np.eye(3)), ValueError, r"R1 must have shape \(3, 3\)"),
+    (lambda: planning.rank_grasps(np.zeros((2, 2, 3)), np.zeros((2, 2, 3)), "ferrari"), TypeError, "metric must be callable"),
+    (lambda: planning.rank_grasps(np.zeros((2, 2, 3)), np.zeros((2, 2, 3)), lambda c, n: np.nan), ValueError, "metric's scores must not contain NaN"),
+    (lambda: planning.percentile_among(["a"], [1.0]), TypeError, "values must be numeric"),
+    (lambda: planning.percentile_among([1.0], [1j]), TypeError, "candidates must be real"),
+    (lambda: planning.parallel_face_closure("0.03", 0.5, 0.005), TypeError, "width must be numeric"),
+    (lambda: planning.parallel_face_closure(0.03, 0.5, 0.005, sigma_mu=np.inf), ValueError, "sigma_mu must be finite"),
+    (lambda: planning.estimate_normals(np.zeros((10, 3)), k=2), ValueError, "k must be at least 3"),
+    (lambda: planning.estimate_normals(np.zeros((2, 3))), ValueError, "points must hold at least 3"),
+    (lambda: planning.accessible(np.zeros((3, 3)), [0, 0, 1], np.zeros((4, 3))), ValueError, r"contacts must have shape \(2, 3\)"),
+    (lambda: planning.accessible(np.zeros((2, 3)), [0, 0, 1], np.zeros((4, 3))), ValueError, "contacts must be two distinct points"),
+    (lambda: planning.accessible(np.eye(3)[:2], [0, 0, 0], np.zeros((4, 3))), ValueError, "approach must not contain zero"),
+    (lambda: planning.accessible(np.eye(3)[:2], [0, 0, 1], np.zeros((4, 3)), finger_radius=0.0), ValueError, "finger_radius must be positive"),
+    (lambda: planning.accessible(np.eye(3)[:2], [0, 0, 1], np.zeros((4, 3)), workspace=(0, 1)), ValueError, r"workspace must have shape \(2, 3\)"),
+    (lambda: planning.transform_points(np.eye(4), np.zeros((2, 2))), ValueError, "points must have vectors of length 3"),
+    (lambda: planning.accessible_at_pose(np.eye(3)[:2], [0, 0, 1], np.zeros((4, 3)), 2 * np.eye(4)), ValueError, "X_WO must be a 4x4 rigid"),
+    (lambda: planning.lab_grasp_ranks(_box(), "lab"), TypeError, "lab must be the dict"),
+    (lambda: planning.lab_mesh(["pawn"]), ValueError, "name must be one of"),
+    (lambda: planning.load_mesh(3), TypeError, "path must be a path to a mesh file"),
+])
+def test_bad_input_names_the_argument(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
+
+
+def test_meshes_are_accepted_as_paths(tmp_path):
+    path = tmp_path / "box.stl"
+    _box().export(path)
+    from_path = planning.sample_mesh_grasps(str(path), 30, seed=np.int64(1))
+    from_mesh = planning.sample_mesh_grasps(_box(), 30, seed=1)
+    np.testing.assert_allclose(from_path[0], from_mesh[0], atol=1e-6)  # STL stores float32 vertices
+
+
+def test_antipodal_pairs_friction_zero_is_exactly_antipodal_only():
+    """mu = 0 is a valid (frictionless) coefficient: the strict cone test then keeps no pair."""
+    pts = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.02]])
+    out = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])
+    assert planning.antipodal_pairs(pts, out, mu=0.0).shape == (0, 2)
+    np.testing.assert_array_equal(planning.antipodal_pairs(pts, out, mu=np.float32(0.1)), [[0, 1]])

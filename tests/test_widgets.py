@@ -62,3 +62,28 @@ def test_physics_view_reports_the_model():
     assert info["prediction"] == pytest.approx(float(physics.predict(model, data.subset([5]))[0]), rel=1e-5)
     assert len(info["top_classes"]) == 3
     plt.close(fig)
+
+
+# ---------------------------------------------------------------- issue 18: bad input
+@pytest.mark.parametrize("call, exc, match", [
+    (lambda: widgets.square_contact(np.nan), ValueError, "s must be finite"),
+    (lambda: widgets.square_contact("1"), TypeError, "s must be numeric"),
+    (lambda: widgets.closure_view([], 0.5), ValueError, "positions must hold 1 to 12"),
+    (lambda: widgets.closure_view([0.5, 1.5], -0.1), ValueError, "friction_coeffs must be non-negative"),
+    (lambda: widgets.closure_view([0.5, 1.5], [0.1, 0.2, 0.3]), ValueError, "friction_coeffs must be a scalar or have shape"),
+    (lambda: widgets.grasp_force_view(None), TypeError, "direction_deg must be numeric"),
+    (lambda: widgets.grasp_force_view(90.0, magnitude=0.0), ValueError, "magnitude must be positive"),
+    (lambda: widgets.grasp_force_view(90.0, mu=-1.0), ValueError, "mu must be non-negative"),
+])
+def test_views_name_the_bad_argument(call, exc, match):
+    with pytest.raises(exc, match=match):
+        call()
+    plt.close("all")
+
+
+def test_square_contact_accepts_numpy_scalars():
+    for s in (np.float32(0.5), np.int64(2), 4.5):
+        p, n = widgets.square_contact(s)
+        q, m = widgets.square_contact(float(s) % 4.0)
+        np.testing.assert_allclose(p, q, atol=1e-7)
+        np.testing.assert_array_equal(n, m)
