@@ -1,0 +1,292 @@
+"""gradelib.dataset: objects and their exact convex parts, the columns against direct calls, determinism
+across 1 and 2 Dask workers, resumption after a kill, hash verification, bad arguments, the CLI."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gradelib import dataset as ds
+from gradelib import metrics, planning, sim
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = dict(grasps_per_object=2, repeats=2, robust_samples=40)  # seconds per object
+
+
+def _tiny_specs(n=6):
+    """The CLI's ``--objects 6 --seed 7``: box, cylinder, pawn, nozzle, gear, bar."""
+    return ds.make_objects(n, seed=7)
+
+
+def _hashes(path):
+    manifest = json.loads((Path(path) / "manifest.json").read_text())
+    return {name: rec["sha256"] for name, rec in manifest["done"].items()}
+
+
+# ----------------------------------------------------------------------------- objects
+def test_make_objects_cycles_kinds_lab_meshes_once_and_is_a_prefix():
+    specs = ds.make_objects(20, seed=1)
+    kinds = [s.kind for s in specs]
+    assert kinds[:8] == list(ds.KINDS)
+    assert kinds.count("lab_pawn") == kinds.count("lab_nozzle") == 1
+    assert kinds[8:14] == list(ds.PROCEDURAL_KINDS)
+    assert [s.object_id for s in specs] == list(range(20))
+    assert ds.make_objects(9, seed=1) == specs[:9]
+    assert ds.make_objects(9, seed=2) != specs[:9]  # the seed changes the dimensions
+    assert len({json.dumps(s.params, sort_keys=True) for s in specs if s.kind == "box"}) == 3
+    assert all(ds.ObjectSpec.from_dict(json.loads(json.dumps(s.to_dict()))) == s for s in specs)
+    assert len({hash(s) for s in specs}) == 20
+
+
+@pytest.mark.parametrize("kind", ds.PROCEDURAL_KINDS)
+def test_procedural_mesh_stands_on_the_table_and_its_parts_are_exact(kind):
+    import trimesh
+
+    spec = next(s for s in ds.make_objects(12, seed=5, kinds=ds.PROCEDURAL_KINDS) if s.kind == kind)
+    mesh, parts = spec.mesh(), spec.parts()
+    assert mesh.is_watertight and mesh.volume > 0
+    assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-12)
+    hulls = [trimesh.Trimesh(v, f) for v, f in parts]
+    for h in hulls:  # each part convex: it is its own hull
+        assert h.volume == pytest.approx(h.convex_hull.volume, rel=1e-9)
+    # parts meet only on faces and cover the mesh: their volumes add up to the mesh's ...
+    assert sum(h.volume for h in hulls) == pytest.approx(mesh.volume, rel=1e-9)
+    # ... and (a second method) every interior point of the mesh lies in some part
+    assert sim.parts_cover(mesh, parts, samples=3000, seed=0)["covered"] == 1.0
+    assert spec.mass == pytest.approx(mesh.volume * ds.DENSITY)
+    assert len(parts) == {"pawn": 9, "nozzle": 3, "gear": spec.params.get("teeth", 0) + 1}.get(kind, 1)
+
+
+def test_course_dimensions_rebuild_the_course_objects():
+    """A pawn and a gear with the course's dimensions are the course's own meshes (planning.course_objects)."""
+    course = planning.course_objects()
+    pawn = ds.ObjectSpec(0, "pawn", {"radius": 0.022, "height": 0.078})
+    gear = ds.ObjectSpec(1, "gear", {"teeth": 12, "root_radius": 0.025, "tooth_depth": 0.006, "thickness": 0.015})
+    assert pawn.mesh().volume == pytest.approx(course["pawn"].volume, rel=1e-12)
+    assert gear.mesh().volume == pytest.approx(course["gear"].volume, rel=1e-12)
+    assert np.allclose(gear.mesh().bounds, course["gear"].bounds)
+
+
+def test_lab_meshes_stand_on_the_table_with_outward_normals_and_the_committed_parts():
+    for spec in ds.make_objects(8)[6:]:
+        name = spec.kind[len("lab_"):]
+        scan, mesh = planning.lab_mesh(name), spec.mesh()
+        dz = -scan.bounds[0][2]
+        assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-12)
+        assert np.allclose(mesh.bounds[1], scan.bounds[1] + [0, 0, dz])
+        assert mesh.volume > 0  # outward winding (the pawn's scan is inside out)
+        committed = sim.convex_parts(scan)
+        parts = spec.parts()
+        assert len(parts) == len(committed) > 1
+        assert all(np.allclose(v, cv + [0, 0, dz]) for (v, _), (cv, _) in zip(parts, committed))
+        assert spec.mass == ds.LAB_MASS
+
+
+def test_sim_object_matches_gradelib_sim_on_the_course_box():
+    spec = ds.ObjectSpec(0, "box", {"size_x": 0.05, "size_y": 0.03, "size_z": 0.08})
+    mine = ds.sim_object(spec)
+    theirs = sim.sim_object(planning.course_objects()["box"])  # centred mesh: rest_z 0.04, com at 0
+    assert mine.mass == pytest.approx(theirs.mass)
+    assert np.allclose(mine.inertia, theirs.inertia)
+    assert np.allclose(mine.com, theirs.com + [0, 0, 0.04])
+    assert mine.rest_z == 0.0 and theirs.rest_z == pytest.approx(0.04)
+
+
+# ----------------------------------------------------------------------------- columns
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The tiny dataset built in this process without Dask (the reference for the Dask builds)."""
+    out = tmp_path_factory.mktemp("sync")
+    summary = ds.build_dataset(out, objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
+    return out, summary
+
+
+def test_columns_match_direct_calls(reference):
+    out, summary = reference
+    cols, specs = ds.load_dataset(out)
+    assert set(cols) == set(ds.COLUMNS) and specs == _tiny_specs()
+    G = len(cols["object_id"])
+    assert G == summary["rows"] > 0 and summary["computed"] == [f"shard-{i:05d}.npz" for i in range(6)]
+    for name, doc in ds.COLUMNS.items():
+        assert len(cols[name]) == G, name
+    C = cols["contacts"]
+    assert np.allclose(cols["center"], C.mean(axis=1))
+    assert np.allclose(cols["center"], cols["pose"][:, :3, 3])
+    assert np.allclose(cols["axis"], cols["pose"][:, :3, 1])  # the jaw axis is the pose's y
+    assert np.allclose(cols["width"][:, None] * cols["axis"], C[:, 1] - C[:, 0])
+    assert np.array_equal(cols["robust_fc"], cols["robust_force_closure"])
+    assert np.array_equal(cols["lift_successes"], cols["lift_outcomes"].sum(axis=1))
+    assert np.allclose(cols["lift"], cols["lift_successes"] / TINY["repeats"])
+    assert set(np.unique(cols["lift_reasons"])) <= {"lifted", "collision", "missed", "ejected", "dropped", "slipped", "rotated"}
+    assert ds.METRIC_COLUMNS == metrics.LAB_METRICS
+    # object 2 recomputed from its documented seeds with the public sim and metrics calls
+    spec = specs[2]
+    obj, s = ds.sim_object(spec), ds.object_seed(7, spec.object_id, 1)
+    cand = sim.candidate_grasps(obj, TINY["grasps_per_object"], seed=s % 2**31)
+    rows = cols["object_id"] == spec.object_id
+    assert np.array_equal(cols["contacts"][rows], cand["contacts"])
+    assert np.array_equal(cols["normals"][rows], cand["normals"])  # outward, as sim returns them
+    assert np.all(np.einsum("ij,ij->i", cols["normals"][rows][:, 0], cols["axis"][rows]) < 0)  # first contact's normal faces away from the second
+    noise = sim.TrialNoise(ds.DEFAULTS["noise_position"], ds.DEFAULTS["noise_rotation"], ds.DEFAULTS["noise_friction"])
+    trials = sim.run_trials(obj, cand["poses"], repeats=TINY["repeats"], noise=noise, seed=s)
+    assert np.array_equal(cols["lift_outcomes"][rows], [[t.success for t in row] for row in trials])
+    m = metrics.two_finger_metrics(cand["contacts"][1], cand["normals"][1], 0.5, sim.Gripper().gamma(0.5), obj.mass,
+                                   obj.com, mesh=obj.mesh, samples=TINY["robust_samples"], seed=ds.object_seed(s, 1, 2))
+    for name in ds.METRIC_COLUMNS:
+        assert cols[name][rows][1] == m[name], name
+    parts = ds.load_parts(out, spec.object_id)
+    assert all(np.array_equal(v, pv) and np.array_equal(f, pf) for (v, f), (pv, pf) in zip(parts, spec.parts()))
+
+
+def test_progress_bar_only_on_stderr_and_only_when_asked(tmp_path, capfd):
+    specs = _tiny_specs(1)
+    ds.build_dataset(tmp_path / "quiet", objects=specs, scheduler="synchronous", progress=False, **TINY)
+    quiet = capfd.readouterr()
+    ds.build_dataset(tmp_path / "bar", objects=specs, scheduler="synchronous", progress=True, **TINY)
+    loud = capfd.readouterr()
+    assert quiet.out == quiet.err == "" and loud.out == ""
+    assert "grasp dataset" in loud.err and "1/1" in loud.err
+
+
+# ----------------------------------------------------------------------------- Dask, determinism, resumption
+def _cli(out, workers, *extra):
+    return [sys.executable, "-m", "gradelib.dataset", "build", str(out), "--objects", "6", "--grasps", "2",
+            "--repeats", "2", "--seed", "7", "--workers", str(workers), "--robust-samples", "40", *extra]
+
+
+def test_one_worker_two_workers_and_a_killed_run_give_identical_shards(reference, tmp_path, capfd):
+    ref_out, _ = reference
+    one = tmp_path / "one"
+    ds.build_dataset(one, objects=6, seed=7, workers=1, progress=False, **TINY)
+    assert capfd.readouterr().err == ""  # no Dask log lines, no bar
+    # two workers, killed (the CLI's whole process group, workers included) once the first shard is written
+    two = tmp_path / "two"
+    proc = subprocess.Popen(_cli(two, 2, "--no-progress"), cwd=ROOT, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while not list(two.glob("shard-*.npz")) and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in two.glob("shard-*.npz")}
+    assert 1 <= len(before) < 6, f"the kill came too late: {sorted(before)}"
+    rerun = subprocess.run(_cli(two, 2), cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    computed, kept = map(int, re.search(r"computed (\d+), kept (\d+)", rerun.stdout).groups())
+    assert (computed, kept) == (6 - len(before), len(before))
+    assert "grasp dataset" in rerun.stderr and "grasp dataset" not in rerun.stdout  # the bar is on stderr
+    log = [json.loads(line) for line in (two / "log.jsonl").read_text().splitlines()]
+    second = {e["shard"] for e in log if e["run"] == 2 and not e.get("adopted")}
+    assert second == {f"shard-{i:05d}.npz" for i in range(6)} - set(before)  # only the missing shards computed
+    after = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in two.glob("shard-*.npz")}
+    assert all(after[name] == before[name] for name in before)  # finished shards untouched
+    assert _hashes(two) == _hashes(one)  # byte-identical with 1 and 2 workers, killed or not
+    a, _ = ds.load_dataset(one)
+    b, _ = ds.load_dataset(two)
+    assert all(np.array_equal(a[k], b[k]) for k in ds.COLUMNS)
+    assert _hashes(one) == _hashes(ref_out)  # and with no Dask at all
+
+
+# ----------------------------------------------------------------------------- verification
+def test_a_corrupted_shard_is_caught_by_name(reference, tmp_path):
+    import shutil
+
+    ref_out, _ = reference
+    out = tmp_path / "copy"
+    shutil.copytree(ref_out, out)
+    path = out / "shard-00003.npz"
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz"):
+        ds.load_dataset(out)
+    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz"):  # a rerun refuses too: it never overwrites
+        ds.build_dataset(out, objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
+    path.unlink()
+    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz.*missing"):
+        ds.load_dataset(out)
+
+
+def test_resume_adopts_a_renamed_but_unlogged_shard_and_refuses_other_parameters(reference, tmp_path):
+    import shutil
+
+    ref_out, _ = reference
+    out = tmp_path / "partial"
+    out.mkdir()
+    specs = _tiny_specs()
+    ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False, **TINY)
+    with pytest.raises(ValueError, match="other parameters.*repeats"):
+        ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False,
+                         **dict(TINY, repeats=3))
+    # a build killed between renaming shard 1 into place and logging it: the file is adopted, not recomputed
+    out2 = tmp_path / "killed"
+    shutil.copytree(ref_out, out2)
+    (out2 / "log.jsonl").write_text("".join(line + "\n" for line in (out2 / "log.jsonl").read_text().splitlines()
+                                            if "shard-00001" not in line) + '{"shard": "shard-0000')  # cut short
+    manifest = json.loads((out2 / "manifest.json").read_text())
+    del manifest["done"]["shard-00001.npz"]
+    (out2 / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match="unfinished.*shard-00001"):
+        ds.load_dataset(out2)
+    partial, _ = ds.load_dataset(out2, allow_partial=True)
+    assert 1 not in partial["object_id"]
+    summary = ds.build_dataset(out2, objects=specs, seed=7, scheduler="synchronous", progress=False, **TINY)
+    assert summary["computed"] == [] and "shard-00001.npz" in summary["kept"]
+    assert _hashes(out2) == _hashes(ref_out)
+
+
+# ----------------------------------------------------------------------------- bad arguments
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(objects=0), "objects"), (dict(objects="box"), "objects"), (dict(objects=True), "objects"),
+    (dict(objects=[1, 2]), "objects"), (dict(grasps_per_object=0), "grasps_per_object"),
+    (dict(grasps_per_object=2.5), "grasps_per_object"), (dict(repeats=True), "repeats"), (dict(seed=-1), "seed"),
+    (dict(workers=0), "workers"), (dict(scheduler="localhost:8786"), "scheduler"), (dict(scheduler=8786), "scheduler"),
+    (dict(progress="yes"), "progress"), (dict(friction=-0.5), "friction"), (dict(noise_position=np.nan), "noise_position"),
+    (dict(robust_samples=0), "robust_samples"), (dict(approach=-0.1), "approach"), (dict(shard_size=0), "shard_size"),
+])
+def test_bad_build_arguments_name_themselves(tmp_path, kwargs, name):
+    with pytest.raises((ValueError, TypeError), match=name):
+        ds.build_dataset(tmp_path / "x", **{"objects": 1, "scheduler": "synchronous", **kwargs})
+    assert not (tmp_path / "x" / "manifest.json").exists()
+
+
+def test_other_bad_arguments(tmp_path):
+    with pytest.raises(ValueError, match="kinds"):
+        ds.make_objects(3, kinds=("sphere",))
+    with pytest.raises(ValueError, match="kinds"):
+        ds.make_objects(3, kinds=("lab_pawn",))
+    with pytest.raises(TypeError, match="count"):
+        ds.make_objects(2.0)
+    with pytest.raises(TypeError, match="out_dir"):
+        ds.build_dataset(None, objects=1, scheduler="synchronous")
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match="out_dir"):
+        ds.build_dataset(tmp_path / "file", objects=1, scheduler="synchronous")
+    with pytest.raises(ValueError, match="no manifest.json"):
+        ds.load_dataset(tmp_path)
+    (tmp_path / "manifest.json").write_text("{not json")
+    with pytest.raises(ValueError, match="manifest.json"):
+        ds.load_dataset(tmp_path)
+    with pytest.raises(TypeError, match="spec"):
+        ds.sim_object("box")
+
+
+def test_load_parts_names_unknown_objects(reference):
+    out, _ = reference
+    with pytest.raises(ValueError, match="object_id 99"):
+        ds.load_parts(out, 99)
+    with pytest.raises(TypeError, match="object_id"):
+        ds.load_parts(out, 1.0)
+
+
+def test_cli_reports_bad_arguments(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "gradelib.dataset", "build", str(tmp_path / "o"), "--objects", "0"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "objects" in run.stderr and run.stdout == ""
