@@ -57,6 +57,26 @@ def candidates(mesh, count):
     return c[:count], n[:count]
 
 
+CACHE = Path(__file__).resolve().parents[1] / "build" / "bandits_pools"
+
+
+def cached_pool(name, c, n, mesh, draws):
+    """The pool of ``name``'s candidates, cached in build/ by a hash of the candidates and settings (not committed)."""
+    import hashlib
+
+    key = hashlib.sha256(np.ascontiguousarray(c).tobytes() + np.ascontiguousarray(n).tobytes()
+                         + repr((draws, MU, SIGMA_POSITION, SIGMA_MU, metrics.PAD_GAMMA)).encode()).hexdigest()[:16]
+    path = CACHE / f"{name}-{key}.npz"
+    if path.is_file():
+        return np.load(path)["pool"], 0.0
+    t0 = time.perf_counter()
+    pool = bandits.outcome_pool(c, n, mesh, draws, mu=MU, sigma_position=SIGMA_POSITION, sigma_mu=SIGMA_MU, seed=0)
+    seconds = time.perf_counter() - t0
+    CACHE.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, pool=pool)
+    return pool, seconds
+
+
 def interval(x, resamples, rng, stat=np.median):
     idx = rng.integers(0, len(x), size=(resamples, len(x)))
     boot = np.array([stat(x[i]) for i in idx])
@@ -86,12 +106,12 @@ def main(smoke: bool) -> None:
     cfg = SMOKE if smoke else FULL
     rng = np.random.default_rng(12)
     objects, start = {}, time.perf_counter()
-    pool_seconds = 0.0
+    pool_seconds, pool_verdicts = 0.0, 0
     for name, mesh in meshes(cfg["objects"]).items():
         c, n = candidates(mesh, cfg["candidates"])
-        t0 = time.perf_counter()
-        pool = bandits.outcome_pool(c, n, mesh, cfg["draws"], mu=MU, sigma_position=SIGMA_POSITION, sigma_mu=SIGMA_MU, seed=0)
-        pool_seconds += time.perf_counter() - t0
+        pool, seconds = cached_pool(name, c, n, mesh, cfg["draws"])
+        if seconds:
+            pool_seconds, pool_verdicts = pool_seconds + seconds, pool_verdicts + pool.size
         W = bandits.grasp_kernel(c, n)
         res = bandits.compare_methods(pool, cfg["budget"], cfg["seeds"], kernel=W)
         true_p = res["true_p"]
@@ -137,7 +157,7 @@ def main(smoke: bool) -> None:
                "noise": {"mu": MU, "sigma_position_m": SIGMA_POSITION, "sigma_mu": SIGMA_MU, "gamma_m": metrics.PAD_GAMMA},
                "tolerance": 0.03, "pruning": {"pulls_per_round": 10, "prune_fraction": 0.1},
                "kernel": {"position_scale_m": 0.002, "normal_scale": 0.2},
-               "pool_ms_per_verdict": 1000 * pool_seconds / sum(o["candidates"] * cfg["draws"] for o in objects.values()),
+               "pool_ms_per_verdict": 1000 * pool_seconds / pool_verdicts if pool_verdicts else None,
                "seconds": time.perf_counter() - start, "load_average": load, "loaded": loaded,
                "objects": objects, "pooled": pooled}
     md = [f"# Bandit grasp planning{' (smoke)' if smoke else ''}", "",
@@ -154,7 +174,8 @@ def main(smoke: bool) -> None:
         md.append(f"| {name} | {row['candidates']} | {row['best_p']:.3f} | {row['within_3pct']} | " + " | ".join(cells + rat) + " |")
     md += ["", "Pooled over objects and seeds (ratio of total pulls, bootstrap over runs): " +
            "; ".join(f"{k.replace('_over_', ' / ')} {v['ratio']:.2f} [{v['ci'][0]:.2f}, {v['ci'][1]:.2f}]" for k, v in pooled.items()) + ".",
-           "", f"Pools: {payload['pool_ms_per_verdict']:.2f} ms per verdict. Total {payload['seconds']:.0f} s. "
+           "", (f"Pools: {payload['pool_ms_per_verdict']:.2f} ms per verdict. " if pool_verdicts else "Pools read from build/bandits_pools. ")
+           + f"Total {payload['seconds']:.0f} s. "
            f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} on {os.cpu_count()} cores"
            + (": **measured under load**; the pulls and ratios do not depend on it, the times are inflated." if loaded else "."), ""]
     write_results("bandits", payload, smoke, "\n".join(md))

@@ -71,6 +71,8 @@ __all__ = [
     "Run",
     "samples_to_within",
     "compare_methods",
+    "median_interval",
+    "ratio_interval",
 ]
 
 METHODS = ("uniform", "pruning", "thompson", "correlated")
@@ -243,8 +245,9 @@ def pull_table(pool, budget: int, seed: int) -> np.ndarray:
 class Run:
     """One allocation run: ``arms`` (T,) pulled candidate per pull, ``outcomes`` (T,) their verdicts,
     ``recommended`` (T,) the candidate with the largest posterior mean after each pull (ties broken
-    in a seeded random order of the candidates), ``counts``
-    (K,) pulls per candidate, ``alpha``/``beta`` (K,) final (independent) posteriors."""
+    in a seeded random order of the candidates; for iterative pruning, among the survivors),
+    ``counts`` (K,) pulls per candidate, ``alpha``/``beta`` (K,) final (independent) posteriors,
+    ``survivors`` (K,) bool, the candidates iterative pruning has not dropped (all for the others)."""
 
     method: str
     arms: np.ndarray
@@ -253,18 +256,30 @@ class Run:
     counts: np.ndarray
     alpha: np.ndarray
     beta: np.ndarray
+    survivors: np.ndarray
 
 
-def _pruning_order(K: int, budget: int, pulls_per_round: int, prune_fraction: float, means_after):
-    """Yield arms for iterative pruning; ``means_after()`` gives current posterior means at round ends."""
-    alive = np.arange(K)
-    while True:
-        for arm in np.repeat(alive, pulls_per_round):
-            yield int(arm)
-        if alive.size > 1:
-            drop = max(1, int(np.floor(prune_fraction * alive.size)))
-            order = np.argsort(-means_after()[alive], kind="stable")
-            alive = np.sort(alive[order[: alive.size - drop]])
+class _Pruner:
+    """Iterative pruning's schedule: ``pulls_per_round`` pulls per survivor, then drop the worse ``prune_fraction``."""
+
+    def __init__(self, K: int, pulls_per_round: int, prune_fraction: float):
+        self.alive = np.ones(K, bool)
+        self.pulls_per_round, self.prune_fraction = pulls_per_round, prune_fraction
+        self.queue: list = []
+
+    def next_arm(self, means) -> int:
+        if not self.queue:
+            survivors = np.flatnonzero(self.alive)
+            if survivors.size > 1 and self.started:
+                drop = max(1, int(np.floor(self.prune_fraction * survivors.size)))
+                order = np.argsort(-means[survivors], kind="stable")
+                self.alive[survivors[order[survivors.size - drop:]]] = False
+                survivors = np.flatnonzero(self.alive)
+            self.started = True
+            self.queue = list(np.repeat(survivors, self.pulls_per_round)[::-1])
+        return int(self.queue.pop())
+
+    started = False
 
 
 def allocate(pool, method: str, budget: int, seed: int = 0, kernel=None, prior=(1.0, 1.0), pulls_per_round: int = 10,
@@ -307,7 +322,7 @@ def allocate(pool, method: str, budget: int, seed: int = 0, kernel=None, prior=(
     counts = np.zeros(K, int)
     sweep = iter(())
     order = rng.permutation(K)  # ties in the recommendation (all candidates at the start) broken in a seeded random order
-    pruning = _pruning_order(K, budget, pulls_per_round, prune_fraction, lambda: beta_mean(A, B))
+    pruner = _Pruner(K, pulls_per_round, prune_fraction)
     for t in range(budget):
         if method == "uniform":
             arm = next(sweep, None)
@@ -315,7 +330,7 @@ def allocate(pool, method: str, budget: int, seed: int = 0, kernel=None, prior=(
                 sweep = iter(rng.permutation(K))
                 arm = next(sweep)
         elif method == "pruning":
-            arm = next(pruning)
+            arm = pruner.next_arm(A / (A + B))
         else:
             arm = int(np.argmax(rng.beta(A, B)))
         r = bool(table[arm, counts[arm]])
@@ -329,8 +344,9 @@ def allocate(pool, method: str, budget: int, seed: int = 0, kernel=None, prior=(
             A[arm] += r
             B[arm] += not r
         arms[t], outcomes[t] = arm, r
-        recommended[t] = order[int(np.argmax((A / (A + B))[order]))]
-    return Run(method, arms, outcomes, recommended, counts, a0 + S, b0 + F)
+        score = np.where(pruner.alive, A / (A + B), -np.inf)  # pruning recommends a survivor; the others keep every arm
+        recommended[t] = order[int(np.argmax(score[order]))]
+    return Run(method, arms, outcomes, recommended, counts, a0 + S, b0 + F, pruner.alive.copy())
 
 
 # ----------------------------------------------------------------------------- evaluation
@@ -379,3 +395,47 @@ def compare_methods(pool, budget: int, seeds: int, kernel=None, tolerance: float
             regret[s] = 1.0 - true_p[run.recommended[cp - 1]] / true_p.max()
         out[method] = {"samples": samples, "regret": regret}
     return out
+
+
+def median_interval(samples, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> dict:
+    """Median of per-seed ``samples`` (pulls needed) with a percentile-bootstrap interval over seeds.
+
+    Returns ``{"median", "ci": (low, high)}``. Seeds are the unit: each run is one independent
+    replication (its own pulls and random choices).
+
+    Examples
+    --------
+    >>> median_interval([10, 20, 30, 40, 50])["median"]
+    30.0
+    """
+    x = as_float_array(samples, "samples", allow_empty=False).ravel()
+    resamples = as_count(resamples, "resamples", minimum=1)
+    check_work(resamples * x.size, "resamples * len(samples)")
+    level = as_probability(level, "level")
+    idx = np.random.default_rng(as_count(seed, "seed")).integers(0, x.size, size=(resamples, x.size))
+    boot = np.median(x[idx], axis=1)
+    q = 100 * (1 - level) / 2
+    return {"median": float(np.median(x)), "ci": (float(np.percentile(boot, q)), float(np.percentile(boot, 100 - q)))}
+
+
+def ratio_interval(baseline, new, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> dict:
+    """``median(baseline) / median(new)`` with a paired bootstrap over seeds (the same seeds for both).
+
+    ``baseline`` and ``new`` are per-seed pulls needed by two methods run with the same seeds (the
+    same pulls: :func:`pull_table`), so seed ``s`` is resampled for both at once. A run that never
+    got there counts as ``budget + 1`` (:func:`samples_to_within`): when the baseline fails often the
+    ratio is a lower bound. Returns ``{"ratio", "ci": (low, high)}``.
+    """
+    b = as_float_array(baseline, "baseline", allow_empty=False).ravel()
+    v = as_float_array(new, "new", allow_empty=False).ravel()
+    if b.size != v.size:
+        raise ValueError(f"baseline and new must have one value per seed each, got {b.size} and {v.size}")
+    if np.any(v <= 0) or np.any(b <= 0):
+        raise ValueError("baseline and new must be positive pull counts")
+    resamples = as_count(resamples, "resamples", minimum=1)
+    check_work(resamples * b.size, "resamples * len(baseline)")
+    level = as_probability(level, "level")
+    idx = np.random.default_rng(as_count(seed, "seed")).integers(0, b.size, size=(resamples, b.size))
+    boot = np.median(b[idx], axis=1) / np.median(v[idx], axis=1)
+    q = 100 * (1 - level) / 2
+    return {"ratio": float(np.median(b) / np.median(v)), "ci": (float(np.percentile(boot, q)), float(np.percentile(boot, 100 - q)))}

@@ -110,6 +110,9 @@ def test_pruning_rounds_by_hand():
     assert sorted(run.counts) == [10, 20, 30, 40]
     assert run.counts[0] == 10 and run.counts[2] == 40  # the never-closing grasp goes first, the always-closing one stays
     assert run.recommended[-1] == 2
+    np.testing.assert_array_equal(run.survivors, [False, False, True, False])
+    # the recommendation is always a survivor: after the first pruning (pull 40) never candidate 0
+    assert 0 not in run.recommended[40:]
 
 
 def test_correlated_with_identity_kernel_is_thompson():
@@ -210,3 +213,13 @@ def test_compare_methods_shapes():
         assert res[m]["samples"].shape == (3,) and res[m]["regret"].shape == (3, 3)
         assert np.all((res[m]["regret"] >= 0) & (res[m]["regret"] <= 1))
     np.testing.assert_array_equal(res["thompson"]["samples"], res["correlated"]["samples"])
+
+
+def test_median_and_ratio_intervals():
+    x = np.arange(1, 42, dtype=float)
+    m = bandits.median_interval(x, resamples=500, seed=0)
+    assert m["median"] == 21.0 and m["ci"][0] < 21.0 < m["ci"][1]
+    r = bandits.ratio_interval(2 * x, x, resamples=500, seed=0)
+    assert r["ratio"] == 2.0 and r["ci"] == (2.0, 2.0)  # paired: every resample has ratio 2 exactly
+    with pytest.raises(ValueError, match="one value per seed"):
+        bandits.ratio_interval([1.0, 2.0], [1.0])
