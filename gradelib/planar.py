@@ -36,8 +36,8 @@ from itertools import combinations
 
 import numpy as np
 
-from .closure import grasp_wrench_matrix
-from .validation import as_float_array
+from .closure import _normalised_points, grasp_wrench_matrix
+from .validation import ArgumentTypeError, as_float_array, as_positive, as_vectors
 
 __all__ = [
     "CoRRegions",
@@ -77,6 +77,18 @@ class CoRRegions:
     translations: np.ndarray
     full_rank: bool
 
+    def __post_init__(self):
+        for name in ("plus", "minus", "translations"):
+            value = as_float_array(getattr(self, name), name)
+            if value.size == 0:
+                value = value.reshape(0, 2)
+            if value.ndim != 2 or value.shape[1] != 2:
+                raise ValueError(f"{name} must have shape (k, 2), got {value.shape}")
+            object.__setattr__(self, name, value)
+        if not isinstance(self.full_rank, (bool, np.bool_)):
+            raise ArgumentTypeError(f"full_rank must be True or False, got {type(self.full_rank).__name__}")
+        object.__setattr__(self, "full_rank", bool(self.full_rank))
+
     @property
     def closure(self) -> bool:
         """True when no CoR at all, finite or at infinity, is feasible."""
@@ -88,6 +100,14 @@ def _as_wrenches(wrenches) -> np.ndarray:
     if W.ndim != 2 or W.shape[0] != 3:
         raise ValueError(f"wrenches must have shape (3, j), one planar wrench per column, got {W.shape}")
     return W
+
+
+def _as_sign(sign) -> int:
+    if isinstance(sign, (bool, np.bool_)) or not isinstance(sign, (int, np.integer)):
+        raise ArgumentTypeError(f"sign must be the integer +1 or -1, got {type(sign).__name__} {sign!r:.20}")
+    if sign not in (1, -1):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    return int(sign)
 
 
 def _unique_rows(X: np.ndarray, tol: float) -> np.ndarray:
@@ -107,7 +127,11 @@ def feasible_cor_regions(wrenches, tol: float = 1e-9) -> CoRRegions:
         Contact wrenches ``(fx, fy, tau)``: normals for form closure, cone edges for force
         closure (see :func:`gradelib.closure.grasp_wrench_matrix`).
     tol : float
-        Relative tolerance of the sign test ``w . t >= 0``.
+        Tolerance of the sign test ``w . t >= 0`` on unit wrenches and unit twists, positive.
+        It is relative to the wrenches' own scale: pass wrenches about a point near the contacts,
+        in units of the object's size (as :func:`graphical_form_closure` and
+        :func:`graphical_force_closure` do, centring and scaling the contacts as
+        :mod:`gradelib.closure` does), for verdicts that do not depend on where the object is.
 
     Examples
     --------
@@ -118,6 +142,7 @@ def feasible_cor_regions(wrenches, tol: float = 1e-9) -> CoRRegions:
     (False, False)
     """
     W = _as_wrenches(wrenches)
+    tol = as_positive(tol, "tol")
     norms = np.linalg.norm(W, axis=0, keepdims=True)
     if np.any(norms == 0):
         raise ValueError("wrenches must not contain zero columns")
@@ -154,8 +179,7 @@ def region_polygon(wrenches, sign: int, box) -> np.ndarray:
     misses the box (or is a point or segment, which has no area to draw).
     """
     W = _as_wrenches(wrenches)
-    if sign not in (1, -1):
-        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    sign = _as_sign(sign)
     box = as_float_array(box, "box")
     if box.shape != (4,) or box[0] >= box[1] or box[2] >= box[3]:
         raise ValueError(f"box must be (xmin, xmax, ymin, ymax) with xmin < xmax and ymin < ymax, got {box.tolist()}")
@@ -215,8 +239,7 @@ def region_centroid(wrenches, sign: int, box=None):
     ndarray, shape (2,), or None when the region is empty or has no area (a point, a segment).
     """
     W = _as_wrenches(wrenches)
-    if sign not in (1, -1):
-        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    sign = _as_sign(sign)
     r = feasible_cor_regions(W)
     if not r.full_rank:
         raise ValueError("wrenches must span the planar wrench space (rank 3) for the regions to be polygons")
@@ -259,8 +282,7 @@ def rotation_power(wrenches, centre, sign: int) -> np.ndarray:
     array([1.])
     """
     W = _as_wrenches(wrenches)
-    if sign not in (1, -1):
-        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    sign = _as_sign(sign)
     c = as_float_array(centre, "centre")
     if c.shape != (2,):
         raise ValueError(f"centre must have shape (2,), got {c.shape}")
@@ -302,6 +324,8 @@ def vertex_inward_normals(vertices, k: int) -> np.ndarray:
     orientation = np.sign(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))  # +1 counter-clockwise
     if orientation == 0:
         raise ValueError("vertices must enclose an area")
+    if np.any(np.all(V == np.roll(V, -1, axis=0), axis=1)):
+        raise ValueError("vertices must not repeat a vertex (consecutive vertices coincide)")
     prev, here, nxt = V[k - 1], V[k], V[(k + 1) % len(V)]
     out = []
     for a, b in ((prev, here), (here, nxt)):
@@ -318,9 +342,14 @@ def is_inward_normal_at_vertex(vertices, k: int, direction, tol: float = 1e-12) 
     """
     N = vertex_inward_normals(vertices, k)
     d = as_float_array(direction, "direction")
+    tol = as_positive(tol, "tol")
     if d.shape != (2,) or not np.any(d):
         raise ValueError(f"direction must be a non-zero vector of shape (2,), got {d.tolist()}")
+    d = d / np.max(np.abs(d))
     d = d / np.linalg.norm(d)
+    det = N[0, 0] * N[1, 1] - N[0, 1] * N[1, 0]
+    if abs(det) <= 1e-12:  # a straight angle: the cone is the single normal of both edges
+        return bool(np.all(np.abs(d - N[0]) <= tol))
     coeffs = np.linalg.solve(N.T, d)
     return bool(np.all(coeffs >= -tol))
 
@@ -333,13 +362,16 @@ def graphical_form_closure(normals, points) -> bool:
     normals : array_like, shape (M, 2)
         Inward contact normals.
     points : array_like, shape (M, 2)
+        Contact points (any unit, anywhere: they are centred and scaled to unit RMS radius
+        first, as :mod:`gradelib.closure` does, so the verdict agrees with the LP's for grasps
+        translated by 1e6 or scaled by 1e-6).
 
     Examples
     --------
     >>> graphical_form_closure([[1, 0], [-1, 0], [0, 1], [0, -1]], [[-1, -0.5], [1, 0.5], [-0.5, -1], [0.5, 1]])
     True
     """
-    return feasible_cor_regions(_planar_wrenches(normals, points, 0.0, names=("normals", "points"))).closure
+    return feasible_cor_regions(_planar_wrenches(normals, points, 0.0, names=("normals", "points"), normalise=True)).closure
 
 
 def graphical_force_closure(forces, points, friction_coeffs) -> bool:
@@ -350,6 +382,7 @@ def graphical_force_closure(forces, points, friction_coeffs) -> bool:
     forces : array_like, shape (M, 2)
         Inward contact forces (normals).
     points : array_like, shape (M, 2)
+        Contact points (centred and scaled first, as in :func:`graphical_form_closure`).
     friction_coeffs : float or array_like, shape (M,)
 
     Examples
@@ -357,13 +390,16 @@ def graphical_force_closure(forces, points, friction_coeffs) -> bool:
     >>> graphical_force_closure([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.5)
     True
     """
-    return feasible_cor_regions(_planar_wrenches(forces, points, friction_coeffs)).closure
+    return feasible_cor_regions(_planar_wrenches(forces, points, friction_coeffs, normalise=True)).closure
 
 
-def _planar_wrenches(forces, points, friction_coeffs, names=("forces", "points")) -> np.ndarray:
+def _planar_wrenches(forces, points, friction_coeffs, names=("forces", "points"), normalise=False) -> np.ndarray:
     forces = as_float_array(forces, names[0])
     if forces.ndim != 2 or forces.shape[1] != 2:
         raise ValueError(f"{names[0]} must have shape (M, 2) for the planar method, got {forces.shape}")
+    points = as_vectors(points, names[1], ndim=2)
+    if normalise and points.shape == forces.shape:
+        points = _normalised_points(points)
     return grasp_wrench_matrix(forces, points, friction_coeffs, names=names)
 
 
@@ -385,6 +421,17 @@ def plot_cor_regions(
     W = _planar_wrenches(forces, points, friction_coeffs)
     forces = np.asarray(forces, float)
     points = np.asarray(points, float)
+    arrow = as_positive(arrow, "arrow")
+    if not all(hasattr(ax, attr) for attr in ("fill", "plot", "annotate", "set_xlim")):
+        raise ArgumentTypeError(f"ax must be matplotlib axes, got {type(ax).__name__}")
+    if labels is not None and (isinstance(labels, str) or not hasattr(labels, "__len__")):
+        raise ArgumentTypeError(f"labels must be a sequence with one label per contact, got {type(labels).__name__}")
+    if labels is not None and len(labels) != len(points):
+        raise ValueError(f"labels must name each of the {len(points)} contacts, got {len(labels)}")
+    if outline is not None:
+        outline = as_float_array(outline, "outline")
+        if outline.ndim != 2 or outline.shape[1] != 2:
+            raise ValueError(f"outline must have shape (V, 2), got {outline.shape}")
     regions = feasible_cor_regions(W)
     if box is None:
         lo, hi = points.min(axis=0), points.max(axis=0)

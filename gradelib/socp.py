@@ -32,6 +32,15 @@ Three solvers of the same problem:
   neither rebuild nor re-analyse the problem.
 
 An infeasible grasp raises :class:`InfeasibleGraspError`, which carries the solver status.
+
+Scale: the problem is positively homogeneous in the wrench (the forces for ``a w_ext``, ``a > 0``,
+are ``a`` times those for ``w_ext``) and does not depend on where the object is or on the unit of
+length (moving the contacts and the wrench's reference point together, or measuring lengths in
+millimetres, changes no force). :func:`grasp_optimization` and :func:`grasp_optimization_cvxpy`
+therefore solve the problem with the contacts centred on their centroid and scaled to unit RMS
+radius, and the wrench moved to that centre and divided by its largest component, then scale the
+forces back: the solver's absolute tolerances then mean the same thing for a 1e-8 N load and a
+1e8 N one, 1 mm from the origin or 1 km. :func:`is_admissible` is relative in the same way.
 """
 
 from __future__ import annotations
@@ -42,7 +51,17 @@ import numpy as np
 from scipy import sparse
 
 from .geometry import contact_frame, cross_matrix, wrench
-from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
+from .validation import (
+    ArgumentTypeError,
+    as_bool,
+    as_choice,
+    as_coefficients,
+    as_count,
+    as_float_array,
+    as_positive,
+    as_unit_vectors,
+    as_vectors,
+)
 
 __all__ = [
     "InfeasibleGraspError",
@@ -90,6 +109,36 @@ class SOCPData:
     F: np.ndarray
     g: np.ndarray
 
+    def __post_init__(self):
+        h = as_float_array(self.h, "h")
+        F = as_float_array(self.F, "F")
+        g = as_float_array(self.g, "g")
+        if h.ndim != 1 or h.size == 0:
+            raise ValueError(f"h must be a non-empty vector (the cost of x), got shape {h.shape}")
+        if F.ndim != 2 or F.shape[1] != h.size:
+            raise ValueError(f"F must have shape (p, {h.size}) to match h, got {F.shape}")
+        if g.shape != (F.shape[0],):
+            raise ValueError(f"g must have shape ({F.shape[0]},) to match F, got {g.shape}")
+        lists = {}
+        for name in ("A", "b", "c", "d"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+                raise ArgumentTypeError(f"{name} must be a list with one entry per cone, got {type(value).__name__}")
+            lists[name] = list(value)
+        if len({len(v) for v in lists.values()}) > 1:
+            raise ValueError("A, b, c and d must have one entry per cone each, got lengths "
+                             + ", ".join(f"{k} {len(v)}" for k, v in lists.items()))
+        for i, (Ai, bi, ci, di) in enumerate(zip(lists["A"], lists["b"], lists["c"], lists["d"])):
+            Ai = as_float_array(Ai, f"A[{i}]").reshape(-1, h.size) if np.size(Ai) else np.zeros((0, h.size))
+            if np.shape(as_float_array(ci, f"c[{i}]")) != (h.size,):
+                raise ValueError(f"c[{i}] must have shape ({h.size},), got {np.shape(ci)}")
+            if as_float_array(bi, f"b[{i}]").size != Ai.shape[0]:
+                raise ValueError(f"b[{i}] must have {Ai.shape[0]} entries (the rows of A[{i}]), got {np.size(bi)}")
+            if as_float_array(di, f"d[{i}]").size != 1:
+                raise ValueError(f"d[{i}] must be a number, got shape {np.shape(di)}")
+        for name, value in (("h", h), ("F", F), ("g", g)):
+            object.__setattr__(self, name, value)
+
     @property
     def num_contacts(self) -> int:
         """Number of contacts M (from the variable count ``M d + 1``)."""
@@ -101,11 +150,13 @@ class SOCPData:
         return 2 if self.F.shape[0] == 3 else 3
 
 
-def _grasp_inputs(grasp_normals, points, friction_coeffs=None):
-    normals = as_unit_vectors(grasp_normals, "grasp_normals", ndim=2)
+def _grasp_inputs(grasp_normals, points, friction_coeffs=None, normals_name="grasp_normals"):
+    normals = as_unit_vectors(grasp_normals, normals_name, ndim=2)
     points = as_vectors(points, "points", ndim=2)
+    if normals.shape[0] == 0:
+        raise ValueError(f"{normals_name} must hold at least one contact, got shape {normals.shape}")
     if points.shape != normals.shape:
-        raise ValueError(f"points must have the shape of grasp_normals {normals.shape}, got {points.shape}")
+        raise ValueError(f"points must have the shape of {normals_name} {normals.shape}, got {points.shape}")
     if friction_coeffs is None:
         return normals, points
     mus = as_coefficients(friction_coeffs, "friction_coeffs", (normals.shape[0],))
@@ -118,6 +169,39 @@ def _wrench_input(wrench_ext, dim: int) -> np.ndarray:
     if w.shape != (n,):
         raise ValueError(f"wrench_ext must have shape ({n},) for {'planar' if dim == 2 else 'spatial'} contacts, got {w.shape}")
     return w
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` for vectors of length 2 (the scalar z-component, as a length-1 array) or 3."""
+    if a.shape[-1] == 2:
+        return np.atleast_1d(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
+    return np.cross(a, b)
+
+
+def _normalised_problem(points: np.ndarray, w: np.ndarray):
+    """The grasp in scale-free units: ``(points', w', magnitude)``.
+
+    ``points' = (points - c) / L`` with ``c`` the centroid and ``L`` the RMS radius (1 when all
+    contacts coincide); ``w'`` is ``w_ext`` with its torque taken about ``c`` (``tau - c x f``),
+    divided by ``L``, then the whole wrench divided by ``magnitude``, its largest component (1 for
+    a zero wrench). Forces balancing ``w'`` at ``points'``, times ``magnitude``, balance ``w_ext``
+    at ``points``: ``sum (p_i - c) x f_i / L + (tau - c x f) / L = (sum p_i x f_i + tau) / L``
+    when ``sum f_i = -f``.
+    """
+    d = points.shape[1]
+    centre = points.mean(axis=0)
+    centred = points - centre
+    big = np.abs(centred).max() if centred.size else 0.0
+    length = big * np.sqrt(np.mean(np.sum((centred / big) ** 2, axis=1))) if big > 0 else 1.0
+    f, tau = w[:d], w[d:]
+    moment = _cross(centre / length, f)  # (c x f) / L, without forming c x f when |c| is huge
+    w_c = np.concatenate([f, tau / length - moment])
+    magnitude = float(np.abs(w_c).max())
+    if not np.isfinite(magnitude):
+        raise ValueError("wrench_ext is too large: its torque about the contacts' centroid overflows")
+    if magnitude == 0.0:
+        magnitude = 1.0
+    return centred / length, w_c / magnitude, magnitude
 
 
 def grasp_map(normals, points) -> np.ndarray:
@@ -141,7 +225,7 @@ def grasp_map(normals, points) -> np.ndarray:
            [-0.,  1.],
            [-0.,  1.]])
     """
-    normals, points = _grasp_inputs(normals, points)
+    normals, points = _grasp_inputs(normals, points, normals_name="normals")
     T = contact_frame(normals)  # (M, d, d)
     if normals.shape[1] == 2:
         torque = points[:, 0, None] * T[:, 1, :] - points[:, 1, None] * T[:, 0, :]  # (M, 2): p x (column of T)
@@ -249,9 +333,16 @@ def solve_socp_canonical(data: SOCPData) -> np.ndarray:
     """Solve canonical SOCP data with Clarabel (a new solver each call) and return ``x``.
 
     Raises :class:`InfeasibleGraspError` when the program is infeasible or does not converge.
+
+    Parameters
+    ----------
+    data : SOCPData
+        For example from :func:`socp_canonical_form`.
     """
     import clarabel
 
+    if not isinstance(data, SOCPData):
+        raise ArgumentTypeError(f"data must be an SOCPData (from socp_canonical_form), got {type(data).__name__}")
     A, b, cones = _clarabel_matrices(data)
     n = A.shape[1]
     solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), data.h, sparse.csc_matrix(A), b, cones, _settings())
@@ -316,23 +407,63 @@ def solve_socp(x, As, bs, cs, ds, F, g, h, verbose: bool = False, solver=None) -
     """
     import cvxpy as cp
 
-    h = np.asarray(h, dtype=float).ravel()
-    n = h.size
+    if not isinstance(x, cp.Variable) or x.ndim != 1:
+        raise ArgumentTypeError(f"x must be a one-dimensional cvxpy.Variable, got {type(x).__name__}")
+    n = x.size
+    h = as_float_array(h, "h").ravel()
+    if h.size != n:
+        raise ValueError(f"h must have {n} entries (the size of x), got {h.size}")
+    data = _solve_socp_lists(As, bs, cs, ds, n)
+    F = as_float_array(F, "F")
+    if F.ndim != 2 or F.shape[1] != n:
+        raise ValueError(f"F must have shape (p, {n}) to match x, got {F.shape}")
+    g = as_float_array(g, "g").ravel()
+    if g.size != F.shape[0]:
+        raise ValueError(f"g must have {F.shape[0]} entries (the rows of F), got {g.size}")
+    verbose = as_bool(verbose, "verbose")
+    if solver is not None:
+        solver = as_choice(solver, "solver", cp.installed_solvers())
     constraints = []
-    for A, b, c, d in zip(As, bs, cs, ds):
-        A = np.asarray(A, dtype=float).reshape(-1, n)
-        t = np.asarray(c, dtype=float).ravel() @ x + float(np.asarray(d, dtype=float).item())
+    for A, b, c, d in data:
+        t = c @ x + d
         if A.shape[0] == 0:
             constraints.append(t >= 0)
         else:
-            b = np.broadcast_to(np.asarray(b, dtype=float).ravel(), (A.shape[0],))
             constraints.append(cp.SOC(t, A @ x + b))
-    constraints.append(np.asarray(F, dtype=float) @ x == np.asarray(g, dtype=float).ravel())
+    constraints.append(F @ x == g)
     problem = cp.Problem(cp.Minimize(h @ x), constraints)
     problem.solve(solver=solver, verbose=verbose)
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
         raise InfeasibleGraspError("the SOCP has no solution", problem.status)
     return np.asarray(x.value, dtype=float)
+
+def _solve_socp_lists(As, bs, cs, ds, n: int) -> list:
+    """Validated ``(A_i (n_i, n), b_i (n_i,), c_i (n,), d_i float)`` of :func:`solve_socp`'s lists."""
+    for name, value in (("As", As), ("bs", bs), ("cs", cs), ("ds", ds)):
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+            raise ArgumentTypeError(f"{name} must be a list with one entry per cone, got {type(value).__name__}")
+    if not len(As) == len(bs) == len(cs) == len(ds):
+        raise ValueError(f"As, bs, cs and ds must have one entry per cone each, got lengths {len(As)}, {len(bs)}, {len(cs)}, {len(ds)}")
+    out = []
+    for i, (A, b, c, d) in enumerate(zip(As, bs, cs, ds)):
+        A = as_float_array(A, f"As[{i}]")
+        if A.size % n or (A.ndim == 2 and A.shape[1] != n and A.size):
+            raise ValueError(f"As[{i}] must have shape (n_i, {n}), got {A.shape}")
+        A = A.reshape(-1, n)
+        b = as_float_array(b, f"bs[{i}]").ravel()
+        if b.size == 1:
+            b = np.full(A.shape[0], b[0])
+        if b.size != A.shape[0]:
+            raise ValueError(f"bs[{i}] must be a number or have {A.shape[0]} entries, got {b.size}")
+        c = as_float_array(c, f"cs[{i}]").ravel()
+        if c.size != n:
+            raise ValueError(f"cs[{i}] must have {n} entries, got {c.size}")
+        d = as_float_array(d, f"ds[{i}]")
+        if d.size != 1:
+            raise ValueError(f"ds[{i}] must be a number, got shape {d.shape}")
+        out.append((A, b, c, float(d.ravel()[0])))
+    return out
+
 
 def _fixed_pattern(M: int, d: int):
     """(rows, cols) of every entry the Clarabel matrix of an (M, d) problem may hold.
@@ -450,20 +581,22 @@ def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np
     """
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     w = _wrench_input(wrench_ext, normals.shape[1])
-    return _world_forces(_FAST.solve(normals, points, mus, w), normals)
+    unit_points, unit_w, magnitude = _normalised_problem(points, w)
+    return magnitude * _world_forces(_FAST.solve(normals, unit_points, mus, unit_w), normals)
 
 
 def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext) -> np.ndarray:
     """The same problem written in cvxpy as in the lesson (built per call, Clarabel).
 
     Written independently of :func:`socp_canonical_form` (cvxpy compiles it), so tests compare the
-    two. Includes ``f_n >= 0`` at every contact (needed when ``mu_i = 0``).
+    two. Includes ``f_n >= 0`` at every contact (needed when ``mu_i = 0``). Solved in the
+    scale-free units of :func:`grasp_optimization` (module docstring), forces scaled back.
     """
     import cvxpy as cp
 
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     M, d = normals.shape
-    w = _wrench_input(wrench_ext, d)
+    points, w, magnitude = _normalised_problem(points, _wrench_input(wrench_ext, d))
     Phi = grasp_map(normals, points)
     f = cp.Variable(M * d)
     s = cp.Variable()
@@ -476,34 +609,63 @@ def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext)
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise InfeasibleGraspError("no pushing contact forces in the friction cones balance wrench_ext", problem.status)
     x = np.concatenate([f.value, [s.value]])
-    return _world_forces(x, normals)
+    return magnitude * _world_forces(x, normals)
 
 
 def is_admissible(forces, normals, points, friction_coeffs, wrench_ext, tol: float = 1e-6) -> bool:
     """Do world-frame contact forces balance ``wrench_ext`` inside their friction cones, pushing?
 
-    Checked from first principles (no grasp map): ``|sum_i wrench(f_i, p_i) + w_ext| <= tol``,
-    ``||f_t|| <= mu f_n + tol`` and ``f_n >= -tol`` at every contact, with ``f_n = f . n`` along
-    the inward normal (the last is not implied by the cone when ``mu = 0``: a frictionless
-    contact that pulls is rejected). Used by the lesson-04 cells and the exercise checks.
+    Checked from first principles (no grasp map), **relative** to the problem's force scale
+    ``S = max(max_i |f_i|, max |w'|)``, with ``w'`` the external wrench in the scale-free units
+    of :func:`grasp_optimization` (torque about the contacts' centroid, divided by their RMS
+    radius): ``max |sum_i wrench(f_i, p_i') + w'| <= tol S``, ``||f_t|| <= mu f_n + tol S`` and
+    ``f_n >= -tol S`` at every contact, with ``f_n = f . n`` along the inward normal (the last is
+    not implied by the cone when ``mu = 0``: a frictionless contact that pulls is rejected). So
+    the verdict is the same for a 1e-8 N load and a 1e8 N one, anywhere; zero forces never
+    balance a non-zero wrench. Used by the lesson-04 cells and the exercise checks.
+
+    Parameters
+    ----------
+    forces : array_like, shape (M, d)
+        Contact forces on the object, world frame (N).
+    normals, points : array_like, shape (M, d)
+        Inward normals and contact points (m).
+    friction_coeffs : float or array_like, shape (M,)
+    wrench_ext : array_like, shape (3,) or (6,)
+    tol : float
+        Relative tolerance, positive.
 
     Examples
     --------
     >>> is_admissible([[-1.0, 0.0]], [[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [1.0, 0.0, 0.0])  # a pull
     False
+    >>> is_admissible([[0.0, 0.0]], [[1.0, 0.0]], [[-1.0, 0.0]], 0.0, [-1e-6, 0.0, 0.0])  # no force
+    False
     """
+    n, points, mus = _grasp_inputs(normals, points, friction_coeffs, normals_name="normals")
     f = as_float_array(forces, "forces")
-    n = as_unit_vectors(normals, "normals", ndim=2)
-    points = as_vectors(points, "points", ndim=2)
-    mus = as_coefficients(friction_coeffs, "friction_coeffs", (n.shape[0],))
-    residual = wrench(f, points).sum(axis=0) + as_float_array(wrench_ext, "wrench_ext")
+    if f.shape != n.shape:
+        raise ValueError(f"forces must have the shape of normals {n.shape}, got {f.shape}")
+    tol = as_positive(tol, "tol")
+    w = _wrench_input(wrench_ext, n.shape[1])
+    unit_points, unit_w, magnitude = _normalised_problem(points, w)
+    w_c = unit_w * magnitude
+    scale = max(float(np.abs(f).max()) if f.size else 0.0, float(np.abs(w_c).max()))
+    if scale == 0.0:
+        return True  # no load and no force
+    f = f / scale  # the check in units of S (no overflow for forces near the float range's end)
+    residual = wrench(f, unit_points).sum(axis=0) + w_c / scale
     fn = np.sum(f * n, axis=1)
     ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
     return bool(np.abs(residual).max() <= tol and np.all(ft <= mus * fn + tol) and np.all(fn >= -tol))
 
 
 def unit_wrenches(dim: int) -> np.ndarray:
-    """The signed unit wrenches ``+e_1, -e_1, ..., +e_n, -e_n`` (6 planar, 12 spatial), rows."""
+    """The signed unit wrenches ``+e_1, -e_1, ..., +e_n, -e_n`` (6 planar, 12 spatial), rows.
+
+    ``dim`` is the force dimension, 2 (planar) or 3 (spatial).
+    """
+    dim = as_count(dim, "dim", minimum=2, maximum=3)
     n = 3 if dim == 2 else 6
     return np.repeat(np.eye(n), 2, axis=0) * np.tile([1.0, -1.0], n)[:, None]
 

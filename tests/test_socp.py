@@ -234,7 +234,11 @@ def test_one_frictionless_finger_cannot_pull():
         grasp_optimization(n, p, 0.0, w)
     assert "Infeasible" in err.value.status
     assert not is_admissible([[-1.0, 0.0]], n, p, 0.0, w)  # the pull is rejected...
-    assert is_admissible([[-1e-7, 0.0]], n, p, 0.0, [1e-7, 0.0, 0.0])  # ...but not a pull within tolerance
+    assert not is_admissible([[-1e-7, 0.0]], n, p, 0.0, [1e-7, 0.0, 0.0])  # ...at any scale (the test is relative)...
+    # ...but a squeeze (1 N) beside a frictionless support that pulls by 1e-8 N is within tolerance
+    n3, p3 = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]]), np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
+    assert is_admissible([[1.0, 0.0], [-1.0, 0.0], [0.0, -1e-8]], n3, p3, 0.0, [0.0, 1e-8, 0.0])
+    assert not is_admissible([[1.0, 0.0], [-1.0, 0.0], [0.0, -1e-4]], n3, p3, 0.0, [0.0, 1e-4, 0.0])
     # the opposite push is resisted by pushing with 1 N
     np.testing.assert_allclose(grasp_optimization(n, p, 0.0, -w), [[1.0, 0.0]], atol=1e-7)
     np.testing.assert_allclose(grasp_optimization(n, p, 0.0, -w), grasp_optimization_cvxpy(n, p, 0.0, -w), atol=1e-7)
