@@ -36,7 +36,7 @@ import numpy as np
 from .validation import (as_count, as_float_array, as_positive, as_probability, as_shape, as_unit_vectors,
                          check_same_length)
 
-__all__ = ["Camera", "resting_pose", "render_depth", "grasp_angle", "grasp_crop", "grasp_crops", "object_features",
+__all__ = ["Camera", "resting_pose", "render_depth", "grasp_angle", "grasp_crop", "grasp_crops", "default_camera", "object_features",
            "dataset_features", "ROBUST_THRESHOLD", "LIFT_THRESHOLD", "robust_label", "lift_label",
            "split_by_object", "build_gqcnn", "train_gqcnn", "score_grasps", "accuracy", "heldout_scores",
            "CROP_SIZE", "CROP_SCALE"]
@@ -305,18 +305,24 @@ def grasp_crop(depth, camera: Camera, center, axis, size: int = CROP_SIZE, scale
     return grasp_crops(depth, camera, c, a, size, scale, object_pose)[0][0]
 
 
+def default_camera(mesh, object_pose=None) -> Camera:
+    """:meth:`Camera.overhead` (0.5 m up, 1 mm pixels on the table, 160 x 160) above the centre of the
+    footprint of ``mesh`` at ``object_pose``: the course's objects (up to 12 cm across) fit in its 16 cm view."""
+    X = _pose(object_pose)
+    corners = np.array(np.meshgrid(*np.asarray(mesh.bounds, float).T)).reshape(3, -1).T @ X[:3, :3].T + X[:3, 3]
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    return Camera.overhead(xy=(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])))
+
+
 def object_features(mesh, centers, axes, camera: Camera | None = None, object_pose=None, size: int = CROP_SIZE,
                     scale: float = CROP_SCALE) -> dict:
     """Render ``mesh`` once and crop every grasp: ``{"crop": (K, size, size), "depth": (K,), "image": (H, W)}``.
 
-    ``camera`` defaults to :meth:`Camera.overhead` (0.5 m, 1 mm pixels, 160 x 160) above the centre
-    of the mesh's footprint. Centres and axes in the object frame (metres), as the dataset's
+    ``camera`` defaults to :func:`default_camera`. Centres and axes in the object frame (metres), as the dataset's
     ``center`` and ``axis`` columns.
     """
     X = _pose(object_pose)
-    if camera is None:
-        lo, hi = (mesh.bounds @ X[:3, :3].T + X[:3, 3])[[0, 1]]
-        camera = Camera.overhead(xy=(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])))
+    camera = default_camera(mesh, X) if camera is None else camera
     image = render_depth(mesh, camera, X)
     crops, depths = grasp_crops(image, camera, centers, axes, size, scale, X)
     return {"crop": crops, "depth": depths, "image": image}
@@ -497,7 +503,11 @@ def score_grasps(model, crops, depths) -> np.ndarray:
     x = _inputs(crops, depths)
     if len(x["depth"]) == 0:
         return np.zeros(0)
-    return np.asarray(model.predict(x, batch_size=1024, verbose=0), float).ravel()
+    # the model called directly, in batches: Keras' predict() builds a data pipeline per call (about
+    # 0.1-0.3 s), which would dominate when a planner scores a few dozen candidates
+    out = [np.asarray(model({k: v[i:i + 1024] for k, v in x.items()}, training=False), float).ravel()
+           for i in range(0, len(x["depth"]), 1024)]
+    return np.concatenate(out)
 
 
 # ----------------------------------------------------------------------------- evaluation
