@@ -254,8 +254,8 @@ class ObjectSpec:
     Examples
     --------
     >>> spec = make_objects(1, seed=0)[0]
-    >>> spec.kind, spec.mesh().bounds[0][2] == 0.0
-    ('box', True)
+    >>> spec.kind, sorted(spec.params), float(spec.mesh().bounds[0][2])
+    ('box', ['size_x', 'size_y', 'size_z'], 0.0)
     """
 
     object_id: int
@@ -626,8 +626,11 @@ def _client(scheduler, workers):
     if scheduler is None:
         from dask.distributed import LocalCluster
 
+        # no dashboard; the scheduler's small HTTP server (health, metrics) on a free local port, so a
+        # second cluster on the machine never warns that port 8787 is taken
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.ERROR,
+                               scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
         client = Client(cluster)
         try:
             yield client
@@ -788,11 +791,13 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
 
 
 def _warm():
-    """Import the modules a shard needs (MuJoCo, trimesh, the metrics) in a worker process."""
-    import mujoco  # noqa: F401
-    import trimesh  # noqa: F401
+    """Import and first-call what a shard needs (MuJoCo, trimesh, the metrics) in a worker process,
+    so a build's clock measures the work, not the imports."""
+    from . import metrics, sim
 
-    from . import metrics, planning, sim  # noqa: F401
+    metrics.two_finger_metrics([[0, -0.01, 0.02], [0, 0.01, 0.02]], [[0, -1, 0], [0, 1, 0]], 0.5, 0.001, 0.1,
+                               [0, 0, 0.02], samples=10)
+    sim.run_trial(sim.bar(), sim.approach_frame([0, -0.015, 0], [0, 0.015, 0]))
 
 
 def _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest) -> float:

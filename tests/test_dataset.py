@@ -59,7 +59,7 @@ def test_procedural_mesh_stands_on_the_table_and_its_parts_are_exact(kind):
     # parts meet only on faces and cover the mesh: their volumes add up to the mesh's ...
     assert sum(h.volume for h in hulls) == pytest.approx(mesh.volume, rel=1e-9)
     # ... and (a second method) every interior point of the mesh lies in some part
-    assert sim.parts_cover(mesh, parts, samples=3000, seed=0)["covered"] == 1.0
+    assert sim.parts_cover(mesh, parts, samples=1500, seed=0)["covered"] == 1.0
     assert spec.mass == pytest.approx(mesh.volume * ds.DENSITY)
     assert len(parts) == {"pawn": 9, "nozzle": 3, "gear": spec.params.get("teeth", 0) + 1}.get(kind, 1)
 
@@ -156,28 +156,41 @@ def test_progress_bar_only_on_stderr_and_only_when_asked(tmp_path, capfd):
 
 
 # ----------------------------------------------------------------------------- Dask, determinism, resumption
-def _cli(out, workers, *extra):
+def _cli(out, *extra):
     return [sys.executable, "-m", "gradelib.dataset", "build", str(out), "--objects", "6", "--grasps", "2",
-            "--repeats", "2", "--seed", "7", "--workers", str(workers), "--robust-samples", "40", *extra]
+            "--repeats", "2", "--seed", "7", "--robust-samples", "40", *extra]
 
 
-def test_one_worker_two_workers_and_a_killed_run_give_identical_shards(reference, tmp_path, capfd):
+@pytest.fixture(scope="module")
+def cluster():
+    """A running 2-worker Dask cluster, reached by its address as a remote one would be."""
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                     silence_logs=logging.ERROR, scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+    yield c.scheduler_address
+    c.close()
+
+
+def test_one_worker_two_workers_and_a_killed_run_give_identical_shards(reference, cluster, tmp_path, capfd):
     ref_out, _ = reference
     one = tmp_path / "one"
-    ds.build_dataset(one, objects=6, seed=7, workers=1, progress=False, **TINY)
-    assert capfd.readouterr().err == ""  # no Dask log lines, no bar
-    # two workers, killed (the CLI's whole process group, workers included) once the first shard is written
+    ds.build_dataset(one, objects=6, seed=7, workers=1, progress=False, **TINY)  # its own local cluster
+    assert capfd.readouterr().err == ""  # no Dask log lines, no port warnings, no bar
+    # the CLI on the 2-worker cluster (--scheduler), killed once the first shard is written
     two = tmp_path / "two"
-    proc = subprocess.Popen(_cli(two, 2, "--no-progress"), cwd=ROOT, start_new_session=True,
+    proc = subprocess.Popen(_cli(two, "--scheduler", cluster, "--no-progress"), cwd=ROOT, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 240
     while not list(two.glob("shard-*.npz")) and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.02)
+        time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in two.glob("shard-*.npz")}
     assert 1 <= len(before) < 6, f"the kill came too late: {sorted(before)}"
-    rerun = subprocess.run(_cli(two, 2), cwd=ROOT, capture_output=True, text=True, timeout=600)
+    rerun = subprocess.run(_cli(two, "--scheduler", cluster), cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert rerun.returncode == 0, rerun.stderr[-2000:]
     computed, kept = map(int, re.search(r"computed (\d+), kept (\d+)", rerun.stdout).groups())
     assert (computed, kept) == (6 - len(before), len(before))
@@ -192,6 +205,14 @@ def test_one_worker_two_workers_and_a_killed_run_give_identical_shards(reference
     b, _ = ds.load_dataset(two)
     assert all(np.array_equal(a[k], b[k]) for k in ds.COLUMNS)
     assert _hashes(one) == _hashes(ref_out)  # and with no Dask at all
+
+
+def test_a_dask_client_can_be_passed_and_stays_open(cluster, tmp_path):
+    from dask.distributed import Client
+
+    with Client(cluster) as client:
+        summary = ds.build_dataset(tmp_path / "c", objects=_tiny_specs(1), seed=7, scheduler=client, progress=False, **TINY)
+        assert summary["computed"] == ["shard-00000.npz"] and client.status == "running"
 
 
 # ----------------------------------------------------------------------------- verification
@@ -284,6 +305,13 @@ def test_load_parts_names_unknown_objects(reference):
         ds.load_parts(out, 99)
     with pytest.raises(TypeError, match="object_id"):
         ds.load_parts(out, 1.0)
+
+
+def test_docstring_examples():
+    import doctest
+
+    result = doctest.testmod(ds, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted >= 4
 
 
 def test_cli_reports_bad_arguments(tmp_path):

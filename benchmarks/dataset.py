@@ -1,0 +1,134 @@
+"""Grasp dataset on Dask (gradelib.dataset): throughput with 1 and 2 worker processes, and the cost
+model of a 10,000-object dataset from the measured rates.
+
+Baseline: the same dataset (same objects, seed and parameters) built by a local Dask cluster of ONE
+worker process; the ratio is the two-worker rate over it (goal >= 1.8 on 2 cores). Both builds must
+give byte-identical shards (the same sha256 per shard): the script checks it. Each build's clock
+starts after the cluster is up and its workers have imported the modules (cluster start-up is
+reported separately); throughput = grasps written / that time.
+
+Cost model: every shard records its worker's CPU seconds per phase (candidates, with the object's
+geometry; analytic metrics incl. robust force closure; simulated lifts). From the mean per object
+of each kind and the kind mix of ``make_objects(10000)`` the script writes the core-hours of a
+10,000-object dataset with the same parameters, split by phase, and the wall time on 2 cores and
+on 64 cores at the measured 2-worker efficiency.
+
+    python benchmarks/dataset.py            # full run (a few minutes on 2 cores)
+    python benchmarks/dataset.py --smoke    # seconds
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import write_results  # noqa: E402
+
+from gradelib import dataset as ds  # noqa: E402
+
+BASELINE = "the same dataset built by a local Dask cluster of one worker process (same objects, seed, parameters)"
+TARGET_OBJECTS = 10_000
+PHASES = ("candidates", "metrics", "sims")
+
+
+def _build(out, objects, workers, params):
+    start = time.perf_counter()
+    summary = ds.build_dataset(out, objects=objects, workers=workers, progress=False, **params)
+    total = time.perf_counter() - start
+    manifest = json.loads((Path(out) / "manifest.json").read_text())
+    hashes = {k: v["sha256"] for k, v in manifest["done"].items()}
+    return {"workers": workers, "grasps": summary["rows"], "shards": summary["shards"], "seconds": summary["seconds"],
+            "startup_and_close_seconds": total - summary["seconds"], "grasps_per_s": summary["rows"] / summary["seconds"],
+            "cpu": summary["cpu"]}, hashes
+
+
+def _cost_model(costs, target):
+    """Core-hours for ``target`` objects of make_objects' mix, from the CPU seconds per object of each kind."""
+    mix = {}
+    for spec in ds.make_objects(target):
+        mix[spec.kind] = mix.get(spec.kind, 0) + 1
+    per_kind = {}
+    for kind, n in mix.items():
+        if kind not in costs["cpu"]:
+            raise RuntimeError(f"no measured object of kind {kind}: build more objects")
+        measured = costs["objects"][kind]
+        per_kind[kind] = {ph: costs["cpu"][kind][ph] / measured for ph in PHASES}
+    hours = {ph: sum(mix[k] * per_kind[k][ph] for k in mix) / 3600 for ph in PHASES}
+    grasps = sum(mix[k] * costs["grasps"][k] / costs["objects"][k] for k in mix)
+    return {"objects": target, "mix": mix, "cpu_seconds_per_object": per_kind, "core_hours": hours,
+            "core_hours_total": sum(hours.values()), "grasps_expected": grasps}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="a few seconds: tiny dataset")
+    args = parser.parse_args(argv)
+    if args.smoke:
+        objects, params = 8, dict(grasps_per_object=2, repeats=1, robust_samples=50, seed=0)  # every kind once
+    else:
+        objects, params = 32, dict(grasps_per_object=10, repeats=5, robust_samples=500, seed=0)
+    runs, hashes = [], []
+    with tempfile.TemporaryDirectory(prefix="dataset-bench-") as tmp:
+        for workers in (1, 2):
+            run, h = _build(Path(tmp) / f"w{workers}", objects, workers, params)
+            runs.append(run)
+            hashes.append(h)
+            print(f"{workers} worker(s): {run['grasps']} grasps in {run['seconds']:.1f} s = {run['grasps_per_s']:.2f} grasps/s",
+                  flush=True)
+        costs = ds.dataset_costs(Path(tmp) / "w1")
+    load = os.getloadavg()
+    identical = hashes[0] == hashes[1]
+    if not identical:
+        raise SystemExit("the 1- and 2-worker datasets differ: determinism broken")
+    ratio = runs[1]["grasps_per_s"] / runs[0]["grasps_per_s"]
+    efficiency = ratio / 2
+    model = _cost_model(costs, TARGET_OBJECTS)
+    share = {ph: model["core_hours"][ph] / model["core_hours_total"] for ph in PHASES}
+    loaded = load[0] > 1.5
+    wall_2 = model["core_hours_total"] / (2 * efficiency)
+    wall_64 = model["core_hours_total"] / (64 * efficiency)
+    payload = {"baseline": BASELINE, "smoke": args.smoke, "objects": objects, "parameters": params,
+               "load_average": load, "loaded": loaded, "runs": runs, "speedup_2_over_1": ratio,
+               "goal_speedup": 1.8, "goal_met": ratio >= 1.8, "identical_shards": identical,
+               "measured_costs": costs, "cost_model": model, "phase_share": share,
+               "wall_hours_2_cores": wall_2, "wall_hours_64_cores": wall_64}
+    lines = [
+        "# Grasp dataset on Dask (gradelib.dataset)", "",
+        f"Baseline: {BASELINE}. {objects} objects of `make_objects` (seed {params['seed']}), "
+        f"{params['grasps_per_object']} candidates asked per object, {params['repeats']} simulated lifts per grasp, "
+        f"{params['robust_samples']} robust-force-closure samples; one object per shard.", "",
+        f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end"
+        + (": **timed under load** (other jobs share the cores): the ratio and rates are lower than on an idle machine."
+           if loaded else "."), "",
+        "| workers | grasps | compute s | grasps/s | start-up + close s |", "|---|---|---|---|---|"]
+    for run in runs:
+        lines.append(f"| {run['workers']} | {run['grasps']} | {run['seconds']:.1f} | {run['grasps_per_s']:.2f} | "
+                     f"{run['startup_and_close_seconds']:.1f} |")
+    lines += ["", f"Two workers over one: **{ratio:.2f}x** (goal 1.8x: {'met' if ratio >= 1.8 else 'not met'}). "
+              f"Shards byte-identical across the two builds: {identical}.", "",
+              f"## Cost model: {TARGET_OBJECTS:,} objects", "",
+              f"Kind mix of `make_objects({TARGET_OBJECTS})`: " + ", ".join(f"{k} {n}" for k, n in model["mix"].items())
+              + f"; about {model['grasps_expected']:,.0f} grasps. Worker CPU seconds per object, measured on the "
+              "one-worker build:", "",
+              "| kind | objects measured | candidates s | metrics s | sims s |", "|---|---|---|---|---|"]
+    for kind, per in model["cpu_seconds_per_object"].items():
+        lines.append(f"| {kind} | {costs['objects'][kind]} | " + " | ".join(f"{per[ph]:.2f}" for ph in PHASES) + " |")
+    lines += ["", "| phase | core-hours | share |", "|---|---|---|"]
+    for ph in PHASES:
+        lines.append(f"| {ph} | {model['core_hours'][ph]:.1f} | {100 * share[ph]:.0f}% |")
+    lines += [f"| total | {model['core_hours_total']:.1f} | 100% |", "",
+              f"At the measured two-worker efficiency ({100 * efficiency:.0f}% per core): {wall_2:.1f} h of wall time on "
+              f"2 cores, {wall_64:.2f} h on 64 cores (assuming the same efficiency). Objects measured: "
+              f"{sum(costs['objects'].values())} (few per kind in a smoke run: the model is rough there).", ""]
+    write_results("dataset", payload, args.smoke, "\n".join(lines))
+    print(f"2/1 workers: {ratio:.2f}x; 10,000 objects: {model['core_hours_total']:.1f} core-hours", flush=True)
+
+
+if __name__ == "__main__":
+    main()
