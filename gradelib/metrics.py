@@ -30,23 +30,42 @@ Definitions used here (each is one of several in the literature; the lesson comp
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .closure import is_in_force_closure_batch, two_contact_force_closure
+from .closure import is_in_force_closure, is_in_force_closure_batch, two_contact_force_closure
 from .geometry import contact_frame, cross_matrix, wrench
 from .socp import grasp_map
-from .validation import as_coefficients, as_float_array, as_unit_vectors, as_vectors
+from .validation import (
+    ArgumentTypeError,
+    as_choice,
+    as_coefficients,
+    as_bool,
+    as_count,
+    as_float_array,
+    as_nonnegative,
+    as_positive,
+    as_real_scalar,
+    as_unit_vectors,
+    as_vectors,
+    check_work,
+)
 
 __all__ = [
     "edge_wrenches",
     "ferrari_canny",
+    "MAX_EDGES",
+    "LINF_MAX_NORMALS",
+    "LINF_HULL_MAX_POINTS",
     "grasp_matrix_measures",
     "soft_finger_basis",
     "soft_grasp_map",
     "gravity_resistance",
     "two_contact_soft",
     "robust_force_closure",
+    "ROBUST_MAX_CONTACT_SAMPLES",
     "wilson_interval",
     "two_finger_metrics",
     "roc_auc",
@@ -95,13 +114,11 @@ def pad_gamma(mu: float, radius: float = PAD_PATCH_RADIUS, pressure: str = "unif
     >>> round(pad_gamma(0.5, 0.004, "hertz"), 6)
     0.001178
     """
-    mu = float(as_coefficients(mu, "mu", ()))
-    radius = float(as_coefficients(radius, "radius", ()))
-    if pressure == "uniform":
+    mu = as_nonnegative(mu, "mu")
+    radius = as_nonnegative(radius, "radius")
+    if as_choice(pressure, "pressure", ("uniform", "hertz")) == "uniform":
         return 2.0 / 3.0 * mu * radius
-    if pressure == "hertz":
-        return 3.0 * np.pi / 16.0 * mu * radius
-    raise ValueError(f"pressure must be 'uniform' or 'hertz', got {pressure!r}")
+    return 3.0 * np.pi / 16.0 * mu * radius
 
 
 PAD_GAMMA = pad_gamma(0.5)
@@ -136,19 +153,22 @@ def hertz_contact_radius(force, curvature_radius, youngs_modulus, poisson_ratio:
     for name, v in (("force", F), ("curvature_radius", R), ("youngs_modulus", E)):
         if np.any(v <= 0):
             raise ValueError(f"{name} must be positive, got min {np.min(v):g}")
-    nu = float(as_float_array(poisson_ratio, "poisson_ratio"))
+    nu = as_real_scalar(poisson_ratio, "poisson_ratio")
     if not 0.0 <= nu <= 0.5:
         raise ValueError(f"poisson_ratio must be in [0, 0.5], got {nu:g}")
     e_star = E / (1.0 - nu * nu)
     return np.cbrt(3.0 * F * R / (4.0 * e_star))
 
 
-def _contacts(forces, points, friction_coeffs):
-    normals = as_unit_vectors(forces, "forces", ndim=2)
-    points = as_vectors(points, "points", ndim=2)
+def _contacts(forces, points, friction_coeffs, names=("forces", "points", "friction_coeffs")):
+    """Validated (M, d) unit normals, (M, d) points and (M,) friction; ``names`` are the caller's."""
+    normals = as_unit_vectors(forces, names[0], ndim=2)
+    points = as_vectors(points, names[1], ndim=2)
+    if normals.shape[0] == 0:
+        raise ValueError(f"{names[0]} must hold at least one contact, got shape {normals.shape}")
     if points.shape != normals.shape:
-        raise ValueError(f"points must have the shape of forces {normals.shape}, got {points.shape}")
-    mus = as_coefficients(friction_coeffs, "friction_coeffs", (normals.shape[0],))
+        raise ValueError(f"{names[1]} must have the shape of {names[0]} {normals.shape}, got {points.shape}")
+    mus = as_coefficients(friction_coeffs, names[2], (normals.shape[0],))
     return normals, points, mus
 
 
@@ -160,6 +180,7 @@ def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_sc
     soft-finger set is the product of the friction cone and ``|tau| <= gamma f_z``): k = 2 num_edges.
     """
     normals, points, mus = _contacts(forces, points, friction_coeffs)
+    num_edges = as_count(num_edges, "num_edges", minimum=3, maximum=MAX_EDGES)
     d = normals.shape[1]
     rho = _torque_scale(points, torque_scale)
     T = contact_frame(normals)
@@ -172,7 +193,7 @@ def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_sc
     edges = normals[:, None, :] + mus[:, None, None] * tang
     W = wrench(edges, points[:, None, :])
     if gamma is not None and d == 3:
-        gamma = float(as_coefficients(gamma, "gamma", ()))
+        gamma = as_nonnegative(gamma, "gamma")
         twist = np.concatenate([np.zeros_like(normals), gamma * normals], axis=1)[:, None, :]
         W = np.concatenate([W + twist, W - twist], axis=1)
     W[..., d:] /= rho
@@ -191,10 +212,54 @@ def _epsilon(points: np.ndarray, dim: int) -> float:
     return float(max(0.0, offsets.min()))
 
 
-def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None, gamma=None) -> float:
+def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None, gamma=None,
+                  method: str = "facets") -> float:
     """Ferrari-Canny epsilon in the L1 or L-infinity norm (see the module docstring).
 
-    ``gamma`` switches to soft-finger contacts (3-D), for which two fingers can be force closure.
+    Parameters
+    ----------
+    forces : (M, d) inward contact normals (any positive length), d = 2 or 3.
+    points : (M, d) contact points, object frame, metres.
+    friction_coeffs : float or (M,), non-negative.
+    norm : ``"L1"`` (the hull of the union of the edge wrenches) or ``"Linf"`` (their Minkowski sum).
+    num_edges : int >= 3, edges per friction cone in 3-D (the plane always has 2).
+    torque_scale : positive length (m) dividing the torques; ``None``: the largest contact distance.
+    gamma : non-negative torsional friction length (m) for 3-D soft fingers, or ``None`` (hard).
+    method : ``"facets"`` (default) or ``"hull"`` (the reference: qhull on the whole Minkowski sum).
+        Only ``norm="Linf"`` has two methods; ``"L1"`` always takes the hull of its M k points.
+
+    Returns
+    -------
+    float, dimensionless (newtons per newton of normal force); 0 outside force closure.
+
+    Notes
+    -----
+    **L-infinity by the support function (``method="facets"``), and why it is exact.** The set is
+    ``S = P_1 + ... + P_M`` with ``P_i = conv({0} U edges_i)``, and the support function of a
+    Minkowski sum is the sum of the supports: ``h_S(u) = sum_i max(0, max_j u . w_ij)``.
+
+    1. If the ball of radius ``r`` about 0 lies in ``S``, then ``h_S(u) >= r`` for every unit ``u``;
+       and a full-dimensional ``S`` is the intersection of its facet half-spaces, so epsilon is
+       ``min h_S(u)`` over the unit facet normals. Hence epsilon is ``min h_S(u)`` over ANY finite
+       set of unit vectors that contains the facet normals: extra candidates cannot lower it.
+    2. The face of ``S`` maximising ``u`` is ``F_1 + ... + F_M``, ``F_i`` the face of ``P_i``
+       maximising ``u``. At a facet the spans ``lin(F_i)`` add up to a hyperplane (dimension
+       n - 1). Faces ``G_i`` of ``F_i`` can be chosen with dimensions summing to n - 1 and
+       independent spans (add the contacts one at a time: for a subspace ``A`` and a polytope ``F``
+       some face ``G`` of ``F`` has ``lin G`` meeting ``A`` only in 0 and ``dim G = dim(A + lin F) -
+       dim A``: the face holding a vertex of the fibre of ``F`` over a generic point of its
+       projection along ``A``). The facet normal is then the unit vector orthogonal to all of the
+       ``lin G_i``.
+    3. So the candidates are the two unit normals of every tuple of faces, one face per contact
+       (a vertex contributes nothing), whose dimensions sum to n - 1. Each ``P_i`` is one contact's
+       pyramid (num_edges + 1 points spanning 3 dimensions, 4 with ``gamma``): its faces come from
+       qhull in its own span. Three spatial contacts with 8 edges give about 3,400 tuples, where
+       the Minkowski sum's hull has 690 vertices and about 72,000 simplicial facets.
+
+    The two methods agree to round-off (``tests/test_metrics.py``; ``benchmarks/metrics.py`` on
+    1,000 random grasps). Values below ``1e-12`` times the size of ``S`` are round-off of a zero
+    epsilon (the origin on the boundary) and reported as 0. Size limits, checked before any work:
+    :data:`LINF_MAX_NORMALS` (facets) and :data:`LINF_HULL_MAX_POINTS` (hull). Taught in lesson 06.
 
     Examples
     --------
@@ -202,29 +267,224 @@ def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: 
 
     >>> round(ferrari_canny([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 1.0), 6)
     0.57735
+    >>> round(ferrari_canny([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 1.0, "Linf"), 6)
+    0.816497
     """
+    norm = as_choice(norm, "norm", ("L1", "Linf"))
+    method = as_choice(method, "method", ("facets", "hull"))
     W = edge_wrenches(forces, points, friction_coeffs, num_edges, torque_scale, gamma)
     M, k, n = W.shape
     if norm == "L1":
         return _epsilon(W.reshape(-1, n), n)
-    if norm == "Linf":
-        sets = [np.vstack([np.zeros(n), W[i]]) for i in range(M)]
-        total = sets[0]
-        for s in sets[1:]:
-            total = (total[:, None, :] + s[None, :, :]).reshape(-1, n)
-            if len(total) > 20000:  # keep only the hull's vertices between sums
-                try:
-                    total = total[ConvexHull(total).vertices]
-                except QhullError:
-                    pass
-        return _epsilon(total, n)
-    raise ValueError(f"norm must be 'L1' or 'Linf', got {norm!r}")
+    if method == "facets":
+        return _epsilon_linf_facets(W, pyramid=gamma is None)
+    return _epsilon_linf_hull(W)
+
+
+def _epsilon_linf_hull(W: np.ndarray) -> float:
+    """The reference L-infinity epsilon: qhull on every point of the Minkowski sum."""
+    M, k, n = W.shape
+    if float(k + 1) ** M > LINF_HULL_MAX_POINTS:
+        raise ValueError(f"ferrari_canny(norm='Linf', method='hull') with {M} contacts and {k} edge wrenches each "
+                         f"needs the hull of {(k + 1) ** M} points, more than the limit LINF_HULL_MAX_POINTS = "
+                         f"{LINF_HULL_MAX_POINTS}; use method='facets'")
+    sets = [np.vstack([np.zeros(n), W[i]]) for i in range(M)]
+    total = sets[0]
+    for s in sets[1:]:
+        total = (total[:, None, :] + s[None, :, :]).reshape(-1, n)
+    return _epsilon(total, n)
+
+
+MAX_EDGES = 256
+"""Largest ``num_edges`` per friction cone accepted by :func:`edge_wrenches` and :func:`ferrari_canny`
+(lesson 06 goes up to 64; the L1 hull of 3 contacts with 256 edges is 768 points in 6-D)."""
+
+LINF_MAX_NORMALS = 2_000_000
+"""Size limit of :func:`ferrari_canny` with ``norm="Linf"``: the largest number of candidate facet
+normals (tuples of the contacts' faces) it examines. Three spatial contacts with 8 edges need about
+3,400, five about 6e5 (a second or two); a larger grasp raises ``ValueError`` before any work."""
+
+LINF_HULL_MAX_POINTS = 3000
+"""Size limit of the reference ``ferrari_canny(..., norm="Linf", method="hull")``: the largest
+Minkowski sum, in points ``(k + 1)^M`` (k edge wrenches per contact, M contacts), that it hands to
+qhull (3 spatial contacts with 8 edges: 729 points, about half a second; 4 with 6 edges: 2,401,
+a few seconds; 5 with 8 edges, 59,049 points, ran 88 s before this limit)."""
+
+
+def _unit_rows(X: np.ndarray) -> np.ndarray:
+    return X / np.linalg.norm(X, axis=-1, keepdims=True)
+
+
+def _pyramid_spans(base: np.ndarray, whole: np.ndarray) -> dict:
+    """Face spans of the pyramid ``conv({0} U base)``, ``base`` (k, n) the vertices of a convex
+    polygon in cyclic order (k >= 3) or a segment (k = 2), in a plane that misses the origin.
+
+    Its faces: the apex edges ``[0, w_j]``, the base edges ``[w_j, w_j+1]``, the triangles
+    ``[0, w_j, w_j+1]``, the base, and the pyramid (``whole``: a basis of its span).
+    """
+    k = len(base)
+    lines = _unit_rows(np.vstack([base, np.roll(base, -1, axis=0) - base]))
+    sign = np.where(lines[np.arange(len(lines)), np.argmax(np.abs(lines), axis=1)] < 0, -1.0, 1.0)
+    _, first = np.unique(np.round(sign[:, None] * lines, 12), axis=0, return_index=True)  # parallel edges: one line
+    spans = {1: lines[np.sort(first)][:, None, :], whole.shape[0]: whole[None]}
+    if k >= 3:
+        a = np.vstack([base, base[1:2] - base[:1]])  # triangles (0, w_j, w_j+1) and the base plane
+        b = np.vstack([np.roll(base, -1, axis=0), base[2:3] - base[:1]])
+        q1 = _unit_rows(a)
+        q2 = _unit_rows(b - np.sum(b * q1, axis=1, keepdims=True) * q1)
+        spans[2] = np.stack([q1, q2], axis=1)
+    return spans
+
+
+def _face_spans(V: np.ndarray, pyramid: bool) -> dict:
+    """Linear spans of the faces of one contact's polytope ``conv(V)``, grouped by dimension.
+
+    ``V`` (m, n) holds the origin first, then the contact's edge wrenches (in cyclic order when
+    ``pyramid``: hard contacts with friction). Returns ``{d: (c, d, n)}``: for every dimension
+    ``d >= 1``, orthonormal bases (rows) of the subspaces ``lin(G) = span(G - G)`` of the faces
+    ``G`` of dimension ``d``, the polytope itself included. A pyramid's faces are listed
+    (:func:`_pyramid_spans`); otherwise (soft fingers, or a degenerate cone) they are the
+    intersections of the facets, found by qhull in the polytope's own span (at most 4-D), or,
+    should qhull fail, the spans of all vertex simplices (a superset: harmless, see
+    :func:`ferrari_canny`).
+    """
+    scale = float(np.max(np.linalg.norm(V, axis=1)))
+    _, s, Vt = np.linalg.svd(V)
+    r = int(np.sum(s > 1e-12 * s[0]))
+    basis = Vt[:r]  # (r, n), orthonormal rows: the polytope's span
+    if r == 1:
+        return {1: basis[None]}
+    if pyramid and r == min(3, len(V) - 1):
+        return _pyramid_spans(V[1:], basis)
+    X = V @ basis.T  # (m, r) coordinates in the span
+    tol = 1e-9 * scale
+    try:
+        eq = ConvexHull(X).equations
+        on = np.abs(X @ eq[:, :-1].T + eq[:, -1]) <= tol  # (m, facets): the vertices on each facet plane
+        facets = {frozenset(np.flatnonzero(c).tolist()) for c in on.T}
+        faces, frontier = set(), set(facets)
+        while frontier:  # every face is an intersection of facets
+            faces |= frontier
+            frontier = {a & b for a in frontier for b in facets if len(a & b) >= 2} - faces
+    except QhullError:
+        faces = {frozenset(c) for d in range(1, r) for c in itertools.combinations(range(len(X)), d + 1)}
+    spans = {r: {b"whole": basis}}
+    for G in faces:
+        idx = sorted(G)
+        _, s, Wt = np.linalg.svd(X[idx[1:]] - X[idx[0]])
+        d = int(np.sum(s > tol))
+        if 1 <= d < r:
+            Q = Wt[:d] @ basis  # (d, n), orthonormal rows
+            spans.setdefault(d, {})[np.round(Q.T @ Q, 12).tobytes()] = Q
+    return {d: np.array(list(v.values())) for d, v in spans.items()}
+
+
+def _compositions(total: int, options: list):
+    """Tuples ``(d_1, ..., d_M)`` with ``d_i`` in ``options[i]`` (0 always allowed) summing to ``total``."""
+    if not options:
+        if total == 0:
+            yield ()
+        return
+    for d in sorted({0} | set(options[0])):
+        if d <= total:
+            for rest in _compositions(total - d, options[1:]):
+                yield (d,) + rest
+
+
+def _leaf_normals(C: np.ndarray, leaf: list) -> np.ndarray:
+    """Unit vectors in ``span(C[p])`` (P, r, n) orthogonal to the leaf faces' spans: one face of
+    dimension r - 1 = 1 or 2 (``leaf[0]`` (L, r - 1, n)) or two lines (r = 3, ``leaf`` (La, 1, n) and
+    (Lb, 1, n), every pair): the 2-D perpendicular or the 3-D cross product in the coordinates of
+    ``C``. Returns (P L, n) or (P La Lb, n)."""
+    Y = [np.einsum("prn,lqn->plqr", C, b) for b in leaf]  # (P, L, d, r)
+    if len(leaf) == 2:
+        v = np.cross(Y[0][:, :, None, 0, :], Y[1][:, None, :, 0, :]).reshape(len(C), -1, 3)
+    elif leaf[0].shape[1] == 1:
+        v = np.stack([-Y[0][..., 0, 1], Y[0][..., 0, 0]], axis=-1)
+    else:
+        v = np.cross(Y[0][..., 0, :], Y[0][..., 1, :])
+    u = np.einsum("plr,prn->pln", v, C).reshape(-1, C.shape[-1])
+    length = np.linalg.norm(u, axis=1)
+    keep = length > 1e-14  # dependent spans (a tuple that is no facet's) give no direction
+    return u[keep] / length[keep, None]
+
+
+def _candidate_count(spans: list, n: int) -> int:
+    return sum(int(np.prod([len(spans[i][d]) for i, d in enumerate(c) if d]))
+               for c in _compositions(n - 1, [list(s) for s in spans]))
+
+
+def _candidate_normals(spans: list, n: int, chunk: int = 50_000):
+    """Batches of unit normals orthogonal to the spans of every tuple of faces, one per contact, whose
+    dimensions sum to ``n - 1``. The faces of all but the last one or two contacts fix an orthonormal
+    complement (SVD); the leaf (two lines, or one face of dimension 1 or 2: some part of n - 1 <= 5
+    with parts of at most 4 always is) leaves one direction in it."""
+    for comp in _compositions(n - 1, [list(s) for s in spans]):
+        used = [spans[i][d] for i, d in enumerate(comp) if d]
+        lines = [j for j, b in enumerate(used) if b.shape[1] == 1]
+        if len(lines) >= 2 and n - 1 > 2:
+            leaf = [used[j] for j in lines[-2:]]
+            used = [b for j, b in enumerate(used) if j not in lines[-2:]]
+        else:
+            leaf = [used.pop(max(j for j, b in enumerate(used) if b.shape[1] <= 2))]
+        if not used:
+            yield _leaf_normals(np.eye(n)[None], leaf)
+            continue
+        shape = [len(b) for b in used]
+        total = int(np.prod(shape))
+        step = max(1, chunk // int(np.prod([len(b) for b in leaf])))
+        for start in range(0, total, step):
+            idx = np.unravel_index(np.arange(start, min(total, start + step)), shape)
+            A = np.concatenate([b[j] for b, j in zip(used, idx)], axis=1)  # (P, s, n)
+            C = np.linalg.svd(A, full_matrices=True)[2][:, A.shape[1]:]  # (P, n - s, n): orthogonal to A's rows
+            yield _leaf_normals(C, leaf)
+
+
+def _batched(arrays, rows: int):
+    """Concatenate consecutive arrays of a stream into blocks of at least ``rows`` rows (the last may be smaller)."""
+    pending, size = [], 0
+    for a in arrays:
+        pending.append(a)
+        size += len(a)
+        if size >= rows:
+            yield np.concatenate(pending)
+            pending, size = [], 0
+    if pending:
+        yield np.concatenate(pending)
+
+
+def _epsilon_linf_facets(W: np.ndarray, pyramid: bool) -> float:
+    """L-infinity epsilon from the support function of the Minkowski sum (see :func:`ferrari_canny`)."""
+    M, k, n = W.shape
+    if np.linalg.matrix_rank(W.reshape(-1, n)) < n:
+        return 0.0
+    V = [np.vstack([np.zeros(n), W[i]]) for i in range(M)]  # each contact's polytope: 0, then its edges
+    spans = [_face_spans(v, pyramid) for v in V]
+    count = _candidate_count(spans, n)
+    if count > LINF_MAX_NORMALS:
+        raise ValueError(f"ferrari_canny(norm='Linf') with {M} contacts and {k} edge wrenches each needs {count} "
+                         f"candidate facet normals, more than the limit LINF_MAX_NORMALS = {LINF_MAX_NORMALS}; "
+                         "use fewer contacts or num_edges, or norm='L1'")
+    best = np.inf
+    for U in _batched(_candidate_normals(spans, n), 50_000):
+        up, down = np.zeros(len(U)), np.zeros(len(U))
+        for v in V:  # the support of the sum is the sum of the supports; v holds 0, so each max is >= 0
+            D = np.einsum("kn,mn->km", U, v)  # einsum, not BLAS: threaded BLAS stalls on shared cores
+            up += D.max(axis=1)
+            down -= D.min(axis=1)
+        if len(U):
+            best = min(best, float(up.min()), float(down.min()))
+    size = sum(float(np.max(np.linalg.norm(v, axis=1))) for v in V)  # the radius of a ball holding the sum
+    return 0.0 if best <= 1e-12 * size else best
 
 
 def _torque_scale(points: np.ndarray, torque_scale) -> float:
-    rho = float(np.max(np.linalg.norm(points, axis=1))) if torque_scale is None else float(torque_scale)
+    if torque_scale is not None:
+        return as_positive(torque_scale, "torque_scale")
+    rho = float(np.max(np.linalg.norm(points, axis=1))) if len(points) else 0.0
     if not np.isfinite(rho) or rho <= 0:
-        raise ValueError(f"torque_scale must be a positive length, got {torque_scale!r}")
+        raise ValueError("torque_scale=None uses the largest contact distance from the origin, which is 0 here: "
+                         "pass a positive torque_scale (m)")
     return rho
 
 
@@ -254,10 +514,12 @@ def grasp_matrix_measures(normals, points, torque_scale=None) -> dict:
     """
     normals = as_unit_vectors(normals, "normals", ndim=2)
     points = as_vectors(points, "points", ndim=2)
+    if normals.shape[0] == 0:
+        raise ValueError(f"normals must hold at least one contact, got shape {normals.shape}")
     if points.shape != normals.shape:
         raise ValueError(f"points must have the shape of normals {normals.shape}, got {points.shape}")
     rho = _torque_scale(points, torque_scale)
-    G = grasp_map(normals, points).copy()
+    G = grasp_map(normals, points).copy()  # both already checked: grasp_map's own names never show
     d = points.shape[1]
     G[d:] /= rho
     s = np.linalg.svd(G, compute_uv=False)
@@ -288,6 +550,10 @@ def soft_grasp_map(normals, points) -> np.ndarray:
     """Soft-finger grasp map (6, 4M): the contacts' :func:`soft_finger_basis` side by side."""
     normals = as_unit_vectors(normals, "normals", dims=(3,), ndim=2)
     points = as_vectors(points, "points", dims=(3,), ndim=2)
+    if normals.shape[0] == 0:
+        raise ValueError(f"normals must hold at least one contact, got shape {normals.shape}")
+    if points.shape != normals.shape:
+        raise ValueError(f"points must have the shape of normals {normals.shape}, got {points.shape}")
     return np.hstack([soft_finger_basis(n, p) for n, p in zip(normals, points)])
 
 
@@ -309,16 +575,14 @@ def gravity_resistance(normals, points, friction_coeffs, mass: float, com, gamma
     """
     import cvxpy as cp
 
-    normals, points, mus = _contacts(normals, points, friction_coeffs)
+    normals, points, mus = _contacts(normals, points, friction_coeffs, ("normals", "points", "friction_coeffs"))
     if normals.shape[1] != 3:
         raise ValueError(f"normals must be 3-D for gravity resistance, got shape {normals.shape}")
-    mass = float(mass)
-    if not np.isfinite(mass) or mass <= 0:
-        raise ValueError(f"mass must be positive, got {mass!r}")
+    mass = as_positive(mass, "mass")
     com = as_vectors(com, "com", dims=(3,), ndim=1)
-    gamma = float(as_coefficients(gamma, "gamma", ()))
-    if torsion not in ("decoupled", "elliptic"):
-        raise ValueError(f"torsion must be 'decoupled' or 'elliptic', got {torsion!r}")
+    gamma = as_nonnegative(gamma, "gamma")
+    soft = as_bool(soft, "soft")
+    torsion = as_choice(torsion, "torsion", ("decoupled", "elliptic"))
     weight = np.array([0.0, 0.0, -9.81 * mass])
     w_g = np.concatenate([weight, np.cross(com, weight)])
     M = len(points)
@@ -366,20 +630,17 @@ def soft_hold_force(mass: float, mu: float, gamma: float, offset: float, torsion
     >>> round(soft_hold_force(0.25, 0.5, 0.005, 0.02), 4), round(soft_hold_force(0.25, 0.5, 0.005, 0.02, "elliptic"), 4)
     (4.905, 5.484)
     """
-    mass = float(as_float_array(mass, "mass"))
-    if mass <= 0:
-        raise ValueError(f"mass must be positive, got {mass!r}")
-    mu = float(as_coefficients(mu, "mu", ()))
-    gamma = float(as_coefficients(gamma, "gamma", ()))
-    offset = abs(float(as_float_array(offset, "offset")))
+    mass = as_positive(mass, "mass")
+    mu = as_nonnegative(mu, "mu")
+    gamma = as_nonnegative(gamma, "gamma")
+    offset = abs(as_real_scalar(offset, "offset"))
+    torsion = as_choice(torsion, "torsion", ("decoupled", "elliptic"))
     W = 9.81 * mass
     slip = W / (2 * mu) if mu > 0 else float("inf")
     spin = 0.0 if offset == 0 else (W * offset / (2 * gamma) if gamma > 0 else float("inf"))
     if torsion == "decoupled":
         return float(max(slip, spin))
-    if torsion == "elliptic":
-        return float(np.hypot(slip, spin))
-    raise ValueError(f"torsion must be 'decoupled' or 'elliptic', got {torsion!r}")
+    return float(np.hypot(slip, spin))
 
 
 REPORT_A0 = np.array([
@@ -425,15 +686,16 @@ def lab_report_qp(normals, points, friction_coeffs, mass: float, com, gamma=None
     """
     import cvxpy as cp
 
-    normals, points, mus = _contacts(normals, points, friction_coeffs)
+    normals, points, mus = _contacts(normals, points, friction_coeffs, ("normals", "points", "friction_coeffs"))
     if normals.shape[1] != 3:
         raise ValueError(f"normals must be 3-D for the report's QP, got shape {normals.shape}")
-    mass = float(as_float_array(mass, "mass"))
-    if mass <= 0:
-        raise ValueError(f"mass must be positive, got {mass!r}")
+    mass = as_positive(mass, "mass")
     com = as_vectors(com, "com", dims=(3,), ndim=1)
-    if q_sign not in (-1, 1, -1.0, 1.0):
+    q_sign = as_real_scalar(q_sign, "q_sign")
+    if q_sign not in (-1.0, 1.0):
         raise ValueError(f"q_sign must be -1 (as written) or +1 (corrected), got {q_sign!r}")
+    gamma = None if gamma is None else as_nonnegative(gamma, "gamma")
+    per_contact = as_bool(per_contact, "per_contact")
     weight = np.array([0.0, 0.0, -9.81 * mass])
     w = np.concatenate([weight, np.cross(com, weight)])
     M = len(points)
@@ -446,7 +708,7 @@ def lab_report_qp(normals, points, friction_coeffs, mass: float, com, gamma=None
         xi = x[8 * i : 8 * (i + 1)]
         cons += [A0 @ xi <= 0, xi[7] == 0]
         if gamma is not None:
-            cons += [xi[6] <= float(as_coefficients(gamma, "gamma", ())) * xi[2]]
+            cons += [xi[6] <= gamma * xi[2]]
     forces = [x[8 * i : 8 * i + 4] for i in range(M)]
     # 1/2 f'G'G f + q'f with q = q_sign G'w is 1/2 ||G f + q_sign w||^2 minus a constant
     if per_contact:
@@ -473,41 +735,48 @@ def two_contact_soft(points, normals, friction_coeffs, gamma) -> np.ndarray:
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96):
-    """Wilson score interval of a binomial proportion (default 95%)."""
-    if n <= 0:
-        raise ValueError(f"n must be positive, got {n}")
+    """Wilson score interval of a binomial proportion (default 95%).
+
+    Parameters
+    ----------
+    successes : int, 0 <= successes <= n. n : int >= 1, the trials. z : positive normal quantile.
+
+    Returns ``(low, high)`` within [0, 1]. Taught in lesson 06 (how wide it is at 10 samples).
+
+    Examples
+    --------
+    >>> tuple(round(v, 3) for v in wilson_interval(5, 10))
+    (0.237, 0.763)
+    """
+    n = as_count(n, "n", minimum=1)
+    successes = as_count(successes, "successes")
+    if successes > n:
+        raise ValueError(f"successes must be at most n = {n}, got {successes}")
+    z = as_positive(z, "z")
     p = successes / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     return float(max(0.0, centre - half)), float(min(1.0, centre + half))
 
 
-def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,
-                         samples: int = 1000, gamma=None, mesh=None, seed: int = 0, num_edges: int = 4) -> dict:
-    """Probability of force closure under Gaussian noise, by Monte Carlo with a 95% interval.
+ROBUST_MAX_CONTACT_SAMPLES = 10_000_000
+"""Size limit of :func:`robust_force_closure`: ``samples`` times the number of contacts (the noisy
+contacts drawn and held in memory at once; 10 million is about a gigabyte of arrays)."""
 
-    Each sample perturbs every contact position by N(0, sigma_position^2 I) (metres); with a
-    ``mesh`` (trimesh) the perturbed point is projected back to the surface and takes that point's
-    (flipped, inward) face normal, or the contact's own normal on a zero-area face. The face normals
-    are taken as the mesh gives them: a scan wound inside out (the lab's pawn) gives outward normals,
-    which the two-finger tests accept (they are symmetric under flipping both), but three or more
-    hard contacts need a consistently oriented mesh (``trimesh.repair.fix_normals``); without one, each normal is tilted by N(0, sigma_normal^2)
-    radians about a random tangent axis. Friction is multiplied by ``exp(N(0, sigma_mu^2))``, so
-    it never turns negative. Two contacts with ``gamma`` use the soft-finger test; otherwise
-    hard contacts and the batch LP. All samples are decided at once (vectorised).
 
-    Returns ``{"p": estimate, "ci": (low, high), "samples": n}``.
-    """
-    points = as_vectors(points, "points", ndim=2)
-    normals = as_unit_vectors(normals, "normals", ndim=2)
+def _check_mesh(mesh, d: int):
+    if mesh is None:
+        return None
+    if not (hasattr(mesh, "nearest") and hasattr(mesh, "face_normals")):
+        raise ArgumentTypeError(f"mesh must be a trimesh.Trimesh or None, got {type(mesh).__name__}")
+    if d != 3:
+        raise ValueError(f"mesh needs 3-D contacts, got points of dimension {d}")
+    return mesh
+
+
+def _noisy_contacts(points, normals, mus, sigma_position, sigma_normal, sigma_mu, samples, mesh, rng):
+    """The Monte Carlo draws of :func:`robust_force_closure`: points (S, M, d), inward normals, friction (S, M)."""
     M, d = points.shape
-    mus = as_coefficients(friction_coeffs, "friction_coeffs", (M,))
-    if int(samples) != samples or samples < 1:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    for name, value in (("sigma_position", sigma_position), ("sigma_normal", sigma_normal), ("sigma_mu", sigma_mu)):
-        if not np.isfinite(value) or value < 0:
-            raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
-    rng = np.random.default_rng(seed)
     P = points[None] + sigma_position * rng.normal(size=(samples, M, d))
     if mesh is not None:
         closest, _, faces = mesh.nearest.on_surface(P.reshape(-1, 3))
@@ -529,14 +798,77 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
                 axis = np.cos(phi)[..., None] * T[..., :, 0] + np.sin(phi)[..., None] * T[..., :, 1]
                 Nn = np.cos(angle)[..., None] * Nn + np.sin(angle)[..., None] * np.cross(axis, Nn)
     MU = mus[None] * np.exp(sigma_mu * rng.normal(size=(samples, M)))
-    if M == 2 and gamma is not None and d == 3:
-        ok = two_contact_soft(P, Nn, MU, np.full(samples, float(gamma)))
-    elif M == 2 and d == 2:
+    return P, Nn, MU
+
+
+def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,
+                         samples: int = 1000, gamma=None, mesh=None, seed: int = 0, num_edges: int = 4,
+                         method: str = "batch") -> dict:
+    """Probability of force closure under Gaussian noise, by Monte Carlo with a 95% interval.
+
+    Each sample perturbs every contact position by N(0, sigma_position^2 I) (metres); with a
+    ``mesh`` (trimesh) the perturbed point is projected back to the surface and takes that point's
+    (flipped, inward) face normal, or the contact's own normal on a zero-area face. The face normals
+    are taken as the mesh gives them: a scan wound inside out (the lab's pawn) gives outward normals,
+    which the two-finger tests accept (they are symmetric under flipping both), but three or more
+    hard contacts need a consistently oriented mesh (``trimesh.repair.fix_normals``); without one, each normal is tilted by N(0, sigma_normal^2)
+    radians about a random tangent axis. Friction is multiplied by ``exp(N(0, sigma_mu^2))``, so
+    it never turns negative. Two 3-D contacts with ``gamma`` use the soft-finger closed form
+    (:func:`two_contact_soft`), two planar contacts the planar closed form
+    (:func:`gradelib.closure.two_contact_force_closure`); otherwise (``gamma`` is then ignored)
+    hard contacts and the homework's LP with ``num_edges``-sided pyramids.
+
+    Parameters
+    ----------
+    points, normals : (M, d) contacts and inward normals, object frame, metres, d = 2 or 3.
+    friction_coeffs : float or (M,), non-negative.
+    sigma_position (m), sigma_normal (rad), sigma_mu : non-negative noise levels.
+    samples : int >= 1; ``samples * M`` at most :data:`ROBUST_MAX_CONTACT_SAMPLES`.
+    gamma : non-negative torsional length (m) of soft fingers, or ``None``.
+    mesh : ``trimesh.Trimesh`` or ``None``. seed : int >= 0. num_edges : int >= 3.
+    method : ``"batch"`` (default: every sample decided at once, by
+        :func:`gradelib.closure.is_in_force_closure_batch` or the closed forms vectorised over the
+        samples) or ``"loop"`` (the reference: one test per sample, :func:`gradelib.closure.is_in_force_closure`
+        or the closed form on that sample). Both decide the same draws, so their counts are equal
+        (``tests/test_metrics.py``; ``benchmarks/metrics.py`` times them).
+
+    Returns ``{"p": estimate, "ci": (low, high), "samples": n}``. Taught in lessons 06 and 07.
+    """
+    points = as_vectors(points, "points", ndim=2)
+    normals = as_unit_vectors(normals, "normals", ndim=2)
+    M, d = points.shape
+    if M == 0:
+        raise ValueError(f"points must hold at least one contact, got shape {points.shape}")
+    if normals.shape != points.shape:
+        raise ValueError(f"normals must have the shape of points {points.shape}, got {normals.shape}")
+    mus = as_coefficients(friction_coeffs, "friction_coeffs", (M,))
+    sigma_position = as_nonnegative(sigma_position, "sigma_position")
+    sigma_normal = as_nonnegative(sigma_normal, "sigma_normal")
+    sigma_mu = as_nonnegative(sigma_mu, "sigma_mu")
+    samples = as_count(samples, "samples", minimum=1)
+    check_work(samples * M, "samples * len(points)", limit=ROBUST_MAX_CONTACT_SAMPLES)
+    gamma = None if gamma is None else as_nonnegative(gamma, "gamma")
+    mesh = _check_mesh(mesh, d)
+    rng = np.random.default_rng(as_count(seed, "seed"))
+    num_edges = as_count(num_edges, "num_edges", minimum=3, maximum=MAX_EDGES)
+    method = as_choice(method, "method", ("batch", "loop"))
+    P, Nn, MU = _noisy_contacts(points, normals, mus, sigma_position, sigma_normal, sigma_mu, samples, mesh, rng)
+    soft, planar_pair = M == 2 and gamma is not None and d == 3, M == 2 and d == 2
+    if method == "loop":
+        if soft:
+            ok = [bool(two_contact_soft(P[s], Nn[s], MU[s], gamma)) for s in range(samples)]
+        elif planar_pair:
+            ok = [bool(two_contact_force_closure(P[s], Nn[s], MU[s])) for s in range(samples)]
+        else:
+            ok = [is_in_force_closure(Nn[s], P[s], MU[s], num_edges=num_edges) for s in range(samples)]
+    elif soft:  # the closed form on all samples at once: two_contact_soft without re-checking its arrays
+        ok = two_contact_force_closure(P, Nn, MU) & (gamma > 0)
+    elif planar_pair:
         ok = two_contact_force_closure(P, Nn, MU)
     else:
         ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges)
     k = int(np.sum(ok))
-    return {"p": k / samples, "ci": wilson_interval(k, samples), "samples": int(samples)}
+    return {"p": k / samples, "ci": wilson_interval(k, samples), "samples": samples}
 
 
 def _pair_frame(contacts, outward, com, mesh):
@@ -573,9 +905,14 @@ def two_finger_metrics(contacts, outward_normals, mu: float, gamma: float, mass:
     outward = as_unit_vectors(outward_normals, "outward_normals", dims=(3,), ndim=2)
     if contacts.shape != (2, 3) or outward.shape != (2, 3):
         raise ValueError(f"contacts and outward_normals must have shape (2, 3), got {contacts.shape} and {outward.shape}")
+    width = float(np.linalg.norm(contacts[1] - contacts[0]))
+    if not width > 1e-12 * max(1.0, float(np.max(np.abs(contacts)))):
+        raise ValueError(f"contacts must be two distinct points (the jaws' contacts), got {contacts.tolist()}")
     com = as_vectors(com, "com", dims=(3,), ndim=1)
+    mu, gamma, mass = as_nonnegative(mu, "mu"), as_nonnegative(gamma, "gamma"), as_positive(mass, "mass")
+    mesh = _check_mesh(mesh, 3)
     inward, rel, radius = _pair_frame(contacts, outward, com, mesh)
-    axis = (contacts[1] - contacts[0]) / np.linalg.norm(contacts[1] - contacts[0])
+    axis = (contacts[1] - contacts[0]) / width
     rfc = robust_force_closure(contacts, inward, mu, sigma_position=sigma_position, sigma_mu=sigma_mu, samples=samples,
                                gamma=gamma, mesh=mesh, seed=seed)
     G = soft_grasp_map(inward, rel)
@@ -622,10 +959,9 @@ def lab_trial_rows(grasps: dict, meshes: dict, mu: float = 0.5, gamma: float = P
     list of dict, one per grasp: the metrics, ``object``, ``grasp``, ``trials`` (R,) int and
     ``successes``. Taught in lesson 06; ``benchmarks/real_trials.py`` writes the same table.
     """
+    _check_lab_grasps(grasps, meshes)
     rows = []
     for name, z in grasps.items():
-        if name not in meshes:
-            raise ValueError(f"meshes has no mesh for object {name!r}")
         mesh = meshes[name]
         com = _object_com(mesh)
         results = np.asarray(z["results"]).astype(int)
@@ -635,6 +971,18 @@ def lab_trial_rows(grasps: dict, meshes: dict, mu: float = 0.5, gamma: float = P
             m.update(object=name, grasp=g, trials=results[g].tolist(), successes=int(results[g].sum()))
             rows.append(m)
     return rows
+
+
+def _check_lab_grasps(grasps, meshes) -> None:
+    for arg, value in (("grasps", grasps), ("meshes", meshes)):
+        if not isinstance(value, dict):
+            raise ArgumentTypeError(f"{arg} must be a dict keyed by object name, got {type(value).__name__}")
+    for name, z in grasps.items():
+        if name not in meshes:
+            raise ValueError(f"meshes has no mesh for object {name!r}")
+        missing = [k for k in ("grasp_vertices", "normals", "results") if k not in z]
+        if missing:
+            raise ValueError(f"grasps[{name!r}] has no {', '.join(missing)} (expected the dict of datasets.lab_grasps)")
 
 
 def _ranking_score(values, name: str) -> np.ndarray:
@@ -685,14 +1033,15 @@ def grasp_separation(scores, outcomes, resamples: int = 2000, permutations: int 
     (both intervals exclude chance and both p-values are below 0.05). A constant score gives AUC
     1/2, nan correlations and p = 1. Taught in lesson 06.
     """
-    s = as_float_array(scores, "scores").ravel()
-    y = np.asarray(outcomes)
-    if y.ndim != 2 or y.shape[0] != s.shape[0]:
-        raise ValueError(f"outcomes must have shape (K, R) with K = {s.shape[0]} grasps, got {y.shape}")
-    y = _labels(y, y.shape)
-    for name, value in (("resamples", resamples), ("permutations", permutations)):
-        if int(value) != value or value < 1:
-            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    s = _scores(scores)
+    y = as_float_array(outcomes, "outcomes")
+    if y.ndim != 2 or y.shape[0] != s.shape[0] or y.shape[1] == 0:
+        raise ValueError(f"outcomes must have shape (K, R) with K = {s.shape[0]} grasps and R >= 1 lifts, got {y.shape}")
+    y = _labels(y, y.shape, "outcomes")
+    resamples = as_count(resamples, "resamples", minimum=1)
+    permutations = as_count(permutations, "permutations", minimum=1)
+    check_work((resamples + permutations) * s.size ** 2, "(resamples + permutations) * len(scores)^2")
+    seed = as_count(seed, "seed")
     K, R = y.shape
     counts = y.sum(axis=1).astype(float)
     rng = np.random.default_rng(seed)
@@ -728,6 +1077,10 @@ def separation_table(rows, names=LAB_METRICS, resamples: int = 2000, permutation
     Metrics in :data:`LOWER_IS_BETTER` are negated (``inf``, an impossible hold, ranks last).
     Returns ``{name: grasp_separation(...)}``. Taught in lesson 06.
     """
+    if isinstance(names, str):
+        names = (names,)
+    if not rows or any(not isinstance(r, dict) or "trials" not in r or any(n not in r for n in names) for r in rows):
+        raise ValueError(f"rows must be the non-empty list of lab_trial_rows, each with 'trials' and {list(names)}")
     outcomes = np.array([r["trials"] for r in rows], int)
     return {n: grasp_separation(_ranking_score([r[n] for r in rows], n), outcomes, resamples, permutations, seed)
             for n in names}
@@ -743,9 +1096,11 @@ def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass:
     do not depend on ``gamma``. Returns ``{gamma: {"ferrari_canny_L1": {..., "values"}, "gravity_resistance_N": ...}}``.
     Taught in lesson 06.
     """
-    gammas = [float(g) for g in np.atleast_1d(as_float_array(gammas, "gammas"))]
+    gammas = [float(g) for g in np.atleast_1d(as_float_array(gammas, "gammas", allow_empty=False))]
     if any(g <= 0 for g in gammas):
         raise ValueError(f"gammas must be positive lengths (m), got {gammas}")
+    _check_lab_grasps(grasps, meshes)
+    mu, mass = as_nonnegative(mu, "mu"), as_positive(mass, "mass")
     pairs, outcomes = [], []
     for name, z in grasps.items():
         mesh = meshes[name]
@@ -763,13 +1118,65 @@ def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass:
     return out
 
 
-def _labels(labels, shape) -> np.ndarray:
-    y = np.asarray(labels)
+def _scores(scores) -> np.ndarray:
+    s = as_float_array(scores, "scores").ravel()
+    if s.size == 0:
+        raise ValueError("scores must hold at least one value, got an empty array")
+    return s
+
+
+def _labels(labels, shape, name: str = "labels", ravel: bool = False) -> np.ndarray:
+    """Outcomes as bools: bools or the numbers 0 and 1 (NaN, strings, 0.5 refused)."""
+    if labels is None or isinstance(labels, (str, bytes)):
+        raise ArgumentTypeError(f"{name} must be booleans or 0/1, got {type(labels).__name__}")
+    try:
+        y = np.asarray(labels)
+    except ValueError as exc:
+        raise ValueError(f"{name} must be a rectangular array of booleans or 0/1 (got a ragged sequence)") from exc
+    y = y.ravel() if ravel else y
+    if y.dtype.kind not in "biuf":
+        raise ArgumentTypeError(f"{name} must be booleans or 0/1 (1 = success), got an array of dtype {y.dtype}")
     if y.shape != shape:
-        raise ValueError(f"labels must have the shape of scores {shape}, got {y.shape}")
+        raise ValueError(f"{name} must have the shape of scores {shape}, got {y.shape}")
     if y.dtype != bool and not np.isin(y, (0, 1)).all():
-        raise ValueError("labels must be booleans or 0/1 (1 = success)")
+        raise ValueError(f"{name} must be booleans or 0/1 (1 = success)")
     return y.astype(bool)
+
+
+def _ids(ids, name: str, shape) -> np.ndarray:
+    """One id (number or string) per sample, for groups and strata."""
+    if ids is None or isinstance(ids, (str, bytes)):
+        raise ArgumentTypeError(f"{name} must be an array of ids, one per score, got {type(ids).__name__}")
+    g = np.asarray(ids)
+    if g.dtype == object or g.dtype.kind == "c":
+        raise ArgumentTypeError(f"{name} must be numbers or strings (one id per score), got dtype {g.dtype}")
+    g = g.ravel()
+    if g.shape != shape:
+        raise ValueError(f"{name} must have the shape of scores {shape}, got {np.asarray(ids).shape}")
+    if g.dtype.kind == "f" and not np.all(np.isfinite(g)):
+        raise ValueError(f"{name} must be finite ids (no NaN)")
+    return g
+
+
+def _auc(s: np.ndarray, y: np.ndarray, strata) -> float:
+    """:func:`roc_auc` on checked arrays (no validation: the bootstrap calls it thousands of times)."""
+    from scipy.stats import rankdata
+
+    if strata is None:
+        npos = int(y.sum())
+        nneg = len(y) - npos
+        if npos == 0 or nneg == 0:
+            return float("nan")
+        r = rankdata(s)
+        return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
+    wins = pairs = 0.0
+    for k in np.unique(strata):
+        m = strata == k
+        n = float(y[m].sum() * (~y[m]).sum())
+        if n:
+            wins += _auc(s[m], y[m], None) * n
+            pairs += n
+    return float(wins / pairs) if pairs else float("nan")
 
 
 def roc_auc(scores, labels, strata=None) -> float:
@@ -781,32 +1188,21 @@ def roc_auc(scores, labels, strata=None) -> float:
     credit for ranking whole objects (easy ones above hard ones), only for ranking grasps on the
     same object.
 
+    Parameters
+    ----------
+    scores : (N,) finite numbers, N >= 1. labels : (N,) bools or 0/1 (1 = success).
+    strata : optional (N,) ids (numbers or strings).
+
+    Taught in lessons 06 and 11.
+
     Examples
     --------
     >>> roc_auc([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1])
     0.75
     """
-    from scipy.stats import rankdata
-
-    s = as_float_array(scores, "scores").ravel()
-    y = _labels(np.ravel(labels), s.shape)
-    if strata is None:
-        npos, nneg = int(y.sum()), int((~y).sum())
-        if npos == 0 or nneg == 0:
-            return float("nan")
-        r = rankdata(s)
-        return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
-    g = np.asarray(strata).ravel()
-    if g.shape != s.shape:
-        raise ValueError(f"strata must have the shape of scores {s.shape}, got {g.shape}")
-    wins = pairs = 0.0
-    for k in np.unique(g):
-        m = g == k
-        n = float(y[m].sum() * (~y[m]).sum())
-        if n:
-            wins += roc_auc(s[m], y[m]) * n
-            pairs += n
-    return float(wins / pairs) if pairs else float("nan")
+    s = _scores(scores)
+    y = _labels(labels, s.shape, ravel=True)
+    return _auc(s, y, None if strata is None else _ids(strata, "strata", s.shape))
 
 
 def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0, strata=None) -> dict:
@@ -814,26 +1210,28 @@ def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int 
 
     Repeats of one grasp share its metric value and are not independent; resampling grasps
     (``groups``: one id per trial) rather than trials keeps the interval honest. ``strata`` as in
-    :func:`roc_auc`. Returns ``{"auc", "ci": (low, high), "se"}``.
+    :func:`roc_auc`. ``resamples`` (int >= 1, times the number of scores at most
+    :data:`gradelib.validation.MAX_STEPS`) and ``seed`` (int >= 0) fix the bootstrap.
+    Returns ``{"auc", "ci": (low, high), "se"}`` (nan interval when no resample has both classes).
+    Taught in lessons 06 and 11.
     """
-    s = as_float_array(scores, "scores").ravel()
-    y = _labels(np.ravel(labels), s.shape)
-    g = np.arange(len(s)) if groups is None else np.asarray(groups).ravel()
-    if g.shape != s.shape:
-        raise ValueError(f"groups must have the shape of scores {s.shape}, got {g.shape}")
-    st = None if strata is None else np.asarray(strata).ravel()
-    if int(resamples) != resamples or resamples < 1:
-        raise ValueError(f"resamples must be a positive integer, got {resamples!r}")
+    s = _scores(scores)
+    y = _labels(labels, s.shape, ravel=True)
+    g = np.arange(len(s)) if groups is None else _ids(groups, "groups", s.shape)
+    st = None if strata is None else _ids(strata, "strata", s.shape)
+    resamples = as_count(resamples, "resamples", minimum=1)
+    check_work(resamples * s.size, "resamples * len(scores)")
+    seed = as_count(seed, "seed")
     ids, inv = np.unique(g, return_inverse=True)
     members = [np.flatnonzero(inv == i) for i in range(len(ids))]
     rng = np.random.default_rng(seed)
     values = []
-    for _ in range(int(resamples)):
+    for _ in range(resamples):
         pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
-        a = roc_auc(s[pick], y[pick], None if st is None else st[pick])
+        a = _auc(s[pick], y[pick], None if st is None else st[pick])
         if np.isfinite(a):
             values.append(a)
-    auc = roc_auc(s, y, st)
+    auc = _auc(s, y, st)
     if not values:
         return {"auc": auc, "ci": (float("nan"), float("nan")), "se": float("nan")}
     return {"auc": auc, "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),

@@ -132,7 +132,7 @@ def test_wilson_interval():
 def test_edge_wrench_scaling_and_bad_input():
     W = edge_wrenches([[1, 0]], [[0, 2]], 0.5, torque_scale=4.0)
     np.testing.assert_allclose(W[0], [[1, -0.5, -0.5], [1, 0.5, -0.5]])  # p x e = -2 for both edges, over 4
-    with pytest.raises(ValueError, match="torque_scale must be a positive"):
+    with pytest.raises(ValueError, match="torque_scale must be positive"):
         edge_wrenches([[1, 0]], [[0, 2]], 0.5, torque_scale=0.0)
     with pytest.raises(ValueError, match="norm must be"):
         ferrari_canny([[1, 0]], [[0, 1]], 0.5, norm="L2")
@@ -224,7 +224,7 @@ def test_roc_auc_rejects_labels_that_are_not_outcomes():
 
     with pytest.raises(ValueError, match="labels must be booleans or 0/1"):
         roc_auc([0.1, 0.2], [0.3, 0.9])
-    with pytest.raises(ValueError, match="resamples must be a positive integer"):
+    with pytest.raises(ValueError, match="resamples must be at least 1"):
         bootstrap_auc([0.1, 0.2], [0, 1], resamples=0)
     with pytest.raises(ValueError, match="strata must have the shape"):
         roc_auc([0.1, 0.2], [0, 1], strata=[0])
@@ -316,7 +316,7 @@ def test_grasp_matrix_measures_use_the_torque_scale_and_are_unit_invariant():
     np.testing.assert_allclose(metres["singular_values"], np.linalg.svd(S @ G, compute_uv=False), rtol=1e-12)
     np.testing.assert_allclose(grasp_matrix_measures(N, P, 0.02)["singular_values"],
                                np.linalg.svd(np.diag([1, 1, 1, 50, 50, 50.0]) @ G, compute_uv=False), rtol=1e-12)
-    with pytest.raises(ValueError, match="torque_scale must be a positive"):
+    with pytest.raises(ValueError, match="torque_scale must be positive"):
         grasp_matrix_measures(N, P, -1.0)
 
 
