@@ -77,6 +77,13 @@ def _step(dt, name="dt") -> float:
     return as_positive(dt, name)
 
 
+def _real(x, name) -> float:
+    """A finite real reading (fast path for Python floats: controllers run once per step)."""
+    if type(x) is float and -np.inf < x < np.inf:
+        return x
+    return as_real_scalar(x, name)
+
+
 def _positive_or_inf(value, name) -> float:
     """A saturation limit: positive, ``np.inf`` meaning none."""
     if isinstance(value, (float, np.floating)) and not isinstance(value, bool) and value == np.inf:
@@ -136,6 +143,7 @@ class ImpedanceController:
         self._forces = []
 
     def __call__(self, t, x, v, f_meas, x_d, dt):
+        x, v, f_meas, x_d = _real(x, "x"), _real(v, "v"), _real(f_meas, "f_meas"), _real(x_d, "x_d")
         if self.force_window > 1:
             self._forces = (self._forces + [float(f_meas)])[-self.force_window:]
             f_meas = float(np.mean(self._forces))
@@ -160,6 +168,7 @@ class AdmittanceController:
 
     def __call__(self, t, x, v, f_meas, x_d, dt):
         dt = _step(dt)
+        x, v, f_meas, x_d = _real(x, "x"), _real(v, "v"), _real(f_meas, "f_meas"), _real(x_d, "x_d")
         if self.xr is None:
             self.xr = x
         F_ext = -f_meas
@@ -195,6 +204,7 @@ class PIDForceController:
 
     def __call__(self, t, x, v, f_meas, f_d, dt):
         dt = _step(dt)
+        t, f_meas, f_d = _real(t, "t"), _real(f_meas, "f_meas"), _real(f_d, "f_d")
         e = f_d - f_meas
         if self.prev_f is None:
             self.prev_f = f_meas
@@ -561,8 +571,8 @@ def _first_alarm_time(t, alarms):
     return _first_alarm(t, alarms)
 
 
-def _ema_coefficient(tau, dt):
-    return dt / (_positive(tau, "tau") + dt)
+def _ema_coefficient(tau, dt, name="tau"):
+    return dt / (_positive(tau, name) + dt)
 
 
 class RimSlipDetector:
@@ -592,7 +602,7 @@ class RimSlipDetector:
                  threshold: float = 0.95, slow_threshold: float = 0.7, rim_fraction: float = 0.6,
                  z: float = 10.0, hold: int = 5):
         self.sigma, self.dt = _positive(sigma, "sigma"), _positive(dt, "dt")
-        self.a_fast, self.a_slow = _ema_coefficient(tau_fast, dt), _ema_coefficient(tau_slow, dt)
+        self.a_fast, self.a_slow = _ema_coefficient(tau_fast, dt, "tau_fast"), _ema_coefficient(tau_slow, dt, "tau_slow")
         self.threshold, self.slow_threshold = _positive(threshold, "threshold"), _non_negative(slow_threshold, "slow_threshold")
         self.rim_fraction, self.z = _positive(rim_fraction, "rim_fraction"), _non_negative(z, "z")
         self.hold = as_count(hold, "hold", minimum=1)

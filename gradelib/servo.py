@@ -499,7 +499,7 @@ def hamming_distance(a, b) -> np.ndarray:
     """
     a, b = _descriptors(a, "a"), _descriptors(b, "b")
     if a.shape[1] != b.shape[1]:
-        raise ValueError(f"descriptors must have the same number of bytes, got {a.shape[1]} and {b.shape[1]}")
+        raise ValueError(f"a and b must have the same number of bytes, got {a.shape[1]} and {b.shape[1]}")
     return np.unpackbits(a[:, None, :] ^ b[None, :, :], axis=-1).sum(axis=-1)
 
 
