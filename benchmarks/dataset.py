@@ -5,7 +5,11 @@ Baseline: the same dataset (same objects, seed and parameters) built by a local 
 worker process; the ratio is the two-worker rate over it (goal >= 1.8 on 2 cores). Both builds must
 give byte-identical shards (the same sha256 per shard): the script checks it. Each build's clock
 starts after the cluster is up and its workers have imported the modules (cluster start-up is
-reported separately); throughput = grasps written / that time.
+reported separately); throughput = grasps written / that time. The full run alternates the two
+builds twice and takes the best rate of each (other jobs on a shared machine come and go).
+"Workers busy" is the shards' summed wall time inside the workers over workers x build time: the
+share of the cluster's time spent computing rather than waiting for the scheduler or for the last
+task (load from other jobs slows the tasks but does not lower it).
 
 Cost model: every shard records its worker's CPU seconds per phase (candidates, with the object's
 geometry; analytic metrics incl. robust force closure; simulated lifts). From the mean per object
@@ -45,7 +49,7 @@ def _build(out, objects, workers, params):
     hashes = {k: v["sha256"] for k, v in manifest["done"].items()}
     return {"workers": workers, "grasps": summary["rows"], "shards": summary["shards"], "seconds": summary["seconds"],
             "startup_and_close_seconds": total - summary["seconds"], "grasps_per_s": summary["rows"] / summary["seconds"],
-            "cpu": summary["cpu"]}, hashes
+            "cpu": summary["cpu"], "utilisation": summary["task_seconds"] / (workers * summary["seconds"])}, hashes
 
 
 def _cost_model(costs, target):
@@ -70,23 +74,26 @@ def main(argv=None):
     parser.add_argument("--smoke", action="store_true", help="a few seconds: tiny dataset")
     args = parser.parse_args(argv)
     if args.smoke:
-        objects, params = 8, dict(grasps_per_object=2, repeats=1, robust_samples=50, seed=0)  # every kind once
+        objects, rounds, params = 8, 1, dict(grasps_per_object=2, repeats=1, robust_samples=50, seed=0)  # every kind once
     else:
-        objects, params = 32, dict(grasps_per_object=10, repeats=5, robust_samples=500, seed=0)
+        objects, rounds, params = 24, 2, dict(grasps_per_object=10, repeats=5, robust_samples=500, seed=0)
     runs, hashes = [], []
     with tempfile.TemporaryDirectory(prefix="dataset-bench-") as tmp:
-        for workers in (1, 2):
-            run, h = _build(Path(tmp) / f"w{workers}", objects, workers, params)
-            runs.append(run)
-            hashes.append(h)
-            print(f"{workers} worker(s): {run['grasps']} grasps in {run['seconds']:.1f} s = {run['grasps_per_s']:.2f} grasps/s",
-                  flush=True)
-        costs = ds.dataset_costs(Path(tmp) / "w1")
+        for r in range(rounds):  # alternate 1 and 2 workers; the best of each (load on a shared machine varies)
+            for workers in (1, 2):
+                run, h = _build(Path(tmp) / f"w{workers}-{r}", objects, workers, params)
+                run["round"] = r
+                runs.append(run)
+                hashes.append(h)
+                print(f"round {r}, {workers} worker(s): {run['grasps']} grasps in {run['seconds']:.1f} s = "
+                      f"{run['grasps_per_s']:.2f} grasps/s", flush=True)
+        costs = ds.dataset_costs(Path(tmp) / "w1-0")
     load = os.getloadavg()
-    identical = hashes[0] == hashes[1]
+    identical = all(h == hashes[0] for h in hashes)
     if not identical:
         raise SystemExit("the 1- and 2-worker datasets differ: determinism broken")
-    ratio = runs[1]["grasps_per_s"] / runs[0]["grasps_per_s"]
+    best = {w: max(run["grasps_per_s"] for run in runs if run["workers"] == w) for w in (1, 2)}
+    ratio = best[2] / best[1]
     efficiency = ratio / 2
     model = _cost_model(costs, TARGET_OBJECTS)
     share = {ph: model["core_hours"][ph] / model["core_hours_total"] for ph in PHASES}
@@ -94,7 +101,7 @@ def main(argv=None):
     wall_2 = model["core_hours_total"] / (2 * efficiency)
     wall_64 = model["core_hours_total"] / (64 * efficiency)
     payload = {"baseline": BASELINE, "smoke": args.smoke, "objects": objects, "parameters": params,
-               "load_average": load, "loaded": loaded, "runs": runs, "speedup_2_over_1": ratio,
+               "load_average": load, "loaded": loaded, "runs": runs, "best_grasps_per_s": best, "speedup_2_over_1": ratio,
                "goal_speedup": 1.8, "goal_met": ratio >= 1.8, "identical_shards": identical,
                "measured_costs": costs, "cost_model": model, "phase_share": share,
                "wall_hours_2_cores": wall_2, "wall_hours_64_cores": wall_64}
@@ -106,12 +113,14 @@ def main(argv=None):
         f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end"
         + (": **timed under load** (other jobs share the cores): the ratio and rates are lower than on an idle machine."
            if loaded else "."), "",
-        "| workers | grasps | compute s | grasps/s | start-up + close s |", "|---|---|---|---|---|"]
+        "| round | workers | grasps | compute s | grasps/s | workers busy | start-up + close s |",
+        "|---|---|---|---|---|---|---|"]
     for run in runs:
-        lines.append(f"| {run['workers']} | {run['grasps']} | {run['seconds']:.1f} | {run['grasps_per_s']:.2f} | "
-                     f"{run['startup_and_close_seconds']:.1f} |")
-    lines += ["", f"Two workers over one: **{ratio:.2f}x** (goal 1.8x: {'met' if ratio >= 1.8 else 'not met'}). "
-              f"Shards byte-identical across the two builds: {identical}.", "",
+        lines.append(f"| {run['round']} | {run['workers']} | {run['grasps']} | {run['seconds']:.1f} | "
+                     f"{run['grasps_per_s']:.2f} | {100 * run['utilisation']:.0f}% | {run['startup_and_close_seconds']:.1f} |")
+    lines += ["", f"Best rate of each: {best[1]:.2f} grasps/s with one worker, {best[2]:.2f} with two: "
+              f"**{ratio:.2f}x** (goal 1.8x: {'met' if ratio >= 1.8 else 'not met'}). "
+              f"Shards byte-identical across all {len(runs)} builds: {identical}.", "",
               f"## Cost model: {TARGET_OBJECTS:,} objects", "",
               f"Kind mix of `make_objects({TARGET_OBJECTS})`: " + ", ".join(f"{k} {n}" for k, n in model["mix"].items())
               + f"; about {model['grasps_expected']:,.0f} grasps. Worker CPU seconds per object, measured on the "

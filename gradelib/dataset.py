@@ -702,8 +702,9 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
     -------
     dict: ``path``, ``shards`` (planned), ``computed`` and ``kept`` (shard file names of this run),
     ``rows`` (grasps in the dataset), ``run`` (this run's number), ``seconds`` (wall time of the
-    computation, cluster start excluded) and ``cpu`` (summed worker CPU seconds per phase of the
-    shards computed in this run).
+    computation, cluster start excluded), ``cpu`` (summed worker CPU seconds per phase of the
+    shards computed in this run) and ``task_seconds`` (their summed wall time inside the workers:
+    ``task_seconds / (workers * seconds)`` is how busy the workers were).
     """
     p, specs = _parameters(objects, grasps_per_object, repeats, seed, friction, grip_force, noise_position,
                            noise_rotation, noise_friction, robust_samples, approach, shard_size)
@@ -756,7 +757,7 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
     _save_manifest(out, manifest)
     by_id = {s.object_id: s for s in specs}
     cpu = {"candidates": 0.0, "metrics": 0.0, "sims": 0.0}
-    computed = []
+    computed, task_seconds = [], []
 
     def finish(i, result):
         data, rows, seconds = result
@@ -766,6 +767,7 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
         _append_log(out, {"shard": name, "fingerprint": fingerprint, **record})
         manifest["done"][name] = record
         computed.append(name)
+        task_seconds.append(seconds["wall"])
         for k in cpu:
             cpu[k] += seconds["cpu"][k]
 
@@ -787,7 +789,8 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
             bar.close()
             _save_manifest(out, manifest)
     return {"path": str(out), "shards": len(plan), "computed": sorted(computed), "kept": kept,
-            "rows": int(sum(r["rows"] for r in manifest["done"].values())), "run": run, "seconds": seconds, "cpu": cpu}
+            "rows": int(sum(r["rows"] for r in manifest["done"].values())), "run": run, "seconds": seconds, "cpu": cpu,
+            "task_seconds": float(sum(task_seconds))}
 
 
 def _warm():
@@ -797,7 +800,9 @@ def _warm():
 
     metrics.two_finger_metrics([[0, -0.01, 0.02], [0, 0.01, 0.02]], [[0, -1, 0], [0, 1, 0]], 0.5, 0.001, 0.1,
                                [0, 0, 0.02], samples=10)
-    sim.run_trial(sim.bar(), sim.approach_frame([0, -0.015, 0], [0, 0.015, 0]))
+    bar = sim.bar()
+    sim.candidate_grasps(bar, 1)
+    sim.run_trial(bar, sim.approach_frame([0, -0.015, 0], [0, 0.015, 0]))
 
 
 def _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest) -> float:
@@ -806,8 +811,10 @@ def _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, 
     with _quiet_dask(), _client(scheduler, workers) as client:
         client.run(_warm)  # imports on every worker before the clock starts
         start = time.perf_counter()
+        # the lab scans (thousands of faces, dozens of parts) are the longest tasks: first, so no worker idles at the end
         futures = {client.submit(_compute_shard, i, [by_id[j] for j in plan[i]], p, fingerprint,
-                                 key=f"grasp-shard-{fingerprint[:12]}-{i}", pure=False): i for i in todo}
+                                 key=f"grasp-shard-{fingerprint[:12]}-{i}", pure=False,
+                                 priority=int(any(by_id[j].kind in LAB_KINDS for j in plan[i]))): i for i in todo}
         saved = time.perf_counter()
         try:
             for future in as_completed(list(futures)):

@@ -145,6 +145,27 @@ def test_columns_match_direct_calls(reference):
     assert all(np.array_equal(v, pv) and np.array_equal(f, pf) for (v, f), (pv, pf) in zip(parts, spec.parts()))
 
 
+def test_an_object_without_candidates_gives_an_empty_shard(tmp_path):
+    wide = ds.ObjectSpec(0, "box", {"size_x": 0.09, "size_y": 0.09, "size_z": 0.05})  # wider than the gripper opens
+    summary = ds.build_dataset(tmp_path, objects=[wide], scheduler="synchronous", progress=False, **TINY)
+    cols, specs = ds.load_dataset(tmp_path)
+    assert summary["rows"] == 0 and specs == [wide]
+    assert cols["contacts"].shape == (0, 2, 3) and cols["lift_outcomes"].shape == (0, TINY["repeats"])
+    assert len(ds.load_parts(tmp_path, 0)) == 1
+
+
+def test_dataset_costs_add_up_per_kind(reference):
+    out, summary = reference
+    costs = ds.dataset_costs(out)
+    cols, specs = ds.load_dataset(out)
+    assert costs["objects"] == {s.kind: 1 for s in specs}
+    assert sum(costs["grasps"].values()) == len(cols["object_id"])
+    for phase in ("candidates", "metrics", "sims"):
+        assert costs["total"][phase] == pytest.approx(summary["cpu"][phase])
+        assert costs["total"][phase] == pytest.approx(sum(c[phase] for c in costs["cpu"].values()))
+    assert costs["total"]["sims"] > 0
+
+
 def test_progress_bar_only_on_stderr_and_only_when_asked(tmp_path, capfd):
     specs = _tiny_specs(1)
     ds.build_dataset(tmp_path / "quiet", objects=specs, scheduler="synchronous", progress=False, **TINY)
