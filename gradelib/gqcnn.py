@@ -422,6 +422,12 @@ def build_gqcnn(size: int = CROP_SIZE, crop_scale: float = 0.01, depth_mean: flo
     pooling, then a dense layer; depth stream: one dense layer; the two concatenated, a dense
     layer and one sigmoid unit (Dex-Net 2.0's GQ-CNN, much smaller: ours trains on thousands of
     grasps, theirs on 6.7 million). Weights are initialised from ``seed``.
+
+    Examples
+    --------
+    >>> model = build_gqcnn(size=16, filters=(4, 4), hidden=8)
+    >>> sorted((t.name, tuple(t.shape)) for t in model.inputs), tuple(model.output.shape)
+    ([('crop', (None, 16, 16, 1)), ('depth', (None, 1))], (None, 1))
     """
     keras, _ = _keras()
     size = as_count(size, "size", minimum=4, maximum=512)
@@ -463,6 +469,19 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
     ``validation``: optional ``(features, labels)``. Adam, binary cross-entropy.
 
     Returns ``(model, history)``; ``history`` is Keras' dict of per-epoch lists (``loss``, ...).
+
+    Examples
+    --------
+    Crops with a ridge across the middle are good grasps, flat ones are not:
+
+    >>> crops = np.zeros((16, 8, 8), np.float32)
+    >>> crops[::2, 3:5, :] = -0.02
+    >>> labels = np.arange(16) % 2 == 0
+    >>> model, history = train_gqcnn({"crop": crops, "depth": np.full(16, 0.45)}, labels, epochs=30, batch_size=8,
+    ...                              filters=(4, 4), hidden=8, learning_rate=1e-2)
+    >>> s = score_grasps(model, crops, np.full(16, 0.45))
+    >>> bool(s[labels].min() > s[~labels].max()), len(history["loss"])
+    (True, 30)
     """
     keras, tf = _keras()
     x = _inputs(features["crop"], features["depth"])

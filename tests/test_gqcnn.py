@@ -166,6 +166,34 @@ def test_crop_arguments_are_checked():
         gqcnn.grasp_crop(D, cam, [0, 0, 0.7], [1.0, 0, 0])
 
 
+class _Spec:
+    """Stands in for gradelib.dataset.ObjectSpec: an id and a mesh standing on the table."""
+
+    def __init__(self, object_id, size):
+        self.object_id, self.size = object_id, size
+
+    def mesh(self):
+        box = trimesh.creation.box(self.size)
+        return box.apply_transform(gqcnn.resting_pose(box))
+
+
+def test_dataset_features_render_each_object_once_and_keep_row_order():
+    specs = [_Spec(7, (0.03, 0.04, 0.05)), _Spec(2, (0.05, 0.02, 0.03))]
+    columns = {"object_id": np.array([2, 7, 2, 7]),
+               "center": np.array([[0.0, 0.0, 0.015], [0.0, 0.0, 0.025], [0.01, 0.0, 0.01], [0.0, 0.005, 0.02]]),
+               "axis": np.array([[1.0, 0, 0], [0, 1.0, 0], [1.0, 0, 0], [1.0, 0, 0]])}
+    out = gqcnn.dataset_features(columns, specs)
+    assert out["crop"].shape == (4, gqcnn.CROP_SIZE, gqcnn.CROP_SIZE)
+    for oid, spec in ((2, specs[1]), (7, specs[0])):
+        rows = np.flatnonzero(columns["object_id"] == oid)
+        f = gqcnn.object_features(spec.mesh(), columns["center"][rows], columns["axis"][rows])
+        np.testing.assert_array_equal(out["crop"][rows], f["crop"])
+        np.testing.assert_array_equal(out["depth"][rows], f["depth"])
+    np.testing.assert_allclose(out["depth"], 0.5 - columns["center"][:, 2], atol=1e-7)  # the camera 0.5 m above the table
+    with pytest.raises(ValueError, match="object_id"):
+        gqcnn.dataset_features({**columns, "object_id": np.array([2, 7, 2, 9])}, specs)
+
+
 # ----------------------------------------------------------------------------- labels, splits, evaluation
 def test_labels_threshold_and_refuse_non_probabilities():
     np.testing.assert_array_equal(gqcnn.robust_label([0.0, 0.49, 0.5, 1.0]), [False, False, True, True])
