@@ -28,11 +28,11 @@ from scipy.optimize import linprog
 
 from .geometry import contact_frame, wrench
 from .validation import (
+    ArgumentTypeError,
     as_choice,
     as_coefficients,
     as_count,
     as_float_array,
-    as_nonnegative,
     as_positive,
     as_unit_vectors,
     as_vectors,
@@ -196,6 +196,7 @@ def pyramid_friction(angle, mu, num_edges: int = 4, measure: str = "radial") -> 
     angle = as_float_array(angle, "angle")
     mu = float(as_coefficients(mu, "mu", ()))
     m = _check_num_edges(num_edges)
+    measure = as_choice(measure, "measure", ("radial", "support"))
     j = np.arange(m)
     if measure == "radial":
         mids = (2 * j + 1) * np.pi / m
@@ -225,6 +226,8 @@ def grasp_wrench_matrix(forces, points, friction_coeffs=0.0, num_edges: int = 4,
     -------
     ndarray, shape (3, j) planar or (6, j) spatial.
     """
+    if not isinstance(names, (tuple, list)) or len(names) != 2 or not all(isinstance(x, str) for x in names):
+        raise ArgumentTypeError(f"names must be a pair of argument names (str, str), got {names!r:.60}")
     fname, pname = names
     forces = as_unit_vectors(forces, fname, ndim=2)
     points = as_vectors(points, pname, ndim=2)
@@ -437,7 +440,8 @@ def minimum_friction(closure_at, mu_max: float = 100.0, rtol: float = 1e-12) -> 
     """
     if not callable(closure_at):
         raise TypeError(f"closure_at must be callable mu -> bool, got {type(closure_at).__name__}")
-    mu_max = float(as_coefficients(mu_max, "mu_max", ()))
+    mu_max = as_positive(mu_max, "mu_max")
+    rtol = as_positive(rtol, "rtol", maximum=0.5)
     if closure_at(0.0):
         return 0.0
     if not closure_at(mu_max):

@@ -37,10 +37,15 @@ Scale: the problem is positively homogeneous in the wrench (the forces for ``a w
 are ``a`` times those for ``w_ext``) and does not depend on where the object is or on the unit of
 length (moving the contacts and the wrench's reference point together, or measuring lengths in
 millimetres, changes no force). :func:`grasp_optimization` and :func:`grasp_optimization_cvxpy`
-therefore solve the problem with the contacts centred on their centroid and scaled to unit RMS
-radius, and the wrench moved to that centre and divided by its largest component, then scale the
-forces back: the solver's absolute tolerances then mean the same thing for a 1e-8 N load and a
-1e8 N one, 1 mm from the origin or 1 km. :func:`is_admissible` is relative in the same way.
+solve a problem outside the solver's accurate range (``SOLVER_RANGE``: wrenches below 0.1 or
+above 1e6 in the units below, contacts' RMS radius outside 1e-3..1e3, or their centroid more than
+10 radii from the origin) with the contacts centred on their centroid and scaled to unit RMS
+radius and the wrench moved to that centre and divided by its largest component, then scale the
+forces back; within the range they solve it as posed (so the lessons' forces, which pick one of
+several optima when the optimum is not unique, stay those of the solver on the posed problem).
+Clarabel's absolute tolerances then mean the same thing for a 1e-8 N load and a 1e8 N one, 1 mm
+from the origin or 1 km (``tests/test_socp.py`` measures that the posed problem is solved to
+1e-6 relative from 0.01 N up, for radii 1e-3..1e2). :func:`is_admissible` is relative.
 """
 
 from __future__ import annotations
@@ -178,6 +183,35 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.cross(a, b)
 
 
+#: Where the min-max-force SOCP is solved as posed (else in normalised units): the wrench's
+#: largest component in normalised units, the contacts' RMS radius, and their centroid's
+#: distance from the origin in radii.
+SOLVER_RANGE = {"wrench": (0.1, 1e6), "radius": (1e-3, 1e3), "centroid_radii": 10.0}
+
+
+def _norm(v: np.ndarray) -> float:
+    """Euclidean norm of a vector without overflow or underflow (scaled by its largest entry)."""
+    big = float(np.abs(v).max()) if v.size else 0.0
+    return big * float(np.sqrt(np.sum((v / big) ** 2))) if big > 0 else 0.0
+
+
+def _centre_and_radius(points: np.ndarray):
+    """Centroid of the contacts and their RMS distance from it (overflow-safe)."""
+    centre = points.mean(axis=0)
+    return centre, _norm(points - centre) / np.sqrt(len(points))
+
+
+def _solver_units(points: np.ndarray, w: np.ndarray):
+    """``(points, w, 1.0)`` within ``SOLVER_RANGE``, else :func:`_normalised_problem`'s answer."""
+    unit_points, unit_w, magnitude = _normalised_problem(points, w)
+    centre, radius = _centre_and_radius(points)
+    lo, hi = SOLVER_RANGE["wrench"]
+    r_lo, r_hi = SOLVER_RANGE["radius"]
+    if lo <= magnitude <= hi and r_lo <= radius <= r_hi and _norm(centre) <= SOLVER_RANGE["centroid_radii"] * radius:
+        return points, w, 1.0
+    return unit_points, unit_w, magnitude
+
+
 def _normalised_problem(points: np.ndarray, w: np.ndarray):
     """The grasp in scale-free units: ``(points', w', magnitude)``.
 
@@ -189,19 +223,19 @@ def _normalised_problem(points: np.ndarray, w: np.ndarray):
     when ``sum f_i = -f``.
     """
     d = points.shape[1]
-    centre = points.mean(axis=0)
-    centred = points - centre
-    big = np.abs(centred).max() if centred.size else 0.0
-    length = big * np.sqrt(np.mean(np.sum((centred / big) ** 2, axis=1))) if big > 0 else 1.0
+    centre, length = _centre_and_radius(points)
+    if length == 0.0:
+        length = 1.0
     f, tau = w[:d], w[d:]
-    moment = _cross(centre / length, f)  # (c x f) / L, without forming c x f when |c| is huge
-    w_c = np.concatenate([f, tau / length - moment])
+    with np.errstate(over="ignore", invalid="ignore"):
+        moment = _cross(centre / length, f)  # (c x f) / L, without forming c x f when |c| is huge
+        w_c = np.concatenate([f, tau / length - moment])
     magnitude = float(np.abs(w_c).max())
     if not np.isfinite(magnitude):
         raise ValueError("wrench_ext is too large: its torque about the contacts' centroid overflows")
     if magnitude == 0.0:
         magnitude = 1.0
-    return centred / length, w_c / magnitude, magnitude
+    return (points - centre) / length, w_c / magnitude, magnitude
 
 
 def grasp_map(normals, points) -> np.ndarray:
@@ -581,7 +615,7 @@ def grasp_optimization(grasp_normals, points, friction_coeffs, wrench_ext) -> np
     """
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     w = _wrench_input(wrench_ext, normals.shape[1])
-    unit_points, unit_w, magnitude = _normalised_problem(points, w)
+    unit_points, unit_w, magnitude = _solver_units(points, w)
     return magnitude * _world_forces(_FAST.solve(normals, unit_points, mus, unit_w), normals)
 
 
@@ -589,14 +623,15 @@ def grasp_optimization_cvxpy(grasp_normals, points, friction_coeffs, wrench_ext)
     """The same problem written in cvxpy as in the lesson (built per call, Clarabel).
 
     Written independently of :func:`socp_canonical_form` (cvxpy compiles it), so tests compare the
-    two. Includes ``f_n >= 0`` at every contact (needed when ``mu_i = 0``). Solved in the
-    scale-free units of :func:`grasp_optimization` (module docstring), forces scaled back.
+    two. Includes ``f_n >= 0`` at every contact (needed when ``mu_i = 0``). Outside
+    ``SOLVER_RANGE`` solved in the normalised units of :func:`grasp_optimization` (module
+    docstring), forces scaled back.
     """
     import cvxpy as cp
 
     normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
     M, d = normals.shape
-    points, w, magnitude = _normalised_problem(points, _wrench_input(wrench_ext, d))
+    points, w, magnitude = _solver_units(points, _wrench_input(wrench_ext, d))
     Phi = grasp_map(normals, points)
     f = cp.Variable(M * d)
     s = cp.Variable()

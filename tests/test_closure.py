@@ -539,3 +539,131 @@ def test_batch_fallback_survives_solver_trouble():
 def test_more_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# ------------------------------------------------------------------ compiled batch kernel (issue 17)
+from gradelib import closure as closure_module  # noqa: E402
+
+
+def mixed_batch(rng, N, M, d):
+    points = rng.normal(size=(N, M, d))
+    forces = -points + 0.6 * rng.normal(size=(N, M, d))
+    mus = rng.uniform(0.0, 1.0, (N, M)) * (rng.random((N, M)) < 0.85)  # some frictionless contacts
+    return forces, points, mus
+
+
+@pytest.mark.parametrize("d, M", [(3, 3), (3, 4), (3, 6), (2, 3), (2, 5)])
+def test_compiled_batch_equals_the_numpy_simplex_and_the_single_lp(d, M):
+    rng = np.random.default_rng(100 + 10 * d + M)
+    forces, points, mus = mixed_batch(rng, 1500, M, d)
+    compiled = is_in_force_closure_batch(forces, points, mus, method="compiled")
+    simplex = is_in_force_closure_batch(forces, points, mus, method="simplex")
+    np.testing.assert_array_equal(compiled, simplex)
+    single = [is_in_force_closure(forces[i], points[i], mus[i]) for i in range(0, 1500, 15)]
+    np.testing.assert_array_equal(compiled[::15], single)
+    assert 0 < compiled.sum() < len(compiled)
+    # the kernel builds the very matrices of grasp_wrench_matrix_batch, bit for bit
+    f, p, m, k = closure_module._batch_contacts(forces, points, mus, 4)
+    p = closure_module._normalised_points(p)
+    np.testing.assert_array_equal(closure_module._wrench_columns_compiled(f, p, m, k), grasp_wrench_matrix_batch(f, p, m, k))
+
+
+def test_compiled_form_closure_batch_and_highs_fallback_equal_the_reference():
+    rng = np.random.default_rng(101)
+    forces, points, mus = mixed_batch(rng, 400, 4, 3)
+    F = grasp_wrench_matrix_batch(forces, points, mus)
+    reference = form_closure_program_batch(F, method="simplex")
+    np.testing.assert_array_equal(form_closure_program_batch(F, method="compiled"), reference)
+    # max_pivots=0 hands every grasp that is not optimal at the start to HiGHS
+    np.testing.assert_array_equal(form_closure_program_batch(F, max_pivots=0, chunk=64, method="compiled"), reference)
+    assert 0 < reference.sum() < len(reference)
+
+
+def test_compiled_kernel_sends_rank_deficient_feasible_grasps_to_the_reference():
+    """Two hard contacts in 3-D: phase 1 finds F k = 0, k >= 1 (the columns positively span a 5-D
+    subspace), but the rank is 5, so the QR ratio is ~0 and the reference (SVD) says not closure."""
+    rng = np.random.default_rng(102)
+    p = rng.normal(size=(50, 2, 3))
+    n = -p + 0.05 * rng.normal(size=p.shape)
+    mus = np.full((50, 2), 1.5)
+    f, pts, m, k = closure_module._batch_contacts(n, p, mus, 4)
+    F = closure_module._wrench_columns_compiled(f, closure_module._normalised_points(pts), m, k)
+    feasible, finished = np.zeros(50, bool), np.zeros(50, bool)
+    closure_module._kernels()["simplex"](F, 60, 1e-9, feasible, finished, np.zeros(50, np.int64))
+    check = np.flatnonzero(feasible & finished)
+    assert check.size > 10  # phase 1 alone would say closure for these
+    ratios = np.zeros(check.size)
+    closure_module._kernels()["rank"](F, check, ratios)
+    assert ratios.max() < 1e-12
+    assert not is_in_force_closure_batch(n, p, mus, method="compiled").any()
+    # and a full-rank matrix: the ratio is |R_66| / |R_11| of a pivoted QR, within the SVD's bounds
+    G = rng.normal(size=(1, 6, 12))
+    ratio = np.zeros(1)
+    closure_module._kernels()["rank"](G, np.array([0]), ratio)
+    s = np.linalg.svd(G[0], compute_uv=False)
+    assert s[-1] / s[0] / 3 <= ratio[0] <= 21 * s[-1] / np.linalg.norm(G[0], axis=1).max()
+
+
+def test_kernel_loops_in_plain_python_match_the_numpy_simplex():
+    """The kernel's source run uncompiled (no numba): the same feasible/finished flags as _phase_one_simplex."""
+    rng = np.random.default_rng(103)
+    forces, points, mus = mixed_batch(rng, 40, 3, 3)
+    F = grasp_wrench_matrix_batch(forces, points, mus)
+    feasible, finished = np.zeros(40, bool), np.zeros(40, bool)
+    closure_module._phase_one_loops(F, 60, 1e-9, feasible, finished, np.zeros(40, np.int64))
+    ref_feasible, ref_finished = closure_module._phase_one_simplex(F, max_pivots=60)
+    np.testing.assert_array_equal(finished, ref_finished)
+    np.testing.assert_array_equal(feasible, ref_feasible)
+
+
+def test_batch_method_choice_and_bad_options(monkeypatch):
+    forces, points, mus = mixed_batch(np.random.default_rng(104), 5, 3, 3)
+    for bad, match in [("fast", "method must be one of"), (None, "method must be one of")]:
+        with pytest.raises(ValueError, match=match):
+            is_in_force_closure_batch(forces, points, mus, method=bad)
+    with pytest.raises(TypeError, match="max_pivots must be an integer"):
+        is_in_force_closure_batch(forces, points, mus, max_pivots=2.5)
+    with pytest.raises(ValueError, match="max_pivots must be at most"):
+        is_in_force_closure_batch(forces, points, mus, max_pivots=10**9)
+    monkeypatch.setattr(closure_module, "_KERNELS", {})
+    assert not closure_module._use_compiled("auto", 1000)  # small batch: no numba load for a lesson's call
+    assert closure_module._use_compiled("auto", closure_module.AUTO_COMPILED_MIN_BATCH)
+    assert not closure_module._use_compiled("simplex", 10**6)
+    monkeypatch.setattr(closure_module, "_numba_installed", lambda: False)
+    assert not closure_module._use_compiled("auto", 10**6)
+    with pytest.raises(ValueError, match="needs numba"):
+        is_in_force_closure_batch(forces, points, mus, method="compiled")
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e200, 1e300])
+def test_verdicts_at_the_ends_of_the_float_range(scale):
+    """Issue 18: points at 1e300 overflowed the RMS radius (every grasp 'not closure'); forces at 1e300 named an internal `f`."""
+    rng = np.random.default_rng(105)
+    P = rng.normal(size=(60, 3, 3))
+    N = -P + 0.5 * rng.normal(size=P.shape)
+    mus = rng.uniform(0.2, 1.0, (60, 3))
+    ref = is_in_force_closure_batch(N, P, mus, method="simplex")
+    assert 0 < ref.sum() < 60
+    np.testing.assert_array_equal(is_in_force_closure_batch(N, scale * P, mus, method="simplex"), ref)
+    np.testing.assert_array_equal(is_in_force_closure_batch(N, scale * P, mus, method="compiled"), ref)
+    np.testing.assert_array_equal(is_in_force_closure_batch(scale * N, P, mus), ref)
+    np.testing.assert_array_equal([is_in_force_closure(scale * N[i], scale * P[i], mus[i]) for i in range(0, 60, 6)], ref[::6])
+
+
+def test_bad_input_names_the_callers_argument():
+    with pytest.raises(ValueError, match="^forces must be finite"):
+        is_in_force_closure([[np.inf, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5)
+    with pytest.raises(TypeError, match="friction_coeffs must be real"):
+        is_in_force_closure([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5 + 1j)
+    with pytest.raises(TypeError, match="num_edges must be an integer"):
+        is_in_force_closure_batch(np.ones((2, 3, 3)), np.ones((2, 3, 3)), 0.5, num_edges=True)
+    with pytest.raises(ValueError, match="num_edges must be at most"):
+        cone_edges([0.0, 0.0, 1.0], 0.5, num_edges=10**7)
+    with pytest.raises(ValueError, match="measure must be one of"):
+        pyramid_friction(0.1, 0.5, measure="area")
+    with pytest.raises(ValueError, match="rtol must be finite"):
+        minimum_friction(lambda mu: mu > 0.3, rtol=np.nan)
+    with pytest.raises(ValueError, match="mu_max must be positive"):
+        minimum_friction(lambda mu: mu > 0.3, mu_max=0.0)
+    with pytest.raises(TypeError, match="names must be"):
+        grasp_wrench_matrix([[1.0, 0.0]], [[0.0, 0.0]], names="forces")

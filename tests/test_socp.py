@@ -551,3 +551,105 @@ def test_solve_socp_raises_the_typed_answer_when_infeasible():
     x = cp.Variable(n)
     got = solve_socp(x, [A], [0], [np.array([0.0, 0.0, 1.0])], [0], np.array([[1.0, 0.0, 0.0]]), np.array([2.0]), np.array([0.0, 0.0, 1.0]))
     assert np.isclose(got[2], 2.0, rtol=1e-6)
+
+
+# ------------------------------------------------------------------ scale (issue 18)
+from gradelib import socp as socp_module  # noqa: E402
+from gradelib.socp import SOCPData, solve_socp  # noqa: E402
+
+SCALE_SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def moved(points, w, shift, length, magnitude):
+    """The same physical problem with lengths times ``length``, the object moved by ``length * shift``, loads times ``magnitude``."""
+    d = points.shape[1]
+    t = length * np.asarray(shift, float)[:d]
+    P = length * points + t
+    f, tau = w[:d], w[d:]
+    moment = t[0] * f[1] - t[1] * f[0] if d == 2 else np.cross(t, f)
+    return P, magnitude * np.concatenate([f, length * tau + np.atleast_1d(moment)])
+
+
+@SCALE_SETTINGS
+@given(seed=st.integers(0, 10**6), d=st.sampled_from([2, 3]), log_mag=st.floats(-8, 6), log_len=st.floats(-6, 6),
+       log_shift=st.floats(-1, 6))
+def test_property_optimum_is_right_at_any_scale_and_position(seed, d, log_mag, log_len, log_shift):
+    """Issue 18: |w_ext| = 1e-6 or 1e-8 gave forces violating equilibrium or the cones. The forces for the
+    moved, scaled problem balance it inside the cones (relative check, and the independent one), and their
+    largest norm is magnitude times the unit problem's optimum."""
+    rng = np.random.default_rng(seed)
+    n, p = closure_grasp(rng, 3, d, 0.8)
+    w = rng.normal(size=3 if d == 2 else 6)
+    unit = np.linalg.norm(grasp_optimization(n, p, 0.8, w), axis=1).max()
+    mag, length = 10.0**log_mag, 10.0**log_len
+    shift = 10.0**log_shift * rng.normal(size=3) / np.sqrt(3)
+    P, W = moved(p, w, shift, length, mag)
+    f = grasp_optimization(n, P, 0.8, W)
+    assert is_admissible(f, n, P, 0.8, W)
+    # independent check in the object's own units (torques about the centroid, lengths / length)
+    assert_admissible(f / mag, n, p, np.full(3, 0.8), w, tol=1e-5)
+    assert np.linalg.norm(f, axis=1).max() / mag == pytest.approx(unit, rel=1e-5)
+
+
+@SCALE_SETTINGS
+@given(seed=st.integers(0, 10**6), log_mag=st.floats(-8, 8), log_len=st.floats(-6, 6), log_shift=st.floats(-1, 6))
+def test_property_is_admissible_is_scale_free(seed, log_mag, log_len, log_shift):
+    rng = np.random.default_rng(seed)
+    n, p = closure_grasp(rng, 3, 3, 0.8)
+    w = rng.normal(size=6)
+    f = grasp_optimization(n, p, 0.8, w)
+    P, W = moved(p, w, 10.0**log_shift * rng.normal(size=3) / np.sqrt(3), 10.0**log_len, 10.0**log_mag)
+    mag = 10.0**log_mag
+    assert is_admissible(mag * f, n, P, 0.8, W)
+    assert not is_admissible(np.zeros_like(f), n, P, 0.8, W)  # zero forces never balance a load
+    assert not is_admissible(mag * f * 1.01, n, P, 0.8, W)  # 1% off: equilibrium fails
+    pull = mag * f.copy()
+    pull[0] = -pull[0]
+    assert not is_admissible(pull, n, P, 0.8, W)
+
+
+def test_posed_problem_is_accurate_inside_the_solver_range():
+    """SOLVER_RANGE's claim: solved as posed from 0.1 N (ten times above where it was measured to fail) and
+    radii 1e-3..1e3, the forces equal the normalised solve's optimum to 1e-6."""
+    rng = np.random.default_rng(31)
+    for mag, length in [(0.2, 2e-3), (0.2, 5e2), (5e5, 2e-3), (5e5, 5e2), (1.0, 0.05)]:
+        n, p = closure_grasp(rng, 3, 3, 0.8)
+        w = rng.normal(size=6)
+        P, W = moved(p, w, np.zeros(3), length, mag / np.abs(w[:3]).max())
+        assert socp_module._solver_units(P, W)[2] == 1.0  # posed as is
+        f = grasp_optimization(n, P, 0.8, W)
+        points, unit_w, m = socp_module._normalised_problem(P, W)
+        ref = m * socp_module._world_forces(socp_module._FAST.solve(n / np.linalg.norm(n, axis=1, keepdims=True), points,
+                                                                    np.full(3, 0.8), unit_w), n / np.linalg.norm(n, axis=1, keepdims=True))
+        assert np.linalg.norm(f, axis=1).max() == pytest.approx(np.linalg.norm(ref, axis=1).max(), rel=1e-6)
+
+
+def test_socp_bad_input_names_the_argument():
+    with pytest.raises(TypeError, match="data must be an SOCPData"):
+        solve_socp_canonical(None)
+    good = socp_canonical_form([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5, [0.0, -1.0, 0.0])
+    with pytest.raises(ValueError, match="A, b, c and d must have one entry per cone"):
+        SOCPData(good.h, good.A[:-1], good.b, good.c, good.d, good.F, good.g)
+    with pytest.raises(ValueError, match="g must have shape"):
+        SOCPData(good.h, good.A, good.b, good.c, good.d, good.F, good.g[:2])
+    with pytest.raises(ValueError, match="dim must be at most 3"):
+        unit_wrenches(4)
+    with pytest.raises(TypeError, match="dim must be an integer"):
+        unit_wrenches(True)
+    with pytest.raises(ValueError, match="forces must have the shape of normals"):
+        is_admissible([[1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5, [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="tol must be positive"):
+        is_admissible([[1.0, 0.0]], [[1.0, 0.0]], [[-1.0, 0.0]], 0.5, [-1.0, 0.0, 0.0], tol=0.0)
+    with pytest.raises(ValueError, match="normals must not contain zero"):
+        grasp_map([[0.0, 0.0]], [[1.0, 0.0]])
+    with pytest.raises(ValueError, match="wrench_ext is too large"):
+        grasp_optimization([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 1e300], [1.0, 1e300]], 0.5, [1e300, 0.0, 0.0])
+    import cvxpy as cp
+
+    x = cp.Variable(3)
+    with pytest.raises(ValueError, match="As, bs, cs and ds must have one entry per cone"):
+        solve_socp(x, [np.eye(3)], [0, 0], [np.ones(3)], [0], np.ones((1, 3)), [1.0], np.ones(3))
+    with pytest.raises(TypeError, match="x must be a one-dimensional cvxpy.Variable"):
+        solve_socp(None, [], [], [], [], np.ones((1, 3)), [1.0], np.ones(3))
+    with pytest.raises(ValueError, match="h must have 3 entries"):
+        solve_socp(x, [], [], [], [], np.ones((1, 3)), [1.0], np.ones(2))
