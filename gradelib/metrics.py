@@ -793,12 +793,28 @@ def _noisy_contacts(points, normals, mus, sigma_position, sigma_normal, sigma_mu
                 c, s = np.cos(angle), np.sin(angle)
                 Nn = np.stack([c * Nn[..., 0] - s * Nn[..., 1], s * Nn[..., 0] + c * Nn[..., 1]], axis=-1)
             else:
-                T = contact_frame(Nn)
+                T = contact_frame(normals)  # (M, 3, 3): the same frame for every sample
                 phi = rng.uniform(0, 2 * np.pi, (samples, M))
-                axis = np.cos(phi)[..., None] * T[..., :, 0] + np.sin(phi)[..., None] * T[..., :, 1]
+                axis = np.cos(phi)[..., None] * T[None, :, :, 0] + np.sin(phi)[..., None] * T[None, :, :, 1]
                 Nn = np.cos(angle)[..., None] * Nn + np.sin(angle)[..., None] * np.cross(axis, Nn)
     MU = mus[None] * np.exp(sigma_mu * rng.normal(size=(samples, M)))
     return P, Nn, MU
+
+
+def _pair_closure(points: np.ndarray, normals: np.ndarray, mus: np.ndarray) -> np.ndarray:
+    """:func:`gradelib.closure.two_contact_force_closure` on checked (S, 2, d) samples: the same
+    arithmetic line for line (the normals normalised as its validation does), without checking
+    the S samples' arrays again. Equal to it on every sample (``tests/test_metrics.py``)."""
+    normals = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
+    line = points[..., 1, :] - points[..., 0, :]
+    length = np.linalg.norm(line, axis=-1)
+    u = line / np.where(length > 0, length, 1.0)[..., None]
+    cos0 = np.sum(normals[..., 0, :] * u, axis=-1)
+    cos1 = np.sum(normals[..., 1, :] * u, axis=-1)
+    limit = 1.0 / np.sqrt(1.0 + mus**2)  # cos(atan(mu))
+    squeeze = (cos0 > limit[..., 0]) & (-cos1 > limit[..., 1])
+    expand = (-cos0 > limit[..., 0]) & (cos1 > limit[..., 1])
+    return (length > 1e-12) & (squeeze | expand)
 
 
 def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,
@@ -861,10 +877,10 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
             ok = [bool(two_contact_force_closure(P[s], Nn[s], MU[s])) for s in range(samples)]
         else:
             ok = [is_in_force_closure(Nn[s], P[s], MU[s], num_edges=num_edges) for s in range(samples)]
-    elif soft:  # the closed form on all samples at once: two_contact_soft without re-checking its arrays
-        ok = two_contact_force_closure(P, Nn, MU) & (gamma > 0)
+    elif soft:
+        ok = _pair_closure(P, Nn, MU) & (gamma > 0)
     elif planar_pair:
-        ok = two_contact_force_closure(P, Nn, MU)
+        ok = _pair_closure(P, Nn, MU)
     else:
         ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges)
     k = int(np.sum(ok))

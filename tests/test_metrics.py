@@ -457,3 +457,213 @@ def test_robust_force_closure_on_inside_out_and_degenerate_meshes():
     f = np.vstack([box.faces, [[8, 9, 10]]])  # a zero-area face
     degenerate = trimesh.Trimesh(v, f, process=False)
     assert 0 <= robust_force_closure(contacts, inward, 0.5, mesh=degenerate, **kw)["p"] <= 1
+
+
+# ---------------------------------------------------------------- issue 17: L-infinity by facet normals, batch = loop
+
+
+def _random_grasp(rng, M, d, spread=0.3):
+    P = rng.normal(size=(M, d))
+    return -P + spread * rng.normal(size=(M, d)), P
+
+
+def _assert_same_epsilon(a, b):
+    if b > 1e-12:
+        assert a == pytest.approx(b, rel=1e-9)
+    else:  # outside closure: the hull gives round-off (~1e-17), the facet method an exact 0
+        assert a == 0.0 and b < 1e-12
+
+
+@pytest.mark.parametrize("M, d, edges, gamma, mu, count", [
+    (3, 3, 4, None, 0.8, 12), (3, 3, 5, None, 0.8, 6), (3, 3, 8, None, 0.8, 1), (4, 3, 3, None, 0.8, 4),
+    (3, 2, 8, None, 0.6, 12), (5, 2, 8, None, 0.6, 6), (2, 3, 4, 0.05, 0.6, 4),
+])
+def test_linf_facets_equal_the_hull(M, d, edges, gamma, mu, count):
+    rng = np.random.default_rng(M * 100 + d * 10 + edges)
+    closed = 0
+    for _ in range(count):
+        N, P = _random_grasp(rng, M, d)
+        if gamma:  # two soft fingers: nearly opposed
+            P[1] = -P[0] + 0.1 * rng.normal(size=d)
+            N = -P + 0.1 * rng.normal(size=(M, d))
+        a = ferrari_canny(N, P, mu, "Linf", edges, gamma=gamma)
+        b = ferrari_canny(N, P, mu, "Linf", edges, gamma=gamma, method="hull")
+        _assert_same_epsilon(a, b)
+        closed += b > 1e-12
+    assert closed >= 1  # the comparison is not only of zeros
+
+
+def test_linf_facets_on_symmetric_and_frictionless_grasps():
+    """Degenerate geometry (parallel edges across contacts, coplanar contacts, mu = 0) is where an
+    enumeration could miss a facet: the lesson's ring, a square of four, planar frictionless form closure."""
+    a = 2 * np.pi * np.arange(3) / 3
+    ring = 0.04 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    for m in (3, 4, 6):  # 8 edges: the value lesson 06 prints, below (the hull's takes a second)
+        _assert_same_epsilon(ferrari_canny(-ring, ring, 0.5, "Linf", m), ferrari_canny(-ring, ring, 0.5, "Linf", m, method="hull"))
+    assert ferrari_canny(-ring, ring, 0.5, "Linf", 8) == pytest.approx(0.6708203932, abs=1e-10)  # the hull's (lesson 06: 0.6708)
+    square = np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0], [1, -1, 0.0]])
+    _assert_same_epsilon(ferrari_canny(-square, square, 0.5, "Linf", 4), ferrari_canny(-square, square, 0.5, "Linf", 4, method="hull"))
+    P = np.array([[1.0, 0.2], [-1.0, -0.3], [0.1, 1.0], [-0.2, -1.0]])  # four frictionless planar fingers
+    N = -P + np.array([[0, 0.3], [0, 0.3], [0.3, 0], [0.3, 0]])
+    mus = np.array([0.0, 0.0, 0.5, 0.0])
+    _assert_same_epsilon(ferrari_canny(N, P, mus, "Linf"), ferrari_canny(N, P, mus, "Linf", method="hull"))
+    assert ferrari_canny(N, P, mus, "Linf") > 0
+    assert ferrari_canny([[1, 0]], [[0, 1]], 0.5, "Linf") == 0.0  # one finger: flat set
+
+
+def test_candidate_normals_contain_every_facet_normal_of_the_sum():
+    """The lemma behind the method, checked directly: qhull's facet normals of the Minkowski sum are
+    all among the candidates (up to round-off), not only the minimising one."""
+    from scipy.spatial import ConvexHull
+
+    from gradelib.metrics import _candidate_normals, _face_spans
+
+    rng = np.random.default_rng(3)
+    N, P = _random_grasp(rng, 3, 3)
+    W = edge_wrenches(N, P, 0.7, 4)
+    V = [np.vstack([np.zeros(6), w]) for w in W]
+    total = V[0]
+    for v in V[1:]:
+        total = (total[:, None, :] + v[None, :, :]).reshape(-1, 6)
+    normals = ConvexHull(total).equations[:, :-1]
+    facets = normals[np.unique(np.round(normals, 8), axis=0, return_index=True)[1]]
+    cand = np.concatenate(list(_candidate_normals([_face_spans(v, True) for v in V], 6)))
+    cand = np.concatenate([cand, -cand])
+    nearest = np.max(facets @ cand.T, axis=1)  # cosine to the closest candidate, per facet
+    assert len(facets) > 100 and np.all(nearest > 1 - 1e-9)
+
+
+def test_linf_size_limits_fail_before_any_work(monkeypatch):
+    from gradelib import metrics
+
+    rng = np.random.default_rng(8)
+    N, P = _random_grasp(rng, 5, 3)
+    with pytest.raises(ValueError, match="LINF_HULL_MAX_POINTS"):  # 9^5 points: ran 88 s inside qhull (issue 18)
+        ferrari_canny(N, P, 0.8, "Linf", 8, method="hull")
+    l1, linf = ferrari_canny(N, P, 0.8, "L1", 4), ferrari_canny(N, P, 0.8, "Linf", 4)  # 5 contacts: the facet method answers
+    assert 0 < l1 <= linf + 1e-12 <= 5 * l1 + 1e-9
+    monkeypatch.setattr(metrics, "LINF_MAX_NORMALS", 1000)
+    with pytest.raises(ValueError, match="candidate facet normals, more than the limit"):
+        ferrari_canny(N, P, 0.8, "Linf", 4)
+
+
+def _closed_grasp_3d():
+    P = np.array([[-0.031, 0.834, -0.551], [-0.659, 0.652, 0.376], [-0.669, 0.042, 0.742]])
+    N = np.array([[-0.433, -0.576, 0.586], [0.466, -0.051, -0.148], [0.309, -0.019, -0.569]])
+    return P, N
+
+
+def test_robust_force_closure_batch_equals_the_per_sample_loop_and_the_old_draws():
+    """Same seed, same sampling model: the vectorised verdicts equal one test per sample, and the
+    counts equal those of the implementation before issue 17 (the draws did not move)."""
+    import trimesh
+
+    P3, N3 = _closed_grasp_3d()
+    P2 = np.array([[-0.266, 0.964], [-0.099, 0.995], [0.905, -0.425]])
+    N2 = np.array([[0.327, -1.103], [0.137, -1.351], [-1.079, 0.366]])
+    box = trimesh.creation.box((0.04, 0.04, 0.04))
+    cases = [  # (args, kwargs, successes before issue 17)
+        ((P3, N3, 0.8), dict(sigma_position=0.05, sigma_normal=0.2, sigma_mu=0.2, samples=100, seed=4), 54),
+        ((P2, N2, 0.8), dict(sigma_position=0.05, sigma_normal=0.2, sigma_mu=0.2, samples=150, seed=5), 108),
+        (([[-1, 0], [1, 0.1]], [[1, 0], [-1, 0]], 0.4), dict(sigma_normal=0.3, sigma_position=0.1, samples=600, seed=6), 356),
+        (([[-0.03, 0, 0], [0.03, 0, 0.002]], [[1, 0, 0], [-1, 0, 0]], 0.5),
+         dict(sigma_position=0.004, sigma_normal=0.3, sigma_mu=0.3, samples=600, gamma=0.001, seed=7), 413),
+        (([[-0.02, 0, 0], [0.02, 0, 0]], [[1, 0, 0], [-1, 0, 0]], 0.3),
+         dict(sigma_position=0.006, sigma_mu=0.3, samples=500, gamma=0.001, mesh=box, seed=8), 250),
+    ]
+    for args, kw, before in cases:
+        batch = robust_force_closure(*args, **kw)
+        loop = robust_force_closure(*args, method="loop", **kw)
+        assert round(batch["p"] * kw["samples"]) == round(loop["p"] * kw["samples"]) == before
+        assert batch["ci"] == loop["ci"]
+
+
+def test_pair_closure_equals_the_closure_module_on_every_sample():
+    from gradelib.closure import two_contact_force_closure
+    from gradelib.metrics import _pair_closure
+
+    rng = np.random.default_rng(9)
+    for d in (2, 3):
+        P = rng.normal(size=(3000, 2, d))
+        N = (P[:, ::-1] - P) * rng.uniform(0.5, 2, (3000, 1, 1)) + 0.4 * rng.normal(size=(3000, 2, d))
+        P[:50, 1] = P[:50, 0]  # coincident contacts
+        mu = rng.uniform(0, 1, (3000, 2))
+        expected = two_contact_force_closure(P, N, mu)
+        np.testing.assert_array_equal(_pair_closure(P, N, mu), expected)
+        assert 0.1 < expected.mean() < 0.9
+
+
+# ---------------------------------------------------------------- issue 18: bad input at every public boundary
+
+
+def test_issue18_examples_in_metrics():
+    from gradelib.metrics import bootstrap_auc, two_finger_metrics
+
+    s, y = [0.1, 0.5, 0.3, 0.9], [0, 1, 0, 1]
+    with pytest.raises(ValueError, match="strata must have the shape of scores"):  # was IndexError
+        bootstrap_auc(s, y, strata=[0, 1], resamples=10)
+    with pytest.raises(TypeError, match="resamples must be an integer"):  # was OverflowError
+        bootstrap_auc(s, y, resamples=np.inf)
+    with pytest.raises(TypeError, match="mesh must be a trimesh"):  # was AttributeError
+        robust_force_closure([[0, 0, -1], [0, 0, 1]], [[0, 0, 1], [0, 0, -1]], 0.5, mesh="box")
+    with pytest.raises(TypeError, match="num_edges must be an integer"):  # returned 0.125
+        ferrari_canny([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, num_edges=2.5)
+    with pytest.raises(ValueError, match="num_edges must be at least 3"):  # returned 0.0
+        ferrari_canny([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, num_edges=0)
+    with pytest.raises(ValueError, match="successes must be at most n = 3"):  # returned (0, 1)
+        wilson_interval(5, 3)
+    c, n = [[0.01, 0, 0], [0.01, 0, 0]], [[0, -1.0, 0], [0, 1.0, 0]]
+    with pytest.raises(ValueError, match="contacts must be two distinct points"):  # returned NaN
+        two_finger_metrics(c, n, 0.5, 0.001, 0.25, [0, 0, 0], samples=10)
+    for bad in ([[1, 0, 0], [0, 1, 0]], [[0, 0, 0]]):  # the caller's names, not grasp_map's grasp_normals
+        with pytest.raises(ValueError) as err:
+            grasp_matrix_measures(bad, [[1, 0, 0]])
+        assert "grasp_normals" not in str(err.value) and ("normals" in str(err.value) or "points" in str(err.value))
+
+
+def test_statistics_helpers_refuse_empty_and_malformed_input():
+    from gradelib.metrics import bootstrap_auc, grasp_separation, roc_auc, separation_table
+
+    for fn in (lambda: roc_auc([], []), lambda: bootstrap_auc([], [], resamples=5),
+               lambda: grasp_separation([], np.zeros((0, 5)), resamples=5, permutations=5)):
+        with pytest.raises(ValueError, match="scores must hold at least one value"):
+            fn()
+    with pytest.raises(ValueError, match="rows must be the non-empty list"):
+        separation_table([])
+    with pytest.raises(ValueError, match="labels must be booleans or 0/1"):
+        roc_auc([0.1, 0.2], [np.nan, 1])
+    with pytest.raises(TypeError, match="labels must be booleans or 0/1"):
+        roc_auc([0.1, 0.2], ["yes", "no"])
+    with pytest.raises(TypeError, match="groups must be an array of ids"):
+        bootstrap_auc([0.1, 0.2], [0, 1], groups="ab")
+    with pytest.raises(ValueError, match="outcomes must have shape"):
+        grasp_separation([0.1, 0.2], [[1], [0], [1]])
+    with pytest.raises(TypeError, match="permutations must be an integer"):
+        grasp_separation([0.1, 0.2], [[1], [0]], permutations=10.0)
+    with pytest.raises(ValueError, match="n must be at least 1"):
+        wilson_interval(0, 0)
+    with pytest.raises(TypeError, match="successes must be an integer"):
+        wilson_interval(1.5, 3)
+    assert wilson_interval(np.int64(3), np.int64(10)) == wilson_interval(3, 10)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda v: ferrari_canny([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], v), "friction_coeffs"),
+    (lambda v: ferrari_canny([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], 0.5, torque_scale=v), "torque_scale"),
+    (lambda v: ferrari_canny([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, gamma=v), "gamma"),
+    (lambda v: ferrari_canny([[1, 0], [-1, 0]], v, 0.5), "points"),
+    (lambda v: robust_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.5, sigma_normal=v, samples=5), "sigma_normal"),
+    (lambda v: robust_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.5, samples=v), "samples"),
+    (lambda v: robust_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.5, samples=5, seed=v), "seed"),
+    (lambda v: gravity_resistance([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, v, [0, 0, 0]), "mass"),
+    (lambda v: wilson_interval(3, 10, z=v), "z"),
+    (lambda v: grasp_matrix_measures([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], torque_scale=v), "torque_scale"),
+])
+@pytest.mark.parametrize("value", [None, "0.5", 1 + 2j, np.nan, np.inf, -1.0, True])
+def test_bad_values_name_the_argument(call, name, value):
+    if value is None and name in ("torque_scale", "gamma"):
+        return  # None is their documented default
+    if value is True and name in ("friction_coeffs", "points"):
+        value = [True, False]
+    with pytest.raises((ValueError, TypeError), match=name):
+        call(value)
