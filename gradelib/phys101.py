@@ -23,13 +23,17 @@ synthetic data and pixels/frame^2 for the real labels.
 
 from __future__ import annotations
 
+import os
 import re
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .datasets import DATA_ENV, data_dir
+from .validation import (ArgumentTypeError, as_bool, as_choice, as_count, as_float_array, as_nonnegative, as_positive,
+                         as_real_scalar, check_work)
 
 __all__ = [
     "MATERIALS",
@@ -68,6 +72,9 @@ class RampData:
     Attributes: ``images`` (N, H, W, 3) uint8; ``theta`` (N,) radians; ``accel`` (N,) labels;
     ``material`` (N,) int index into :data:`MATERIALS`; ``object`` (N,) int object id;
     ``trial`` (N,) int; ``units`` of ``accel``; ``info`` free-form metadata (ground truth).
+
+    The constructor checks the kinds and the common length N (``ValueError``/``TypeError``
+    naming the field); the arrays are kept as given (no copy, dtypes unchanged).
     """
 
     images: np.ndarray
@@ -78,6 +85,26 @@ class RampData:
     trial: np.ndarray
     units: str = "m/s^2"
     info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        images = np.asarray(self.images)
+        if images.ndim != 4 or images.shape[-1] != 3 or images.dtype.kind not in "uif":
+            raise ValueError(f"images must be an (N, H, W, 3) array of pixel values, got shape {images.shape} of dtype {images.dtype}")
+        for name in ("theta", "accel"):
+            if as_float_array(getattr(self, name), name).ndim != 1:
+                raise ValueError(f"{name} must be a 1-D array, got shape {np.shape(getattr(self, name))}")
+        for name in ("material", "object", "trial"):
+            arr = np.asarray(getattr(self, name))
+            if arr.ndim != 1 or (arr.size and arr.dtype.kind not in "iu"):
+                raise ArgumentTypeError(f"{name} must be a 1-D array of integers, got shape {arr.shape} of dtype {arr.dtype}")
+        lengths = {name: len(getattr(self, name)) for name in ("images", "theta", "accel", "material", "object", "trial")}
+        if len(set(lengths.values())) > 1:
+            raise ValueError("images, theta, accel, material, object and trial must have the same length, got "
+                             + ", ".join(f"{k} {n}" for k, n in lengths.items()))
+        if not isinstance(self.units, str):
+            raise ArgumentTypeError(f"units must be a string, got {type(self.units).__name__}")
+        if not isinstance(self.info, dict):
+            raise ArgumentTypeError(f"info must be a dict, got {type(self.info).__name__}")
 
     def __len__(self) -> int:
         return len(self.accel)
@@ -91,14 +118,44 @@ class RampData:
         return np.round(np.rad2deg(self.theta)).astype(int)
 
 
+def _as_clip_path(path, name: str = "path") -> str:
+    if isinstance(path, os.PathLike):
+        path = Path(path).as_posix()
+    if not isinstance(path, str):
+        raise ArgumentTypeError(f"{name} must be a string (a clip path), got {type(path).__name__}")
+    return path
+
+
+def _as_file_path(path, name: str = "path") -> Path:
+    if not isinstance(path, (str, os.PathLike)) or (isinstance(path, str) and not path.strip()):
+        shown = "an empty string" if isinstance(path, str) else type(path).__name__
+        raise ArgumentTypeError(f"{name} must be a file path (str or os.PathLike), got {shown}")
+    return Path(path)
+
+
+def _require_ramp_data(data, name: str) -> "RampData":
+    if not isinstance(data, RampData):
+        raise ArgumentTypeError(f"{name} must be a RampData (see phys101.load or generate_synthetic), got {type(data).__name__}")
+    return data
+
+
+def _require_nonempty(data, name: str) -> "RampData":
+    if len(_require_ramp_data(data, name)) == 0:
+        raise ValueError(f"{name} must hold at least one clip, got none")
+    return data
+
+
 def parse_clip_path(path: str) -> dict:
     """Fields of a clip path: object, material, angle (deg), surface, trial.
+
+    ``path`` is a string (or ``os.PathLike``); anything else raises ``TypeError`` naming it.
 
     Examples
     --------
     >>> parse_clip_path("phys101/scenarios/ramp/p_block_03/20_01/02/Camera_1.mp4")["material"]
     'p_block'
     """
+    path = _as_clip_path(path)
     m = _PATH.match(path.strip())
     if not m:
         raise ValueError(f"path must look like phys101/scenarios/ramp/<object>/<angle>_<surface>/<trial>/Camera_1.mp4, got {path!r}")
@@ -109,13 +166,40 @@ def parse_clip_path(path: str) -> dict:
     return {"object": obj, "material": material, "angle": int(m["angle"]), "surface": int(m["surface"]), "trial": int(m["trial"])}
 
 
+def _read_text_lines(path: Path) -> list[str]:
+    """The lines of a UTF-8 text file (a UTF-8 byte-order mark is allowed); a file in another
+    encoding (UTF-16, Latin-1) raises ``ValueError`` naming the file and the line of the first
+    byte that is not UTF-8."""
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ValueError(f"{path}, line {line}: not UTF-8 text (byte {raw[exc.start]:#04x} at offset {exc.start}); "
+                         "save the log as UTF-8 (a UTF-16 or Latin-1 file must be converted)") from None
+    return text.splitlines()
+
+
 def read_accelerations_log(path) -> list[tuple[str, float]]:
-    """``(clip path, acceleration)`` pairs of an ``accelerations.log``; errors name the file and line."""
-    path = Path(path)
+    """``(clip path, acceleration)`` pairs of an ``accelerations.log``; errors name the file and line.
+
+    The log is UTF-8 text of ``<clip path>\t<acceleration>`` lines (blank lines skipped).
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist.
+    ValueError
+        Naming the file (and the line): not UTF-8 text, a malformed line, a non-finite
+        acceleration, or no clip at all.
+    TypeError
+        ``path`` is not a path.
+    """
+    path = _as_file_path(path)
     if not path.is_file():
         raise FileNotFoundError(f"accelerations log not found: {path}")
     pairs = []
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
+    for number, line in enumerate(_read_text_lines(path), start=1):
         if not line.strip():
             continue
         parts = line.split("\t")
@@ -127,6 +211,8 @@ def read_accelerations_log(path) -> list[tuple[str, float]]:
         if not np.isfinite(value):
             raise ValueError(f"{path}, line {number}: acceleration must be finite, got {value}")
         pairs.append((clip, value))
+    if not pairs:
+        raise ValueError(f"{path}: no '<clip path>\t<acceleration>' line in the accelerations log (empty file?)")
     return pairs
 
 
@@ -138,6 +224,7 @@ def frame_path(clip: str) -> str:
     >>> frame_path("phys101/scenarios/ramp/foam_01/10_01/01/Camera_1.mp4")
     'frames/phys101-scenarios-ramp-foam_01-10_01-01-Camera_1.jpg'
     """
+    clip = _as_clip_path(clip, "clip")
     return "frames/" + clip.replace("/", "-").replace(".mp4", ".jpg")
 
 
@@ -164,9 +251,12 @@ def load_course_layout(root, surface: int = 1, size: int = 64, log_name: str = "
     """
     from PIL import Image, UnidentifiedImageError
 
-    root = Path(root)
-    if surface not in (1, 2):
+    root = _as_file_path(root, "root")
+    if as_count(surface, "surface") not in (1, 2):
         raise ValueError(f"surface must be 1 or 2, got {surface!r}")
+    size = as_count(size, "size", minimum=1, maximum=4096)
+    if not isinstance(log_name, str) or not log_name:
+        raise ArgumentTypeError(f"log_name must be a file name (a non-empty string), got {log_name!r:.40}")
     pairs = [(c, a) for c, a in read_accelerations_log(root / log_name) if parse_clip_path(c)["surface"] == surface]
     if not pairs:
         raise ValueError(f"{root / log_name} has no clips on surface {surface}")
@@ -193,6 +283,11 @@ def homework_split(data: RampData, batch_size: int = 32, val_batches: int = 4, s
 
     Returns ``(train, val)``.
     """
+    _require_ramp_data(data, "data")
+    batch_size, val_batches = as_count(batch_size, "batch_size", minimum=1), as_count(val_batches, "val_batches")
+    seed = as_count(seed, "seed")
+    if len(data) < 2:
+        raise ValueError(f"data must hold at least 2 clips to split, got {len(data)}")
     order = np.random.default_rng(seed).permutation(len(data))
     n_val = min(batch_size * val_batches, len(data) // 2)
     return data.subset(order[n_val:]), data.subset(order[:n_val])
@@ -218,6 +313,14 @@ def render_scene(theta: float, material: int, object_id: int, rng: np.random.Gen
     its material, its size, tint and texture phase from ``object_id``; pose along the ramp,
     lighting, background and pixel noise are nuisances drawn from ``rng``.
     """
+    theta = as_real_scalar(theta, "theta")
+    if not 0 <= theta < np.pi / 2:
+        raise ValueError(f"theta must be an incline angle in radians, in [0, pi/2), got {theta:g}")
+    material = as_count(material, "material", maximum=len(MATERIALS) - 1)
+    object_id = as_count(object_id, "object_id")
+    if not isinstance(rng, np.random.Generator):
+        raise ArgumentTypeError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
+    size = as_count(size, "size", minimum=1, maximum=4096)
     shape, colour, freq = _material_style(material)
     obj_rng = np.random.default_rng(1000 + 37 * object_id + material)  # fixed per object
     scale = obj_rng.uniform(0.8, 1.2)
@@ -268,6 +371,16 @@ def generate_synthetic(seed: int = 0, objects_per_material: int = 4, trials: int
     is exactly of the stated size.
     ``info`` records ``mu`` per material, ``g`` and ``noise``.
     """
+    seed = as_count(seed, "seed")
+    objects_per_material = as_count(objects_per_material, "objects_per_material", minimum=1)
+    trials = as_count(trials, "trials", minimum=1)
+    angles = as_float_array(angles, "angles", allow_empty=False).reshape(-1)
+    if np.any((angles <= 0) | (angles >= 90)):
+        raise ValueError(f"angles must be incline angles in degrees, in (0, 90), got {angles.tolist()}")
+    size = as_count(size, "size", minimum=1, maximum=4096)
+    g, noise = as_positive(g, "g"), as_nonnegative(noise, "noise")
+    clips = len(MATERIALS) * objects_per_material * len(angles) * trials
+    check_work(clips * size * size, "objects_per_material x angles x trials x size^2 (pixels rendered)")
     rng = np.random.default_rng(seed)
     mu_true = np.linspace(0.08, 0.33, len(MATERIALS))[np.random.default_rng(7).permutation(len(MATERIALS))]
     rows, images = [], []
@@ -287,7 +400,14 @@ def generate_synthetic(seed: int = 0, objects_per_material: int = 4, trials: int
 
 
 def real_label_dataset(log_path, surface: int = 1, size: int = 64, seed: int = 0) -> RampData:
-    """Real objects, angles and accelerations from ``log_path``, images rendered synthetically."""
+    """Real objects, angles and accelerations from ``log_path``, images rendered synthetically.
+
+    Errors of the log name the file and line (:func:`read_accelerations_log`).
+    """
+    log_path = _as_file_path(log_path, "log_path")
+    if as_count(surface, "surface") not in (1, 2):
+        raise ValueError(f"surface must be 1 or 2, got {surface!r}")
+    size, seed = as_count(size, "size", minimum=1, maximum=4096), as_count(seed, "seed")
     pairs = [(c, a) for c, a in read_accelerations_log(log_path) if parse_clip_path(c)["surface"] == surface]
     if not pairs:
         raise ValueError(f"{log_path} has no clips on surface {surface}")
@@ -307,10 +427,15 @@ def real_label_dataset(log_path, surface: int = 1, size: int = 64, seed: int = 0
 
 def save(data: RampData, path) -> None:
     """Write a dataset (images, labels, ground truth) to a compressed ``.npz``."""
+    _require_ramp_data(data, "data")
+    path = _as_file_path(path)
     np.savez_compressed(path, images=data.images, theta=data.theta, accel=data.accel, material=data.material,
                         object=data.object, trial=data.trial, units=data.units,
                         mu=np.asarray(data.info.get("mu", [])), g=data.info.get("g", np.nan), noise=data.info.get("noise", np.nan),
                         seed=data.info.get("seed", -1))
+
+
+_SAVED_KEYS = ("images", "theta", "accel", "material", "object", "trial", "units", "mu", "g", "noise", "seed")
 
 
 def load(path=None) -> RampData:
@@ -323,17 +448,36 @@ def load(path=None) -> RampData:
     ------
     FileNotFoundError
         Naming the file, and how to point an installed gradelib at the data (``GRADELIB_DATA``).
+    ValueError
+        Naming the file: not a readable ``.npz`` (truncated, garbage), or a key of :func:`save`
+        missing (the keys it lacks are listed).
     """
-    path = data_dir() / DEFAULT_DATA.name if path is None else Path(path)
+    path = data_dir() / DEFAULT_DATA.name if path is None else _as_file_path(path)
     if not path.is_file():
         raise FileNotFoundError(
             f"dataset not found: {path}. The course ships it in the repository's data/ folder "
             f"(regenerate it with: python -m gradelib.phys101); an installed gradelib reads the folder "
             f"named by the environment variable {DATA_ENV} (e.g. export {DATA_ENV}=/path/to/course/data)."
         )
-    z = np.load(path)
-    info = {"mu": z["mu"], "g": float(z["g"]), "noise": float(z["noise"]), "seed": int(z["seed"])}
-    return RampData(z["images"], z["theta"], z["accel"], z["material"], z["object"], z["trial"], str(z["units"]), info)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if not hasattr(z, "files"):
+                raise ValueError("a single array (.npy), not an .npz archive")
+            missing = [k for k in _SAVED_KEYS if k not in z.files]
+            if missing:
+                raise KeyError(missing)
+            arrays = {k: z[k] for k in _SAVED_KEYS}
+    except KeyError as exc:
+        raise ValueError(f"{path}: missing key(s) {', '.join(exc.args[0])} (a dataset written by phys101.save has "
+                         f"{', '.join(_SAVED_KEYS)})") from None
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+        raise ValueError(f"{path}: not a readable .npz dataset ({type(exc).__name__}: {exc})") from None
+    info = {"mu": arrays["mu"], "g": float(arrays["g"]), "noise": float(arrays["noise"]), "seed": int(arrays["seed"])}
+    try:
+        return RampData(arrays["images"], arrays["theta"], arrays["accel"], arrays["material"], arrays["object"], arrays["trial"],
+                        str(arrays["units"]), info)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: not a dataset written by phys101.save ({exc})") from None
 
 
 def default_datasets():
@@ -359,11 +503,11 @@ def constant_predictions(train: RampData, target: RampData, by: str = "material"
     these are the floors an image model reaches if it recognises angle, material or object and
     nothing more. Groups unseen in ``train`` fall back to the mean per angle.
     """
+    _require_nonempty(train, "train"), _require_ramp_data(target, "target")
+    by = as_choice(by, "by", ("angle", "material", "object"))
     keys = {"angle": lambda d: d.angle_deg(),
             "material": lambda d: d.angle_deg() * 1000 + d.material,
             "object": lambda d: d.angle_deg() * 100000 + d.object}
-    if by not in keys:
-        raise ValueError(f"by must be one of {sorted(keys)}, got {by!r}")
     fallback = constant_predictions(train, target, "angle") if by != "angle" else None
     k_train, k_target = keys[by](train), keys[by](target)
     means = {k: train.accel[k_train == k].mean() for k in np.unique(k_train)}
@@ -378,6 +522,8 @@ def noise_floor(data: RampData, sigma: float, batch_size: int = 32) -> float:
 
     Sliding clips are those with a non-zero label (non-sliding labels are exactly 0).
     """
+    _require_nonempty(data, "data")
+    sigma, batch_size = as_nonnegative(sigma, "sigma"), as_count(batch_size, "batch_size", minimum=1)
     return float(sigma * np.sqrt(batch_size * np.mean(data.accel != 0)))
 
 
@@ -391,8 +537,8 @@ def constant_floors(train: RampData, target: RampData, batch_size: int = 32) -> 
     real Physics 101 labels these are pixels/frame^2, not comparable with m/s^2.
     Returns ``{"angle": ..., "material": ..., "object": ...}``.
     """
-    if batch_size < 1:
-        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+    batch_size = as_count(batch_size, "batch_size", minimum=1)
+    _require_nonempty(train, "train"), _require_nonempty(target, "target")
     return {by: float(np.sqrt(batch_size * np.mean((target.accel - constant_predictions(train, target, by)) ** 2)))
             for by in ("angle", "material", "object")}
 
@@ -403,16 +549,15 @@ def expected_batch_l2(y, y_hat, batch_size: int = 32) -> float:
     The measure of :func:`constant_floors`, for any predictions (lesson 05 sets a network beside
     the floors with it). It does not depend on how the clips are cut into batches.
     """
-    y, y_hat = np.asarray(y, float).ravel(), np.asarray(y_hat, float).ravel()
+    y, y_hat = as_float_array(y, "y").ravel(), as_float_array(y_hat, "y_hat").ravel()
     if y.shape != y_hat.shape or y.size == 0:
         raise ValueError(f"y and y_hat must hold the same positive number of entries, got {y.size} and {y_hat.size}")
-    if batch_size < 1:
-        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
+    batch_size = as_count(batch_size, "batch_size", minimum=1)
     return float(np.sqrt(batch_size * np.mean((y - y_hat) ** 2)))
 
 
 def _group_keys(data: RampData, by: str) -> np.ndarray:
-    if by not in ("object", "material"):
+    if not isinstance(by, str) or by not in ("object", "material"):
         raise ValueError(f"by must be 'object' or 'material', got {by!r}")
     return np.asarray(data.object if by == "object" else data.material)
 
@@ -459,13 +604,17 @@ def fit_law(data: RampData, by: str = "object", g_range=(0.5, 60.0)) -> dict:
 
     Returns ``{"g", "mu" (K,), "groups" (K,), "identified" (K,) bool, "sse"}``.
     """
+    _require_nonempty(data, "data")
     keys = _group_keys(data, by)
     groups = np.unique(keys)
     th = np.asarray(data.theta, float)
     s_all, c_all, y_all = np.sin(th), np.cos(th), np.asarray(data.accel, float)
+    g_range = as_float_array(g_range, "g_range").reshape(-1)
+    if g_range.size != 2:
+        raise ValueError(f"g_range must be (low, high), got {g_range.size} numbers")
     lo, hi = float(g_range[0]), float(g_range[1])
-    if not 0 < lo < hi:
-        raise ValueError(f"g_range must be (low, high) with 0 < low < high, got {g_range!r}")
+    if not 0 < lo < hi or hi - lo > 1000:
+        raise ValueError(f"g_range must be (low, high) with 0 < low < high and at most 1000 wide (a grid of step 0.01), got {g_range.tolist()}")
 
     def total(g):
         return sum(_best_mu(g, s_all[keys == k], c_all[keys == k], y_all[keys == k])[1] for k in groups)

@@ -27,32 +27,75 @@ the held ones; predict with the clamp (``predict(..., clamp=True)``).
 ``sqrt(sum_i (y_i - y_hat_i)^2)``. It is not ``tf.nn.l2_loss``, which is ``sum(t^2) / 2`` (half the
 squared norm, no square root). A tiny constant under the root keeps its gradient finite at zero
 error (``sqrt`` has an infinite slope at 0, and ``0 * inf`` is NaN).
+
+**Speed.** TensorFlow is imported with oneDNN's CPU kernels on (``TF_ENABLE_ONEDNN_OPTS=1``, set
+by :func:`quiet_tensorflow` unless the variable is already set): the image CNN trains about
+2.3x faster per epoch than with TensorFlow's own kernels (``benchmarks/results/physics.md``).
+oneDNN sums in a different order, so trained weights differ from a run without it in the last
+bits, and training then diverges slowly from there; a run is still deterministic (seeds and
+op determinism) on a given machine. The log line oneDNN prints at import is kept out of the
+outputs (:func:`_keras` imports with the process's stderr silenced).
+
+**Arguments.** Every public function checks its arguments with :mod:`gradelib.validation` before
+any TensorFlow work: a bad value raises ``ValueError`` or ``TypeError`` naming the argument.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 from functools import lru_cache
+
+from .validation import ArgumentTypeError, as_bool, as_count, as_float_array, as_positive, as_real_scalar, check_work
 
 __all__ = ["AccelerationLaw", "loss", "hinge_loss", "build_model", "build_baseline_model", "train", "predict", "batch_l2",
            "mu_gradients", "quiet_tensorflow", "build_object_model", "real_label_runs", "g_scale_guess"]
 
 
-def quiet_tensorflow() -> None:
-    """Silence TensorFlow's C++ and Python logging before it is imported (idempotent)."""
+def quiet_tensorflow(onednn: bool = False) -> None:
+    """Set TensorFlow's environment before it is imported (idempotent; variables already set win).
+
+    Silences TensorFlow's C++ logging (``TF_CPP_MIN_LOG_LEVEL=3``), selects the TensorFlow backend
+    of Keras, and sets ``TF_ENABLE_ONEDNN_OPTS`` to ``onednn``: oneDNN's kernels are faster on the
+    CPU but print a log line at import that the C++ log level does not silence, so a module that
+    imports TensorFlow itself keeps the default ``False``; :func:`_keras` (this module's importer)
+    passes ``True`` and silences the import. Called after TensorFlow is imported it changes nothing.
+    """
+    onednn = as_bool(onednn, "onednn")
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
-    os.environ.setdefault("TF_ENABLE_ONEDNN_OPTS", "0")
+    os.environ.setdefault("TF_ENABLE_ONEDNN_OPTS", "1" if onednn else "0")
     os.environ.setdefault("KERAS_BACKEND", "tensorflow")
+
+
+@contextlib.contextmanager
+def _silenced_stderr():
+    """Point file descriptor 2 at /dev/null for the block (C++ log lines printed at import)."""
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no usable fd 2: nothing to silence
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
 
 
 @lru_cache(maxsize=None)
 def _keras():
-    quiet_tensorflow()
+    quiet_tensorflow(onednn=True)
     import absl.logging
 
     absl.logging.set_verbosity(absl.logging.ERROR)
-    import keras
-    import tensorflow as tf
+    with _silenced_stderr():  # oneDNN's "custom operations are on" line ignores TF_CPP_MIN_LOG_LEVEL
+        import keras
+        import tensorflow as tf
 
     tf.get_logger().setLevel("ERROR")
     return keras, tf
@@ -77,9 +120,10 @@ def _layer_class():
         """
 
         def __init__(self, g_init: float = 9.81, static: bool = True, **kwargs):
+            g_init, static = as_positive(g_init, "g_init"), as_bool(static, "static")
             super().__init__(**kwargs)
-            self.g_init = float(g_init)
-            self.static = bool(static)
+            self.g_init = g_init
+            self.static = static
 
         def build(self, input_shape):
             self.g = self.add_weight(name="g", shape=(), initializer=keras.initializers.Constant(self.g_init), trainable=True)
@@ -104,18 +148,44 @@ def __getattr__(name):
 LOSS_EPS = 1e-12
 """Added under the square root of the losses: the gradient at zero error is 0, not NaN."""
 
+MAX_TRAINING_STEPS = 1_000_000
+"""Largest number of optimizer steps (``epochs x ceil(clips / batch_size)``) :func:`train` starts."""
+
+
+def _flat_float32(x, name: str):
+    """``x`` (a tensor, array or list) as a flat float32 tensor; refuses None, strings, bools, complex."""
+    keras, tf = _keras()
+    if tf.is_tensor(x) or isinstance(x, tf.Variable):
+        dtype = tf.as_dtype(x.dtype)
+        if not (dtype.is_floating or dtype.is_integer):
+            raise ArgumentTypeError(f"{name} must be real numbers, got a tensor of dtype {dtype.name}")
+    else:
+        x = as_float_array(x, name)
+    return keras.ops.reshape(keras.ops.cast(x, "float32"), (-1,))
+
+
+def _pair(y, y_hat, names):
+    """Both flattened; ``ValueError`` naming both when their sizes are known and differ (in a
+    Keras graph the batch size is known only when it runs, and Keras pairs them itself)."""
+    a, b = _flat_float32(y, names[0]), _flat_float32(y_hat, names[1])
+    na, nb = a.shape[0], b.shape[0]
+    if na is not None and nb is not None and na != nb:
+        raise ValueError(f"{names[0]} and {names[1]} must hold the same number of entries, got {na} and {nb}")
+    return a, b
+
 
 def loss(y, y_hat):
     """L2 norm of the batch error, ``sqrt(sum (y - y_hat)^2 + LOSS_EPS)`` (the handout's loss).
 
-    ``y``, ``y_hat``: any shapes with the same number of entries (Keras passes (batch, 1)).
+    ``y``, ``y_hat``: any shapes with the same number of entries (Keras passes (batch, 1));
+    tensors, arrays or lists of real numbers. Different sizes raise ``ValueError`` naming both.
     Without ``LOSS_EPS`` the gradient at zero error would be ``0 * inf = NaN``; with it, it is 0
     and the value is off by at most ``sqrt(LOSS_EPS) = 1e-6``.
     """
     keras, _ = _keras()
     ops = keras.ops
-    diff = ops.reshape(ops.cast(y, "float32"), (-1,)) - ops.reshape(ops.cast(y_hat, "float32"), (-1,))
-    return ops.sqrt(ops.sum(ops.square(diff)) + LOSS_EPS)
+    a, b = _pair(y, y_hat, ("y", "y_hat"))
+    return ops.sqrt(ops.sum(ops.square(a - b)) + LOSS_EPS)
 
 
 def hinge_loss(y, a_raw):
@@ -130,10 +200,47 @@ def hinge_loss(y, a_raw):
     """
     keras, _ = _keras()
     ops = keras.ops
-    y = ops.reshape(ops.cast(y, "float32"), (-1,))
-    a = ops.reshape(ops.cast(a_raw, "float32"), (-1,))
+    y, a = _pair(y, a_raw, ("y", "a_raw"))
     err = ops.where(ops.equal(y, 0.0), ops.relu(a), y - a)
     return ops.sqrt(ops.sum(ops.square(err)) + LOSS_EPS)
+
+
+def _image_shape(image_shape, trunk) -> tuple:
+    """(H, W, 3) of positive ints; the default trunk's three poolings need H, W >= 8."""
+    if not isinstance(image_shape, (tuple, list)) or len(image_shape) != 3:
+        raise ValueError(f"image_shape must be (H, W, 3), got {image_shape!r:.60}")
+    h, w, c = (as_count(v, "image_shape", minimum=1, maximum=4096) for v in image_shape)
+    if c != 3:
+        raise ValueError(f"image_shape must be (H, W, 3) (RGB images), got {tuple(image_shape)}")
+    if trunk is None and min(h, w) < 8:
+        raise ValueError(f"image_shape must be at least (8, 8, 3) for the default trunk (three 2x2 poolings), got {tuple(image_shape)}")
+    if trunk is not None and not callable(trunk):
+        raise ArgumentTypeError(f"trunk must be a Keras layer or model (callable) or None, got {type(trunk).__name__}")
+    return (h, w, c)
+
+
+def _mu_range(mu_range) -> tuple:
+    r = as_float_array(mu_range, "mu_range").reshape(-1)
+    if r.size != 2 or not r[0] < r[1]:
+        raise ValueError(f"mu_range must be (low, high) with low < high (equal starting mu_i are a saddle), got {r.tolist()}")
+    return float(r[0]), float(r[1])
+
+
+def _require_model(model, name: str = "model"):
+    keras, _ = _keras()
+    if not isinstance(model, keras.Model):
+        raise ArgumentTypeError(f"{name} must be a Keras model (physics.build_model and friends), got {type(model).__name__}")
+    return model
+
+
+def _require_data(data, name: str, empty_ok: bool = False):
+    from .phys101 import RampData
+
+    if not isinstance(data, RampData):
+        raise ArgumentTypeError(f"{name} must be a phys101.RampData, got {type(data).__name__}")
+    if not empty_ok and len(data) == 0:
+        raise ValueError(f"{name} must hold at least one clip, got none")
+    return data
 
 
 def _inputs(image_shape):
@@ -187,6 +294,9 @@ def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonn
         wider than the plausible frictions: it shortens the early plateau where every image gets the
         same ``mu``. (With ``nonneg_mu`` the constraint lifts the negative starting values to 0.)
     """
+    num_classes, seed = as_count(num_classes, "num_classes", minimum=1, maximum=4096), as_count(seed, "seed")
+    image_shape, mu_range = _image_shape(image_shape, trunk), _mu_range(mu_range)
+    nonneg_mu, g_init, static = as_bool(nonneg_mu, "nonneg_mu"), as_positive(g_init, "g_init"), as_bool(static, "static")
     keras, _ = _keras()
     keras.utils.set_random_seed(seed)
     L = keras.layers
@@ -203,7 +313,13 @@ def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonn
 
 
 def build_baseline_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, seed: int = 0):
-    """The baseline: the same trunk up to ``p_class``, then the acceleration from features and angle."""
+    """The baseline: the same trunk up to ``p_class``, then the acceleration from features and angle.
+
+    Arguments as in :func:`build_model`. Inputs ``img``, ``th``; layers ``p_class`` (ReLU, not a
+    softmax) and ``a`` (a dense output on ``p_class`` and ``th``).
+    """
+    num_classes, seed = as_count(num_classes, "num_classes", minimum=1, maximum=4096), as_count(seed, "seed")
+    image_shape = _image_shape(image_shape, trunk)
     keras, _ = _keras()
     keras.utils.set_random_seed(seed)
     L = keras.layers
@@ -228,8 +344,10 @@ def build_object_model(num_objects: int, num_classes: int = 32, embedding_dim: i
     """
     import numpy as np
 
-    if int(num_objects) < 1:
-        raise ValueError(f"num_objects must be a positive integer, got {num_objects!r}")
+    num_objects = as_count(num_objects, "num_objects", minimum=1, maximum=10_000_000)
+    num_classes = as_count(num_classes, "num_classes", minimum=1, maximum=4096)
+    embedding_dim = as_count(embedding_dim, "embedding_dim", minimum=1, maximum=4096)
+    g_init, mu_range, seed = as_positive(g_init, "g_init"), _mu_range(mu_range), as_count(seed, "seed")
     keras, _ = _keras()
     keras.utils.set_random_seed(seed)
     L = keras.layers
@@ -252,6 +370,7 @@ def g_scale_guess(data) -> float:
     """
     import numpy as np
 
+    _require_data(data, "data")
     at20 = np.asarray(data.accel)[data.angle_deg() == 20]
     if not np.any(at20 > 0):
         raise ValueError("data has no sliding 20-degree clip to read a scale for g from")
@@ -274,8 +393,10 @@ def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int
 
     from . import phys101
 
-    if g_init is None:
-        g_init = g_scale_guess(data)
+    _require_data(data, "data")
+    split_seeds, model_seeds = _seeds(split_seeds, "split_seeds"), _seeds(model_seeds, "model_seeds")
+    epochs, learning_rate = as_count(epochs, "epochs", minimum=1), as_positive(learning_rate, "learning_rate")
+    g_init = g_scale_guess(data) if g_init is None else as_positive(g_init, "g_init")
     num_objects = int(np.max(data.object)) + 1
     runs = []
     for split in split_seeds:
@@ -294,6 +415,13 @@ def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int
                 "unseen": int(np.sum(~np.isin(val_data.object, train_data.object))),
             })
     return runs
+
+
+def _seeds(seeds, name: str) -> tuple:
+    """A non-empty sequence of non-negative integer seeds."""
+    if not isinstance(seeds, (list, tuple)) or not seeds:
+        raise ArgumentTypeError(f"{name} must be a non-empty tuple or list of integer seeds, got {seeds!r:.60}")
+    return tuple(as_count(s, name) for s in seeds)
 
 
 def _arrays(data, model=None):
@@ -320,9 +448,19 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     gradient to that norm (None: no clipping); with the augmented trunk it made the physics net leave
     the early plateau (every image the same ``mu``) on every seed tried, instead of on some.
     """
-    import sys
-
     keras, tf = _keras()
+    _require_model(model), _require_data(train_data, "train_data")
+    if val_data is not None:
+        _require_data(val_data, "val_data")
+    epochs, batch_size = as_count(epochs, "epochs", minimum=1), as_count(batch_size, "batch_size", minimum=1)
+    learning_rate, seed = as_positive(learning_rate, "learning_rate"), as_count(seed, "seed")
+    verbose = None if verbose is None else as_count(verbose, "verbose", maximum=2)
+    clipnorm = None if clipnorm is None else as_positive(clipnorm, "clipnorm")
+    if loss_fn is not None and not callable(loss_fn):
+        raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
+    if callbacks is not None and not isinstance(callbacks, (list, tuple)):
+        raise ArgumentTypeError(f"callbacks must be a list of Keras callbacks or None, got {type(callbacks).__name__}")
+    check_work(epochs * -(-len(train_data) // batch_size), "epochs x clips / batch_size (training steps)", limit=MAX_TRAINING_STEPS)
     keras.utils.set_random_seed(seed)
     try:
         tf.config.experimental.enable_op_determinism()
@@ -349,6 +487,8 @@ def predict(model, data, clamp: bool = False):
     """
     import numpy as np
 
+    _require_model(model), _require_data(data, "data")
+    clamp = as_bool(clamp, "clamp")
     x, _ = _arrays(data, model)
     out = model.predict(x, batch_size=256, verbose=0).ravel()
     return np.maximum(out, 0.0) if clamp else out
@@ -366,6 +506,12 @@ def mu_gradients(model, data, loss_fn=None):
     import numpy as np
 
     keras, tf = _keras()
+    _require_model(model), _require_data(data, "data")
+    if loss_fn is not None and not callable(loss_fn):
+        raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
+    for layer in ("mu", "a"):
+        if layer not in {l.name for l in model.layers}:
+            raise ValueError(f"model must be a physics net with layers 'mu' and 'a' (physics.build_model), it has no layer {layer!r}")
     mu = tf.Variable(np.asarray(layer_outputs(model, data, ("mu",))["mu"], "float32").reshape(-1, 1))
     theta = tf.constant(np.asarray(data.theta, "float32").reshape(-1, 1))
     y = tf.constant(np.asarray(data.accel, "float32").reshape(-1, 1))
@@ -375,10 +521,22 @@ def mu_gradients(model, data, loss_fn=None):
 
 
 def batch_l2(y, y_hat, batch_size: int = 32) -> float:
-    """Mean over consecutive batches of ``batch_size`` of the batch L2 error norm (numpy)."""
+    """Mean over consecutive batches of ``batch_size`` of the batch L2 error norm (numpy).
+
+    ``y``, ``y_hat``: the same number of finite entries (any shapes, flattened); the last
+    ``len(y) % batch_size`` entries (an incomplete batch) are left out. Raises ``ValueError``
+    naming ``y`` and ``y_hat`` for different lengths, ``batch_size`` when it is not a positive
+    integer or exceeds the number of entries.
+
+    >>> batch_l2([3.0, 0.0, 1.0, 1.0], [0.0, 4.0, 1.0, 1.0], batch_size=2)
+    2.5
+    """
     import numpy as np
 
-    y, y_hat = np.asarray(y, float).ravel(), np.asarray(y_hat, float).ravel()
+    y, y_hat = as_float_array(y, "y").ravel(), as_float_array(y_hat, "y_hat").ravel()
+    batch_size = as_count(batch_size, "batch_size", minimum=1)
+    if len(y) != len(y_hat):
+        raise ValueError(f"y and y_hat must hold the same number of entries, got {len(y)} and {len(y_hat)}")
     n = (len(y) // batch_size) * batch_size
     if n == 0:
         raise ValueError(f"need at least batch_size={batch_size} samples, got {len(y)}")

@@ -185,3 +185,94 @@ def test_expected_batch_l2_is_the_floors_measure():
     assert phys101.expected_batch_l2([3.0, 0.0], [0.0, 4.0], batch_size=2) == pytest.approx(5.0)
     with pytest.raises(ValueError, match="same"):
         phys101.expected_batch_l2([1.0], [1.0, 2.0])
+
+
+# ---------------------------------------------------------------- bad input (issue 18)
+def test_parse_clip_path_refuses_what_is_not_a_string():
+    for bad in (123, None, 2.5, b"phys101/scenarios/ramp/foam_01/10_01/01/Camera_1.mp4"):
+        with pytest.raises(TypeError, match="path must be a string"):
+            phys101.parse_clip_path(bad)
+    with pytest.raises(TypeError, match="clip must be a string"):
+        phys101.frame_path(None)
+
+
+def test_a_log_in_another_encoding_names_the_file_and_line(tmp_path):
+    good = f"{CLIPS[0][0]}\t0.0\n{CLIPS[1][0]}\t4.5\n"
+    utf16 = tmp_path / "utf16.log"
+    utf16.write_bytes(good.encode("utf-16"))  # a byte-order mark, then two bytes per character
+    with pytest.raises(ValueError, match=r"utf16\.log, line 1: not UTF-8 text"):
+        phys101.read_accelerations_log(utf16)
+    latin1 = tmp_path / "latin1.log"
+    latin1.write_bytes((good + "phys101/scenarios/ramp/foam_01/10_01/02/Camera_1.mp4\t1.0 caf\xe9\n").encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin1\.log, line 3: not UTF-8 text"):  # the third line holds the byte 0xe9
+        phys101.read_accelerations_log(latin1)
+    bom = tmp_path / "bom.log"
+    bom.write_bytes(good.encode("utf-8-sig"))  # UTF-8 with a byte-order mark is UTF-8: read as such
+    assert phys101.read_accelerations_log(bom) == [(CLIPS[0][0], 0.0), (CLIPS[1][0], 4.5)]
+    empty = tmp_path / "empty.log"
+    empty.write_bytes(b"\n\n")
+    with pytest.raises(ValueError, match=r"empty\.log: no '<clip path>"):
+        phys101.read_accelerations_log(empty)
+    with pytest.raises(TypeError, match="path must be a file path"):
+        phys101.read_accelerations_log(None)
+    with pytest.raises(ValueError, match=r"utf16\.log, line 1"):  # the loaders built on it say the same
+        phys101.real_label_dataset(utf16)
+
+
+def test_truncated_or_keyless_npz_names_the_file_and_the_key(tmp_path):
+    small = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=1, angles=(20,), size=8)
+    good = tmp_path / "good.npz"
+    phys101.save(small, good)
+    np.testing.assert_array_equal(phys101.load(good).accel, small.accel)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(good.read_bytes()[:200])
+    with pytest.raises(ValueError, match=r"truncated\.npz: not a readable \.npz dataset"):
+        phys101.load(truncated)
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_bytes(b"\x00\xff not a real file \x80")
+    with pytest.raises(ValueError, match=r"garbage\.npz: not a readable"):
+        phys101.load(garbage)
+    keyless = tmp_path / "keyless.npz"
+    with np.load(good) as z:
+        np.savez(keyless, **{k: z[k] for k in z.files if k not in ("accel", "units")})
+    with pytest.raises(ValueError, match=r"keyless\.npz: missing key\(s\) accel, units"):
+        phys101.load(keyless)
+    ragged = tmp_path / "ragged.npz"
+    with np.load(good) as z:
+        np.savez(ragged, **{k: (z[k][:-1] if k == "accel" else z[k]) for k in z.files})
+    with pytest.raises(ValueError, match=r"ragged\.npz: not a dataset written by phys101.save .*same length"):
+        phys101.load(ragged)
+
+
+def test_public_functions_name_their_bad_arguments():
+    data, _ = phys101.default_datasets()
+    small = data.subset(np.arange(40))
+    cases = [
+        (lambda: phys101.generate_synthetic(seed=-1), ValueError, "seed"),
+        (lambda: phys101.generate_synthetic(trials=2.5), TypeError, "trials"),
+        (lambda: phys101.generate_synthetic(angles=(10, 95)), ValueError, "angles"),
+        (lambda: phys101.generate_synthetic(noise=-0.1), ValueError, "noise"),
+        (lambda: phys101.generate_synthetic(g=np.nan), ValueError, "g"),
+        (lambda: phys101.generate_synthetic(objects_per_material=10**6), ValueError, "objects_per_material"),
+        (lambda: phys101.homework_split("data"), TypeError, "data"),
+        (lambda: phys101.homework_split(small, batch_size=0), ValueError, "batch_size"),
+        (lambda: phys101.constant_predictions(small, None), TypeError, "target"),
+        (lambda: phys101.constant_predictions(small, small, by=3), TypeError, "by"),
+        (lambda: phys101.noise_floor(small, -1.0), ValueError, "sigma"),
+        (lambda: phys101.noise_floor(small, 0.1, batch_size=True), TypeError, "batch_size"),
+        (lambda: phys101.constant_floors(small, small.subset(np.arange(0))), ValueError, "target"),
+        (lambda: phys101.render_scene(np.pi, 0, 0, np.random.default_rng(0)), ValueError, "theta"),
+        (lambda: phys101.render_scene(0.3, 15, 0, np.random.default_rng(0)), ValueError, "material"),
+        (lambda: phys101.render_scene(0.3, 0, 0, 7), TypeError, "rng"),
+        (lambda: phys101.load_course_layout(None), TypeError, "root"),
+        (lambda: phys101.real_label_dataset(LOG, surface=3), ValueError, "surface"),
+        (lambda: phys101.expected_batch_l2([1.0, np.inf], [1.0, 2.0]), ValueError, "y"),
+        (lambda: phys101.fit_law(small, "object", g_range=(1.0,)), ValueError, "g_range"),
+        (lambda: phys101.RampData(small.images, small.theta, small.accel[:-1], small.material, small.object, small.trial),
+         ValueError, "same length"),
+        (lambda: phys101.RampData(small.images, small.theta, small.accel, small.material.astype(float), small.object, small.trial),
+         TypeError, "material"),
+    ]
+    for call, kind, name in cases:
+        with pytest.raises(kind, match=rf"\b{name}\b"):
+            call()

@@ -227,3 +227,74 @@ def test_real_label_runs_records():
     runs = physics.real_label_runs(d, split_seeds=(0,), model_seeds=(0,), epochs=2)
     assert len(runs) == 1 and set(runs[0]) == {"split", "seed", "val", "train", "floors", "g", "mu", "unseen"}
     assert runs[0]["mu"].shape == (15,) and np.isfinite(runs[0]["val"]) and runs[0]["floors"] == phys101.constant_floors(*phys101.homework_split(d))
+
+
+# ---------------------------------------------------------------- bad input (issue 18)
+def test_loss_and_batch_l2_refuse_mismatched_or_bad_arguments():
+    for fn, second in ((physics.loss, "y_hat"), (physics.hinge_loss, "a_raw")):
+        with pytest.raises(ValueError, match=rf"y and {second} must hold the same number of entries, got 3 and 2"):
+            physics.evaluate_loss(fn, [1.0, 2.0, 3.0], [1.0, 2.0])  # was TensorFlow's InvalidArgumentError
+        with pytest.raises(ValueError, match=rf"got 3 and 2"):
+            fn(np.ones(3), np.ones(2))  # numpy arrays straight in
+        with pytest.raises(TypeError, match=second):
+            fn([1.0], None)
+        with pytest.raises(TypeError, match="y must be real"):
+            fn([1j], [1.0])
+    with pytest.raises(ValueError, match="y and y_hat must hold the same number of entries, got 64 and 63"):
+        physics.batch_l2(np.ones(64), np.ones(63))  # used to return a number
+    with pytest.raises(ValueError, match="batch_size must be at least 1"):
+        physics.batch_l2(np.ones(64), np.ones(64), batch_size=0)  # used to divide by zero
+    with pytest.raises(TypeError, match="batch_size must be an integer"):
+        physics.batch_l2(np.ones(64), np.ones(64), batch_size=2.5)
+    with pytest.raises(ValueError, match="need at least batch_size=32"):
+        physics.batch_l2(np.ones(8), np.ones(8))
+    with pytest.raises(ValueError, match="y_hat must be finite"):
+        physics.batch_l2(np.ones(4), [1.0, np.nan, 1.0, 1.0], batch_size=2)
+    assert physics.batch_l2([3.0, 0.0, 1.0, 1.0], [0.0, 4.0, 1.0, 1.0], batch_size=2) == pytest.approx(2.5)  # (5 + 0) / 2
+
+
+def test_builders_and_training_name_their_bad_arguments():
+    data, _ = phys101.default_datasets()
+    small = data.subset(np.arange(32))
+    model = physics.build_object_model(int(data.object.max()) + 1)
+    cases = [
+        (lambda: physics.AccelerationLaw(g_init=0.0), ValueError, "g_init"),
+        (lambda: physics.AccelerationLaw(static="yes"), TypeError, "static"),
+        (lambda: physics.build_model(num_classes=0), ValueError, "num_classes"),
+        (lambda: physics.build_model(image_shape=(4, 4, 3)), ValueError, "image_shape"),
+        (lambda: physics.build_model(image_shape=(64, 64, 1)), ValueError, "image_shape"),
+        (lambda: physics.build_model(mu_range=(0.3, 0.3)), ValueError, "mu_range"),
+        (lambda: physics.build_model(trunk="cnn"), TypeError, "trunk"),
+        (lambda: physics.build_baseline_model(seed=-1), ValueError, "seed"),
+        (lambda: physics.build_object_model(0), ValueError, "num_objects"),
+        (lambda: physics.build_object_model(3, embedding_dim=True), TypeError, "embedding_dim"),
+        (lambda: physics.train("model", small), TypeError, "model"),
+        (lambda: physics.train(model, small.accel), TypeError, "train_data"),
+        (lambda: physics.train(model, small, epochs=0), ValueError, "epochs"),
+        (lambda: physics.train(model, small, batch_size=0), ValueError, "batch_size"),
+        (lambda: physics.train(model, small, learning_rate=-1e-3), ValueError, "learning_rate"),
+        (lambda: physics.train(model, small, clipnorm=0.0), ValueError, "clipnorm"),
+        (lambda: physics.train(model, small, epochs=10**7), ValueError, "epochs"),  # refused before it starts
+        (lambda: physics.train(model, small, loss_fn="l2"), TypeError, "loss_fn"),
+        (lambda: physics.predict(model, small, clamp=1), TypeError, "clamp"),
+        (lambda: physics.predict(model, small.subset(np.arange(0))), ValueError, "data"),
+        (lambda: physics.mu_gradients(model, None), TypeError, "data"),
+        (lambda: physics.g_scale_guess([1.0, 2.0]), TypeError, "data"),
+        (lambda: physics.real_label_runs(small, split_seeds=()), TypeError, "split_seeds"),
+        (lambda: physics.real_label_runs(small, epochs=2, g_init=-1.0), ValueError, "g_init"),
+        (lambda: physics.quiet_tensorflow(onednn="1"), TypeError, "onednn"),
+    ]
+    for call, kind, name in cases:
+        with pytest.raises(kind, match=rf"\b{name}\b"):
+            call()
+
+
+def test_importing_tensorflow_prints_nothing_on_stderr():
+    """oneDNN's kernels are on (speed) and their import log line does not reach fd 2 (the lessons' outputs)."""
+    import subprocess
+    import sys
+
+    code = "from gradelib import physics; keras, tf = physics._keras(); import os; print(os.environ['TF_ENABLE_ONEDNN_OPTS'])"
+    env = {k: v for k, v in __import__("os").environ.items() if k not in ("TF_ENABLE_ONEDNN_OPTS", "TF_CPP_MIN_LOG_LEVEL")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert out.stdout.strip() == "1" and out.stderr == ""
