@@ -160,3 +160,81 @@ def test_plot_returns_what_it_draws():
     r = plot_cor_regions(ax, TRIANGLE["normals"], TRIANGLE["points"], outline=TRIANGLE["vertices"], title="all five")
     assert r.closure and ax.get_title() == "all five: closure"
     plt.close(fig)
+
+
+# ------------------------------------------------------------------ scale (issue 18)
+from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def well_separated(forces, points, mus):
+    """The LP's verdict does not move when every friction coefficient moves by 1e-4 (relative) or the normals turn by 1e-4 rad."""
+    verdict = is_in_force_closure(forces, points, mus)
+    turn = np.array([[1.0, -1e-4], [1e-4, 1.0]])
+    for f, m in ((forces, mus * (1 + 1e-4)), (forces, mus * (1 - 1e-4)), (forces @ turn.T, mus), (forces @ turn, mus)):
+        if is_in_force_closure(f, points, m) != verdict:
+            return None
+    return verdict
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(seed=st.integers(0, 10**6), M=st.integers(3, 5), log_shift=st.floats(0, 6), log_scale=st.floats(-6, 6),
+       frictionless=st.booleans())
+def test_property_graphical_method_agrees_with_the_lp_far_from_the_origin(seed, M, log_shift, log_scale, frictionless):
+    """Issue 18: the graphical method disagreed with the LP on grasps translated by 1e4 (10 of 400), 1e5 (114),
+    1e6 (116). Translated to 1e6 and scaled by 1e-6..1e6, a well-separated grasp keeps its verdict by both."""
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(M, 2))
+    forces = -points + 0.5 * rng.normal(size=(M, 2))
+    mus = np.zeros(M) if frictionless else rng.uniform(0.1, 1.0, M)
+    verdict = well_separated(forces, points, mus)
+    assume(verdict is not None)
+    direction = rng.normal(size=2)
+    moved = 10.0**log_scale * (points + 10.0**log_shift * direction / np.linalg.norm(direction))
+    assert is_in_force_closure(forces, moved, mus) == verdict
+    assert graphical_force_closure(forces, moved, mus) == verdict
+    if frictionless:
+        assert graphical_form_closure(forces, moved) == is_in_form_closure(forces, moved) == verdict
+
+
+def test_graphical_method_at_1e6_agrees_with_the_lp():
+    """The issue's experiment (400 grasps there, 120 here for time): translated by 1e4, 1e5, 1e6, none disagrees."""
+    rng = np.random.default_rng(21)
+    grasps = []
+    while len(grasps) < 120:
+        M = int(rng.integers(3, 6))
+        points = rng.normal(size=(M, 2))
+        forces = -points + 0.5 * rng.normal(size=(M, 2))
+        verdict = is_in_form_closure(forces, points)
+        grasps.append((forces, points, verdict))
+    assert 5 < sum(v for _, _, v in grasps) < 115
+    for shift in (1e4, 1e5, 1e6):
+        disagree = sum(graphical_form_closure(f, p + shift * np.array([0.6, -0.8])) != is_in_form_closure(f, p + shift * np.array([0.6, -0.8]))
+                       for f, p, _ in grasps)
+        assert disagree == 0
+
+
+def test_planar_bad_input_names_the_argument():
+    W = np.array([[1.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.5, 0.0]])
+    for bad in (np.nan, 0.0, -1e-9, "1e-9"):
+        with pytest.raises(ValueError, match="tol must be"):
+            feasible_cor_regions(W, tol=bad)
+    for bad, kind in ((True, TypeError), (1.0, TypeError), (2, ValueError)):
+        with pytest.raises(kind, match="sign must be"):
+            region_polygon(W, bad, (-1, 1, -1, 1))
+    with pytest.raises(ValueError, match="vertices must not repeat a vertex"):
+        vertex_inward_normals([[0, 0], [1, 0], [1, 0], [0, 1]], 1)
+    # a straight angle (collinear neighbours) is answered, not a LinAlgError
+    square_with_midpoint = [[0, 0], [1, 0], [2, 0], [2, 2], [0, 2]]
+    assert is_inward_normal_at_vertex(square_with_midpoint, 1, [0.0, 1.0])
+    assert not is_inward_normal_at_vertex(square_with_midpoint, 1, [0.3, 1.0])
+    with pytest.raises(ValueError, match="tol must be"):
+        is_inward_normal_at_vertex(square_with_midpoint, 1, [0.0, 1.0], tol=np.inf)
+    fig, ax = plt.subplots()
+    with pytest.raises(ValueError, match="labels must name each"):
+        plot_cor_regions(ax, [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5, labels=["a"])
+    with pytest.raises(ValueError, match="arrow must be positive"):
+        plot_cor_regions(ax, [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5, arrow=0)
+    with pytest.raises(TypeError, match="ax must be matplotlib axes"):
+        plot_cor_regions(None, [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5)
+    plt.close(fig)
