@@ -40,6 +40,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.filterwarnings("ignore")  # the modules' warnings on bad input are not the subject here
 TIME_LIMIT = 10.0  # seconds per call (a refusal takes microseconds; valid calls here are small)
 
 settings.register_profile("ci", max_examples=6, derandomize=True, deadline=None, database=None,
@@ -67,16 +68,17 @@ class Num:
     kind: str = "real"
     fuzz: bool = True
     optional: bool = False  # None is valid (a default that means "none")
+    vector_ok: bool = False  # arrays are valid too (per-contact coefficients, vectorised formulas)
 
     def valid(self):
-        lo = max(self.lo, 1e-3) if self.kind == "positive" else (max(self.lo, 0.0) if self.kind in ("nonneg", "prob") else self.lo)
+        lo = max(self.lo, min(1e-3, self.hi / 2)) if self.kind == "positive" else (max(self.lo, 0.0) if self.kind in ("nonneg", "prob") else self.lo)
         hi = min(self.hi, 1.0) if self.kind == "prob" else self.hi
         return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
 
     def bad(self):
-        out = COMMON_BAD + [True, np.bool_(False), [1.0, 2.0], np.nan, np.inf, -np.inf]
-        if self.optional:
-            out.remove(None)
+        out = [x for x in COMMON_BAD if not (self.optional and x is None)] + [True, np.bool_(False), np.nan, np.inf, -np.inf]
+        if not self.vector_ok:
+            out.append([1.0, 2.0])
         if self.kind == "positive":
             out += [0.0, -1.0, -1e-300]
         if self.kind == "nonneg":
@@ -287,6 +289,7 @@ P2 = Arr(("n", 2))
 P3 = Arr(("n", 3))
 N3 = Arr(("n", 3), lo=0.2, hi=1.0)  # normals: away from zero
 MU = Num(0.0, 1.0, "nonneg")
+MUS = Num(0.0, 1.0, "nonneg", vector_ok=True)  # a scalar or one coefficient per contact
 POS = Num(1e-3, 2.0, "positive")
 X_STAR = None
 
@@ -422,6 +425,49 @@ CASES = [
                                             "X_WO": Obj(lambda: np.eye(4), 2 * np.eye(4), "X", None)}, {"n": (1, 6)}),
     Case("planning", "lab_grasp_ranks", {"mesh": Obj(lambda: _box(), "box", 7), "lab": Obj(lambda: _lab(), "lab", None, {"mu": 0.5}),
                                          "count": Int(1, 3), "samples": Int(1, 3)}, weight=0.0),  # bad inputs only: a real run takes seconds
+    # ------------------------------------------------------------------ closure, planar, socp, metrics (owned by others)
+    Case("closure", "cone_edges", {"f": Arr((3,), 0.2, 1.0), "mu": MU, "num_edges": Int(3, 8)}, shape=lambda r, kw: r.ndim == 2 and r.shape[1] == 3),
+    Case("closure", "pyramid_friction", {"angle": Num(-3, 3, vector_ok=True), "mu": MU, "num_edges": Int(3, 8), "measure": Choice(("radial", "support"))}),
+    Case("closure", "grasp_wrench_matrix", {"forces": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 6)}, {"n": (1, 4)}),
+    Case("closure", "is_in_form_closure", {"normals": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), np.ones((4, 3)), None),
+                                           "points": Arr((4, 2))}),
+    Case("closure", "is_in_force_closure", {"forces": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2)),
+                                            "friction_coeffs": MU, "num_edges": Int(3, 6)}),
+    Case("closure", "two_contact_force_closure", {"points": Arr((2, 3)), "normals": Arr((2, 3), 0.2, 1.0), "friction_coeffs": MUS}),
+    Case("planar", "feasible_cor_regions", {"wrenches": Arr((3, "n"), 0.2, 1.0, empty_ok=True), "tol": Num(1e-12, 1e-6, "positive")}, {"n": (1, 5)}),
+    Case("planar", "graphical_form_closure", {"normals": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2))}),
+    Case("planar", "graphical_force_closure", {"forces": Obj(lambda: _unit_square()[1][:2], np.zeros((2, 2)), None),
+                                               "points": Arr((2, 2)), "friction_coeffs": MUS}),
+    Case("socp", "grasp_map", {"normals": N3, "points": P3}, {"n": (1, 4)}),
+    Case("socp", "grasp_optimization", {"grasp_normals": Obj(lambda: np.array([[1.0, 0.0], [-1.0, 0.0]]), np.zeros((2, 2)), None),
+                                        "points": Arr((2, 2)), "friction_coeffs": Num(0.2, 1.0, "nonneg", vector_ok=True), "wrench_ext": Arr((3,))},
+         answers=(ValueError, getattr(importlib.import_module("gradelib.socp"), "InfeasibleGraspError", ValueError)), weight=0.5),
+    Case("socp", "is_admissible", {"forces": Arr((2, 2)), "normals": Obj(lambda: np.array([[1.0, 0.0], [-1.0, 0.0]]), np.zeros((2, 2))),
+                                   "points": Arr((2, 2)), "friction_coeffs": MUS, "wrench_ext": Arr((3,)), "tol": Num(1e-9, 1e-3, "positive")}),
+    Case("socp", "unit_wrenches", {"dim": Obj(lambda: 3, 4, 2.5, True, "3", None)}),
+    Case("metrics", "ferrari_canny", {"forces": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2)),
+                                      "friction_coeffs": MU, "norm": Choice(("L1", "Linf")), "num_edges": Int(3, 8),
+                                      "torque_scale": Num(0.5, 2, "positive", optional=True)}, weight=0.5),
+    Case("metrics", "wilson_interval", {"successes": Obj(lambda: 3, -1, 6, 2.5, True, None), "n": Obj(lambda: 5, 0, 2.5, True, None, 2),
+                                        "z": POS}),
+    Case("metrics", "roc_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.ones(6), np.array([0, 1, 2, 0, 1, 0]),
+                                                                     np.zeros(5, int), None)}),
+    Case("metrics", "pad_gamma", {"mu": MU, "radius": Num(0, 0.01, "nonneg"), "pressure": Choice(("uniform", "hertz"))}),
+    Case("metrics", "hertz_contact_radius", {"force": Num(1e-3, 2, "positive", vector_ok=True), "curvature_radius": Num(1e-3, 2, "positive", vector_ok=True),
+                                             "youngs_modulus": Num(1e3, 1e9, "positive", vector_ok=True),
+                                             "poisson_ratio": Num(0, 0.49, "nonneg")}),
+    # ------------------------------------------------------------------ phys101, bandits, gqcnn (owned by others)
+    Case("phys101", "parse_clip_path", {"path": Obj(lambda: "phys101/scenarios/ramp/p_block_03/20_01/02/Camera_1.mp4", 123, None, "", "ramp/nothing")}),
+    Case("phys101", "read_accelerations_log", {"path": Obj(lambda: str(ROOT / "data" / "phys101_ramp_accelerations.log"), *_bad_files(".log"))},
+         raises=(FileNotFoundError,), weight=0.3),
+    Case("bandits", "beta_update", {"alpha": Num(1, 3, "positive"), "beta": Num(1, 3, "positive"),
+                                    "outcomes": Obj(lambda: [1, 0, 1], None, "x", [2, 0], [0.5], [[1, 0]])}),
+    Case("bandits", "beta_mean", {"alpha": Arr(("k",), 0.5, 3, nonneg=True), "beta": Arr(("k",), 0.5, 3, nonneg=True)}, {"k": (1, 3)}, shape=("k",)),
+    Case("bandits", "median_interval", {"samples": Arr(("n",), 0, 5), "resamples": Int(1, 50), "seed": Int(0, 3),
+                                        "level": Num(0.5, 0.99, "prob")}, {"n": (1, 6)}),
+    Case("gqcnn", "robust_label", {"robust_fc": Arr(("n",), 0, 1, any_shape=True, empty_ok=True), "threshold": Num(0, 1, "prob")}, {"n": (1, 5)}, shape=("n",)),
+    Case("gqcnn", "split_by_object", {"object_id": Obj(lambda: np.array([0, 0, 1, 1, 2, 2, 3, 3]), None, "ids", np.array([0.5, 1.5])),
+                                      "fraction": Num(0.1, 0.5, "prob"), "seed": Int(0, 5)}),
     # ------------------------------------------------------------------ datasets
     Case("datasets", "data_file", {"name": Obj(lambda: "lab/pawn.ply", None, 3, "", "nothing_here.npz")}, raises=(FileNotFoundError,)),
     Case("datasets", "lab_grasps", {"name": Choice(("pawn", "nozzle")), "path": Obj(lambda: None, *_bad_files(".npz")[:-1])},
@@ -526,6 +572,17 @@ def _figure():
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
+    ("socp", "grasp_optimization", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack "
+                                                       "(expected 3, got 2)', naming no argument",
+    ("socp", "is_admissible", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
+    ("metrics", "roc_auc", "labels"): "metrics owner: labels of one class (np.ones(6)) return NaN instead of a ValueError naming labels",
+    ("bandits", "beta_update", "outcomes"): "bandits owner: 2-D outcomes [[1, 0]] are accepted (documented (n,))",
+    ("bandits", "beta_mean", "alpha"): "bandits owner: alpha=None, strings, bools, NaN, inf, complex arrays and empty arrays are "
+                                       "accepted (NaN results); complex/objects raise float()'s TypeError naming no argument",
+    ("bandits", "beta_mean", "beta"): "bandits owner: beta: same as alpha",
+    ("bandits", "beta_mean", "*random*"): "bandits owner: NaN/inf or negative alpha, beta accepted",
+    ("bandits", "median_interval", "samples"): "bandits owner: 2-D samples (1, 2) accepted (documented (n,))",
+    ("gqcnn", "split_by_object", "object_id"): "gqcnn owner: non-integer object ids [0.5, 1.5] accepted",
     ("validation", "check_work", "steps"): "validation owner (integrator): check_work(steps) accepts strings ('1.0'), bools and "
                                            "negative step counts, and None/complex/lists raise float()'s TypeError naming no argument",
     ("validation", "check_work", "*random*"): "validation owner (integrator): check_work accepts negative step counts",
