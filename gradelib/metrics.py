@@ -13,7 +13,9 @@ Definitions used here (each is one of several in the literature; the lesson comp
   the length ``torque_scale`` so forces and torques are comparable. ``norm="L1"``: the sum of
   normal forces is at most 1, the set is the convex hull of the union of all edge wrenches.
   ``norm="Linf"``: each normal force is at most 1, the set is the Minkowski sum of the contacts'
-  sets ``conv({0} U edges_i)``. Outside force closure (origin not interior) epsilon is 0.
+  sets ``conv({0} U edges_i)``, evaluated exactly through its support function over candidate facet
+  normals (:func:`ferrari_canny` argues why; qhull on the whole sum is kept as ``method="hull"``).
+  Outside force closure (origin not interior) epsilon is 0.
 * **Grasp-matrix measures** of the hard-contact grasp map ``G`` (6 x 3M, :func:`gradelib.socp.grasp_map`)
   with its torque rows divided by the same length ``torque_scale`` as Ferrari-Canny (newtons and
   newton-metres are not comparable otherwise, and the numbers would change with the unit of
@@ -57,6 +59,7 @@ __all__ = [
     "edge_wrenches",
     "ferrari_canny",
     "MAX_EDGES",
+    "L1_MAX_POINTS",
     "LINF_MAX_NORMALS",
     "LINF_HULL_MAX_POINTS",
     "grasp_matrix_measures",
@@ -259,7 +262,8 @@ def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: 
     The two methods agree to round-off (``tests/test_metrics.py``; ``benchmarks/metrics.py`` on
     1,000 random grasps). Values below ``1e-12`` times the size of ``S`` are round-off of a zero
     epsilon (the origin on the boundary) and reported as 0. Size limits, checked before any work:
-    :data:`LINF_MAX_NORMALS` (facets) and :data:`LINF_HULL_MAX_POINTS` (hull). Taught in lesson 06.
+    :data:`LINF_MAX_NORMALS` (facets), :data:`LINF_HULL_MAX_POINTS` (hull), :data:`L1_MAX_POINTS` (L1)
+    and :data:`MAX_EDGES`. Taught in lesson 06.
 
     Examples
     --------
@@ -275,6 +279,9 @@ def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: 
     W = edge_wrenches(forces, points, friction_coeffs, num_edges, torque_scale, gamma)
     M, k, n = W.shape
     if norm == "L1":
+        if M * k > L1_MAX_POINTS:
+            raise ValueError(f"ferrari_canny(norm='L1') with {M} contacts and {k} edge wrenches each needs the hull of "
+                             f"{M * k} points, more than the limit L1_MAX_POINTS = {L1_MAX_POINTS}; use fewer contacts or num_edges")
         return _epsilon(W.reshape(-1, n), n)
     if method == "facets":
         return _epsilon_linf_facets(W, pyramid=gamma is None)
@@ -295,9 +302,16 @@ def _epsilon_linf_hull(W: np.ndarray) -> float:
     return _epsilon(total, n)
 
 
-MAX_EDGES = 256
-"""Largest ``num_edges`` per friction cone accepted by :func:`edge_wrenches` and :func:`ferrari_canny`
-(lesson 06 goes up to 64; the L1 hull of 3 contacts with 256 edges is 768 points in 6-D)."""
+MAX_EDGES = 64
+"""Largest ``num_edges`` per friction cone accepted by :func:`edge_wrenches`, :func:`ferrari_canny` and
+:func:`robust_force_closure` (lesson 06 goes up to 64). The L1 hull of many edges on few contacts is
+qhull's hardest case: lesson 06's ring with 64 edges (192 points in 6-D) takes seconds, 256 edges
+did not finish in minutes."""
+
+L1_MAX_POINTS = 1000
+"""Size limit of :func:`ferrari_canny` with ``norm="L1"``: the largest number of edge wrenches
+(contacts times edges, twice that for soft fingers) handed to qhull (50 random contacts with 8 edges,
+400 points, take about a second); a larger grasp raises ``ValueError`` before qhull starts."""
 
 LINF_MAX_NORMALS = 2_000_000
 """Size limit of :func:`ferrari_canny` with ``norm="Linf"``: the largest number of candidate facet
@@ -728,6 +742,18 @@ def two_contact_soft(points, normals, friction_coeffs, gamma) -> np.ndarray:
     """Two soft fingers in 3-D: force closure when ``gamma > 0`` and the contact line lies strictly
     inside both friction cones (:func:`gradelib.closure.two_contact_force_closure`); with
     ``gamma = 0`` (hard contacts) never. Vectorised over leading axes.
+
+    Parameters
+    ----------
+    points, normals : (..., 2, 3) contacts and inward normals, metres.
+    friction_coeffs : float or (..., 2), non-negative. gamma : non-negative length (m), scalar or (...).
+
+    Returns bool or (...) bool. Taught in lessons 06 and 07.
+
+    Examples
+    --------
+    >>> bool(two_contact_soft([[0, 0, -0.05], [0, 0, 0.05]], [[0, 0, 1], [0, 0, -1]], 0.5, 0.001))
+    True
     """
     points = as_vectors(points, "points", dims=(3,))
     gamma = as_coefficients(gamma, "gamma", points.shape[:-2] if points.ndim > 2 else ())

@@ -667,3 +667,14 @@ def test_bad_values_name_the_argument(call, name, value):
         value = [True, False]
     with pytest.raises((ValueError, TypeError), match=name):
         call(value)
+
+
+def test_l1_and_edge_size_limits():
+    from gradelib.metrics import L1_MAX_POINTS, MAX_EDGES
+
+    rng = np.random.default_rng(12)
+    N, P = _random_grasp(rng, L1_MAX_POINTS // 8 + 1, 3)
+    with pytest.raises(ValueError, match="L1_MAX_POINTS"):
+        ferrari_canny(N, P, 0.8, "L1", 8)
+    with pytest.raises(ValueError, match=f"num_edges must be at most {MAX_EDGES}"):
+        ferrari_canny(N[:3], P[:3], 0.8, "L1", MAX_EDGES + 1)
