@@ -269,7 +269,11 @@ def check_work(steps, name: str, limit: int = MAX_STEPS) -> int:
     ...
     ValueError: duration / dt asks for 1e+12 steps, more than the limit 5e+07; use a larger step or a shorter run
     """
+    if _is_bool(steps) or not isinstance(steps, numbers.Real):
+        raise ArgumentTypeError(f"{name} must be a number of steps, got {type(steps).__name__}")
     s = float(steps)
+    if s < 0:
+        raise ValueError(f"{name} must not be negative, got {s:g}")
     if not np.isfinite(s) or s > limit:
         raise ValueError(f"{name} asks for {s:.3g} steps, more than the limit {limit:.3g}; use a larger step or a shorter run")
     return int(np.ceil(s))

@@ -583,9 +583,6 @@ KNOWN: dict = {
     ("bandits", "beta_mean", "*random*"): "bandits owner: NaN/inf or negative alpha, beta accepted",
     ("bandits", "median_interval", "samples"): "bandits owner: 2-D samples (1, 2) accepted (documented (n,))",
     ("gqcnn", "split_by_object", "object_id"): "gqcnn owner: non-integer object ids [0.5, 1.5] accepted",
-    ("validation", "check_work", "steps"): "validation owner (integrator): check_work(steps) accepts strings ('1.0'), bools and "
-                                           "negative step counts, and None/complex/lists raise float()'s TypeError naming no argument",
-    ("validation", "check_work", "*random*"): "validation owner (integrator): check_work accepts negative step counts",
 }
 
 # Public names not fuzzed, with the reason.
