@@ -88,7 +88,8 @@ import numpy as np
 
 from .datasets import data_dir
 from .metrics import PAD_PATCH_RADIUS, pad_gamma
-from .validation import as_float_array
+from .validation import (ArgumentTypeError, as_bool, as_choice, as_count, as_float_array, as_nonnegative, as_positive,
+                         as_real_scalar, as_shape, check_work)
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
@@ -114,25 +115,26 @@ class Settings:
     noslip_iterations: int = 10
 
     def __post_init__(self):
-        if self.cone not in ("elliptic", "pyramidal"):
-            raise ValueError(f"cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+        put = object.__setattr__  # frozen: store the checked, converted values (numpy scalars become Python numbers)
+        put(self, "cone", as_choice(self.cone, "cone", ("elliptic", "pyramidal")))
+        put(self, "impratio", as_positive(self.impratio, "impratio", maximum=1e6))
+        put(self, "condim", as_count(self.condim, "condim"))
         if self.condim not in (3, 4, 6):
             raise ValueError(f"condim must be 3, 4 or 6, got {self.condim!r}")
-        if self.integrator not in ("Euler", "implicit", "implicitfast", "RK4"):
-            raise ValueError(f"integrator must be a MuJoCo integrator name, got {self.integrator!r}")
-        if not (np.isfinite(self.timestep) and 0 < self.timestep <= 0.01):
-            raise ValueError(f"timestep must be in (0, 0.01] seconds, got {self.timestep!r}")
-        if not (np.isfinite(self.impratio) and self.impratio > 0):
-            raise ValueError(f"impratio must be a positive number, got {self.impratio!r}")
-        if not isinstance(self.noslip_iterations, int) or self.noslip_iterations < 0:
-            raise ValueError(f"noslip_iterations must be a non-negative integer, got {self.noslip_iterations!r}")
-        if not isinstance(self.multiccd, bool):
-            raise ValueError(f"multiccd must be True or False, got {self.multiccd!r}")
+        put(self, "multiccd", as_bool(self.multiccd, "multiccd"))
+        put(self, "integrator", as_choice(self.integrator, "integrator", ("Euler", "implicit", "implicitfast", "RK4")))
+        put(self, "timestep", as_positive(self.timestep, "timestep", maximum=0.01))
+        put(self, "noslip_iterations", as_count(self.noslip_iterations, "noslip_iterations", maximum=1000))
 
 
 TUNED = Settings()
 MUJOCO_DEFAULTS = Settings(cone="pyramidal", impratio=1.0, condim=3, multiccd=True, integrator="Euler",
                            timestep=0.002, noslip_iterations=0)
+
+
+_GRIPPER_MAX = {"tip_radius": 0.05, "pad_size": 0.2, "max_opening": 0.5, "finger_length": 0.5, "finger_mass": 10.0,
+                "close_speed": 10.0, "patch_radius": 0.1}
+"""Upper bounds (m, kg, m/s) of :class:`Gripper`'s sizes: a hand, not a crane (a typo in units fails at once)."""
 
 
 @dataclass(frozen=True)
@@ -157,12 +159,9 @@ class Gripper:
     close_speed: float = 0.1  # m/s of each finger's commanded position while closing
 
     def __post_init__(self):
-        if self.tip not in ("sphere", "pad"):
-            raise ValueError(f"tip must be 'sphere' or 'pad', got {self.tip!r}")
+        object.__setattr__(self, "tip", as_choice(self.tip, "tip", ("sphere", "pad")))
         for name in ("tip_radius", "pad_size", "max_opening", "finger_length", "finger_mass", "close_speed", "patch_radius"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+            object.__setattr__(self, name, as_positive(getattr(self, name), name, maximum=_GRIPPER_MAX[name]))
 
     def gamma(self, friction: float) -> float:
         """Torsional friction length (m) of a fingertip contact: ``metrics.pad_gamma(friction, patch_radius)``."""
@@ -192,6 +191,16 @@ class SimObject:
     inertia: np.ndarray
     rest_z: float
     key: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str):
+            raise ArgumentTypeError(f"name must be a string, got {type(self.name).__name__}")
+        if not isinstance(self.parts, tuple) or not self.parts:
+            raise ValueError("parts must be a non-empty tuple of (V (n, 3), F (m, 3)) convex pieces")
+        object.__setattr__(self, "mass", as_positive(self.mass, "mass"))
+        object.__setattr__(self, "com", as_shape(self.com, "com", (3,)))
+        object.__setattr__(self, "inertia", as_shape(self.inertia, "inertia", (3, 3)))
+        object.__setattr__(self, "rest_z", as_real_scalar(self.rest_z, "rest_z"))
 
 
 def _mesh_digest(mesh) -> str:
@@ -227,6 +236,7 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     objects' parts are committed in ``data/convex_parts.npz`` (see :func:`sim_object`).
     """
     _check_mesh(mesh, closed=False)  # CoACD's preprocessing repairs meshes with holes
+    threshold, seed = as_positive(threshold, "threshold", maximum=1.0), as_count(seed, "seed")
     if _is_convex(mesh):
         return [_hull(mesh)]
     committed = _committed_parts(mesh) if (threshold, seed) == (0.05, 0) else None
@@ -284,9 +294,17 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
 
     Returns ``{"covered": fraction of interior points inside some part, "volume_ratio": total part
     volume / mesh volume}`` (1 and 1 for an exact decomposition; hulls overlap a little).
+    ``samples=0`` computes the volume ratio only (``covered`` is nan): the inside test of the
+    sampled points is most of the cost.
     """
     import trimesh
 
+    _check_mesh(mesh)
+    parts = _check_parts(parts)
+    samples, seed = as_count(samples, "samples", maximum=10_000_000), as_count(seed, "seed")
+    if not samples:
+        volume = sum(trimesh.Trimesh(v, f).convex_hull.volume for v, f in parts)
+        return {"covered": float("nan"), "volume_ratio": float(volume / mesh.volume)}
     rng = np.random.default_rng(seed)
     lo, hi = mesh.bounds
     P = lo + (hi - lo) * rng.random((samples, 3))
@@ -300,6 +318,21 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
         offset = np.sum(n * hull.vertices[hull.faces[:, 0]], axis=1)
         inside |= np.all(P @ n.T - offset <= 1e-9, axis=1)
     return {"covered": float(inside.mean()), "volume_ratio": float(volume / mesh.volume)}
+
+
+def _check_parts(parts, name="parts"):
+    """``parts`` as a list of ``(V (n, 3), F (m, 3))`` pairs (float vertices, integer faces)."""
+    if isinstance(parts, (str, bytes)) or not hasattr(parts, "__len__") or not len(parts):
+        raise ValueError(f"{name} must be a non-empty list of (V (n, 3), F (m, 3)) convex pieces")
+    out = []
+    for i, part in enumerate(parts):
+        if len(part) != 2:
+            raise ValueError(f"{name}[{i}] must be a pair (V (n, 3), F (m, 3)), got {len(part)} items")
+        v, f = as_shape(part[0], f"{name}[{i}] vertices", (None, 3)), np.asarray(part[1])
+        if f.ndim != 2 or f.shape[1] != 3 or f.dtype.kind not in "iu" or f.size == 0 or f.min() < 0 or f.max() >= len(v):
+            raise ValueError(f"{name}[{i}] faces must be (m, 3) integer indices into its {len(v)} vertices")
+        out.append((v, f))
+    return out
 
 
 def _committed_parts(mesh):
@@ -358,8 +391,10 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
     """
     from .planning import course_objects
 
-    if mass is not None and not (np.isfinite(float(mass)) and float(mass) > 0):
-        raise ValueError(f"mass must be a positive finite number of kg, got {mass!r}")
+    mass = None if mass is None else as_positive(mass, "mass")
+    decompose = as_bool(decompose, "decompose")
+    if name is not None and not isinstance(name, str):
+        raise ArgumentTypeError(f"name must be a string or None, got {type(name).__name__}")
     if isinstance(obj, str):
         objects = course_objects()
         if obj not in objects:
@@ -387,9 +422,16 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
 
 
 def bar(mass: float = 0.5, size=(0.2, 0.03, 0.03)) -> SimObject:
-    """A rectangular bar along x (default 0.5 kg, 20 x 3 x 3 cm), for the hand-calculation checks."""
+    """A rectangular bar along x (default 0.5 kg, 20 x 3 x 3 cm), for the hand-calculation checks.
+
+    ``size`` (3,): its extents (m) along x, y, z, each positive and at most 1 m; ``mass`` kg.
+    """
     import trimesh
 
+    mass = as_positive(mass, "mass")
+    size = as_shape(size, "size", (3,))
+    if not np.all((size > 0) & (size <= 1.0)):
+        raise ValueError(f"size must be three lengths in (0, 1] m, got {size.tolist()}")
     mesh = trimesh.creation.box(size)
     return sim_object(mesh, mass=mass, name="bar")
 
@@ -407,7 +449,9 @@ def approach_frame(c1, c2, approach=(0.0, 0.0, -1.0)) -> np.ndarray:
     c1, c2 = as_float_array(c1, "c1"), as_float_array(c2, "c2")
     if c1.shape != (3,) or c2.shape != (3,):
         raise ValueError(f"c1 and c2 must be 3-vectors, got shapes {c1.shape} and {c2.shape}")
-    z = as_float_array(approach, "approach").reshape(3)
+    z = as_shape(approach, "approach", (3,))
+    if not np.linalg.norm(z) > 0:
+        raise ValueError("approach must be a nonzero 3-vector")
     y = c2 - c1
     if np.linalg.norm(y) > 1e-12 and np.linalg.norm(np.cross(y / np.linalg.norm(y), z)) < 1e-9 * np.linalg.norm(z):
         raise ValueError("approach must not be parallel to the jaw axis c1 -> c2")
@@ -496,6 +540,11 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
     <position name="left" joint="left" kp="3000" kv="25" forcelimited="true" forcerange="-10 10" ctrlrange="{-reach} {reach}"/>
     <position name="right" joint="right" kp="3000" kv="25" forcelimited="true" forcerange="-10 10" ctrlrange="{-reach} {reach}"/>
   </actuator>
+  <sensor>
+    <!-- how many contacts a gripper geom has (with the object, the table or anything): read by
+         run_trial's native path to find approaches that touch nothing (sensors change no dynamics) -->
+    <contact name="gripper_contacts" subtree1="hand" data="found" num="1"/>
+  </sensor>
 </mujoco>"""
 
 
@@ -521,6 +570,7 @@ def build_scene(obj, gripper: Gripper = Gripper(), settings: Settings = TUNED, t
     never change a model the caller holds."""
     import copy
 
+    _check_trial_args(0.5, 1.0, 0.1, None, gripper=gripper, settings=settings, table_friction=table_friction)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     return copy.copy(_model(obj, gripper, settings, float(table_friction)))
@@ -537,10 +587,8 @@ class TrialNoise:
     friction: float = 0.0
 
     def __post_init__(self):
-        for name in ("position", "rotation", "friction"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"noise.{name} must be a non-negative finite number, got {value!r}")
+        for name, top in (("position", 1.0), ("rotation", np.pi), ("friction", 5.0)):
+            object.__setattr__(self, name, as_nonnegative(getattr(self, name), f"noise.{name}", maximum=top))
 
 
 @dataclass
@@ -579,6 +627,16 @@ class Trial:
     turn: float = 0.0
     approach_force: float = 0.0
 
+    def __post_init__(self):
+        if self.reason not in REASONS:
+            raise ValueError(f"reason must be one of {', '.join(REASONS)}, got {self.reason!r}")
+        if self.success != (self.reason == "lifted"):
+            raise ValueError(f"success must be True exactly when reason is 'lifted', got {self.success!r} with {self.reason!r}")
+
+
+REASONS = ("lifted", "collision", "approach_collision", "missed", "ejected", "dropped", "slipped", "rotated")
+"""Every :attr:`Trial.reason`; only ``"lifted"`` is a success."""
+
 
 _PHASES = {"settle": 0.1, "squeeze": 0.2, "lift": 1.2, "hold": 1.0}
 
@@ -601,21 +659,26 @@ def _pose_of(d, body):
     return X
 
 
-def _check_trial_args(friction, grip_force, lift, noise):
-    for name, value, lo in (("friction", friction, 0.0), ("grip_force", grip_force, 1e-9), ("lift", lift, 1e-9)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not (np.isfinite(value) and value >= lo):
-            raise ValueError(f"{name} must be a {'positive' if lo else 'non-negative'} finite number, got {value!r}")
+def _check_trial_args(friction, grip_force, lift, noise, seed=0, gripper=Gripper(), settings=TUNED, table_friction=0.5,
+                      slip_limit=0.02, rotation_limit=0.0):
+    """The checked trial arguments (floats, numpy scalars accepted; bools, strings and None refused)."""
     if noise is not None and not isinstance(noise, TrialNoise):
-        raise ValueError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r}")
+        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    if not isinstance(gripper, Gripper):
+        raise ArgumentTypeError(f"gripper must be a sim.Gripper, got {type(gripper).__name__}")
+    if not isinstance(settings, Settings):
+        raise ArgumentTypeError(f"settings must be a sim.Settings, got {type(settings).__name__}")
+    return {"friction": as_nonnegative(friction, "friction"), "grip_force": as_positive(grip_force, "grip_force"),
+            "lift": as_positive(lift, "lift", maximum=1.0), "seed": as_count(seed, "seed"),
+            "table_friction": as_nonnegative(table_friction, "table_friction"),
+            "slip_limit": as_nonnegative(slip_limit, "slip_limit"),
+            "rotation_limit": as_nonnegative(rotation_limit, "rotation_limit", maximum=np.pi)}
 
 
 def _check_approach(approach, approach_speed, timestep):
     """Checked approach distance (m, 0 = none) and speed (m/s); the step count must stay bounded."""
-    for name, value, lo in (("approach", approach, 0.0), ("approach_speed", approach_speed, None)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not np.isfinite(value) \
-                or (value < 0 if lo is not None else value <= 0):
-            kind = "non-negative" if lo is not None else "positive"
-            raise ValueError(f"{name} must be a {kind} finite number ({'m' if lo is not None else 'm/s'}), got {value!r}")
+    approach = as_nonnegative(approach, "approach")
+    approach_speed = as_positive(approach_speed, "approach_speed")
     steps = int(np.ceil(float(approach) / float(approach_speed) / timestep)) if approach > 0 else 0
     if steps > MAX_APPROACH_STEPS:
         raise ValueError(f"approach / approach_speed must take at most {MAX_APPROACH_STEPS} steps of {timestep} s, "
@@ -650,8 +713,9 @@ def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.
     import mujoco
 
     model = build_scene(obj, gripper, settings, table_friction)
+    gamma = gripper.gamma(mu)
     for name in ("left_tip", "right_tip", "left_link", "right_link", "palm"):  # per-trial values in the cached model
-        model.geom_friction[model.geom(name).id] = [mu, gripper.gamma(mu), 0.0]
+        model.geom_friction[model.geom(name).id] = [mu, gamma, 0.0]
     for act in ("left", "right"):
         model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
     d = mujoco.MjData(model)
@@ -670,32 +734,40 @@ def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.
     return model, d
 
 
+def _contact_arrays(d):
+    """``(geom (n, 2), dist (n,), pos (n, 3))`` of the data's contacts, in MuJoCo's order."""
+    n = d.ncon
+    if not n:
+        return np.zeros((0, 2), int), np.zeros(0), np.zeros((0, 3))
+    c = d.contact
+    return np.asarray(c.geom)[:n], np.asarray(c.dist)[:n], np.asarray(c.pos)[:n]
+
+
 def _gripper_overlaps(model, d) -> bool:
     """Does the gripper penetrate the object or the table?"""
-    gripper = {model.body(n).id for n in ("hand", "left", "right")}
-    others = {model.body("object").id, model.body("world").id}
-    for c in d.contact[:d.ncon]:
-        bodies = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
-        if c.dist < 0 and bodies & gripper and bodies & others:
-            return True
-    return False
+    geoms, dist, _ = _contact_arrays(d)
+    bodies = model.geom_bodyid[geoms]
+    gripper = np.isin(bodies, [model.body(n).id for n in ("hand", "left", "right")])
+    others = np.isin(bodies, [model.body("object").id, model.body("world").id])
+    return bool(np.any((dist < 0) & gripper.any(axis=1) & others.any(axis=1)))
 
 
 def _tip_contacts(model, d):
-    """Fingertip-object contacts: ({"left_tip": count, "right_tip": count}, [world points]).
+    """Fingertip-object contacts: ({"left_tip": count, "right_tip": count}, [world points], depth).
 
     Only the tips count: a finger link or the palm touching the object is not the grasp the
-    metrics describe."""
-    obj = model.body("object").id
-    tips = {model.geom("left_tip").id: "left_tip", model.geom("right_tip").id: "right_tip"}
-    per_tip = {"left_tip": 0, "right_tip": 0}
-    points, depth = [], 0.0
-    for c in d.contact[:d.ncon]:
-        for tip, other in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-            if tip in tips and model.geom_bodyid[other] == obj:
-                per_tip[tips[tip]] += 1
-                points.append(c.pos.copy())
-                depth = max(depth, -float(c.dist))
+    metrics describe. ``depth`` (m) is the deepest penetration among them (0 without any)."""
+    geoms, dist, pos = _contact_arrays(d)
+    bodies = model.geom_bodyid[geoms]
+    on_object = bodies == model.body("object").id
+    per_tip, hits = {}, np.zeros(len(geoms), bool)
+    for name in ("left_tip", "right_tip"):
+        g = model.geom(name).id
+        mine = ((geoms[:, 0] == g) & on_object[:, 1]) | ((geoms[:, 1] == g) & on_object[:, 0])
+        per_tip[name] = int(mine.sum())
+        hits |= mine
+    points = [p.copy() for p in pos[hits]]
+    depth = max([0.0] + [-float(x) for x in dist[hits]])
     return per_tip, points, depth
 
 
@@ -768,15 +840,326 @@ def _approach(model, d, X_OG, obj, approach, speed, steps, settle):
 def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Settings = TUNED,
                   table_friction: float = 0.5) -> bool:
     """Would the open gripper at ``grasp_pose`` (``X_OG``) overlap the standing object or the table?"""
+    _check_trial_args(0.5, 1.0, 0.1, None, gripper=gripper, settings=settings, table_friction=table_friction)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     return _gripper_overlaps(*_placed(obj, _check_pose(grasp_pose), gripper, settings, float(table_friction)))
 
 
+METHODS = ("rollout", "step")
+"""How :func:`run_trial` steps MuJoCo: ``"rollout"`` (default) computes the whole trial's
+controls up front and steps it natively with ``mujoco.rollout`` (many trials on several threads);
+``"step"`` is the reference, one ``mj_step`` call per step from Python with the checks in the loop.
+Both give the same :class:`Trial`, bit for bit (``tests/test_sim.py``)."""
+
+
+@dataclass
+class _Plan:
+    """One trial placed and ready to step: the model and data, its phase lengths and arguments."""
+
+    obj: SimObject
+    X_OG: np.ndarray
+    mu: float
+    model: object
+    data: object
+    gripper: Gripper
+    args: dict
+    steps: dict
+    approach_steps: int
+    open_q: float
+    overshoot: float
+    job: tuple  # (grasp_pose, keyword arguments) to run the trial again with method="step"
+
+    @property
+    def pre(self) -> int:
+        """Steps before the jaws start to close: the settle, or the approach with its two dwells."""
+        s = self.steps["settle"]
+        return s + (self.approach_steps + s if self.approach_steps else 0)
+
+    @property
+    def closed(self) -> int:
+        """Steps until the squeeze ends."""
+        return self.pre + self.steps["close"] + self.steps["squeeze"]
+
+    @property
+    def nstep(self) -> int:
+        return self.closed + self.steps["lift"] + self.steps["hold"]
+
+
+def _prepare(obj, grasp_pose, friction=0.5, grip_force=10.0, noise=None, seed=0, gripper=Gripper(), settings=TUNED,
+             table_friction=0.5, lift=0.10, slip_limit=0.02, rotation_limit=np.radians(15.0), approach=0.0,
+             approach_speed=APPROACH_SPEED):
+    """Check the arguments, draw the trial's noise and place the open gripper: a :class:`Trial` if it
+    ends there ("collision", or "approach_collision" at the pre-grasp pose), else a :class:`_Plan`."""
+    job = (grasp_pose, dict(friction=friction, grip_force=grip_force, noise=noise, seed=seed, gripper=gripper,
+                            settings=settings, table_friction=table_friction, lift=lift, slip_limit=slip_limit,
+                            rotation_limit=rotation_limit, approach=approach, approach_speed=approach_speed))
+    args = _check_trial_args(friction, grip_force, lift, noise, seed, gripper, settings, table_friction, slip_limit,
+                             rotation_limit)
+    approach, approach_speed, approach_steps = _check_approach(approach, approach_speed, settings.timestep)
+    args.update(approach=approach, approach_speed=approach_speed)
+    X_OG, mu = _perturbed(_check_pose(grasp_pose), args["friction"], noise or TrialNoise(), args["seed"])
+    dt = settings.timestep
+    steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
+    open_q = gripper.max_opening / 2 + gripper.half_thickness
+    steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
+    check_work(sum(steps.values()) + (approach_steps + steps["settle"] if approach_steps else 0),
+               "the trial's duration / settings.timestep")
+    model, d = _placed(obj, X_OG, gripper, settings, args["table_friction"], mu, args["grip_force"])
+    if _gripper_overlaps(model, d):
+        return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
+    if approach_steps:
+        model, d = _placed(obj, _pregrasp(X_OG, approach), gripper, settings, args["table_friction"], mu, args["grip_force"])
+        if _gripper_overlaps(model, d):
+            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time))
+    overshoot = 0.03 + 2 * gripper.half_thickness  # commanded past the centre: the servo saturates at grip_force
+    return _Plan(obj, X_OG, mu, model, d, gripper, args, steps, approach_steps, open_q, overshoot, job)
+
+
+def _stepped(plan: _Plan) -> Trial:
+    """The reference stepping: one ``mj_step`` per step from Python, the checks inside the loops."""
+    import mujoco
+
+    model, d, gripper, steps, mu = plan.model, plan.data, plan.gripper, plan.steps, plan.mu
+    lift, obj, open_q, overshoot = plan.args["lift"], plan.obj, plan.open_q, plan.overshoot
+    dt = model.opt.timestep
+    push = turn = approach_force = 0.0
+    if plan.approach_steps:
+        clear, push, turn, approach_force = _approach(model, d, plan.X_OG, obj, plan.args["approach"], plan.args["approach_speed"],
+                                                      plan.approach_steps, steps["settle"])
+        if not clear:
+            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time), push=push, turn=turn,
+                         approach_force=approach_force)
+    else:
+        for _ in range(steps["settle"]):
+            mujoco.mj_step(model, d)
+    touched = {"left_tip": False, "right_tip": False}
+    for i in range(steps["close"] + steps["squeeze"]):
+        q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
+        d.ctrl[:] = [-q, q]
+        mujoco.mj_step(model, d)
+        if i % 5 == 0:
+            for tip, n in _tip_contacts(model, d)[0].items():
+                touched[tip] |= n > 0
+    per_tip, points, depth = _tip_contacts(model, d)
+    grip = _gripped(plan, d, per_tip, points, depth, push, turn, approach_force, touched)
+    if isinstance(grip, Trial):
+        return grip
+    mocap = model.body_mocapid[model.body("target").id]
+    start = d.mocap_pos[mocap].copy()
+    for i in range(steps["lift"] + steps["hold"]):
+        s = min(1.0, (i + 1) / steps["lift"])
+        d.mocap_pos[mocap] = start + [0.0, 0.0, lift * 0.5 * (1 - np.cos(np.pi * s))]
+        mujoco.mj_step(model, d)
+    return _held(plan, d, grip, float(d.time))
+
+
+def _gripped(plan, d, per_tip, points, depth, push, turn, approach_force, touched):
+    """After the squeeze: the failed :class:`Trial` ("missed", "ejected") or what the lift compares with.
+
+    ``touched`` is a dict of the tips' contact flags while closing, or a function returning it
+    (called only when a tip has lost the object)."""
+    model = plan.model
+    obj_body, hand = model.body("object").id, model.body("hand").id
+    X_WO0 = _pose_of(d, obj_body)
+    local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
+    if min(per_tip.values()) == 0:
+        seconds = float(d.time)
+        touched = touched if isinstance(touched, dict) else touched()
+        reason = "ejected" if all(touched.values()) else "missed"
+        return Trial(False, reason, 0.0, 0.0, 0.0, len(points), plan.mu, local, seconds, depth, push, turn, approach_force)
+    X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
+    return {"X_GO0": X_GO0, "z0": float(d.xpos[obj_body][2]), "local": local, "depth": depth, "push": push, "turn": turn,
+            "approach_force": approach_force}
+
+
+def _held(plan, d, grip, seconds) -> Trial:
+    """The outcome at the end of the hold, from the data ``d`` after the last step."""
+    model, args = plan.model, plan.args
+    obj_body, hand = model.body("object").id, model.body("hand").id
+    lift = args["lift"]
+    X_GO1 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
+    X_GO0 = grip["X_GO0"]
+    slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
+    rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
+    rise = float(d.xpos[obj_body][2]) - grip["z0"]
+    per_tip, end_points, _ = _tip_contacts(model, d)
+    if min(per_tip.values()) == 0 or rise < lift / 2:
+        reason = "dropped"
+    elif rotation > args["rotation_limit"]:
+        reason = "rotated"
+    elif slip > args["slip_limit"] or rise < lift - args["slip_limit"]:
+        reason = "slipped"
+    else:
+        reason = "lifted"
+    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), plan.mu, grip["local"], seconds,
+                 grip["depth"], grip["push"], grip["turn"], grip["approach_force"])
+
+
+# ----------------------------------------------------------------------------- the native path
+def _state_specs():
+    import mujoco
+
+    S = mujoco.mjtState
+    return int(S.mjSTATE_FULLPHYSICS), int(S.mjSTATE_CTRL | S.mjSTATE_MOCAP_POS | S.mjSTATE_MOCAP_QUAT)
+
+
+def _controls(plan: _Plan) -> np.ndarray:
+    """Every step's ``(ctrl (2), mocap_pos (3), mocap_quat (4))``, (nstep, 9): what :func:`_stepped`
+    sets before each ``mj_step``, computed with the same floating-point operations."""
+    m, d, steps = plan.model, plan.data, plan.steps
+    mocap = m.body_mocapid[m.body("target").id]
+    U = np.empty((plan.nstep, 9))
+    U[:, 5:9] = d.mocap_quat[mocap]
+    pos = d.mocap_pos[mocap].copy()
+    k = steps["settle"]
+    U[:k, 0:2], U[:k, 2:5] = d.ctrl, pos
+    if plan.approach_steps:
+        start, goal = pos, plan.X_OG[:3, 3] + np.array([0.0, 0.0, plan.obj.rest_z])
+        total = plan.approach_steps + steps["settle"]
+        s = np.minimum(1.0, np.arange(1, total + 1) / plan.approach_steps)[:, None]
+        U[k:k + total, 0:2], U[k:k + total, 2:5] = d.ctrl, start + s * (goal - start)
+        k += total
+        pos = U[k - 1, 2:5].copy()
+    n = steps["close"] + steps["squeeze"]
+    q = np.maximum(plan.open_q - plan.gripper.close_speed * np.arange(1, n + 1) * m.opt.timestep, -plan.overshoot)
+    U[k:k + n, 0], U[k:k + n, 1], U[k:k + n, 2:5] = -q, q, pos
+    k += n
+    s = np.minimum(1.0, np.arange(1, steps["lift"] + steps["hold"] + 1) / steps["lift"])
+    U[k:, 0:2] = U[k - 1, 0:2]
+    U[k:, 2:5] = pos + np.stack([np.zeros_like(s), np.zeros_like(s), plan.args["lift"] * 0.5 * (1 - np.cos(np.pi * s))], axis=1)
+    return U
+
+
+_POOLS: dict = {}
+
+
+def _pool(workers: int):
+    """A ``mujoco.rollout.Rollout`` thread pool of this process (a forked child makes its own)."""
+    from mujoco import rollout
+
+    key = (os.getpid(), workers)
+    if key not in _POOLS:
+        _POOLS[key] = rollout.Rollout(nthread=workers if workers > 1 else 0)
+    return _POOLS[key]
+
+
+def _default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _rolled(plans, workers: int) -> list:
+    """Step plans of one model size natively in ``workers`` threads; None where :func:`_stepped` must decide."""
+    import mujoco
+
+    full, spec = _state_specs()
+    m0 = plans[0].model
+    nstate = mujoco.mj_stateSize(m0, full)
+    init = np.empty((len(plans), nstate))
+    for i, p in enumerate(plans):
+        mujoco.mj_getState(p.model, p.data, init[i], full)
+    U = np.stack([_controls(p) for p in plans])
+    warm = np.stack([p.data.qacc_warmstart for p in plans])
+    n = min(workers, len(plans))
+    datas = [mujoco.MjData(m0) for _ in range(max(n, 1))]
+    states = np.empty((len(plans), plans[0].nstep, nstate))
+    sensors = np.empty((len(plans), plans[0].nstep, m0.nsensordata))
+    _pool(n).rollout([p.model for p in plans], datas if n > 1 else datas[0], init, U, control_spec=spec,
+                     initial_warmstart=warm, state=states, sensordata=sensors)
+    return [_finish(p, init[i], states[i], sensors[i]) for i, p in enumerate(plans)]
+
+
+def _finish(plan: _Plan, init, S, sensors):
+    """The :class:`Trial` of a natively stepped plan, read from its states as :func:`_stepped` reads its data.
+
+    After ``mj_step`` number ``k`` (0-based) MuJoCo's data holds positions, contacts and sensors
+    computed from the state *before* that step (the integration comes last), so what the
+    reference reads after step ``k`` is recomputed here from state ``k - 1`` (``init`` for k = 0).
+    """
+    import mujoco
+
+    full, _ = _state_specs()
+    m, d, steps = plan.model, plan.data, plan.steps
+
+    def after(k, position=True):
+        mujoco.mj_setState(m, d, init if k == 0 else S[k - 1], full)
+        (mujoco.mj_fwdPosition if position else mujoco.mj_kinematics)(m, d)
+        return d
+
+    push = turn = force = 0.0
+    if plan.approach_steps:
+        settle, total = steps["settle"], plan.approach_steps + steps["settle"]
+        if np.any(sensors[settle:settle + total, 0] > 0):
+            return None  # the gripper touched something on the way: the reference's force and table rules decide
+        body = m.body("object").id
+        after(settle - 1, position=False)
+        p0, R0 = d.xpos[body].copy(), d.xmat[body].reshape(3, 3).copy()
+        limit = APPROACH_FORCE * plan.obj.mass * 9.81
+        for i in range(total):  # no contact: zero force; the push and turn as _approach checks them
+            if (i + 1) % APPROACH_WINDOW and i != total - 1:
+                continue
+            after(settle + i, position=False)
+            force = max(force, 0.0 / APPROACH_WINDOW)
+            push = max(push, float(np.linalg.norm(d.xpos[body] - p0)))
+            turn = max(turn, float(np.arccos(np.clip((np.sum(R0 * d.xmat[body].reshape(3, 3)) - 1) / 2, -1, 1))))
+            if push > APPROACH_PUSH or turn > APPROACH_TURN or force > limit:
+                return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, plan.mu, seconds=float(S[settle + i][0]),
+                             push=push, turn=turn, approach_force=force)
+
+    def touched():
+        flags = {"left_tip": False, "right_tip": False}
+        for i in range(0, steps["close"] + steps["squeeze"], 5):
+            for tip, n in _tip_contacts(m, after(plan.pre + i))[0].items():
+                flags[tip] |= n > 0
+        return flags
+
+    end = plan.closed - 1
+    per_tip, points, depth = _tip_contacts(m, after(end))
+    d.time = S[end][0]
+    grip = _gripped(plan, d, per_tip, points, depth, push, turn, force, touched)
+    if isinstance(grip, Trial):
+        return grip
+    return _held(plan, after(plan.nstep - 1), grip, float(S[plan.nstep - 1][0]))
+
+
+def _redo(obj, job) -> Trial:
+    """A trial run again with the reference stepping (the native path left it to the reference)."""
+    plan = _prepare(obj, job[0], **job[1])
+    return plan if isinstance(plan, Trial) else _stepped(plan)
+
+
+_BATCH = 64
+"""Trials per native rollout call (bounds the stored states: 64 trials of 2,100 steps are about 35 MB)."""
+
+
+def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
+    """:class:`Trial` of each ``(grasp_pose, keyword arguments)`` job on one object, in order."""
+    as_choice(method, "method", METHODS)
+    workers = _default_workers() if workers is None else as_count(workers, "workers", minimum=1, maximum=256)
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    out = [_prepare(obj, X, **kw) for X, kw in jobs]
+    if method == "step":
+        return [t if isinstance(t, Trial) else _stepped(t) for t in out]
+    groups: dict = {}
+    for i, p in enumerate(out):
+        if isinstance(p, _Plan):
+            groups.setdefault((p.gripper, p.model.opt.timestep, p.nstep), []).append(i)
+    for idx in groups.values():
+        for lo in range(0, len(idx), _BATCH):
+            chunk = idx[lo:lo + _BATCH]
+            for i, t in zip(chunk, _rolled([out[i] for i in chunk], workers)):
+                out[i] = t if t is not None else _redo(obj, out[i].job)
+    return out
+
+
 def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, noise: TrialNoise | None = None,
               seed: int = 0, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5,
               lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0),
-              approach: float = 0.0, approach_speed: float = APPROACH_SPEED) -> Trial:
+              approach: float = 0.0, approach_speed: float = APPROACH_SPEED, method: str = "rollout") -> Trial:
     """Grasp ``obj`` at ``grasp_pose`` (``X_OG``, object frame), lift it by ``lift`` and hold it 1 s.
 
     The object stands on the table (its frame ``rest_z`` above it). The open gripper is placed at
@@ -809,96 +1192,48 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
 
     Examples
     --------
+    ``method`` (:data:`METHODS`): ``"rollout"`` (default) computes every step's controls up front
+    (they depend on time only: the closing ramp, the approach and the lift profile) and steps the
+    whole trial natively with ``mujoco.rollout``, then reads the states at the moments the checks
+    need; ``"step"`` is the reference that steps from Python and checks inside the loops. The two
+    give the same :class:`Trial`, bit for bit (``tests/test_sim.py``); an approach on which the
+    gripper touches anything is decided by the reference. :func:`run_trials` runs many trials on
+    several threads.
+
+    Examples
+    --------
     >>> b = bar()
     >>> run_trial(b, approach_frame([0, -0.015, 0], [0, 0.015, 0]), friction=0.4).reason
     'lifted'
     """
-    import mujoco
-
-    if not isinstance(obj, SimObject):
-        obj = sim_object(obj)
-    _check_trial_args(friction, grip_force, lift, noise)
-    approach, approach_speed, approach_steps = _check_approach(approach, approach_speed, settings.timestep)
-    X_OG, mu = _perturbed(_check_pose(grasp_pose), friction, noise or TrialNoise(), seed)
-    model, d = _placed(obj, X_OG, gripper, settings, float(table_friction), mu, grip_force)
-    if _gripper_overlaps(model, d):
-        return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
-
-    dt = model.opt.timestep
-    steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
-    open_q = gripper.max_opening / 2 + gripper.half_thickness
-    overshoot = 0.03 + 2 * gripper.half_thickness  # commanded past the centre: the servo saturates at grip_force
-    steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
-    push = turn = approach_force = 0.0
-    if approach_steps:
-        model, d = _placed(obj, _pregrasp(X_OG, approach), gripper, settings, float(table_friction), mu, grip_force)
-        if _gripper_overlaps(model, d):
-            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time))
-        clear, push, turn, approach_force = _approach(model, d, X_OG, obj, approach, approach_speed, approach_steps, steps["settle"])
-        if not clear:
-            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time), push=push, turn=turn,
-                         approach_force=approach_force)
-    else:
-        for _ in range(steps["settle"]):
-            mujoco.mj_step(model, d)
-    touched = {"left_tip": False, "right_tip": False}
-    for i in range(steps["close"] + steps["squeeze"]):
-        q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
-        d.ctrl[:] = [-q, q]
-        mujoco.mj_step(model, d)
-        if i % 5 == 0:
-            for tip, n in _tip_contacts(model, d)[0].items():
-                touched[tip] |= n > 0
-
-    obj_body, hand = model.body("object").id, model.body("hand").id
-    per_tip, points, depth = _tip_contacts(model, d)
-    X_WO0 = _pose_of(d, obj_body)
-    local = tuple(tuple(float(v) for v in X_WO0[:3, :3].T @ (p - X_WO0[:3, 3])) for p in points)
-    if min(per_tip.values()) == 0:
-        reason = "ejected" if all(touched.values()) else "missed"
-        return Trial(False, reason, 0.0, 0.0, 0.0, len(points), mu, local, float(d.time), depth, push, turn, approach_force)
-    X_GO0 = np.linalg.inv(_pose_of(d, hand)) @ X_WO0
-    z0 = float(d.xpos[obj_body][2])
-    mocap = model.body_mocapid[model.body("target").id]
-    start = d.mocap_pos[mocap].copy()
-    for i in range(steps["lift"] + steps["hold"]):
-        s = min(1.0, (i + 1) / steps["lift"])
-        d.mocap_pos[mocap] = start + [0.0, 0.0, lift * 0.5 * (1 - np.cos(np.pi * s))]
-        mujoco.mj_step(model, d)
-
-    X_GO1 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
-    slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
-    rotation = float(np.arccos(np.clip((np.trace(X_GO0[:3, :3].T @ X_GO1[:3, :3]) - 1) / 2, -1, 1)))
-    rise = float(d.xpos[obj_body][2]) - z0
-    per_tip, end_points, _ = _tip_contacts(model, d)
-    if min(per_tip.values()) == 0 or rise < lift / 2:
-        reason = "dropped"
-    elif rotation > rotation_limit:
-        reason = "rotated"
-    elif slip > slip_limit or rise < lift - slip_limit:
-        reason = "slipped"
-    else:
-        reason = "lifted"
-    return Trial(reason == "lifted", reason, slip, rotation, rise, len(end_points), mu, local, float(d.time), depth,
-                 push, turn, approach_force)
+    return _run_jobs(obj, [(grasp_pose, dict(friction=friction, grip_force=grip_force, noise=noise, seed=seed,
+                                              gripper=gripper, settings=settings, table_friction=table_friction,
+                                              lift=lift, slip_limit=slip_limit, rotation_limit=rotation_limit,
+                                              approach=approach, approach_speed=approach_speed))],
+                     workers=1, method=method)[0]
 
 
-def contact_offsets(obj, grasp_poses, **kwargs) -> np.ndarray:
+def contact_offsets(obj, grasp_poses, workers=None, **kwargs) -> np.ndarray:
     """Deepest distance (m) of each trial's fingertip contacts from the object's real surface.
 
-    One noise-free trial per pose (keyword arguments go to :func:`run_trial`); nan where no tip
-    touched. With the convex parts the contacts sit on the surface (to the 0.1 mm of contact
-    penetration); with the hull alone they can lie millimetres off it: invented contacts.
+    One noise-free trial per pose (K, 4, 4) (keyword arguments go to :func:`run_trial`; ``workers``
+    threads as in :func:`run_trials`); nan where no tip touched. With the convex parts the contacts
+    sit on the surface (to the 0.1 mm of contact penetration); with the hull alone they can lie
+    millimetres off it: invented contacts.
     """
     import trimesh
 
+    poses = _check_poses(grasp_poses)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    out = []
-    for X in grasp_poses:
-        t = run_trial(obj, X, **kwargs)
-        out.append(trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max() if t.points else np.nan)
-    return np.array(out)
+    method = kwargs.pop("method", "rollout")
+    trials = _run_jobs(obj, [(X, kwargs) for X in poses], workers, method)
+    return np.array([trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max() if t.points else np.nan
+                     for t in trials])
+
+
+MAX_BISECTIONS = 40
+"""Most trials :func:`friction_threshold` runs after its first (``log2(hi / tol)``): ``tol`` of ``hi / 2**40``."""
 
 
 def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.0005, **kwargs):
@@ -908,11 +1243,16 @@ def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.0005, **
     when even ``hi`` fails (the grasp cannot be held by friction, or the settings let it creep).
     Assumes success is monotone in friction. The default ``tol`` is finer than the 0.0086 between the
     bar's static and lifting hand calculations, so a check can tell them apart. Keyword arguments
-    go to :func:`run_trial` (``slip_limit`` sets how much slip still counts as a lift).
+    go to :func:`run_trial` (``slip_limit`` sets how much slip still counts as a lift). ``tol``
+    must be positive and at least ``hi / 2**MAX_BISECTIONS`` (:data:`MAX_BISECTIONS` trials), so
+    the bisection always ends.
     """
-    for name, value in (("hi", hi), ("tol", tol)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not (np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    hi, tol = as_positive(hi, "hi"), as_positive(tol, "tol")
+    if np.log2(hi / tol) > MAX_BISECTIONS:
+        raise ValueError(f"tol must be at least hi / 2**{MAX_BISECTIONS} = {hi / 2**MAX_BISECTIONS:.3g} "
+                         f"(at most {MAX_BISECTIONS} bisection trials), got {tol:g}")
+    if "friction" in kwargs:
+        raise TypeError("friction_threshold chooses the friction itself: do not pass friction")
     if not _lifts(obj, grasp_pose, hi, kwargs):
         return None
     lo = 0.0
@@ -931,26 +1271,34 @@ def _seed(*keys: int) -> int:
     return int(np.random.SeedSequence(list(keys)).generate_state(1)[0])
 
 
-def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, **kwargs) -> list:
+def _check_poses(grasp_poses, name="grasp_poses") -> np.ndarray:
+    poses = as_float_array(grasp_poses, name)
+    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+        raise ValueError(f"{name} must have shape (K, 4, 4), got {poses.shape}")
+    return poses
+
+
+def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = None, seed: int = 0, workers=None,
+               method: str = "rollout", **kwargs) -> list:
     """``repeats`` noisy trials of each grasp pose (K, 4, 4): a list of K lists of :class:`Trial`.
 
     Trial ``(k, r)`` uses the seed ``(seed, k, r)``, so adding grasps or repeats leaves the others
-    unchanged. Keyword arguments go to :func:`run_trial`.
+    unchanged. Keyword arguments go to :func:`run_trial`. ``workers`` (default: the CPUs this
+    process may use) native threads step the trials together (``mujoco.rollout``); every trial is
+    the same, bit for bit, with any number of workers and with ``method="step"``, the reference.
+
+    >>> b = bar()
+    >>> [t.reason for t in run_trials(b, [approach_frame([0, -0.015, 0], [0, 0.015, 0])], repeats=2, friction=0.4)[0]]
+    ['lifted', 'lifted']
     """
-    poses = as_float_array(grasp_poses, "grasp_poses")
-    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
-        raise ValueError(f"grasp_poses must have shape (K, 4, 4), got {poses.shape}")
-    if int(repeats) != repeats or repeats < 1:
-        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+    poses = _check_poses(grasp_poses)
+    repeats = as_count(repeats, "repeats", minimum=1)
+    seed = as_count(seed, "seed")
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    out = []
-    for k, X in enumerate(poses):
-        row = []
-        for r in range(int(repeats)):
-            row.append(run_trial(obj, X, noise=noise, seed=_seed(seed, k, r), **kwargs))
-        out.append(row)
-    return out
+    jobs = [(X, dict(kwargs, noise=noise, seed=_seed(seed, k, r))) for k, X in enumerate(poses) for r in range(repeats)]
+    trials = _run_jobs(obj, jobs, workers, method)
+    return [trials[k * repeats:(k + 1) * repeats] for k in range(len(poses))]
 
 
 # ----------------------------------------------------------------------------- studies
@@ -969,6 +1317,14 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
     """
     from .planning import sample_mesh_grasps
 
+    count, seed = as_count(count, "count", 1, 10_000), as_count(seed, "seed")
+    width = as_shape(width, "width", (2,))
+    if not 0 <= width[0] < width[1]:
+        raise ValueError(f"width must be (smallest, largest) jaw widths with 0 <= smallest < largest (m), got {width.tolist()}")
+    approach = as_shape(approach, "approach", (3,))
+    if not np.linalg.norm(approach) > 0:
+        raise ValueError("approach must be a nonzero 3-vector")
+    _check_trial_args(0.5, 1.0, 0.1, None, gripper=gripper, settings=settings)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     mesh = obj.mesh
@@ -1007,30 +1363,66 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     """
     from .metrics import two_finger_metrics
 
+    from concurrent.futures import ThreadPoolExecutor
+
+    objects = _check_objects(objects)
+    count, repeats, seed = as_count(count, "count", 1, 10_000), as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed")
+    samples = as_count(samples, "samples", 1, 1_000_000)
+    decompose, metrics = as_bool(decompose, "decompose"), as_bool(metrics, "metrics")
+    if not isinstance(noise, TrialNoise):
+        raise ArgumentTypeError(f"noise must be a TrialNoise (the metrics use its sizes), got {type(noise).__name__}")
+    args = _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper, settings)
+    friction, grip_force, mass = args["friction"], args["grip_force"], as_positive(mass, "mass")
     gamma = gripper.gamma(friction)  # the fingers' own torsional length: metrics.PAD_GAMMA at friction 0.5
     rows = []
-    for i, name in enumerate(objects):
-        s = _seed(seed, i)
-        obj = sim_object(name, mass=mass, decompose=decompose)
-        cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
-        trials = run_trials(obj, cand["poses"], repeats=repeats, noise=noise, seed=s, friction=friction,
-                            grip_force=grip_force, gripper=gripper, settings=settings)
-        for k, row in enumerate(trials):
-            r = {"object": obj.name, "grasp": k, "seed": s, "contacts": cand["contacts"][k], "normals": cand["normals"][k],
-                 "pose": cand["poses"][k], "successes": sum(t.success for t in row),
-                 "outcomes": [t.success for t in row], "reasons": [t.reason for t in row]}
-            if metrics:
-                r.update(two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
-                                            mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
-                                            samples=samples, seed=_seed(s, k)))
-            rows.append(r)
+    with ThreadPoolExecutor(1) as background:  # the trials step natively (no GIL) while the metrics are computed here
+        for i, name in enumerate(objects):
+            s = _seed(seed, i)
+            obj = sim_object(name, mass=mass, decompose=decompose)
+            cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
+            running = background.submit(run_trials, obj, cand["poses"], repeats=repeats, noise=noise, seed=s,
+                                        friction=friction, grip_force=grip_force, gripper=gripper, settings=settings)
+            scores = [two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
+                                         mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
+                                         samples=samples, seed=_seed(s, k)) if metrics else {}
+                      for k in range(len(cand["poses"]))]
+            for k, row in enumerate(running.result()):
+                r = {"object": obj.name, "grasp": k, "seed": s, "contacts": cand["contacts"][k], "normals": cand["normals"][k],
+                     "pose": cand["poses"][k], "successes": sum(t.success for t in row),
+                     "outcomes": [t.success for t in row], "reasons": [t.reason for t in row]}
+                r.update(scores[k])
+                rows.append(r)
+    return rows
+
+
+def _check_objects(objects, name="objects") -> list:
+    """A non-empty list of course-object names or meshes (a lone string is refused: it is not a list)."""
+    if isinstance(objects, (str, bytes)) or not hasattr(objects, "__iter__"):
+        raise ArgumentTypeError(f"{name} must be a list of course object names or meshes, got {type(objects).__name__}")
+    objects = list(objects)
+    if not objects:
+        raise ValueError(f"{name} must not be empty")
+    return objects
+
+
+def _check_rows(rows, keys, name="rows") -> list:
+    """``rows`` as a non-empty list of dicts that have ``keys`` (the rows of :func:`grasp_study`)."""
+    if isinstance(rows, (str, bytes, dict)) or not hasattr(rows, "__iter__"):
+        raise ArgumentTypeError(f"{name} must be a list of dicts (grasp_study's rows), got {type(rows).__name__}")
+    rows = list(rows)
+    if not rows:
+        raise ValueError(f"{name} must not be empty")
+    for r in rows:
+        if not isinstance(r, dict) or not set(keys) <= set(r):
+            missing = sorted(set(keys) - set(r)) if isinstance(r, dict) else keys
+            raise ValueError(f"{name} must be dicts with keys {sorted(keys)} (grasp_study's rows); missing {missing}")
     return rows
 
 
 def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
           grip_force: float = 10.0, mass: float = 0.25, decompose: bool = True,
           gripper: Gripper = Gripper(), settings: Settings = TUNED, approach: float = 0.0,
-          approach_speed: float = APPROACH_SPEED, reasons: bool = False):
+          approach_speed: float = APPROACH_SPEED, reasons: bool = False, workers=None):
     """Success counts (K,) of the poses of :func:`grasp_study` rows under another model variant.
 
     The same grasps, seeds (stored in the rows) and noise as the study, but another gripper
@@ -1039,18 +1431,24 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
     experiments of lesson 11. ``reasons=True`` returns ``(counts, reasons)``, ``reasons`` a list
     of K lists of the trials' :attr:`Trial.reason`, in the order of the rows' own ``reasons``.
     """
+    rows = _check_rows(rows, ("object", "grasp", "seed", "pose"))
+    repeats = as_count(repeats, "repeats", 1, 1000)
+    mass, decompose, reasons = as_positive(mass, "mass"), as_bool(decompose, "decompose"), as_bool(reasons, "reasons")
     out = np.zeros(len(rows), int)
     why = [None] * len(rows)
     for name in dict.fromkeys(r["object"] for r in rows):
         obj = sim_object(name, mass=mass, decompose=decompose)
         idx = [i for i, r in enumerate(rows) if r["object"] == name]
-        for i in idx:  # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
-            trials = [run_trial(obj, rows[i]["pose"], friction=friction, grip_force=grip_force, noise=noise,
-                                seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings,
-                                approach=approach, approach_speed=approach_speed)
-                      for r in range(int(repeats))]
-            out[i] = sum(t.success for t in trials)
-            why[i] = [t.reason for t in trials]
+        # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
+        jobs = [(rows[i]["pose"], dict(friction=friction, grip_force=grip_force, noise=noise,
+                                       seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings,
+                                       approach=approach, approach_speed=approach_speed))
+                for i in idx for r in range(repeats)]
+        trials = _run_jobs(obj, jobs, workers)
+        for j, i in enumerate(idx):
+            mine = trials[j * repeats:(j + 1) * repeats]
+            out[i] = sum(t.success for t in mine)
+            why[i] = [t.reason for t in mine]
     return (out, why) if reasons else out
 
 
@@ -1090,6 +1488,14 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     from .datasets import lab_grasps
     from .planning import lab_mesh, load_mesh
 
+    repeats, seed, mass = as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed"), as_positive(mass, "mass")
+    _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper)
+    _check_approach(approach, approach_speed, TUNED.timestep)
+    objects = _check_objects(objects)
+    if not all(isinstance(o, str) for o in objects):
+        raise ArgumentTypeError("objects must be names (strings) of lab objects")
+    if folder is not None and not isinstance(folder, (str, os.PathLike)):
+        raise ArgumentTypeError(f"folder must be a path or None, got {type(folder).__name__}")
     rows = []
     for name in objects:
         if folder is None:
@@ -1131,6 +1537,18 @@ def _scores(rows, name):
     return -v if name in LOWER_IS_BETTER else v
 
 
+def _check_scored(rows, names):
+    """Rows with ``object`` and ``outcomes``, and metric ``names`` each present in every row (or the oracle)."""
+    rows = _check_rows(rows, ("object", "outcomes"))
+    if isinstance(names, (str, bytes)) or not hasattr(names, "__iter__"):
+        raise ArgumentTypeError(f"names must be a list of metric names, got {type(names).__name__}")
+    names = list(names)
+    for n in names:
+        if not isinstance(n, str) or (n != OBJECT_BASELINE and not all(n in r for r in rows)):
+            raise ValueError(f"names must be metrics every row has ({', '.join(METRICS)}) or {OBJECT_BASELINE!r}, got {n!r}")
+    return rows, names
+
+
 def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, within_object: bool = False) -> dict:
     """ROC AUC of each metric against the trials of :func:`grasp_study`, bootstrapped over grasps.
 
@@ -1142,6 +1560,9 @@ def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, withi
     """
     from .metrics import bootstrap_auc
 
+    rows, names = _check_scored(rows, names)
+    resamples, seed = as_count(resamples, "resamples", 1, 1_000_000), as_count(seed, "seed")
+    within_object = as_bool(within_object, "within_object")
     labels = np.concatenate([r["outcomes"] for r in rows]).astype(bool)
     groups = np.concatenate([[i] * len(r["outcomes"]) for i, r in enumerate(rows)])
     strata = np.array([rows[i]["object"] for i in groups]) if within_object else None
@@ -1160,6 +1581,8 @@ def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -
     """
     from .metrics import bootstrap_auc
 
+    rows, names = _check_scored(rows, names)
+    resamples, seed = as_count(resamples, "resamples", 1, 1_000_000), as_count(seed, "seed")
     out = {}
     for name in names:
         out[name] = {}
@@ -1207,9 +1630,9 @@ def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 2
     Y = Y[None] if single else Y
     if Y.ndim != 2 or Y.shape[1] != x.size or x.size < 3:
         raise ValueError(f"simulated must have shape (K,) or (V, K) with K = len(real) >= 3, got {Y.shape} and K = {x.size}")
-    for name, n in (("resamples", resamples), ("permutations", permutations)):
-        if isinstance(n, bool) or int(n) != n or n < 1:
-            raise ValueError(f"{name} must be a positive integer, got {n!r}")
+    resamples = as_count(resamples, "resamples", 1, 1_000_000)
+    permutations = as_count(permutations, "permutations", 1, 10_000_000)
+    seed = as_count(seed, "seed")
     rng = np.random.default_rng(seed)
     rho = _spearman_rows(x, Y)
     perm = np.argsort(rng.random((int(permutations), x.size)), axis=1)

@@ -220,7 +220,7 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
         sim.sim_object("teapot")
     with pytest.raises(ValueError, match="obj must be a trimesh"):
         sim.sim_object(42)
-    with pytest.raises(ValueError, match="mass must be a positive"):
+    with pytest.raises(ValueError, match="mass must be positive"):
         sim.sim_object("pawn", mass=-1)
     with pytest.raises(ValueError, match="grasp_pose must be a 4x4"):
         sim.run_trial(bar, np.eye(3))
@@ -230,21 +230,21 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
         sim.run_trial(bar, skew)
     with pytest.raises(ValueError, match="grasp_pose must be finite"):
         sim.run_trial(bar, np.full((4, 4), np.nan))
-    with pytest.raises(ValueError, match="friction must be a non-negative"):
+    with pytest.raises(ValueError, match="friction must be non-negative"):
         sim.run_trial(bar, CENTRE, friction=-0.1)
-    with pytest.raises(ValueError, match="grip_force must be a positive"):
+    with pytest.raises(ValueError, match="grip_force must be positive"):
         sim.run_trial(bar, CENTRE, grip_force=0.0)
     with pytest.raises(ValueError, match="noise.position"):
         sim.TrialNoise(position=-1)
     with pytest.raises(ValueError, match="tip must be"):
         sim.Gripper(tip="suction")
-    with pytest.raises(ValueError, match="patch_radius must be a positive"):
+    with pytest.raises(ValueError, match="patch_radius must be positive"):
         sim.Gripper(patch_radius=-1.0)
-    with pytest.raises(ValueError, match="impratio must be a positive"):
+    with pytest.raises(ValueError, match="impratio must be positive"):
         sim.Settings(impratio=-1.0)
-    with pytest.raises(ValueError, match="noslip_iterations must be a non-negative integer"):
+    with pytest.raises(TypeError, match="noslip_iterations must be an integer"):
         sim.Settings(noslip_iterations=2.5)
-    with pytest.raises(ValueError, match="friction must be a non-negative finite number"):
+    with pytest.raises(TypeError, match="friction must be numeric"):
         sim.run_trial(bar, CENTRE, friction="0.5")
     with pytest.raises(ValueError, match="noise must be a TrialNoise"):
         sim.run_trial(bar, CENTRE, noise=0.1)
@@ -252,7 +252,7 @@ def test_invalid_meshes_and_poses_give_clear_errors(bar):
         sim.Settings(cone="round")
     with pytest.raises(ValueError, match="approach must not be parallel"):
         sim.approach_frame([0, 0, 0], [0, 0, 0.01])
-    with pytest.raises(ValueError, match="tol must be a positive finite number"):
+    with pytest.raises(ValueError, match="tol must be positive"):
         sim.friction_threshold(bar, CENTRE, tol=0.0)
     with pytest.raises(ValueError, match=r"grasp_poses must have shape \(K, 4, 4\)"):
         sim.run_trials(bar, CENTRE)
@@ -367,7 +367,7 @@ def test_rank_agreement_against_scipy_and_exact_enumeration():
     assert perfect["spearman"] == pytest.approx(1) and perfect["ci"] == pytest.approx((1, 1)) and perfect["p"] < 0.002
     with pytest.raises(ValueError, match="simulated must have shape"):
         sim.rank_agreement([1, 2, 3], [1, 2])
-    with pytest.raises(ValueError, match="permutations must be a positive integer"):
+    with pytest.raises(ValueError, match="permutations must be at least 1"):
         sim.rank_agreement([1, 2, 3], [1, 2, 3], permutations=0)
 
 
@@ -438,10 +438,10 @@ def test_trials_with_an_approach_are_deterministic(bar):
 
 def test_bad_approach_arguments_give_clear_errors(bar):
     for value in (-0.1, np.nan, np.inf, "0.1", True, None):
-        with pytest.raises(ValueError, match="approach must be a non-negative finite number"):
+        with pytest.raises(ValueError, match="^approach must be"):
             sim.run_trial(bar, CENTRE, approach=value)
     for value in (0.0, -0.1, np.inf, np.nan, "fast", False):
-        with pytest.raises(ValueError, match="approach_speed must be a positive finite number"):
+        with pytest.raises(ValueError, match="^approach_speed must be"):
             sim.run_trial(bar, CENTRE, approach=0.1, approach_speed=value)
     with pytest.raises(ValueError, match="at most 100000 steps"):
         sim.run_trial(bar, CENTRE, approach=1.0, approach_speed=0.001)  # 500,000 steps of 2 ms
@@ -463,3 +463,153 @@ def test_a_sliding_push_is_not_a_jam_but_a_press_limit_catches_it(bar, monkeypat
     monkeypatch.setattr(sim, "APPROACH_FORCE", 0.3)
     t = sim.run_trial(bar, BESIDE, approach=0.3)
     assert t.reason == "approach_collision" and t.push < 0.001 and t.approach_force > 0.3 * weight
+
+
+# ----------------------------------------------------------------------------- native stepping (issue 17)
+NOISE = sim.TrialNoise(0.002, np.radians(3), 0.2)
+GEAR_POSE = np.array([[-0.41936096258050815, 0.9078195762724826, 0.0, -0.013433968107274818],
+                      [0.9078195762724826, 0.41936096258050815, 0.0, 0.020584446077085636],
+                      [0.0, 0.0, -1.0, 0.012027754295797005], [0.0, 0.0, 0.0, 1.0]])  # a gear candidate whose tips slide off
+# What the implementation before the native path (commit 46a35af, Python stepping with per-step checks)
+# returned for these seeded trials: reason, slip (m), seconds, push (m). Together they cover every
+# outcome kind but "slipped", both approach collisions (the pre-grasp overlaps; the palm shoves the
+# bar, which the reference decides), a clear approach, pads, MuJoCo's defaults and a course object.
+PINNED = [
+    ("bar", CENTRE, dict(friction=0.248), "dropped", 0.099999999647624, 3.0239999999998886, 0.0),
+    ("bar", CENTRE, dict(friction=0.251), "lifted", 0.009778457462579679, 3.0239999999998886, 0.0),
+    ("bar", sim.approach_frame([0.08, -0.015, 0], [0.08, 0.015, 0]), dict(friction=1.0), "rotated", 0.047545288865896804,
+     3.0239999999998886, 0.0),
+    ("bar", BESIDE, {}, "missed", 0.0, 0.8240000000000006, 0.0),
+    ("bar", BESIDE, dict(approach=0.3), "approach_collision", 0.0, 0.9800000000000008, 0.00598800656006721),
+    ("bar", BESIDE, dict(approach=0.17), "approach_collision", 0.0, 0.0, 0.0),
+    ("bar", sim.approach_frame([-0.1, 0, 0], [0.1, 0, 0]), {}, "collision", 0.0, 0.0, 0.0),
+    ("bar", CENTRE, dict(friction=0.3, noise=NOISE, seed=7, approach=0.05, approach_speed=0.2), "lifted",
+     6.823874920114645e-05, 3.37399999999985, 9.035461892143576e-06),
+    ("bar", CENTRE, dict(friction=1.0, settings=sim.MUJOCO_DEFAULTS), "lifted", 0.012144866794824535, 3.0239999999998886, 0.0),
+    ("bar", CENTRE, dict(friction=0.7, grip_force=30.0, gripper=sim.Gripper(tip="pad")), "lifted", 1.3450534574973444e-07,
+     2.9959999999998916, 0.0),
+    ("gear", GEAR_POSE, dict(noise=NOISE, seed=0), "ejected", 0.0, 0.8240000000000006, 0.0),
+]
+
+
+@pytest.fixture(scope="module")
+def pinned_objects(bar):
+    return {"bar": bar, "gear": sim.sim_object("gear", mass=0.25)}
+
+
+def test_native_and_reference_stepping_give_the_same_trials(pinned_objects):
+    """method="rollout" (controls computed up front, stepped natively, states read afterwards) and
+    method="step" (the reference) agree on every field of every trial, bit for bit; both agree
+    with what the implementation before the native path returned (to 1e-9: other CPUs may round
+    MuJoCo's last digits differently)."""
+    for name, pose, kwargs, reason, slip, seconds, push in PINNED:
+        fast = sim.run_trial(pinned_objects[name], pose, **kwargs)
+        ref = sim.run_trial(pinned_objects[name], pose, method="step", **kwargs)
+        assert fast == ref, (name, kwargs, fast, ref)
+        assert fast.reason == reason and fast.success == (reason == "lifted"), (name, kwargs, fast.reason)
+        assert fast.slip == pytest.approx(slip, rel=1e-9, abs=1e-15) and fast.seconds == pytest.approx(seconds, rel=1e-12)
+        assert fast.push == pytest.approx(push, rel=1e-9, abs=1e-15)
+
+
+def test_batches_on_threads_are_the_trials_one_at_a_time(bar):
+    """run_trials steps its trials together on native threads: every trial is the one run_trial
+    returns alone, with one worker or two, with and without an approach."""
+    poses = np.stack([CENTRE, sim.approach_frame([0.05, -0.015, 0], [0.05, 0.015, 0]), BESIDE])
+    for approach in (0.0, 0.05):
+        one = sim.run_trials(bar, poses, repeats=2, noise=NOISE, friction=0.6, workers=1, approach=approach)
+        two = sim.run_trials(bar, poses, repeats=2, noise=NOISE, friction=0.6, workers=2, approach=approach)
+        alone = [[sim.run_trial(bar, X, noise=NOISE, friction=0.6, seed=sim._seed(0, k, r), approach=approach, method="step")
+                  for r in range(2)] for k, X in enumerate(poses)]
+        assert one == two == alone
+        assert len({t.reason for row in one for t in row}) >= 2 and any(t.success for row in one for t in row)
+
+
+def test_controls_are_the_reference_commands(bar):
+    """The precomputed controls are what the reference loop writes before each mj_step (recorded
+    by stepping a copy with a wrapped mj_step), for a trial with an approach."""
+    import mujoco
+
+    plan = sim._prepare(bar, CENTRE, friction=0.4, approach=0.02)
+    U = sim._controls(plan)
+    m, d = plan.model, plan.data
+    mocap = m.body_mocapid[m.body("target").id]
+    seen = []
+    real = mujoco.mj_step
+
+    def record(model, data, nstep=1):
+        seen.append(np.concatenate([data.ctrl, data.mocap_pos[mocap], data.mocap_quat[mocap]]))
+        real(model, data, nstep)
+
+    try:
+        mujoco.mj_step = record
+        sim._stepped(sim._prepare(bar, CENTRE, friction=0.4, approach=0.02))
+    finally:
+        mujoco.mj_step = real
+    assert len(seen) == plan.nstep == len(U) and np.array_equal(np.array(seen), U)
+    assert d.time == 0.0  # the plan's own data was not stepped
+
+
+# ----------------------------------------------------------------------------- bad input (issue 18)
+def test_issue_18_examples_give_clear_errors(bar):
+    import time
+
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="timestep"):
+        sim.run_trial(bar, CENTRE, settings=sim.Settings(timestep=1e-9))  # 3e9 steps: refused before it starts
+    for tol in (0, 1e-30, -1.0, np.nan, True):
+        with pytest.raises(ValueError, match="tol"):
+            sim.friction_threshold(bar, CENTRE, tol=tol)
+    assert time.perf_counter() - start < 5
+    with pytest.raises(ValueError, match="size"):
+        sim.bar(size=(0.2, 0, 0.03))
+    with pytest.raises(ValueError, match="table_friction"):
+        sim.run_trial(bar, CENTRE, table_friction=-1)
+    with pytest.raises(TypeError, match="tip_radius"):
+        sim.Gripper(tip_radius=True)
+    g = sim.Gripper(max_opening=np.float32(0.085), tip_radius=np.float64(0.005))
+    assert type(g.max_opening) is float and g.max_opening == pytest.approx(0.085)
+    assert sim.build_scene(bar, gripper=g).nbody == 6
+
+
+BAD_CALLS = [
+    (lambda b: sim.Settings(timestep=0.0), "timestep"), (lambda b: sim.Settings(condim=5), "condim"),
+    (lambda b: sim.Settings(multiccd=1), "multiccd"), (lambda b: sim.Settings(integrator="rk4"), "integrator"),
+    (lambda b: sim.Gripper(max_opening=5.0), "max_opening"), (lambda b: sim.Gripper(tip=None), "tip"),
+    (lambda b: sim.TrialNoise(rotation=np.nan), "rotation"), (lambda b: sim.TrialNoise(friction="big"), "friction"),
+    (lambda b: sim.SimObject("x", None, (), 1.0, np.zeros(3), np.eye(3), 0.0), "parts"),
+    (lambda b: sim.Trial(True, "dropped", 0, 0, 0, 0, 0.5), "success"), (lambda b: sim.Trial(False, "oops", 0, 0, 0, 0, 0.5), "reason"),
+    (lambda b: sim.convex_parts(b.mesh, threshold=0), "threshold"), (lambda b: sim.parts_cover(b.mesh, []), "parts"),
+    (lambda b: sim.parts_cover(b.mesh, b.parts, samples=-1), "samples"), (lambda b: sim.sim_object("pawn", decompose="no"), "decompose"),
+    (lambda b: sim.sim_object("pawn", mass=np.inf), "mass"), (lambda b: sim.bar(mass=0), "mass"),
+    (lambda b: sim.approach_frame([0, 0, 0], [0, 0.01, 0], approach=(0, 0, 0)), "approach"),
+    (lambda b: sim.build_scene(b, table_friction=-0.5), "table_friction"), (lambda b: sim.build_scene(b, gripper="pad"), "gripper"),
+    (lambda b: sim.pose_collides(b, CENTRE, settings=None), "settings"), (lambda b: sim.run_trial(b, CENTRE, seed=-1), "seed"),
+    (lambda b: sim.run_trial(b, CENTRE, lift=5.0), "lift"), (lambda b: sim.run_trial(b, CENTRE, method="fast"), "method"),
+    (lambda b: sim.run_trial(b, CENTRE, slip_limit=np.nan), "slip_limit"), (lambda b: sim.run_trials(b, [CENTRE], repeats=0), "repeats"),
+    (lambda b: sim.run_trials(b, [CENTRE], workers=0), "workers"), (lambda b: sim.contact_offsets(b, CENTRE), "grasp_poses"),
+    (lambda b: sim.friction_threshold(b, CENTRE, hi=-1.0), "hi"), (lambda b: sim.candidate_grasps(b, count=0), "count"),
+    (lambda b: sim.candidate_grasps(b, width=(0.05, 0.01)), "width"), (lambda b: sim.grasp_study("pawn"), "objects"),
+    (lambda b: sim.grasp_study(["box"], noise=None), "noise"), (lambda b: sim.rerun([{"object": "box"}]), "rows"),
+    (lambda b: sim.lab_trials(repeats=1.5), "repeats"), (lambda b: sim.lab_trials(objects="pawn"), "objects"),
+    (lambda b: sim.metric_aucs([], ["force_closure"]), "rows"),
+    (lambda b: sim.metric_aucs([{"object": "a", "outcomes": [True]}], ["teapot"]), "names"),
+    (lambda b: sim.per_object_aucs([{"object": "a", "outcomes": [True], "force_closure": 1.0}], ["force_closure"], resamples=0), "resamples"),
+    (lambda b: sim.rank_agreement([1, 2, 3], [1, 2, 3], seed=-2), "seed"),
+]
+
+
+@pytest.mark.parametrize("call, name", BAD_CALLS, ids=[f"{i}-{n}" for i, (_, n) in enumerate(BAD_CALLS)])
+def test_every_public_callable_names_the_bad_argument(bar, call, name):
+    """Each class and function in sim.__all__ checks its arguments at the boundary: a ValueError or
+    TypeError whose message names the argument the caller passed, before any simulation runs."""
+    with pytest.raises((ValueError, TypeError)) as info:
+        call(bar)
+    assert name in str(info.value), str(info.value)
+
+
+def test_parts_cover_volume_ratio_alone_is_the_sampled_calls(bar):
+    """samples=0 gives the same volume ratio without the inside test (lesson 11 prints only the ratio)."""
+    hull = sim.sim_object("nozzle", mass=0.25, decompose=False)
+    mesh = sim.sim_object("nozzle", mass=0.25).mesh
+    full, quick = sim.parts_cover(mesh, hull.parts, samples=2000), sim.parts_cover(mesh, hull.parts, samples=0)
+    assert quick["volume_ratio"] == full["volume_ratio"] > 1.0 and np.isnan(quick["covered"]) and full["covered"] > 0.99
