@@ -1053,6 +1053,15 @@ def _default_workers() -> int:
 
 def _rolled(plans, workers: int) -> list:
     """Step plans of one model size natively in ``workers`` threads; None where :func:`_stepped` must decide."""
+    init, states, sensors = _native(plans, workers)
+    return [_finish(p, init[i], states[i], sensors[i]) for i, p in enumerate(plans)]
+
+
+def _native(plans, workers: int):
+    """Every step of plans of one model size, stepped by ``mujoco.rollout`` on ``workers`` threads.
+
+    Returns ``(init (B, nstate), states (B, nstep, nstate), sensors (B, nstep, nsensordata))``:
+    the initial states and the state and sensors after each step. Releases the GIL while it steps."""
     import mujoco
 
     full, spec = _state_specs()
@@ -1069,7 +1078,7 @@ def _rolled(plans, workers: int) -> list:
     sensors = np.empty((len(plans), plans[0].nstep, m0.nsensordata))
     _pool(n).rollout([p.model for p in plans], datas if n > 1 else datas[0], init, U, control_spec=spec,
                      initial_warmstart=warm, state=states, sensordata=sensors)
-    return [_finish(p, init[i], states[i], sensors[i]) for i, p in enumerate(plans)]
+    return init, states, sensors
 
 
 def _finish(plan: _Plan, init, S, sensors):
@@ -1131,28 +1140,52 @@ def _redo(obj, job) -> Trial:
     return plan if isinstance(plan, Trial) else _stepped(plan)
 
 
-_BATCH = 64
-"""Trials per native rollout call (bounds the stored states: 64 trials of 2,100 steps are about 35 MB)."""
+_CHUNK = 8
+"""Trials per native rollout call and worker thread: 16 trials of 2,100 steps store about 9 MB of states."""
 
 
 def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
-    """:class:`Trial` of each ``(grasp_pose, keyword arguments)`` job on one object, in order."""
+    """:class:`Trial` of each ``(grasp_pose, keyword arguments)`` job on one object, in order.
+
+    The native path is a pipeline: while one chunk of trials steps in native threads (no GIL),
+    this thread places the next chunk's trials and reads back the previous chunk's outcomes, so
+    Python's share of the work runs beside MuJoCo's instead of after it (with ``workers > 1``)."""
+    from concurrent.futures import ThreadPoolExecutor
+
     as_choice(method, "method", METHODS)
     workers = _default_workers() if workers is None else as_count(workers, "workers", minimum=1, maximum=256)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    out = [_prepare(obj, X, **kw) for X, kw in jobs]
     if method == "step":
-        return [t if isinstance(t, Trial) else _stepped(t) for t in out]
-    groups: dict = {}
-    for i, p in enumerate(out):
-        if isinstance(p, _Plan):
-            groups.setdefault((p.gripper, p.model.opt.timestep, p.nstep), []).append(i)
-    for idx in groups.values():
-        for lo in range(0, len(idx), _BATCH):
-            chunk = idx[lo:lo + _BATCH]
-            for i, t in zip(chunk, _rolled([out[i] for i in chunk], workers)):
-                out[i] = t if t is not None else _redo(obj, out[i].job)
+        return [t if isinstance(t, Trial) else _stepped(t) for t in (_prepare(obj, X, **kw) for X, kw in jobs)]
+    out, buffers, pending = [None] * len(jobs), {}, []
+    size = _CHUNK * workers
+
+    def finish_oldest():
+        idx, result = pending.pop(0)
+        init, states, sensors = result.result() if hasattr(result, "result") else result
+        for j, i in enumerate(idx):
+            t = _finish(out[i], init[j], states[j], sensors[j])
+            out[i] = t if t is not None else _redo(obj, out[i].job)
+
+    with ThreadPoolExecutor(1) as native:
+        def submit(idx):
+            plans = [out[i] for i in idx]
+            pending.append((idx, native.submit(_native, plans, workers) if workers > 1 else _native(plans, workers)))
+            while len(pending) > 1:  # one chunk in flight while this thread finishes the one before
+                finish_oldest()
+
+        for i, (X, kw) in enumerate(jobs):
+            out[i] = plan = _prepare(obj, X, **kw)
+            if isinstance(plan, _Plan):
+                key = (plan.gripper, plan.model.opt.timestep, plan.nstep)
+                buffers.setdefault(key, []).append(i)
+                if len(buffers[key]) == size:
+                    submit(buffers.pop(key))
+        for idx in list(buffers.values()):
+            submit(idx)
+        while pending:
+            finish_oldest()
     return out
 
 
@@ -1190,8 +1223,6 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
       an object the table holds in place (a finger landing on it from above pushes it into the
       table and hardly moves it). The average ignores the 2 ms force peak of a mere graze.
 
-    Examples
-    --------
     ``method`` (:data:`METHODS`): ``"rollout"`` (default) computes every step's controls up front
     (they depend on time only: the closing ramp, the approach and the lift profile) and steps the
     whole trial natively with ``mujoco.rollout``, then reads the states at the moments the checks

@@ -512,14 +512,15 @@ def test_native_and_reference_stepping_give_the_same_trials(pinned_objects):
 
 
 def test_batches_on_threads_are_the_trials_one_at_a_time(bar):
-    """run_trials steps its trials together on native threads: every trial is the one run_trial
-    returns alone, with one worker or two, with and without an approach."""
+    """run_trials steps its trials together on native threads, in chunks of sim._CHUNK per worker
+    (18 trials: two chunks with two workers): every trial is the one run_trial returns alone, with
+    one worker or two, with and without an approach."""
     poses = np.stack([CENTRE, sim.approach_frame([0.05, -0.015, 0], [0.05, 0.015, 0]), BESIDE])
-    for approach in (0.0, 0.05):
-        one = sim.run_trials(bar, poses, repeats=2, noise=NOISE, friction=0.6, workers=1, approach=approach)
-        two = sim.run_trials(bar, poses, repeats=2, noise=NOISE, friction=0.6, workers=2, approach=approach)
+    for approach, repeats in ((0.0, 6), (0.05, 2)):
+        one = sim.run_trials(bar, poses, repeats=repeats, noise=NOISE, friction=0.6, workers=1, approach=approach)
+        two = sim.run_trials(bar, poses, repeats=repeats, noise=NOISE, friction=0.6, workers=2, approach=approach)
         alone = [[sim.run_trial(bar, X, noise=NOISE, friction=0.6, seed=sim._seed(0, k, r), approach=approach, method="step")
-                  for r in range(2)] for k, X in enumerate(poses)]
+                  for r in range(repeats)] for k, X in enumerate(poses)]
         assert one == two == alone
         assert len({t.reason for row in one for t in row}) >= 2 and any(t.success for row in one for t in row)
 
