@@ -101,22 +101,37 @@ def beta_update(alpha, beta, outcomes):
         raw = raw.astype(int)
     elif isinstance(raw, np.ndarray) and raw.dtype == object:
         raw = [int(v) if isinstance(v, (bool, np.bool_)) else v for v in raw.ravel()]
-    x = as_float_array(raw, "outcomes").ravel()
+    x = as_float_array(raw, "outcomes")
+    if x.ndim > 1:
+        raise ValueError(f"outcomes must be one-dimensional (n,), got shape {x.shape}")
+    x = x.ravel()
     if np.any((x != 0) & (x != 1)):
         raise ValueError(f"outcomes must be zeros and ones, got values {np.unique(x)[:5]}")
     s = float(x.sum())
     return alpha + s, beta + float(x.size) - s
 
 
+def _beta_params(alpha, beta):
+    a = as_float_array(alpha, "alpha", allow_empty=False)
+    b = as_float_array(beta, "beta", allow_empty=False)
+    if np.any(a <= 0):
+        raise ValueError("alpha must be positive")
+    if np.any(b <= 0):
+        raise ValueError("beta must be positive")
+    if a.ndim > 1 or b.ndim > 1 or (a.ndim == b.ndim == 1 and a.size != b.size):
+        raise ValueError(f"alpha and beta must be numbers or (K,) arrays of one length, got shapes {a.shape} and {b.shape}")
+    return np.broadcast_arrays(a, b)
+
+
 def beta_mean(alpha, beta):
-    """Mean ``alpha / (alpha + beta)`` of ``Beta(alpha, beta)`` (arrays broadcast)."""
-    a, b = np.asarray(alpha, float), np.asarray(beta, float)
+    """Mean ``alpha / (alpha + beta)`` of ``Beta(alpha, beta)``; positive numbers or (K,) arrays (one per candidate)."""
+    a, b = _beta_params(alpha, beta)
     return a / (a + b)
 
 
 def beta_variance(alpha, beta):
     """Variance ``alpha beta / ((alpha + beta)^2 (alpha + beta + 1))`` of ``Beta(alpha, beta)``."""
-    a, b = np.asarray(alpha, float), np.asarray(beta, float)
+    a, b = _beta_params(alpha, beta)
     return a * b / ((a + b) ** 2 * (a + b + 1.0))
 
 
@@ -408,7 +423,9 @@ def median_interval(samples, resamples: int = 2000, seed: int = 0, level: float 
     >>> median_interval([10, 20, 30, 40, 50])["median"]
     30.0
     """
-    x = as_float_array(samples, "samples", allow_empty=False).ravel()
+    x = as_float_array(samples, "samples", allow_empty=False)
+    if x.ndim != 1:
+        raise ValueError(f"samples must be one-dimensional (one value per seed), got shape {x.shape}")
     resamples = as_count(resamples, "resamples", minimum=1)
     check_work(resamples * x.size, "resamples * len(samples)")
     level = as_probability(level, "level")
@@ -426,9 +443,9 @@ def ratio_interval(baseline, new, resamples: int = 2000, seed: int = 0, level: f
     got there counts as ``budget + 1`` (:func:`samples_to_within`): when the baseline fails often the
     ratio is a lower bound. Returns ``{"ratio", "ci": (low, high)}``.
     """
-    b = as_float_array(baseline, "baseline", allow_empty=False).ravel()
-    v = as_float_array(new, "new", allow_empty=False).ravel()
-    if b.size != v.size:
+    b = as_float_array(baseline, "baseline", allow_empty=False)
+    v = as_float_array(new, "new", allow_empty=False)
+    if b.ndim != 1 or v.ndim != 1 or b.size != v.size:
         raise ValueError(f"baseline and new must have one value per seed each, got {b.size} and {v.size}")
     if np.any(v <= 0) or np.any(b <= 0):
         raise ValueError("baseline and new must be positive pull counts")

@@ -60,6 +60,15 @@ def test_beta_update_bad_input():
         bandits.beta_update(0, 1, [1])
     with pytest.raises(TypeError, match="outcomes"):
         bandits.beta_update(1, 1, "101")
+    with pytest.raises(ValueError, match="one-dimensional"):
+        bandits.beta_update(1, 1, [[1, 0]])
+    with pytest.raises(ValueError, match="alpha and beta"):
+        bandits.beta_mean(np.ones((1, 2)), [1.0])
+    for bad in (None, "a", True, np.nan, np.inf, 1j, [], -1.0, 0.0):
+        with pytest.raises(ValueError, match="alpha"):  # TypeError kinds are ValueErrors too (ArgumentTypeError)
+            bandits.beta_mean(bad, 1.0)
+        with pytest.raises(ValueError, match="beta"):
+            bandits.beta_variance(1.0, bad)
 
 
 # ----------------------------------------------------------------------------- Thompson's choice
@@ -223,3 +232,5 @@ def test_median_and_ratio_intervals():
     assert r["ratio"] == 2.0 and r["ci"] == (2.0, 2.0)  # paired: every resample has ratio 2 exactly
     with pytest.raises(ValueError, match="one value per seed"):
         bandits.ratio_interval([1.0, 2.0], [1.0])
+    with pytest.raises(ValueError, match="samples"):
+        bandits.median_interval([[1.0, 2.0]])
