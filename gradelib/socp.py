@@ -137,8 +137,8 @@ class SOCPData:
             Ai = as_float_array(Ai, f"A[{i}]").reshape(-1, h.size) if np.size(Ai) else np.zeros((0, h.size))
             if np.shape(as_float_array(ci, f"c[{i}]")) != (h.size,):
                 raise ValueError(f"c[{i}] must have shape ({h.size},), got {np.shape(ci)}")
-            if as_float_array(bi, f"b[{i}]").size != Ai.shape[0]:
-                raise ValueError(f"b[{i}] must have {Ai.shape[0]} entries (the rows of A[{i}]), got {np.size(bi)}")
+            if as_float_array(bi, f"b[{i}]").size not in (1, Ai.shape[0]):  # a scalar b_i (the starter's 0) broadcasts
+                raise ValueError(f"b[{i}] must be a number or have {Ai.shape[0]} entries (the rows of A[{i}]), got {np.size(bi)}")
             if as_float_array(di, f"d[{i}]").size != 1:
                 raise ValueError(f"d[{i}] must be a number, got shape {np.shape(di)}")
         for name, value in (("h", h), ("F", F), ("g", g)):
@@ -335,7 +335,9 @@ def _clarabel_matrices(data: SOCPData):
     for Ai, bi, ci, di in zip(data.A, data.b, data.c, data.d):
         Ai = np.asarray(Ai, dtype=float).reshape(-1, n)
         rows.append(-np.vstack([ci, Ai]))  # s = (c'x + d, A x + b) in the second-order cone
-        rhs.append(np.concatenate([[di], np.asarray(bi, dtype=float).ravel()]))
+        bi = np.asarray(bi, dtype=float).ravel()
+        bi = np.broadcast_to(bi, (Ai.shape[0],)) if bi.size == 1 else bi  # a scalar b_i broadcasts
+        rhs.append(np.concatenate([[float(np.asarray(di, dtype=float).ravel()[0])], bi]))
         cones.append(clarabel.SecondOrderConeT(Ai.shape[0] + 1) if Ai.shape[0] else clarabel.NonnegativeConeT(1))
     return np.vstack(rows), np.concatenate(rhs), cones
 
