@@ -16,6 +16,7 @@ force over the SOCP optimum).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -111,8 +112,15 @@ def main(argv=None):
         us, sp, h = r["us_per_solve"], r["speedup_vs_baseline"], r["heuristic"]
         lines.append(f"| {M} | {us['baseline']:.0f} | {us['grasp_optimization']:.0f} | {sp['grasp_optimization']:.0f}x | "
                      f"{us['precomputed_query']:.1f} | {sp['precomputed_query']:.0f}x | {h['median_suboptimality']:.2f}x / {h['worst_suboptimality']:.2f}x |")
+    load = os.getloadavg()
+    loaded = load[0] > 1.5
+    lines += ["", "Problems include the push cones `f_n >= 0` (issue 13) and are solved as posed (inside `socp.SOLVER_RANGE`).",
+              "", f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of the run"
+              + (": **timed under load** (other jobs share the cores): absolute times are inflated; the ratios, measured in one run, hold "
+                 "only roughly (the baseline and the fast path are timed in turn)." if loaded else ".")]
     markdown = "\n".join(lines) + "\n"
-    path = write_results("socp", {"baseline": BASELINE, "friction": MU, "cases": cases}, args.smoke, markdown)
+    path = write_results("socp", {"baseline": BASELINE, "friction": MU, "cases": cases, "load_average": load, "loaded": loaded},
+                         args.smoke, markdown)
     print(markdown)
     print(f"written: {path}")
     if any(r["heuristic"]["best_ratio"] < 1 - 1e-5 for r in cases.values()):
