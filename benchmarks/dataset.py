@@ -49,7 +49,8 @@ def _build(out, objects, workers, params):
     hashes = {k: v["sha256"] for k, v in manifest["done"].items()}
     return {"workers": workers, "grasps": summary["rows"], "shards": summary["shards"], "seconds": summary["seconds"],
             "startup_and_close_seconds": total - summary["seconds"], "grasps_per_s": summary["rows"] / summary["seconds"],
-            "cpu": summary["cpu"], "utilisation": summary["task_seconds"] / (workers * summary["seconds"])}, hashes
+            "cpu": summary["cpu"], "cpu_per_grasp": sum(summary["cpu"].values()) / summary["rows"],
+            "utilisation": summary["task_seconds"] / (workers * summary["seconds"])}, hashes
 
 
 def _cost_model(costs, target):
@@ -94,6 +95,12 @@ def main(argv=None):
         raise SystemExit("the 1- and 2-worker datasets differ: determinism broken")
     best = {w: max(run["grasps_per_s"] for run in runs if run["workers"] == w) for w in (1, 2)}
     ratio = best[2] / best[1]
+    # what the ratio would be without other jobs: 2 x how busy the two workers were x how much CPU a
+    # grasp took with one worker over with two (contention for memory or caches shows there, not load)
+    cpu1 = min(run["cpu_per_grasp"] for run in runs if run["workers"] == 1)
+    cpu2 = min(run["cpu_per_grasp"] for run in runs if run["workers"] == 2)
+    busy2 = max(run["utilisation"] for run in runs if run["workers"] == 2)
+    projected = 2 * busy2 * cpu1 / cpu2
     efficiency = ratio / 2
     model = _cost_model(costs, TARGET_OBJECTS)
     share = {ph: model["core_hours"][ph] / model["core_hours_total"] for ph in PHASES}
@@ -102,6 +109,7 @@ def main(argv=None):
     wall_64 = model["core_hours_total"] / (64 * efficiency)
     payload = {"baseline": BASELINE, "smoke": args.smoke, "objects": objects, "parameters": params,
                "load_average": load, "loaded": loaded, "runs": runs, "best_grasps_per_s": best, "speedup_2_over_1": ratio,
+               "projected_idle_speedup": projected, "cpu_per_grasp": {"1": cpu1, "2": cpu2}, "busy_2_workers": busy2,
                "goal_speedup": 1.8, "goal_met": ratio >= 1.8, "identical_shards": identical,
                "measured_costs": costs, "cost_model": model, "phase_share": share,
                "wall_hours_2_cores": wall_2, "wall_hours_64_cores": wall_64}
@@ -121,6 +129,10 @@ def main(argv=None):
     lines += ["", f"Best rate of each: {best[1]:.2f} grasps/s with one worker, {best[2]:.2f} with two: "
               f"**{ratio:.2f}x** (goal 1.8x: {'met' if ratio >= 1.8 else 'not met'}). "
               f"Shards byte-identical across all {len(runs)} builds: {identical}.", "",
+              f"Load-independent check: the two workers were busy {100 * busy2:.0f}% of the build, and a grasp took "
+              f"{cpu1:.3f} CPU s with one worker and {cpu2:.3f} with two; 2 x busy x that ratio = **{projected:.2f}x**, "
+              "the ratio to expect on an idle machine (a model, not a measurement: the integrator's idle rerun "
+              "measures it)." + ("" if loaded else " The machine was idle here: the measured ratio above is the one to quote."), "",
               f"## Cost model: {TARGET_OBJECTS:,} objects", "",
               f"Kind mix of `make_objects({TARGET_OBJECTS})`: " + ", ".join(f"{k} {n}" for k, n in model["mix"].items())
               + f"; about {model['grasps_expected']:,.0f} grasps. Worker CPU seconds per object, measured on the "

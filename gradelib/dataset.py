@@ -29,7 +29,9 @@ Determinism: object ``i`` of a dataset with seed ``s`` draws its dimensions from
 ``(s, i, 0)`` and its candidates, Monte Carlo samples and trials from ``(s, i, 1)``
 (:func:`object_seed`), never from the order in which workers finish; a shard's file is written
 with fixed zip timestamps, so the same seed gives byte-identical shards (the same sha256) with 1,
-2 or 200 workers.
+2 or 200 workers, on the same software (MuJoCo, numpy, zlib) and processor family: floating
+point can differ in the last bits across CPUs with other vector units, and a simulated trial
+near a threshold can then flip.
 
 Layout of ``out_dir``: ``shard-NNNNN.npz`` (the columns of :data:`COLUMNS` for that shard's
 objects, their convex parts and a small JSON ``meta``), ``manifest.json`` (the parameters, the
@@ -38,6 +40,8 @@ gradelib version) and ``log.jsonl`` (one line per shard written, per run). The c
 file (workers only compute and return bytes), so workers need no shared file system. A shard is
 written to a temporary file and renamed into place (atomic), and a rerun verifies the finished
 shards' hashes and computes only the missing ones: kill a build at any moment and rerun it.
+Run one build per ``out_dir`` at a time (two concurrent builds of one directory are not locked
+against each other).
 
 Running it::
 
