@@ -144,6 +144,19 @@ def check_loss(fn) -> CheckResult:
     return run_check("check_loss", lambda: fn, _loss_cases())
 
 
+def _run(model, x):
+    """``model`` called once on the small probe batch ``x`` in inference mode, outputs as numpy.
+
+    A direct call, not ``model.predict``: predict builds a data pipeline and traces a function per
+    model, which for three images costs far more than the work (the values are the same).
+    """
+    from .. import physics
+
+    keras, _ = physics._keras()
+    out = model({k: keras.ops.convert_to_tensor(v, dtype="float32") for k, v in x.items()}, training=False)
+    return [np.asarray(keras.ops.convert_to_numpy(t)) for t in out] if isinstance(out, (list, tuple)) else np.asarray(keras.ops.convert_to_numpy(out))
+
+
 def _probe_inputs(n: int = 3):
     rng = np.random.default_rng(1)
     angles = np.deg2rad([10.0, 20.0, 20.0, 10.0, 30.0][:n]).reshape(-1, 1)
@@ -162,7 +175,7 @@ def _model_cases() -> list:
         x = {"img": rng.integers(0, 255, (3, 64, 64, 3)).astype("uint8"), "th": np.deg2rad([[10.0], [20.0], [20.0]]).astype("float32")}
         keras, _ = physics._keras()
         probe = keras.Model(model.inputs, model.get_layer("p_class").output)
-        p = np.asarray(probe.predict(x, verbose=0))
+        p = _run(probe, x)
         return p.shape == (3, 32) and bool(np.all(p >= 0)) and bool(np.allclose(p.sum(axis=1), 1.0, atol=1e-5))
 
     def mu_is_weighted_sum(model):  # mu = p @ w (+ b): a bias is redundant, sum_i p_i (w_i + b) since sum_i p_i = 1
@@ -174,7 +187,7 @@ def _model_cases() -> list:
             return False
         keras, _ = physics._keras()
         probe = keras.Model(model.inputs, [model.get_layer("p_class").output, layer.output])
-        p, mu = (np.asarray(t) for t in probe.predict(_probe_inputs(), verbose=0))
+        p, mu = _run(probe, _probe_inputs())
         bias = weights[1] if len(weights) > 1 else 0.0
         return mu.shape == (3, 1) and bool(np.allclose(mu, p @ weights[0] + bias, atol=1e-5))
 
@@ -184,7 +197,7 @@ def _model_cases() -> list:
         rng = np.random.default_rng(0)
         x = {"img": rng.integers(0, 255, (2, 64, 64, 3)).astype("uint8"), "th": np.deg2rad([[10.0], [20.0]]).astype("float32")}
         keras, _ = physics._keras()
-        out = model.predict(x, verbose=0)
+        out = _run(model, x)
         return np.shape(out) == (2, 1)
 
     return [
