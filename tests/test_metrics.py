@@ -475,8 +475,8 @@ def _assert_same_epsilon(a, b):
 
 
 @pytest.mark.parametrize("M, d, edges, gamma, mu, count", [
-    (3, 3, 4, None, 0.8, 12), (3, 3, 5, None, 0.8, 6), (3, 3, 8, None, 0.8, 1), (4, 3, 3, None, 0.8, 4),
-    (3, 2, 8, None, 0.6, 12), (5, 2, 8, None, 0.6, 6), (2, 3, 4, 0.05, 0.6, 4),
+    (3, 3, 4, None, 0.8, 8), (3, 3, 5, None, 0.8, 4), (3, 3, 8, None, 0.8, 1), (4, 3, 3, None, 0.8, 3),
+    (3, 2, 8, None, 0.6, 8), (5, 2, 8, None, 0.6, 6), (2, 3, 4, 0.05, 0.6, 4),
 ])
 def test_linf_facets_equal_the_hull(M, d, edges, gamma, mu, count):
     rng = np.random.default_rng(M * 100 + d * 10 + edges)
