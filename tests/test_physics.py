@@ -168,14 +168,19 @@ def test_training_is_deterministic():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def test_importing_gradelib_does_not_load_tensorflow():
+def test_importing_gradelib_does_not_load_tensorflow_and_loading_it_prints_nothing():
+    """Importing gradelib is cheap; physics imports TensorFlow on first use, with oneDNN's kernels on
+    (speed) and their import log line kept off fd 2 (it would land in the lessons' outputs)."""
+    import os
     import subprocess
     import sys
 
-    code = ("import sys, gradelib.physics, gradelib.phys101, gradelib.checks, gradelib.closure, gradelib.socp; "
-            "print('tensorflow' in sys.modules or 'keras' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    code = ("import os, sys, gradelib.physics, gradelib.phys101, gradelib.checks, gradelib.closure, gradelib.socp; "
+            "print('tensorflow' in sys.modules or 'keras' in sys.modules); "
+            "keras, tf = gradelib.physics._keras(); print(os.environ['TF_ENABLE_ONEDNN_OPTS'])")
+    env = {k: v for k, v in os.environ.items() if k not in ("TF_ENABLE_ONEDNN_OPTS", "TF_CPP_MIN_LOG_LEVEL")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert out.stdout.split() == ["False", "1"] and out.stderr == ""
 
 
 def test_augmentation_and_dropout_act_only_in_training():
@@ -287,14 +292,3 @@ def test_builders_and_training_name_their_bad_arguments():
     for call, kind, name in cases:
         with pytest.raises(kind, match=rf"\b{name}\b"):
             call()
-
-
-def test_importing_tensorflow_prints_nothing_on_stderr():
-    """oneDNN's kernels are on (speed) and their import log line does not reach fd 2 (the lessons' outputs)."""
-    import subprocess
-    import sys
-
-    code = "from gradelib import physics; keras, tf = physics._keras(); import os; print(os.environ['TF_ENABLE_ONEDNN_OPTS'])"
-    env = {k: v for k, v in __import__("os").environ.items() if k not in ("TF_ENABLE_ONEDNN_OPTS", "TF_CPP_MIN_LOG_LEVEL")}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
-    assert out.stdout.strip() == "1" and out.stderr == ""
