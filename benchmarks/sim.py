@@ -11,13 +11,19 @@ The approach (issue 15): the lab's straight approach from a pre-grasp waypoint
 pose, trial by trial (outcome kinds and successes changed) and by the Spearman correlation of the
 lab's simulated and real counts before and after; the throughput is measured with it too.
 
-    python benchmarks/sim.py            # full run (about 8 minutes), results/sim.{json,md}
+Speed (issue 17): the study's grasps stepped by the reference (``method="step"``, Python per step) and
+natively (``mujoco.rollout``) on one and on two threads, with and without the approach, every trial
+identical on all paths; and a per-phase table of where a trial spends its time (placement, settle or
+approach, close, squeeze, lift, hold, read-back; MuJoCo's own step timer against Python).
+
+    python benchmarks/sim.py            # full run (several minutes), results/sim.{json,md}
     python benchmarks/sim.py --smoke    # a minute or two
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import os
 import sys
@@ -31,6 +37,8 @@ from common import write_results  # noqa: E402
 
 from gradelib import sim  # noqa: E402
 
+WORKERS = 2  # native threads (the machine's cores)
+TARGET = 50.0  # trials/s on two cores (issue 17)
 BASELINE = ("real time (real-time factor 1), one process, and MuJoCo's default settings for speed; "
             "constant predictor (AUC 0.5) and the object oracle for metrics")
 OBJECTS = ("pawn", "nozzle", "gear", "box", "cylinder")
@@ -38,7 +46,7 @@ APPROACH = 0.10  # m back from the grasp pose (the lab's waypoint distance is no
 
 
 def speed(objects, count):
-    """Wall time per trial (tuned and MuJoCo defaults) and the real-time factor, per object."""
+    """Wall time per trial, native stepping on one thread (tuned and MuJoCo defaults), and the real-time factor."""
     out = {}
     for name in objects:
         obj = sim.sim_object(name, mass=0.25)
@@ -47,7 +55,7 @@ def speed(objects, count):
         for label, settings in (("tuned", sim.TUNED), ("mujoco_defaults", sim.MUJOCO_DEFAULTS)):
             sim.run_trial(obj, poses[0], settings=settings)  # compile the model outside the timing
             start = time.perf_counter()
-            trials = [sim.run_trial(obj, X, settings=settings) for X in poses]
+            trials = [t for row_ in sim.run_trials(obj, poses, repeats=1, settings=settings, workers=1) for t in row_]
             wall = (time.perf_counter() - start) / len(poses)
             row[label] = {"ms_per_trial": 1000 * wall, "real_time_factor": np.mean([t.seconds for t in trials]) / wall}
         row["tuned_cost_vs_defaults"] = row["tuned"]["ms_per_trial"] / row["mujoco_defaults"]["ms_per_trial"]
@@ -55,33 +63,97 @@ def speed(objects, count):
     return out
 
 
-_OBJECTS = {}
+PHASES = ("placement", "settle", "approach", "close", "squeeze", "lift", "hold", "read back")
 
 
-def _trial(job):
-    name, pose, approach = job
-    if name not in _OBJECTS:
-        _OBJECTS[name] = sim.sim_object(name, mass=0.25)
-    return sim.run_trial(_OBJECTS[name], pose, approach=approach).reason
+def phase_times(rows, approach):
+    """Where a trial's time goes, on one thread. The reference (``method="step"``) timed phase by
+    phase: wall time and MuJoCo's own step timer (``mjTIMER_STEP``; the rest is Python). The native
+    path: placement, the controls computed up front, ``mujoco.rollout`` and the read-back."""
+    import mujoco
+
+    step_timer = int(mujoco.mjtTimer.mjTIMER_STEP)
+    objects, compile_s, copies = {}, [], []
+    ref = {p: {"steps": 0, "wall": 0.0, "mujoco": 0.0} for p in PHASES}
+    native = {"placement": 0.0, "controls": 0.0, "rollout": 0.0, "read back": 0.0}
+    n = 0
+    for r in rows:
+        if r["object"] not in objects:
+            objects[r["object"]] = sim.sim_object(r["object"], mass=0.25)
+            sim._MODELS.clear()
+            start = time.perf_counter()
+            model = sim.build_scene(objects[r["object"]])  # compiles the XML (then cached per object and settings)
+            compile_s.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            for _ in range(20):
+                copy.copy(model)
+            copies.append((time.perf_counter() - start) / 20)
+        obj = objects[r["object"]]
+        start = time.perf_counter()
+        plan = sim._prepare(obj, r["pose"], approach=approach)
+        placed = time.perf_counter() - start
+        if isinstance(plan, sim.Trial):
+            continue
+        n += 1
+        ref["placement"]["wall"] += placed
+        clock = {"t": time.perf_counter(), "mj": 0.0}
+
+        def mark(phase, plan=plan, clock=clock):
+            now, mj = time.perf_counter(), plan.data.timer[step_timer].duration
+            k = plan.pre if phase == "approach" else plan.steps[phase]
+            ref[phase]["steps"] += k
+            ref[phase]["wall"] += now - clock["t"]
+            ref[phase]["mujoco"] += mj - clock["mj"]
+            clock["t"], clock["mj"] = now, mj
+
+        trial = sim._stepped(plan, mark)
+        ref["read back"]["wall"] += time.perf_counter() - clock["t"]
+        start = time.perf_counter()
+        plan = sim._prepare(obj, r["pose"], approach=approach)
+        native["placement"] += time.perf_counter() - start
+        start = time.perf_counter()
+        sim._controls(plan)
+        native["controls"] += time.perf_counter() - start
+        start = time.perf_counter()
+        init, states, sensors = sim._native([plan], 1)  # computes the controls again, then steps
+        native["rollout"] += time.perf_counter() - start
+        start = time.perf_counter()
+        again = sim._finish(plan, init[0], states[0], sensors[0])
+        native["read back"] += time.perf_counter() - start
+        assert again is None or again == trial, "the native path must return the reference's trial"
+    native["rollout"] -= native["controls"]
+
+    def ms(s):
+        return 1000 * s / max(n, 1)
+
+    return {"trials": n,
+            "reference": {p: {"steps_per_trial": v["steps"] / max(n, 1), "ms_per_trial": ms(v["wall"]),
+                              "mujoco_ms_per_trial": ms(v["mujoco"]), "python_ms_per_trial": ms(v["wall"] - v["mujoco"])}
+                          for p, v in ref.items()},
+            "native": {p: ms(v) for p, v in native.items()},
+            "compile_ms_per_object": 1000 * float(np.mean(compile_s)), "model_copy_ms": 1000 * float(np.mean(copies))}
 
 
 def throughput(rows, workers, approach=0.0):
-    """Trials per second over the study's grasps with 1 process and with ``workers`` processes."""
-    from concurrent.futures import ProcessPoolExecutor
-
-    jobs = [(r["object"], r["pose"], approach) for r in rows]
-    for job in jobs[:: max(1, len(jobs) // 5)]:
-        _trial(job)  # warm the object and model caches of this process
-    start = time.perf_counter()
-    serial = [_trial(j) for j in jobs]
-    one = len(jobs) / (time.perf_counter() - start)
-    with ProcessPoolExecutor(workers) as pool:
-        list(pool.map(_trial, jobs[: 2 * workers]))  # start the workers and warm their caches
+    """Trials per second over the study's grasps (one noise-free trial per grasp, each object's trials in
+    one batch): the reference stepping (``method="step"``) on one thread, the native path on one thread and
+    on ``workers`` threads. Every trial must be the same in all three."""
+    objects = {name: sim.sim_object(name, mass=0.25) for name in dict.fromkeys(r["object"] for r in rows)}
+    groups = {name: np.array([r["pose"] for r in rows if r["object"] == name]) for name in objects}
+    for name, obj in objects.items():
+        sim.run_trial(obj, groups[name][0], approach=approach)  # compile and cache the models outside the timing
+    out, trials = {}, {}
+    for label, kwargs in (("reference_1_thread", dict(method="step", workers=1)), ("native_1_thread", dict(workers=1)),
+                          (f"native_{workers}_threads", dict(workers=workers))):
         start = time.perf_counter()
-        parallel = list(pool.map(_trial, jobs, chunksize=4))
-        many = len(jobs) / (time.perf_counter() - start)
-    assert parallel == serial, "trials must not depend on the process that runs them"
-    return {"trials_per_second_1_process": one, f"trials_per_second_{workers}_processes": many, "speedup": many / one}
+        trials[label] = [sim.run_trials(obj, groups[name], repeats=1, approach=approach, **kwargs) for name, obj in objects.items()]
+        out[label] = len(rows) / (time.perf_counter() - start)
+    first = next(iter(trials.values()))
+    assert all(t == first for t in trials.values()), "every path must give the same trials"
+    out["native_vs_reference"] = out["native_1_thread"] / out["reference_1_thread"]
+    out["threads_speedup"] = out[f"native_{workers}_threads"] / out["native_1_thread"]
+    out["total_vs_reference"] = out[f"native_{workers}_threads"] / out["reference_1_thread"]
+    return out
 
 
 ABLATION_MUS = (0.22, 0.25, 0.27, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
@@ -128,8 +200,10 @@ def main(argv=None):
     rows = sim.grasp_study(objects, count=count, repeats=repeats, samples=100 if args.smoke else 500)
     study_seconds = time.perf_counter() - start
     trials = sum(len(r["outcomes"]) for r in rows)
-    parallel = throughput(rows, 2)
-    parallel_approach = throughput(rows, 2, approach=APPROACH)
+    parallel = throughput(rows, WORKERS)
+    parallel_approach = throughput(rows, WORKERS, approach=APPROACH)
+    sample = rows if args.smoke else rows[::5]  # 4 grasps per object
+    phases = {"no approach": phase_times(sample, 0.0), f"approach {100 * APPROACH:.0f} cm": phase_times(sample, APPROACH)}
     load = os.getloadavg()
     _, approach_reasons = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True)
     pairs = [(a, b) for r, w in zip(rows, approach_reasons) for a, b in zip(r["reasons"], w)]
@@ -210,14 +284,46 @@ def main(argv=None):
         lines.append(f"| {name} | {t['tuned']['ms_per_trial']:.1f} | {t['tuned']['real_time_factor']:.0f} | "
                      f"{t['mujoco_defaults']['ms_per_trial']:.1f} | {t['tuned_cost_vs_defaults']:.2f} |")
     loaded = load[0] > 1.5
-    lines += ["", f"Throughput on the study's grasps: {parallel['trials_per_second_1_process']:.1f} trials/s in one process, "
-              f"{parallel['trials_per_second_2_processes']:.1f} trials/s in 2 processes ({parallel['speedup']:.2f}x; same outcomes). "
-              f"With the approach ({100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s): "
-              f"{parallel_approach['trials_per_second_1_process']:.1f} trials/s in one process, "
-              f"{parallel_approach['trials_per_second_2_processes']:.1f} in 2 ({parallel_approach['speedup']:.2f}x; same outcomes). "
-              f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of the "
-              "throughput runs" + (": **timed under load** (other jobs share the cores), the rates are lower than on an idle machine."
-                                   if loaded else "."),
+    many = f"native_{WORKERS}_threads"
+    lines += ["", f"Throughput on the study's grasps ({len(rows)} grasps, one noise-free trial each; target {TARGET:.0f} trials/s on "
+              f"{os.cpu_count()} cores, issue 17). Baseline: the reference stepping (`method=\"step\"`, one `mj_step` per step "
+              "from Python, the checks in the loop) on one thread; native: the controls computed up front and the trial stepped by "
+              "`mujoco.rollout`, on one thread and on several (pipelined with the Python placement and read-back). "
+              "Every trial is the same, field for field, on all three paths.", "",
+              "| | reference, 1 thread | native, 1 thread | native, " + f"{WORKERS} threads | native / reference | threads speed-up | total | target met |",
+              "|---|---|---|---|---|---|---|---|"]
+    for label, t in (("no approach", parallel), (f"approach {100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s", parallel_approach)):
+        lines.append(f"| {label} | {t['reference_1_thread']:.1f} | {t['native_1_thread']:.1f} | {t[many]:.1f} | "
+                     f"{t['native_vs_reference']:.2f}x | {t['threads_speedup']:.2f}x | {t['total_vs_reference']:.2f}x | "
+                     f"{'yes' if t[many] >= TARGET else f'no ({TARGET / t[many]:.2f}x short)'} |")
+    lines += ["", f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of "
+              "the throughput runs" + (": **timed under load** (other jobs share the cores): the rates are lower than on an idle "
+                                      "machine and the threads' speed-up is not measurable; the ratios on one thread hold."
+                                      if loaded else "."), ""]
+    for label, ph in phases.items():
+        ref, nat = ph["reference"], ph["native"]
+        total_ref, total_nat = sum(v["ms_per_trial"] for v in ref.values()), sum(nat.values())
+        mujoco_ms = sum(v["mujoco_ms_per_trial"] for v in ref.values())
+        lines += [f"Where a trial spends its time, {label} ({ph['trials']} study grasps, one thread, ms per trial; model compiled "
+                  f"once per object and settings, {ph['compile_ms_per_object']:.1f} ms, then copied per trial, "
+                  f"{ph['model_copy_ms']:.2f} ms):", "",
+                  "| phase | steps | reference: wall | of it MuJoCo's step | of it Python | native path |", "|---|---|---|---|---|---|"]
+        for p in PHASES:
+            v = ref[p]
+            if p in ("placement", "read back"):
+                lines.append(f"| {p} | | {v['ms_per_trial']:.2f} | | {v['ms_per_trial']:.2f} | {nat[p]:.2f} |")
+            elif v["steps_per_trial"]:
+                lines.append(f"| {p} | {v['steps_per_trial']:.0f} | {v['ms_per_trial']:.2f} | {v['mujoco_ms_per_trial']:.2f} | "
+                             f"{v['python_ms_per_trial']:.2f} | |")
+        lines += [f"| controls computed up front | | | | | {nat['controls']:.2f} |",
+                  f"| all steps (`mujoco.rollout`) | | | | | {nat['rollout']:.2f} |",
+                  f"| total | | {total_ref:.2f} | {mujoco_ms:.2f} | {total_ref - mujoco_ms:.2f} | {total_nat:.2f} |", "",
+                  f"MuJoCo's own stepping is {100 * mujoco_ms / total_ref:.0f}% of the reference's time and "
+                  f"{100 * nat['rollout'] / total_nat:.0f}% of the native path's: on one thread at most "
+                  f"{1000 / mujoco_ms:.1f} trials/s with no Python at all, {os.cpu_count() * 1000 / mujoco_ms:.1f} on "
+                  f"{os.cpu_count()} cores; the rest of the distance to {TARGET:.0f} trials/s is the physics itself "
+                  "(the tuned solver, the contacts, the 2 ms step), which identical outcomes do not let us change.", ""]
+    lines += [
               "", f"Approach on the study's trials: outcome kind changed in {study_approach['outcome_kind_changed']} of "
               f"{study_approach['trials']}, success in {study_approach['success_changed']}; approach collisions "
               f"{study_approach['approach_collisions']} (rule: sim.run_trial; table touched, object pushed > "
@@ -279,7 +385,7 @@ def main(argv=None):
     markdown = "\n".join(lines) + "\n"
     path = write_results("sim", {"baseline": BASELINE, "bar_thresholds": thresholds, "speed": timing,
                                  "study": {"grasps": len(rows), "repeats": repeats, "seconds": study_seconds},
-                                 "throughput": parallel, "throughput_with_approach": parallel_approach,
+                                 "throughput": parallel, "throughput_with_approach": parallel_approach, "phases": phases,
                                  "load_average": load, "approach": {"distance_m": APPROACH, "speed_m_per_s": sim.APPROACH_SPEED,
                                                                     "study": study_approach}, "settings_ablation": settings_table, "aucs": aucs,
                                  "aucs_within_object": within, "aucs_per_object": per_object, "reality_gap": gap, "lab": lab},

@@ -45,6 +45,19 @@ The contact model, stated because the trials are only as honest as it is:
   gripper presses on the object with more than :data:`APPROACH_FORCE` times the object's weight
   on average over 10 ms; see :func:`run_trial` for why.
 
+Stepping. A trial's controls depend on time only (the jaws' closing ramp, the straight approach,
+the lift's cosine profile), so :func:`run_trial` computes them all up front and steps the whole
+trial natively with ``mujoco.rollout`` (no Python between steps; :func:`run_trials` steps many
+trials on several threads, the GIL released), then reads the stored states at the moments the
+checks need: after MuJoCo step ``k`` the reference reads positions, contacts and sensors computed
+from the state before that step, which the read-back recomputes from the stored state ``k - 1``.
+``method="step"`` keeps the reference: one ``mj_step`` per step from Python with the checks in the
+loops. Both give the same :class:`Trial` bit for bit (``tests/test_sim.py``, which also pins the
+implementation before the native path); an approach on which the gripper touches anything (a
+contact sensor counts them) is handed to the reference, whose force rule needs every step's
+contact forces. The physics is the same either way, and it is most of a trial's time
+(``benchmarks/results/sim.md``, per-phase table).
+
 Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
 compiles both and compares them with an empty model). What each tuned value does, measured on the
 0.5 kg bar held at its centre (``benchmarks/sim.py``, ablation table; slip = how far the bar moves
@@ -916,9 +929,14 @@ def _prepare(obj, grasp_pose, friction=0.5, grip_force=10.0, noise=None, seed=0,
     return _Plan(obj, X_OG, mu, model, d, gripper, args, steps, approach_steps, open_q, overshoot, job)
 
 
-def _stepped(plan: _Plan) -> Trial:
-    """The reference stepping: one ``mj_step`` per step from Python, the checks inside the loops."""
+def _stepped(plan: _Plan, mark=None) -> Trial:
+    """The reference stepping: one ``mj_step`` per step from Python, the checks inside the loops.
+
+    ``mark``, if given, is called with each phase's name as it ends ("settle" or "approach",
+    "close", "squeeze", "lift", "hold"): ``benchmarks/sim.py`` times the phases with it."""
     import mujoco
+
+    mark = mark or (lambda phase: None)
 
     model, d, gripper, steps, mu = plan.model, plan.data, plan.gripper, plan.steps, plan.mu
     lift, obj, open_q, overshoot = plan.args["lift"], plan.obj, plan.open_q, plan.overshoot
@@ -930,9 +948,11 @@ def _stepped(plan: _Plan) -> Trial:
         if not clear:
             return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time), push=push, turn=turn,
                          approach_force=approach_force)
+        mark("approach")
     else:
         for _ in range(steps["settle"]):
             mujoco.mj_step(model, d)
+        mark("settle")
     touched = {"left_tip": False, "right_tip": False}
     for i in range(steps["close"] + steps["squeeze"]):
         q = max(open_q - gripper.close_speed * (i + 1) * dt, -overshoot)
@@ -941,6 +961,9 @@ def _stepped(plan: _Plan) -> Trial:
         if i % 5 == 0:
             for tip, n in _tip_contacts(model, d)[0].items():
                 touched[tip] |= n > 0
+        if i == steps["close"] - 1:
+            mark("close")
+    mark("squeeze")
     per_tip, points, depth = _tip_contacts(model, d)
     grip = _gripped(plan, d, per_tip, points, depth, push, turn, approach_force, touched)
     if isinstance(grip, Trial):
@@ -951,6 +974,9 @@ def _stepped(plan: _Plan) -> Trial:
         s = min(1.0, (i + 1) / steps["lift"])
         d.mocap_pos[mocap] = start + [0.0, 0.0, lift * 0.5 * (1 - np.cos(np.pi * s))]
         mujoco.mj_step(model, d)
+        if i == steps["lift"] - 1:
+            mark("lift")
+    mark("hold")
     return _held(plan, d, grip, float(d.time))
 
 
@@ -1081,6 +1107,39 @@ def _native(plans, workers: int):
     return init, states, sensors
 
 
+def _push(p, p0) -> float:
+    return float(np.linalg.norm(p - p0))  # as _approach computes it
+
+
+def _turn(R, R0) -> float:
+    return float(np.arccos(np.clip((np.sum(R0 * R) - 1) / 2, -1, 1)))  # as _approach computes it
+
+
+def _approach_motion(P, R, p0, R0):
+    """``(push, turn, failed)`` of a contact-free approach from the object's poses at the window ends.
+
+    The same numbers as :func:`_approach`'s running maxima, bit for bit, with its expressions
+    evaluated only where they can matter: vectorised estimates (a few ulp from the exact values:
+    another summation order) pick the windows that can hold the maxima, and the exact expressions
+    decide among them. ``failed`` is the first window whose push or turn exceeds its limit (then
+    the maxima so far), found window by window whenever an estimate comes near a limit."""
+    near = 1e-9  # relative margin, far above the estimates' few-ulp error
+    pushes = np.sqrt(np.sum((P - p0) ** 2, axis=1))
+    cosines = np.clip((np.sum(R0 * R, axis=(1, 2)) - 1) / 2, -1, 1)
+    if pushes.max(initial=0.0) >= APPROACH_PUSH * (1 - near) or cosines.min(initial=1.0) <= np.cos(APPROACH_TURN) + near:
+        push = turn = 0.0
+        for j in range(len(P)):
+            push, turn = max(push, _push(P[j], p0)), max(turn, _turn(R[j], R0))
+            if push > APPROACH_PUSH or turn > APPROACH_TURN:
+                return push, turn, j
+        return push, turn, None
+    top = pushes.max(initial=0.0) * (1 - near)
+    push = max([0.0] + [_push(P[j], p0) for j in np.flatnonzero(pushes >= top)])
+    low = cosines.min(initial=1.0) + 1e-14  # arccos is decreasing: the largest turn has the smallest cosine
+    turn = max([0.0] + [_turn(R[j], R0) for j in np.flatnonzero(cosines <= low)])
+    return push, turn, None
+
+
 def _finish(plan: _Plan, init, S, sensors):
     """The :class:`Trial` of a natively stepped plan, read from its states as :func:`_stepped` reads its data.
 
@@ -1106,17 +1165,15 @@ def _finish(plan: _Plan, init, S, sensors):
         body = m.body("object").id
         after(settle - 1, position=False)
         p0, R0 = d.xpos[body].copy(), d.xmat[body].reshape(3, 3).copy()
-        limit = APPROACH_FORCE * plan.obj.mass * 9.81
-        for i in range(total):  # no contact: zero force; the push and turn as _approach checks them
-            if (i + 1) % APPROACH_WINDOW and i != total - 1:
-                continue
+        ends = [i for i in range(total) if not ((i + 1) % APPROACH_WINDOW and i != total - 1)]
+        P, R = np.empty((len(ends), 3)), np.empty((len(ends), 3, 3))
+        for j, i in enumerate(ends):
             after(settle + i, position=False)
-            force = max(force, 0.0 / APPROACH_WINDOW)
-            push = max(push, float(np.linalg.norm(d.xpos[body] - p0)))
-            turn = max(turn, float(np.arccos(np.clip((np.sum(R0 * d.xmat[body].reshape(3, 3)) - 1) / 2, -1, 1))))
-            if push > APPROACH_PUSH or turn > APPROACH_TURN or force > limit:
-                return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, plan.mu, seconds=float(S[settle + i][0]),
-                             push=push, turn=turn, approach_force=force)
+            P[j], R[j] = d.xpos[body], d.xmat[body].reshape(3, 3)
+        push, turn, failed = _approach_motion(P, R, p0, R0)
+        if failed is not None:
+            return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, plan.mu, seconds=float(S[settle + ends[failed]][0]),
+                         push=push, turn=turn, approach_force=force)
 
     def touched():
         flags = {"left_tip": False, "right_tip": False}

@@ -614,3 +614,26 @@ def test_parts_cover_volume_ratio_alone_is_the_sampled_calls(bar):
     mesh = sim.sim_object("nozzle", mass=0.25).mesh
     full, quick = sim.parts_cover(mesh, hull.parts, samples=2000), sim.parts_cover(mesh, hull.parts, samples=0)
     assert quick["volume_ratio"] == full["volume_ratio"] > 1.0 and np.isnan(quick["covered"]) and full["covered"] > 0.99
+
+
+def test_approach_motion_is_the_running_maxima_bit_for_bit():
+    """The read-back's push and turn (vectorised estimates, exact expressions where they can matter)
+    equal _approach's window-by-window running maxima, and fail at the same window, on objects at
+    rest, drifting, and pushed or turned past the limits."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(0)
+    R0 = Rotation.random(random_state=1).as_matrix()
+    p0 = rng.normal(size=3) * 0.1
+    for scale in (0.0, 1e-9, 1e-5, 2e-3, 2e-2):
+        P = p0 + scale * np.cumsum(rng.normal(size=(120, 3)), axis=0) / 10
+        R = np.stack([Rotation.from_rotvec(scale * 3 * rng.normal(size=3)).as_matrix() @ R0 for _ in range(120)])
+        push = turn = 0.0
+        failed = None
+        for j in range(len(P)):
+            push = max(push, float(np.linalg.norm(P[j] - p0)))
+            turn = max(turn, float(np.arccos(np.clip((np.sum(R0 * R[j]) - 1) / 2, -1, 1))))
+            if push > sim.APPROACH_PUSH or turn > sim.APPROACH_TURN:
+                failed = j
+                break
+        assert sim._approach_motion(P, R, p0, R0) == (push, turn, failed), scale
