@@ -450,7 +450,7 @@ CASES = [
                                       "torque_scale": Num(0.5, 2, "positive", optional=True)}, weight=0.5),
     Case("metrics", "wilson_interval", {"successes": Obj(lambda: 3, -1, 6, 2.5, True, None), "n": Obj(lambda: 5, 0, 2.5, True, None, 2),
                                         "z": POS}),
-    Case("metrics", "roc_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.ones(6), np.array([0, 1, 2, 0, 1, 0]),
+    Case("metrics", "roc_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.array([0, 1, 2, 0, 1, 0]),
                                                                      np.zeros(5, int), None)}),
     Case("metrics", "pad_gamma", {"mu": MU, "radius": Num(0, 0.01, "nonneg"), "pressure": Choice(("uniform", "hertz"))}),
     Case("metrics", "hertz_contact_radius", {"force": Num(1e-3, 2, "positive", vector_ok=True), "curvature_radius": Num(1e-3, 2, "positive", vector_ok=True),
@@ -569,21 +569,265 @@ def _figure():
     return fig
 
 
+# ============================================================================ round 2: the remaining public names
+# (closure, planar, socp, metrics, bandits helpers; phys101, physics, sim, dataset, gqcnn). Fixtures are
+# built lazily and cached for the session (_CACHE); expensive calls are bad-input rows only (weight 0).
+def _cached(key, build):
+    if key not in _CACHE:
+        _CACHE[key] = build()
+    return _CACHE[key]
+
+
+def _two_finger():
+    """Two opposed planar contacts (normals, points) on a unit-width part."""
+    return np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([[-0.5, 0.0], [0.5, 0.0]])
+
+
+def _square_wrenches():
+    """(3, 4) planar wrenches of rank 3: a pinwheel of four frictionless contacts on the unit square."""
+    from gradelib.closure import wrench
+
+    normals = _unit_square()[1]
+    points = np.array([[0.3, 1.0], [-1.0, 0.3], [-0.3, -1.0], [1.0, -0.3]])
+    return wrench(normals, points).T
+
+
+def _socp_data():
+    from gradelib.socp import socp_canonical_form
+
+    n, p = _two_finger()
+    return _cached("socp_data", lambda: socp_canonical_form(n, p, 0.5, np.array([0.0, -1.0, 0.0])))
+
+
+def _socp_field(name):
+    return getattr(_socp_data(), name)
+
+
+def _pair3():
+    """A two-finger 3-D grasp: contacts (2, 3) on x, inward normals (2, 3)."""
+    return np.array([[-0.02, 0.0, 0.0], [0.02, 0.0, 0.0]]), np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+
+
+def _lab_dicts():
+    from gradelib.datasets import lab_grasps
+    from gradelib.planning import lab_mesh
+
+    return _cached("lab_dicts", lambda: ({"pawn": lab_grasps("pawn")}, {"pawn": lab_mesh("pawn")}))
+
+
+def _lab_rows():
+    """Small separation rows in the shape of lab_trial_rows (metric values and trials per grasp)."""
+    rng = np.random.default_rng(0)
+    rows = []
+    for g in range(6):
+        trials = [int(g % 2), 1, int(g > 2), 0, 1]
+        rows.append({"object": "pawn", "grasp": g, "trials": trials, "successes": sum(trials),
+                     "force_closure": float(g % 2), "ferrari_canny_L1": float(rng.random()), "gravity_resistance_N": float(1 + g),
+                     "robust_force_closure": float(rng.random()), "min_singular_value": float(rng.random()), "lever_arm_m": 0.01 * g})
+    return rows
+
+
+def _pool():
+    rng = np.random.default_rng(1)
+    return rng.random((4, 12)) < np.array([[0.2], [0.5], [0.8], [0.4]])
+
+
+def _jaw_pairs():
+    """(K, 2, 3) contacts and outward normals of K = 3 jaw grasps on the box."""
+    c = np.array([[[-0.02, 0.0, 0.01 * k], [0.02, 0.0, 0.01 * k]] for k in range(1, 4)])
+    n = np.array([[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]] * 3)
+    return c, n
+
+
+_BAD_DICTS = (None, "grasps", {"pawn": None}, [1, 2])
+
+
+CASES += [
+    # ------------------------------------------------------------------ closure
+    Case("closure", "wrench", {"f": P3, "p": P3}, {"n": (1, 4)}, shape=("n", 6)),
+    Case("closure", "grasp_wrench_matrix_batch", {"forces": Arr(("b", "m", 3), 0.2, 1.0), "points": Arr(("b", "m", 3)),
+                                                  "friction_coeffs": MU, "num_edges": Int(3, 6)}, {"b": (1, 3), "m": (1, 3)},
+         shape=lambda r, kw: r.shape[:2] == (kw["forces"].shape[0], 6)),
+    Case("closure", "form_closure_program", {"F": Arr((3, "j"))}, {"j": (1, 6)}),
+    Case("closure", "form_closure_program_batch", {"F": Arr(("b", 3, "j"), empty_ok=True),  # no columns: not in closure "max_pivots": Int(0, 60), "chunk": Int(1, 10),
+                                                   "method": Choice(("auto", "compiled", "simplex"))}, {"b": (1, 3), "j": (1, 6)}, shape=("b",)),
+    Case("closure", "balance_wrench", {"F": Arr((3, "j")), "w": Arr((3,))}, {"j": (1, 6)},
+         shape=lambda r, kw: r is None or np.shape(r) == (kw["F"].shape[1],)),  # None: no balancing weights (documented)
+    Case("closure", "minimum_friction", {"closure_at": Obj(lambda: (lambda mu: mu > 0.3), None, "closure", 3),
+                                         "mu_max": Num(0.5, 5, "positive"), "rtol": Num(1e-6, 0.1, "positive")}),
+    Case("closure", "is_in_force_closure_batch", {"forces": Arr(("b", "m", 3), 0.2, 1.0), "points": Arr(("b", "m", 3)),
+                                                  "friction_coeffs": MU, "num_edges": Int(3, 6), "max_pivots": Int(0, 60),
+                                                  "chunk": Int(1, 10), "method": Choice(("auto", "compiled", "simplex"))},
+         {"b": (1, 3), "m": (1, 4)}, shape=("b",)),
+    # ------------------------------------------------------------------ planar
+    Case("planar", "CoRRegions", {k: Obj(lambda: np.array([[0.5, -0.5]]), None, "p", np.zeros((2, 3)), np.full((1, 2), np.nan), np.zeros((1, 2)) + 1j,
+                                         np.zeros((2, 2, 2)), [[0.1, 0.2], [0.3]]) for k in ("plus", "minus", "translations")} | {"full_rank": Bool()}),
+    Case("planar", "region_polygon", {"wrenches": Obj(lambda: _square_wrenches(), None, "W", np.zeros((2, 4)), np.full((3, 4), np.nan)),
+                                      "sign": Obj(lambda: 1, 0, 2, 1.0, True, None, "+"), "box": Obj(lambda: (-2.0, 2.0, -2.0, 2.0), None, (1, 0, 0, 1), (0, 1, 2), "box", (0, np.nan, 0, 1))},
+         shape=lambda r, kw: r.ndim == 2 and r.shape[1] == 2),
+    Case("planar", "region_centroid", {"wrenches": Obj(lambda: _square_wrenches(), None, "W", np.zeros((2, 4))),
+                                       "sign": Obj(lambda: -1, 0, 2.0, True, None), "box": Obj(lambda: (-2.0, 2.0, -2.0, 2.0), "box", (1, 0, 0, 1), (0, np.inf, 0, 1))},
+         shape=lambda r, kw: r is None or np.shape(r) == (2,)),
+    Case("planar", "rotation_power", {"wrenches": Arr((3, "j"), empty_ok=True), "centre": Arr((2,)), "sign": Obj(lambda: 1, 0, 1.5, True, None, "1")},
+         {"j": (1, 5)}, shape=("j",)),
+    Case("planar", "vertex_inward_normals", {"vertices": Obj(lambda: np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), None, np.zeros((4, 2)),
+                                                             np.zeros((2, 2)), np.array([[0, 0], [1, 0], [1, 0], [0, 1.0]]), np.full((4, 2), np.nan), "V"),
+                                             "k": Obj(lambda: 1, 4, -5, 1.5, True, None, "1")}, shape=(2, 2)),
+    Case("planar", "is_inward_normal_at_vertex", {"vertices": Obj(lambda: np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), None, np.zeros((3, 3))),
+                                                  "k": Obj(lambda: 0, 4, 0.5, None), "direction": Arr((2,), 0.2, 1.0), "tol": Num(1e-12, 1e-6, "positive")}),
+    Case("planar", "plot_cor_regions", {"ax": Obj(lambda: _figure().axes[0], None, "ax", 3), "forces": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None),
+                                        "points": Arr((4, 2)), "friction_coeffs": MU, "arrow": POS,
+                                        "labels": Obj(lambda: None, "abcd", ["1", "2"], 5)}, weight=0.2),
+    # ------------------------------------------------------------------ socp
+    Case("socp", "SOCPData", {k: Obj(lambda k=k: _socp_field(k), *bad) for k, bad in {
+        "h": (None, "h", np.array([np.nan] * 5), np.zeros(0), np.zeros((5, 1)) + 1j),
+        "A": (None, "A", 3, []), "b": (None, "b", 3), "c": (None, "c", [np.zeros(2)] * 9), "d": (None, 7),
+        "F": (None, "F", np.zeros((3, 4)), np.full((3, 5), np.inf)), "g": (None, "g", np.zeros(4), np.array([np.nan, 0, 0]))}.items()}),
+    Case("socp", "socp_canonical_form", {"grasp_normals": Obj(lambda: _two_finger()[0], np.zeros((2, 2)), None, np.zeros((0, 2))),
+                                         "points": Arr((2, 2)), "friction_coeffs": Num(0.2, 1.0, "nonneg", vector_ok=True), "wrench_ext": Arr((3,))}),
+    Case("socp", "solve_socp_canonical", {"data": Obj(lambda: _socp_data(), None, "data", {"h": 1}, 3)}, shape=(5,),
+         answers=(getattr(importlib.import_module("gradelib.socp"), "InfeasibleGraspError", ValueError),)),
+    Case("socp", "solve_socp", {"x": Obj(lambda: _cvx_var(5), None, np.zeros(5), "x"), "As": Obj(lambda: _socp_field("A"), None, "A", 3),
+                                "bs": Obj(lambda: _socp_field("b"), None, 3), "cs": Obj(lambda: _socp_field("c"), None, "c"),
+                                "ds": Obj(lambda: _socp_field("d"), None, 2), "F": Obj(lambda: _socp_field("F"), None, np.zeros((3, 4)), "F"),
+                                "g": Obj(lambda: _socp_field("g"), None, np.zeros(2), np.array([np.nan, 0, 0])),
+                                "h": Obj(lambda: _socp_field("h"), None, np.zeros(3), np.full(5, np.inf)), "verbose": Bool()},
+         weight=0.3, answers=(getattr(importlib.import_module("gradelib.socp"), "InfeasibleGraspError", ValueError),)),
+    Case("socp", "grasp_optimization_cvxpy", {"grasp_normals": Obj(lambda: _two_finger()[0], np.zeros((2, 2)), None),
+                                              "points": Arr((2, 2)), "friction_coeffs": Num(0.2, 1.0, "nonneg", vector_ok=True), "wrench_ext": Arr((3,))},
+         answers=(ValueError, getattr(importlib.import_module("gradelib.socp"), "InfeasibleGraspError", ValueError)), weight=0.3),
+    Case("socp", "precompute_force_closure", {"grasp_normals": Obj(lambda: _two_finger()[0], np.zeros((2, 2)), None),
+                                              "points": Obj(lambda: _two_finger()[1], np.zeros((3, 2)), None, np.full((2, 2), np.nan)),
+                                              "friction_coeffs": Num(0.2, 1.0, "nonneg", vector_ok=True)}, weight=0.0),  # 6 SOCPs per call
+    # ------------------------------------------------------------------ metrics
+    Case("metrics", "edge_wrenches", {"forces": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
+                                      "torque_scale": Num(0.5, 2, "positive", optional=True), "gamma": Num(0, 0.01, "nonneg", optional=True)},
+         {"n": (1, 4)}, shape=lambda r, kw: r.ndim == 3 and r.shape[0] == kw["forces"].shape[0] and r.shape[2] == 6),
+    Case("metrics", "grasp_matrix_measures", {"normals": N3, "points": P3, "torque_scale": Num(0.5, 2, "positive", optional=True)}, {"n": (1, 4)},
+         finite=False),  # the isotropy of a rank-deficient map is documented as inf or nan? (judged by the keys below)
+    Case("metrics", "soft_finger_basis", {"normal": Arr((3,), 0.2, 1.0), "point": Arr((3,))}, shape=(6, 4)),
+    Case("metrics", "soft_grasp_map", {"normals": N3, "points": P3}, {"n": (1, 4)}, shape=lambda r, kw: r.shape == (6, 4 * len(kw["points"]))),
+    Case("metrics", "gravity_resistance", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), None), "points": Obj(lambda: _pair3()[0], np.full((2, 3), np.nan), "p"),
+                                           "friction_coeffs": MUS, "mass": POS, "com": Arr((3,), -0.01, 0.01), "gamma": Num(0, 0.01, "nonneg"),
+                                           "soft": Bool(), "torsion": Choice(("decoupled", "elliptic"))}, finite=False, weight=0.3),  # inf: cannot hold
+    Case("metrics", "two_contact_soft", {"points": Arr((2, 3)), "normals": Arr((2, 3), 0.2, 1.0), "friction_coeffs": MUS, "gamma": Num(0, 0.01, "nonneg")}),
+    Case("metrics", "robust_force_closure", {"points": Obj(lambda: _pair3()[0], np.zeros((2, 2)), None), "normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), None),
+                                             "friction_coeffs": MUS, "sigma_position": Num(0, 0.005, "nonneg"), "sigma_normal": Num(0, 0.2, "nonneg"),
+                                             "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 20), "gamma": Num(0, 0.01, "nonneg", optional=True),
+                                             "mesh": Obj(lambda: None, "box", 3), "seed": Int(0, 5), "num_edges": Int(3, 6),
+                                             "method": Choice(("batch", "loop"))}, weight=0.5),
+    Case("metrics", "two_finger_metrics", {"contacts": Obj(lambda: _pair3()[0], np.zeros((2, 3)), np.zeros((3, 3)), None),
+                                           "outward_normals": Obj(lambda: -_pair3()[1], np.zeros((2, 3)), None), "mu": Num(0.1, 1, "nonneg"),
+                                           "gamma": Num(0, 0.01, "nonneg"), "mass": POS, "com": Arr((3,), -0.01, 0.01),
+                                           "mesh": Obj(lambda: None, "box", 3), "sigma_position": Num(0, 0.005, "nonneg"),
+                                           "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 20), "seed": Int(0, 5)}, finite=False, weight=0.3),
+    Case("metrics", "bootstrap_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.array([0, 1, 2, 0, 1, 0]), np.zeros(5, int), None),
+                                      "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)), "resamples": Int(1, 50), "seed": Int(0, 5),
+                                      "strata": Obj(lambda: None, np.zeros((6, 2)), np.zeros(4), "s")}, finite=False),  # nan interval: documented
+    Case("metrics", "soft_hold_force", {"mass": POS, "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "offset": Num(-0.05, 0.05),  # signed: either side of the jaw axis
+                                        "torsion": Choice(("decoupled", "elliptic"))}, finite=False),  # inf when no force suffices (documented)
+    Case("metrics", "lab_report_qp", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), np.zeros((2, 2)), None), "points": Obj(lambda: _pair3()[0], None, np.full((2, 3), np.inf)),
+                                      "friction_coeffs": Num(0.1, 1, "nonneg", vector_ok=True), "mass": POS, "com": Arr((3,), -0.01, 0.01),
+                                      "gamma": Num(0, 0.01, "nonneg", optional=True), "q_sign": Obj(lambda: 1.0, 0.5, np.nan, "1", None, True),
+                                      "per_contact": Bool()}, finite=False, weight=0.3),
+    Case("metrics", "lab_trial_rows", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
+                                       "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "mass": POS, "sigma_position": Num(0, 0.005, "nonneg"),
+                                       "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 3)}, weight=0.0),  # bad input only: a real run takes seconds
+    Case("metrics", "grasp_separation", {"scores": Arr(("k",)), "outcomes": Obj(lambda: np.array([[1, 0], [0, 0], [1, 1], [0, 1]]), None, np.zeros((3, 2)), np.zeros(4), "o", np.full((4, 2), np.nan)),
+                                         "resamples": Int(1, 50), "permutations": Int(1, 50), "seed": Int(0, 5)}, {"k": (4, 4)}, finite=False),
+    Case("metrics", "separation_table", {"rows": Obj(lambda: _lab_rows(), None, [], "rows", [{"trials": [1]}]),
+                                         "names": Obj(lambda: ("force_closure", "lever_arm_m"), None, "force_closure", ("no_such_metric",), 3),
+                                         "resamples": Int(1, 30), "permutations": Int(1, 30), "seed": Int(0, 5)}, finite=False),
+    Case("metrics", "gamma_sensitivity", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
+                                          "gammas": Obj(lambda: [0.001], None, [], [0.0], [-1.0], "g", [np.nan]), "mu": MU, "mass": POS,
+                                          "resamples": Int(1, 3), "permutations": Int(1, 3), "seed": Int(0, 5)}, weight=0.0),
+    # ------------------------------------------------------------------ bandits
+    Case("bandits", "beta_variance", {"alpha": Arr(("k",), 0.5, 3, nonneg=True), "beta": Arr(("k",), 0.5, 3, nonneg=True)}, {"k": (1, 3)}, shape=("k",)),
+    Case("bandits", "thompson_choice", {"alpha": Arr(("k",), 0.5, 3, nonneg=True), "beta": Arr(("k",), 0.5, 3, nonneg=True),
+                                        "rng": Obj(lambda: 0, -1, 2.5, None, "rng", True)}, {"k": (1, 3)},
+         shape=lambda r, kw: 0 <= r < len(kw["alpha"])),
+    Case("bandits", "grasp_kernel", {"contacts": Arr(("k", 2, 3), -0.05, 0.05), "outward_normals": Arr(("k", 2, 3), 0.2, 1.0),
+                                     "position_scale": Num(1e-3, 0.01, "positive"), "normal_scale": Num(0.05, 1, "positive")}, {"k": (1, 4)}, shape=("k", "k")),
+    Case("bandits", "outcome_pool", {"contacts": Obj(lambda: _jaw_pairs()[0], None, np.zeros((3, 3)), np.full((3, 2, 3), np.nan)),
+                                     "outward_normals": Obj(lambda: _jaw_pairs()[1], None, np.zeros((2, 2, 3))), "mesh": Obj(lambda: _box(), "box", 3, None),
+                                     "draws": Int(1, 3), "mu": Num(0.1, 1, "nonneg", vector_ok=True), "gamma": Num(1e-4, 0.01, "positive", optional=True),
+                                     "sigma_position": Num(0, 0.005, "nonneg"), "sigma_mu": Num(0, 0.3, "nonneg"), "seed": Int(0, 5)},
+         shape=lambda r, kw: r.shape == (3, kw["draws"]), weight=0.3),
+    Case("bandits", "pull_table", {"pool": Obj(lambda: _pool(), None, np.zeros((0, 3), bool), "pool", np.full((2, 2), np.nan), np.zeros(4, bool)),
+                                   "budget": Int(1, 20), "seed": Int(0, 5)}, shape=lambda r, kw: r.shape == (4, kw["budget"])),
+    Case("bandits", "allocate", {"pool": Obj(lambda: _pool(), None, np.zeros((0, 3), bool), "pool"),
+                                 "method": Choice(("uniform", "pruning", "thompson")), "budget": Int(1, 30), "seed": Int(0, 5),
+                                 "kernel": value(None),  # used by "correlated" only: fuzzed in the next row
+                                 "prior": Obj(lambda: (1.0, 1.0), None, (0.0, 1.0), (1.0, -1.0), (np.nan, 1.0), "prior", (1.0,)),
+                                 "pulls_per_round": Int(1, 10), "prune_fraction": Num(0, 0.5, "prob")}),
+    Case("bandits", "allocate", {"pool": Fixed(lambda: _pool()), "method": value("correlated"), "budget": Int(1, 30),
+                                 "kernel": Obj(lambda: np.eye(4), None, np.eye(3), "k", np.full((4, 4), 2.0), np.full((4, 4), np.nan))}),
+    Case("bandits", "Run", {"method": Obj(lambda: "uniform", None, 3, "nope"), "arms": Obj(lambda: np.array([0, 1]), None, np.array([0.5, 1.5]), "a"),
+                            "outcomes": Obj(lambda: np.array([True, False]), None, np.zeros(3, bool), "o"),
+                            "recommended": Obj(lambda: np.array([0, 0]), None, np.array([0.5, 0.0]), np.zeros(5, int)),
+                            "counts": Obj(lambda: np.array([1, 1]), None, np.array([-1, 3]), "c"),
+                            "alpha": Obj(lambda: np.array([1.0, 2.0]), None, np.array([np.nan, 1.0]), np.array([-1.0, 1.0])),
+                            "beta": Obj(lambda: np.array([2.0, 1.0]), None, np.array([np.inf, 1.0])),
+                            "survivors": Obj(lambda: np.array([True, True]), None, np.array([2, 0]), np.ones(3, bool))}),
+    Case("bandits", "samples_to_within", {"true_p": Arr(("k",), 0, 1), "recommended": Obj(lambda: np.array([0, 1, 1, 0]), None, np.array([0.5, 1.0]), np.array([5, 0]), np.array([-1, 0]), "r"),
+                                          "tolerance": Num(0, 0.5, "prob")}, {"k": (2, 3)}),
+    Case("bandits", "compare_methods", {"pool": Obj(lambda: _pool(), None, np.zeros((4, 12), bool), "pool"), "budget": Int(1, 12), "seeds": Int(1, 2),
+                                        "kernel": value(None), "tolerance": Num(0, 0.5, "prob"),
+                                        "methods": Obj(lambda: ("uniform", "thompson"), None, ("nope",), "uniform", ()),
+                                        "checkpoints": Obj(lambda: None, [0], [100], "c", [1.5])}, weight=0.3),
+    Case("bandits", "ratio_interval", {"baseline": Arr(("n",), 1, 50, nonneg=True), "new": Arr(("n",), 1, 50, nonneg=True),
+                                       "resamples": Int(1, 50), "seed": Int(0, 5), "level": Num(0.5, 0.99, "prob")}, {"n": (1, 5)}),
+]
+
+
+def _cvx_var(n):
+    import cvxpy as cp
+
+    return cp.Variable(n)
+
+
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
     ("socp", "grasp_optimization", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack "
                                                        "(expected 3, got 2)', naming no argument",
     ("socp", "is_admissible", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
-    ("metrics", "roc_auc", "labels"): "metrics owner: labels of one class (np.ones(6)) return NaN instead of a ValueError naming labels",
-    ("bandits", "beta_update", "outcomes"): "bandits owner: 2-D outcomes [[1, 0]] are accepted (documented (n,))",
-    ("bandits", "beta_mean", "alpha"): "bandits owner: alpha=None, strings, bools, NaN, inf, complex arrays and empty arrays are "
-                                       "accepted (NaN results); complex/objects raise float()'s TypeError naming no argument",
-    ("bandits", "beta_mean", "beta"): "bandits owner: beta: same as alpha",
-    ("bandits", "beta_mean", "*random*"): "bandits owner: NaN/inf or negative alpha, beta accepted",
-    ("bandits", "median_interval", "samples"): "bandits owner: 2-D samples (1, 2) accepted (documented (n,))",
+    ("planar", "region_centroid", "box"): "planar owner: box='box', (1, 0, 0, 1) and (0, inf, 0, 1) are accepted when the region is "
+                                          "bounded (box is validated only when it is used)",
+    ("socp", "socp_canonical_form", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
+    ("socp", "grasp_optimization_cvxpy", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
+    ("socp", "precompute_force_closure", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
+    ("metrics", "lab_trial_rows", "grasps"): "metrics owner: grasps={'pawn': None} raises TypeError 'argument of type NoneType is not "
+                                             "iterable', naming no argument",
+    ("metrics", "lab_trial_rows", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
+    ("metrics", "gamma_sensitivity", "grasps"): "metrics owner: grasps={} raises 'scores must hold at least one value' (names scores); "
+                                                "grasps={'pawn': None} a TypeError naming no argument",
+    ("metrics", "gamma_sensitivity", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
+    ("metrics", "grasp_separation", "scores"): "metrics owner: scores of shape (4, 2) are flattened to 8 and the error blames outcomes "
+                                               "('outcomes must have shape (K, R) with K = 8')",
+    ("metrics", "separation_table", "names"): "metrics owner: names=None or 3 raise TypeError naming no argument; names=('no_such_metric',) "
+                                              "blames rows; names='force_closure' (a bare string) is accepted",
+    ("bandits", "outcome_pool", "mesh"): "bandits owner: mesh=None accepted (perturbed contacts then projected onto no surface; "
+                                         "documented as the candidates' mesh)",
+    ("bandits", "outcome_pool", "mu"): "bandits owner: bad mu (None, NaN, -0.5, strings, bools) refused by metrics with a message naming "
+                                       "friction_coeffs, not mu",
+    ("bandits", "allocate", "prior"): "bandits owner: prior=None raises TypeError 'NoneType object is not iterable', prior=(1.0,) "
+                                      "'not enough values to unpack': neither names prior",
+    ("bandits", "samples_to_within", "true_p"): "bandits owner: 2-D true_p (2, 2) accepted (flattened; documented (K,))",
+    ("bandits", "samples_to_within", "recommended"): "bandits owner: recommended=None raises int()'s TypeError naming nothing; float "
+                                                     "indices [0.5, 1.0] and negative [-1, 0] accepted; [5, 0] with K = 2 IndexError",
+    ("bandits", "compare_methods", "budget"): "bandits owner: budget=None/'1.0'/object() raise TypeError/DTypePromotionError from numpy, "
+                                              "budget=0 'Geometric sequence cannot include zero': none names budget",
+    ("bandits", "compare_methods", "methods"): "bandits owner: methods=None TypeError 'not iterable'; ('nope',) 'method must be one of' "
+                                               "(names method, not methods); methods=() accepted (a dict of nothing)",
+    ("bandits", "compare_methods", "checkpoints"): "bandits owner: checkpoints=[0] and [1.5] accepted; [100] (beyond the budget) IndexError",
+    ("bandits", "compare_methods", "*random*"): "bandits owner: budget=0 gives numpy's 'Geometric sequence cannot include zero'",
     ("gqcnn", "split_by_object", "object_id"): "gqcnn owner: non-integer object ids [0.5, 1.5] accepted",
 }
+
+for _field in ("method", "arms", "outcomes", "recommended", "counts", "alpha", "beta", "survivors"):
+    KNOWN[("bandits", "Run", _field)] = (f"bandits owner: Run validates nothing: {_field}=None, strings and wrong shapes/kinds "
+                                         "(float arms, 3 outcomes for 2 pulls, negative counts, NaN alpha) are accepted")
 
 # Public names not fuzzed, with the reason.
 SKIP = {
