@@ -200,7 +200,10 @@ def main(argv=None):
               f"`method=\"auto\"` therefore loads the kernel only for batches of at least {closure.AUTO_COMPILED_MIN_BATCH:,} "
               "grasps or when it is already loaded.", "",
               f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of the run"
-              + (": **timed under load** (other jobs share the cores): absolute times are inflated; the ratios, measured in one run, hold." if loaded else ".")]
+              + (": **timed under load** (other jobs share the cores): absolute times are inflated"
+                 + ("; at this load even the ratios are noisy (the baseline and the batches are timed minutes apart): "
+                    "rerun on an idle machine for the reference numbers." if load[0] > 4 else "; the ratios, measured in one run, hold.")
+                 if loaded else ".")]
     markdown = "\n".join(lines) + "\n"
     payload = {"baseline": BASELINE, "cases": cases, "batch_size": sweep, "simplex_profile": profile,
                "first_call_s": {"import": imported, "first_compiled_call": first}, "load_average": load, "loaded": loaded}
