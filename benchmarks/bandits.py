@@ -20,7 +20,7 @@ Consistency: for a few candidates per object, the pool's mean against one batche
 ``metrics.robust_force_closure`` call with a fresh seed (a z-score; the two are independent
 estimates of the same probability).
 
-    python benchmarks/bandits.py            # full run (tens of minutes: the pools are ~1 ms per verdict)
+    python benchmarks/bandits.py            # full run (about 10 minutes idle: the pools are ~1 ms per verdict)
     python benchmarks/bandits.py --smoke    # seconds
 """
 
@@ -43,7 +43,7 @@ BASELINE = "iterative pruning (Laskey et al., CASE 2015) and uniform allocation,
 COURSE = ("pawn", "nozzle", "gear", "box", "cylinder")
 LAB = ("lab_pawn", "lab_nozzle")
 MU, SIGMA_POSITION, SIGMA_MU = 0.5, 0.002, 0.2
-FULL = {"candidates": 100, "draws": 500, "budget": 20000, "seeds": 30, "objects": COURSE + LAB, "resamples": 2000}
+FULL = {"candidates": 100, "draws": 300, "budget": 10000, "seeds": 20, "objects": COURSE + LAB, "resamples": 2000}
 SMOKE = {"candidates": 8, "draws": 20, "budget": 150, "seeds": 2, "objects": ("box",), "resamples": 50}
 
 
