@@ -786,6 +786,123 @@ def _cvx_var(n):
     return cp.Variable(n)
 
 
+# ---------------------------------------------------------------------------- phys101, physics fixtures
+_CLIP = "phys101/scenarios/ramp/p_block_03/20_01/02/Camera_1.mp4"
+
+
+def _ramp():
+    """30 synthetic clips (15 materials x 2 angles), 16 x 16 pixels: cheap to build and to feed a model."""
+    from gradelib.phys101 import generate_synthetic
+
+    return _cached("ramp", lambda: generate_synthetic(objects_per_material=1, trials=1, size=16))
+
+
+def _ramp_field(name):
+    return getattr(_ramp(), name)
+
+
+def _small_log():
+    """A 40-line excerpt of the real accelerations log (both angles of surface 1, several objects)."""
+    def write():
+        lines = [l for l in (ROOT / "data" / "phys101_ramp_accelerations.log").read_text().splitlines() if "_01/" in l]
+        path = _tmp() / "small_accelerations.log"
+        path.write_text("\n".join(lines[:20] + lines[-20:]) + "\n")
+        return str(path)
+
+    return _cached("small_log", write)
+
+
+def _course_layout():
+    """The homework's folder layout (accelerations.log and frames/*.jpg) for four clips."""
+    def write():
+        from PIL import Image
+
+        from gradelib.phys101 import frame_path
+
+        root = _tmp() / "layout"
+        (root / "frames").mkdir(parents=True, exist_ok=True)
+        lines = Path(_small_log()).read_text().splitlines()[18:22]
+        (root / "accelerations.log").write_text("\n".join(lines) + "\n")
+        for line in lines:
+            Image.fromarray(np.full((20, 30, 3), 120, np.uint8)).save(root / frame_path(line.split()[0]))
+        return str(root)
+
+    return _cached("layout", write)
+
+
+def _phys_model():
+    from gradelib.physics import build_model
+
+    return _cached("phys_model", lambda: build_model(num_classes=4, image_shape=(16, 16, 3)))
+
+
+def _keras_model_or_none():
+    return _cached("tiny_keras", lambda: _phys_model())
+
+
+_BAD_DATA = (None, "data", {"accel": [1.0]}, np.zeros((3, 16, 16, 3)))
+
+
+CASES += [
+    # ------------------------------------------------------------------ phys101
+    Case("phys101", "RampData", {k: Obj(lambda k=k: _ramp_field(k), *bad) for k, bad in {
+        "images": (None, "img", np.zeros((30, 16, 16)), np.zeros((29, 16, 16, 3), np.uint8), np.full((30, 16, 16, 3), "x")),
+        "theta": (None, "t", np.zeros((30, 1)), np.full(30, np.nan), np.zeros(29), np.zeros(30) + 1j),
+        "accel": (None, np.full(30, np.inf), np.zeros(31), np.ones(30, bool)),
+        "material": (None, np.zeros(30), np.zeros(29, int), "m"), "object": (None, np.full(30, 0.5)), "trial": (None, np.zeros((30, 1), int)),
+        "units": (None, 3), "info": (None, "info", [1])}.items()}, shape=lambda r, kw: len(r) == 30),
+    Case("phys101", "frame_path", {"clip": Obj(lambda: _CLIP, 123, None, b"x", ["a"])}),
+    Case("phys101", "load_course_layout", {"root": Obj(lambda: _course_layout(), 123, None, "", str(_tmp() / "no_such_folder")),
+                                           "surface": Obj(lambda: 1, 0, 3, 1.0, True, None), "size": Int(1, 16),
+                                           "log_name": Obj(lambda: "accelerations.log", None, "", 3, "missing.log")},
+         raises=(FileNotFoundError,), weight=0.3, shape=lambda r, kw: len(r) >= 1 and r.images.shape[1:] == (kw["size"], kw["size"], 3)),
+    Case("phys101", "generate_synthetic", {"seed": Int(0, 5), "objects_per_material": Int(1, 1), "trials": Int(1, 1),
+                                           "angles": Obj(lambda: (10, 20), None, (), (0, 20), (10, 90), (np.nan,), "10"),
+                                           "size": Int(1, 8), "g": Num(1, 20, "positive"), "noise": Num(0, 0.5, "nonneg")},
+         weight=0.3, shape=lambda r, kw: len(r) == 30),
+    Case("phys101", "real_label_dataset", {"log_path": Obj(lambda: _small_log(), *_bad_files(".log")), "surface": Obj(lambda: 1, 0, 3, 1.5, None),
+                                           "size": Int(1, 8), "seed": Int(0, 5)}, raises=(FileNotFoundError,), weight=0.3),
+    Case("phys101", "homework_split", {"data": Obj(lambda: _ramp(), *_BAD_DATA), "batch_size": Int(1, 4), "val_batches": Int(0, 3), "seed": Int(0, 5)},
+         shape=lambda r, kw: len(r) == 2 and len(r[0]) + len(r[1]) == 30),
+    Case("phys101", "render_scene", {"theta": Num(0, 1.5), "material": Int(0, 14), "object_id": Int(0, 9),
+                                     "rng": Obj(lambda: np.random.default_rng(0), None, 3, "rng", np.random.RandomState(0)), "size": Int(1, 12)},
+         shape=lambda r, kw: r.shape == (kw["size"], kw["size"], 3)),
+    Case("phys101", "constant_predictions", {"train": Obj(lambda: _ramp(), *_BAD_DATA), "target": Obj(lambda: _ramp(), *_BAD_DATA),
+                                             "by": Choice(("angle", "material", "object"))}, shape=(30,)),
+    Case("phys101", "constant_floors", {"train": Obj(lambda: _ramp(), *_BAD_DATA), "target": Obj(lambda: _ramp(), *_BAD_DATA), "batch_size": Int(1, 30)}),
+    Case("phys101", "noise_floor", {"data": Obj(lambda: _ramp(), *_BAD_DATA), "sigma": Num(0, 1, "nonneg"), "batch_size": Int(1, 30)}),
+    # ------------------------------------------------------------------ physics (one tiny untrained net per session; train runs one epoch)
+    Case("physics", "AccelerationLaw", {"g_init": Num(1, 20, "positive"), "static": Bool()}, weight=0.3),
+    Case("physics", "loss", {"y": Arr(("n",)), "y_hat": Arr(("n",))}, {"n": (1, 6)}, weight=0.3),
+    Case("physics", "hinge_loss", {"y": Arr(("n",)), "a_raw": Arr(("n",))}, {"n": (1, 6)}, weight=0.3),
+    Case("physics", "build_model", {"num_classes": Int(1, 4), "image_shape": Obj(lambda: (16, 16, 3), None, (16, 16), (16, 16, 1), (4, 4, 3), (16.5, 16, 3), "img"),
+                                    "trunk": Obj(lambda: None, "trunk", 3), "nonneg_mu": Bool(), "g_init": Num(1, 20, "positive"), "static": Bool(),
+                                    "mu_range": Obj(lambda: (-0.1, 0.6), None, (0.6, -0.1), (0.1, 0.1), (np.nan, 1), (0,), "mu"), "seed": Int(0, 5)}, weight=0.2),
+    Case("physics", "build_baseline_model", {"num_classes": Int(1, 4), "image_shape": Obj(lambda: (16, 16, 3), None, (16, 16), (0, 16, 3)),
+                                             "trunk": Obj(lambda: None, "trunk", 3), "seed": Int(0, 5)}, weight=0.2),
+    Case("physics", "train", {"model": Obj(lambda: _phys_model(), None, "model", 3), "train_data": Obj(lambda: _ramp(), *_BAD_DATA),
+                              "val_data": Obj(lambda: None, "val", 3), "epochs": Int(1, 1), "batch_size": Int(1, 30),
+                              "learning_rate": Num(1e-4, 1e-2, "positive"), "seed": Int(0, 3), "verbose": Obj(lambda: 0, 3, -1, "0", 0.5),
+                              "clipnorm": Num(0.5, 2, "positive", optional=True), "loss_fn": Obj(lambda: None, "loss", 3),
+                              "callbacks": Obj(lambda: None, "cb", 3)},
+         weight=0.0),  # bad input only: one epoch compiles and fits for seconds (more than TIME_LIMIT under load); tests/test_physics.py trains
+    Case("physics", "predict", {"model": Obj(lambda: _phys_model(), None, "model", 3), "data": Obj(lambda: _ramp(), *_BAD_DATA), "clamp": Bool()},
+         shape=(30,), weight=0.3),
+    Case("physics", "batch_l2", {"y": Arr(("n",)), "y_hat": Arr(("n",)), "batch_size": Int(1, 4)}, {"n": (4, 8)}),
+    Case("physics", "mu_gradients", {"model": Obj(lambda: _phys_model(), None, "model", 3), "data": Obj(lambda: _ramp(), *_BAD_DATA),
+                                     "loss_fn": Obj(lambda: None, "loss", 3)}, shape=(30,), weight=0.3),
+    Case("physics", "quiet_tensorflow", {"onednn": Bool()}),
+    Case("physics", "build_object_model", {"num_objects": Int(1, 20), "num_classes": Int(1, 4), "embedding_dim": Int(1, 4),
+                                           "g_init": Num(1, 20, "positive"), "mu_range": Obj(lambda: (-0.1, 0.6), None, (1, 0), "mu"), "seed": Int(0, 5)},
+         weight=0.2),
+    Case("physics", "real_label_runs", {"data": Obj(lambda: _ramp(), *_BAD_DATA), "split_seeds": Obj(lambda: (0,), None, (), (-1,), (0.5,), "0", 0),
+                                        "model_seeds": Obj(lambda: (0,), None, [], (True,)), "epochs": Int(1, 1),
+                                        "learning_rate": Num(1e-3, 0.05, "positive"), "g_init": Num(1, 20, "positive", optional=True)},
+         weight=0.0),  # bad input only: a valid call trains a network
+    Case("physics", "g_scale_guess", {"data": Obj(lambda: _ramp(), *_BAD_DATA)}),
+]
+
+
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
