@@ -318,10 +318,7 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
     if not samples:
         volume = sum(trimesh.Trimesh(v, f).convex_hull.volume for v, f in parts)
         return {"covered": float("nan"), "volume_ratio": float(volume / mesh.volume)}
-    rng = np.random.default_rng(seed)
-    lo, hi = mesh.bounds
-    P = lo + (hi - lo) * rng.random((samples, 3))
-    P = P[mesh.contains(P)]
+    P = _interior_points(mesh, samples, seed)
     inside = np.zeros(len(P), bool)
     volume = 0.0
     for v, f in parts:
@@ -331,6 +328,23 @@ def parts_cover(mesh, parts, samples: int = 20000, seed: int = 0) -> dict:
         offset = np.sum(n * hull.vertices[hull.faces[:, 0]], axis=1)
         inside |= np.all(P @ n.T - offset <= 1e-9, axis=1)
     return {"covered": float(inside.mean()), "volume_ratio": float(volume / mesh.volume)}
+
+
+_INTERIOR: dict = {}
+
+
+def _interior_points(mesh, samples, seed):
+    """The sampled points inside ``mesh`` (uniform in its box, kept if inside), cached per mesh digest:
+    comparing several decompositions of one mesh tests the same points once (the inside test is the cost)."""
+    key = (_mesh_digest(mesh), np.asarray(mesh.bounds, float).tobytes(), samples, seed)
+    if key not in _INTERIOR:
+        if len(_INTERIOR) >= 8:
+            _INTERIOR.pop(next(iter(_INTERIOR)))
+        rng = np.random.default_rng(seed)
+        lo, hi = mesh.bounds
+        P = lo + (hi - lo) * rng.random((samples, 3))
+        _INTERIOR[key] = P[mesh.contains(P)]
+    return _INTERIOR[key]
 
 
 def _check_parts(parts, name="parts"):
@@ -1075,12 +1089,6 @@ def _default_workers() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not Linux
         return max(1, os.cpu_count() or 1)
-
-
-def _rolled(plans, workers: int) -> list:
-    """Step plans of one model size natively in ``workers`` threads; None where :func:`_stepped` must decide."""
-    init, states, sensors = _native(plans, workers)
-    return [_finish(p, init[i], states[i], sensors[i]) for i, p in enumerate(plans)]
 
 
 def _native(plans, workers: int):
