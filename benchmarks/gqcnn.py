@@ -23,6 +23,7 @@ after another, as a ratio in the same run.
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import os
 import sys
@@ -43,6 +44,7 @@ FULL = {"objects": 80, "grasps": 16, "repeats": 4, "epochs": 30, "resamples": 20
 SMOKE = {"objects": 4, "grasps": 3, "repeats": 1, "epochs": 1, "resamples": 50, "speed_grasps": 3}
 LOWER_IS_BETTER = ("gravity_resistance_N", "lever_arm_m")
 TEST_FRACTION = 0.25
+PLAN_CANDIDATES = 100  # candidates a planner scores per object, for the planning-time line
 SEED = 0
 
 
@@ -164,6 +166,56 @@ def _fmt_ci(d, key="auc"):
     return f"{d[key]:.3f} [{lo:.3f}, {hi:.3f}]"
 
 
+def _fmt_auc(d):
+    """An AUC and its interval, in bold when the interval excludes chance (0.5)."""
+    text = _fmt_ci(d)
+    return f"**{text}**" if d["ci"][0] > 0.5 or d["ci"][1] < 0.5 else text
+
+
+def standing(payload) -> str:
+    """The comparison with Dex-Net 2.0's reported numbers, each claim decided by this run's numbers."""
+    r, s = payload["results"], payload["speed"]
+    parts = [f"Dex-Net 2.0 (Mahler et al., RSS 2017) reports about 85% classification accuracy on held-out data, from a "
+             f"network trained on 6.7 million synthetic grasps, and plans in under a second. Here each network trains on "
+             f"{r['split']['train_grasps']} grasps of {r['split']['train_objects']} objects and is tested on "
+             f"{r['split']['test_grasps']} grasps of {r['split']['test_objects']} objects it never saw."]
+    for name, label in (("robust_fc", "robust-force-closure label"), ("lift", "simulated-lift label")):
+        a, tr = r["accuracy"][name], r["train_accuracy"][name]
+        lo, hi = a["ci"]
+        verdict = ("above the majority class" if lo > a["majority"] else
+                   "below the majority class" if hi < a["majority"] else "not distinguishable from the majority class")
+        parts.append(f"On the {label}: held-out accuracy {a['accuracy']:.2f} [{lo:.2f}, {hi:.2f}], {verdict} "
+                     f"({a['majority']:.2f}), against {tr:.2f} on the training grasps"
+                     + (" (it fits its training objects better than it generalises)." if tr - a["accuracy"] > 0.05 else "."))
+    a = r["accuracy"]["robust_fc"]
+    if a["accuracy"] >= 0.85:
+        kinds = payload["dataset"].get("kinds", {})
+        lab = sum(v for k, v in kinds.items() if k.startswith("lab_"))
+        shapes = (f"{sum(kinds.values()) - lab} procedural shapes of {len(kinds) - sum(k.startswith('lab_') for k in kinds)} "
+                  f"kinds and {lab} lab scans, ") if kinds else ""
+        parts.append(f"The robust-label accuracy is at Dex-Net 2.0's reported level, on a different problem ({shapes}our "
+                     f"Monte Carlo force-closure label rather than their robust Ferrari-Canny one), and with "
+                     f"{r['split']['test_objects']} held-out objects the interval runs from {a['ci'][0]:.2f} to {a['ci'][1]:.2f}.")
+    else:
+        parts.append("The gap to 85% is mostly data: thousands of grasps on a few dozen shapes instead of millions, so the "
+                     "network sees few shapes, and the held-out intervals are wide (few objects to resample).")
+    lift = r["auc"]["lift"]
+    analytic = {k: v for k, v in lift.items() if not k.startswith("gqcnn_")}
+    top = max(analytic, key=lambda k: analytic[k]["auc"])
+    parts.append(f"Against simulated lifts the lift network's AUC is {lift['gqcnn_lift']['auc']:.2f}, the best analytic "
+                 f"metric's (`{top}`) {analytic[top]['auc']:.2f}"
+                 + (": a formula that sees the centre of mass does better than a network that sees only the depth crop."
+                    if analytic[top]["ci"][0] > lift["gqcnn_lift"]["auc"] else "."))
+    plan = PLAN_CANDIDATES / s["network_grasps_per_s"]
+    if s["network_vs_mc"] > 1:
+        parts.append(f"Scoring is where the network already wins: {s['network_vs_mc']:.0f}x the robust Monte Carlo's "
+                     f"grasps per second, {plan:.2f} s for {PLAN_CANDIDATES} candidates"
+                     + (" (under a second)." if plan < 1 else "."))
+    else:
+        parts.append(f"In this run the network did not score faster than the Monte Carlo ({s['network_vs_mc']:.1f}x).")
+    return " ".join(parts)
+
+
 def markdown(payload):
     r, s, p = payload["results"], payload["speed"], payload["params"]
     lines = [f"# GQ-CNN-style network on the grasp dataset ({'smoke' if payload['smoke'] else 'full'} run)", "",
@@ -182,9 +234,9 @@ def markdown(payload):
              "## Held-out ROC AUC, 95% bootstrap intervals over objects", "",
              "| score | vs robust force closure label | vs simulated lift label |", "|---|---|---|"]
     for name in r["auc"]["robust_fc"]:
-        lines.append(f"| `{name}` | {_fmt_ci(r['auc']['robust_fc'][name])} | {_fmt_ci(r['auc']['lift'][name])} |")
+        lines.append(f"| `{name}` | {_fmt_auc(r['auc']['robust_fc'][name])} | {_fmt_auc(r['auc']['lift'][name])} |")
     lines += ["", "`robust_force_closure` defines the robust label, so its AUC against that label is 1 by construction; "
-              "lower-is-better metrics are negated. An interval that contains 0.5 does not exclude chance.", "",
+              "lower-is-better metrics are negated. In bold: intervals that exclude chance (0.5); the others do not.", "",
               "## Held-out accuracy at 0.5, 95% bootstrap intervals over objects", "",
               "| network | accuracy | majority class | training accuracy |", "|---|---|---|---|"]
     for name, a in r["accuracy"].items():
@@ -197,6 +249,10 @@ def markdown(payload):
               f"Counting the depth render of each object ({s['render_s_per_object']:.2f} s per object, ray casting in numpy; "
               f"a real camera gives the image for free): {s['network_with_render_grasps_per_s']:.1f} grasps/s "
               f"({s['network_with_render_vs_mc']:.1f}x).", "",
+              f"Scoring {PLAN_CANDIDATES} candidates on one object: robust Monte Carlo {PLAN_CANDIDATES / s['robust_mc_grasps_per_s']:.1f} s, "
+              f"the network {PLAN_CANDIDATES / s['network_grasps_per_s']:.2f} s "
+              f"({PLAN_CANDIDATES / s['network_grasps_per_s'] + s['render_s_per_object']:.2f} s with the render).", "",
+              "## Where we stand against Dex-Net 2.0", "", standing(payload), "",
               payload["load_note"], ""]
     return "\n".join(lines)
 
@@ -219,6 +275,7 @@ def main(argv=None):
                "thresholds": {"robust_fc": gqcnn.ROBUST_THRESHOLD, "lift": gqcnn.LIFT_THRESHOLD},
                "crop": {"size": gqcnn.CROP_SIZE, "scale_m_per_px": gqcnn.CROP_SCALE},
                "dataset": {"objects": int(len(np.unique(columns["object_id"]))), "grasps": int(len(columns["object_id"])),
+                           "kinds": dict(collections.Counter(sp.kind for sp in specs)),
                            "build_seconds": build_seconds, "features": timing},
                "results": results, "speed": sp, "load_average": load, "loaded": loaded, "load_note": note}
     path = write_results("gqcnn", json.loads(json.dumps(payload, default=_json)), args.smoke, markdown(payload))

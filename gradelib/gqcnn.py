@@ -477,11 +477,11 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
     >>> crops = np.zeros((16, 8, 8), np.float32)
     >>> crops[::2, 3:5, :] = -0.02
     >>> labels = np.arange(16) % 2 == 0
-    >>> model, history = train_gqcnn({"crop": crops, "depth": np.full(16, 0.45)}, labels, epochs=30, batch_size=8,
+    >>> model, history = train_gqcnn({"crop": crops, "depth": np.full(16, 0.45)}, labels, epochs=10, batch_size=8,
     ...                              filters=(4, 4), hidden=8, learning_rate=1e-2)
     >>> s = score_grasps(model, crops, np.full(16, 0.45))
     >>> bool(s[labels].min() > s[~labels].max()), len(history["loss"])
-    (True, 30)
+    (True, 10)
     """
     keras, tf = _keras()
     x = _inputs(features["crop"], features["depth"])
