@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +44,8 @@ pytestmark = pytest.mark.filterwarnings("ignore")  # the modules' warnings on ba
 TIME_LIMIT = 10.0  # seconds per call (a refusal takes microseconds; valid calls here are small)
 
 settings.register_profile("ci", max_examples=6, derandomize=True, deadline=None, database=None,
-                          suppress_health_check=list(HealthCheck), print_blob=False)
+                          suppress_health_check=list(HealthCheck), print_blob=False,
+                          phases=[Phase.explicit, Phase.reuse, Phase.generate])  # no shrinking: the known defects' xfails stay cheap
 settings.register_profile("nightly", max_examples=200, derandomize=False, deadline=None,
                           suppress_health_check=list(HealthCheck))
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
@@ -903,6 +904,141 @@ CASES += [
 ]
 
 
+# ---------------------------------------------------------------------------- sim fixtures (the bar of the hand calculations)
+def _bar():
+    from gradelib.sim import bar
+
+    return _cached("bar", bar)
+
+
+def _bar_pose():
+    from gradelib.sim import approach_frame
+
+    return _cached("bar_pose", lambda: approach_frame([0, -0.015, 0], [0, 0.015, 0]))
+
+
+def _bar_poses():
+    return np.stack([_bar_pose(), _bar_pose()])
+
+
+def _box_mesh():
+    import trimesh
+
+    return _cached("box_mesh", lambda: trimesh.creation.box((0.04, 0.04, 0.06)))
+
+
+def _open_mesh():
+    """A box with two faces removed: not watertight."""
+    import trimesh
+
+    box = _box_mesh()
+    return trimesh.Trimesh(box.vertices, box.faces[2:], process=False)
+
+
+def _bar_field(name):
+    return getattr(_bar(), name)
+
+
+def _study_rows():
+    """grasp_study rows of the course box: 4 candidates, 2 trials each, 10 Monte Carlo samples."""
+    from gradelib.sim import grasp_study
+
+    return _cached("study", lambda: grasp_study(["box"], count=4, repeats=2, samples=10))
+
+
+_BAD_OBJ = (None, "no_such_object", 3)
+_BAD_POSE = (None, np.eye(3), 2 * np.eye(4), np.full((4, 4), np.nan), "pose")
+_BAD_POSES = (None, np.eye(4), np.zeros((2, 3, 3)), np.full((1, 4, 4), np.nan), "poses")
+_BAD_ROWS = (None, [], "rows", [{"object": "bar"}], {"object": "bar"})
+
+
+def _sim_defaults():
+    from gradelib.sim import Gripper, Settings
+
+    return Gripper(), Settings()
+
+
+_GRIPPER = Obj(lambda: _sim_defaults()[0], None, "sphere", 3, {"tip": "sphere"})
+_SETTINGS = Obj(lambda: _sim_defaults()[1], None, "tuned", 3)
+_NOISE = Obj(lambda: None, "noise", 0.1, {"position": 0.002})
+
+
+CASES += [
+    Case("sim", "Settings", {"cone": Choice(("elliptic", "pyramidal")), "impratio": Num(0.5, 100, "positive"),
+                             "condim": Obj(lambda: 4, 5, 4.0, True, None, "4", -3), "multiccd": Bool(),
+                             "integrator": Choice(("Euler", "implicit", "implicitfast", "RK4")), "timestep": Num(1e-4, 0.01, "positive"),
+                             "noslip_iterations": Int(0, 20)}),
+    Case("sim", "Gripper", {"tip": Choice(("sphere", "pad")), "tip_radius": Num(1e-3, 0.05, "positive"), "pad_size": Num(5e-3, 0.2, "positive"),
+                            "max_opening": Num(0.02, 0.5, "positive"), "finger_length": Num(0.01, 0.5, "positive"),
+                            "finger_mass": Num(0.01, 10, "positive"), "patch_radius": Num(1e-3, 0.1, "positive"),
+                            "close_speed": Num(0.01, 10, "positive")}),
+    Case("sim", "Gripper", {}, method="gamma", call_args={"friction": MU}),
+    Case("sim", "SimObject", {k: Obj(lambda k=k: _bar_field(k), *bad) for k, bad in {
+        "name": (None, 3), "mesh": (None, "bar"), "parts": (None, [], "parts", [(np.zeros((3, 2)), np.zeros((1, 3), int))]),
+        "mass": (None, 0.0, -1.0, np.nan, "1", True), "com": (None, np.zeros(2), np.full(3, np.nan)),
+        "inertia": (None, np.zeros((2, 2)), np.full((3, 3), np.inf), -np.eye(3)), "rest_z": (None, np.nan, "0")}.items()}),
+    Case("sim", "TrialNoise", {"position": Num(0, 0.01, "nonneg"), "rotation": Num(0, 0.5, "nonneg"), "friction": Num(0, 1, "nonneg")}),
+    Case("sim", "Trial", {"success": value(True), "reason": Obj(lambda: "lifted", None, "flew", 3, "collision"), "slip": Num(0, 0.01, "nonneg"),
+                          "rotation": Num(0, 0.1, "nonneg"), "rise": Num(0, 0.1), "contacts": Int(0, 4), "friction": Num(0, 1, "nonneg")}),
+    Case("sim", "convex_parts", {"mesh": Obj(lambda: _box_mesh(), None, "box", 3), "threshold": Num(0.01, 1.0, "positive"), "seed": Int(0, 3),
+                                 "cache_dir": Obj(lambda: str(_tmp() / "parts-cache"), 3, b"dir")},
+         shape=lambda r, kw: len(r) >= 1 and all(np.shape(v)[1:] == (3,) for v, f in r)),
+    Case("sim", "parts_cover", {"mesh": Obj(lambda: _box_mesh(), None, "box", 3, _open_mesh()),
+                                "parts": Obj(lambda: [(np.asarray(_box_mesh().vertices), np.asarray(_box_mesh().faces))], None, [], "parts",
+                                             [(np.zeros((3, 2)), np.zeros((1, 3), int))], [(np.zeros((4, 3)), np.array([[0, 1, 9]]))]),
+                                "samples": Int(0, 200), "seed": Int(0, 3)}, finite=False),  # covered is nan with samples=0 (documented)
+    # (an open mesh WITH a mass is valid and goes to CoACD: 238 s wall under load on a 10-face box, reported, not a row)
+    Case("sim", "sim_object", {"obj": Obj(lambda: "box", *_BAD_OBJ), "mass": Num(0.05, 2, "positive", optional=True),
+                               "decompose": Bool(), "name": Obj(lambda: None, 3, b"n")}),
+    Case("sim", "bar", {"mass": Num(0.05, 2, "positive"), "size": Obj(lambda: (0.2, 0.03, 0.03), None, (0.2, 0.0, 0.03), (0.2, 0.03), (2.0, 0.03, 0.03),
+                                                                     (np.nan, 0.03, 0.03), "size", (0.2, -0.03, 0.03))}),
+    Case("sim", "approach_frame", {"c1": Arr((3,), -0.02, -0.01), "c2": Arr((3,), 0.01, 0.02),
+                                   "approach": Obj(lambda: (0.0, 0.0, -1.0), None, (0, 0, 0), (1, 1, 1.0), (0, 0), "down", (0, 0, np.nan))},
+         shape=(4, 4), answers=(ValueError,)),  # a random jaw axis may be parallel to the approach (documented refusal)
+    Case("sim", "build_scene", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "gripper": _GRIPPER, "settings": _SETTINGS, "table_friction": MU}, weight=0.3),
+    Case("sim", "pose_collides", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_pose": Obj(lambda: _bar_pose(), *_BAD_POSE),
+                                  "gripper": _GRIPPER, "settings": _SETTINGS, "table_friction": MU}, weight=0.3),
+    Case("sim", "run_trial", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_pose": Obj(lambda: _bar_pose(), *_BAD_POSE),
+                              "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "noise": _NOISE, "seed": Int(0, 3),
+                              "gripper": _GRIPPER, "settings": _SETTINGS, "table_friction": MU, "lift": Num(0.01, 0.1, "positive"),
+                              "slip_limit": Num(0, 0.05, "nonneg"), "rotation_limit": Num(0, 1, "nonneg"), "approach": Num(0, 0.01, "nonneg"),
+                              "approach_speed": Num(0.05, 0.5, "positive"), "method": Choice(("rollout", "step"))}, weight=0.2),
+    Case("sim", "contact_offsets", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_poses": Obj(lambda: _bar_poses(), *_BAD_POSES),
+                                    "workers": Obj(lambda: None, 0, -1, 1.5, "2", True)}, finite=False, weight=0.0),  # nan where no tip touched
+    Case("sim", "friction_threshold", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_pose": Obj(lambda: _bar_pose(), *_BAD_POSE),
+                                       "hi": Num(0.5, 3, "positive"), "tol": Obj(lambda: 0.05, 0.0, -1.0, np.nan, 1e-300, "0.1", None, True)},
+         weight=0.0),  # bad input only: a bisection runs a dozen trials
+    Case("sim", "run_trials", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_poses": Obj(lambda: _bar_poses(), *_BAD_POSES), "repeats": Int(1, 2),
+                               "noise": _NOISE, "seed": Int(0, 3), "workers": Obj(lambda: None, 0, -1, 1.5, "2", True),
+                               "method": Choice(("rollout", "step"))}, weight=0.0),
+    Case("sim", "candidate_grasps", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "count": Int(1, 5), "seed": Int(0, 3),
+                                     "width": Obj(lambda: (0.005, 0.075), None, (0.08, 0.01), (-0.01, 0.05), (0.01,), (0.0, np.inf), "w"),
+                                     "approach": Obj(lambda: (0.0, 0.0, -1.0), None, (0, 0, 0), (0, 0), "down"), "gripper": _GRIPPER, "settings": _SETTINGS},
+         weight=0.3),
+    Case("sim", "grasp_study", {"objects": Obj(lambda: ["box"], None, [], "box", [3]), "count": Int(1, 2), "repeats": Int(1, 2),
+                                "noise": Obj(lambda: _cached("noise", lambda: importlib.import_module("gradelib.sim").TrialNoise(0.002, 0.05, 0.2)), None, "noise", 0.1),
+                                "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"),
+                                "seed": Int(0, 3), "gripper": _GRIPPER, "settings": _SETTINGS, "decompose": Bool(), "metrics": Bool(), "samples": Int(1, 10)},
+         weight=0.0),  # bad input only: candidates, trials and metrics
+    Case("sim", "rerun", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "repeats": Int(1, 2), "noise": Obj(lambda: importlib.import_module("gradelib.sim").TrialNoise(), "noise", 0.1),
+                          "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"), "decompose": Bool(),
+                          "gripper": _GRIPPER, "settings": _SETTINGS, "approach": Num(0, 0.01, "nonneg"), "approach_speed": Num(0.05, 0.5, "positive"),
+                          "reasons": Bool(), "workers": Obj(lambda: None, 0, 1.5, "2")}, weight=0.0),  # noise=None: no noise (as run_trial)
+    Case("sim", "lab_trials", {"folder": Obj(lambda: None, 3, str(_tmp() / "no_such_lab")), "repeats": Int(1, 1),
+                               "noise": Obj(lambda: importlib.import_module("gradelib.sim").TrialNoise(), "noise", 0.1),  # None: no noise
+                               "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"),
+                               "seed": Int(0, 3), "objects": Obj(lambda: ("pawn",), None, (), "pawn", (3,), ("no_such_object",)),
+                               "gripper": _GRIPPER, "approach": Num(0, 0.01, "nonneg"), "approach_speed": Num(0.05, 0.5, "positive")},
+         raises=(FileNotFoundError,), weight=0.0),
+    Case("sim", "metric_aucs", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "names": Obj(lambda: ("force_closure", "lever_arm_m"), None, "force_closure", ("nope",), (3,)),
+                                "resamples": Int(1, 30), "seed": Int(0, 3), "within_object": Bool()}, finite=False),  # nan with one outcome class
+    Case("sim", "per_object_aucs", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "names": Obj(lambda: ("force_closure",), None, "force_closure", ("nope",)),
+                                    "resamples": Int(1, 30), "seed": Int(0, 3)}, finite=False),
+    Case("sim", "rank_agreement", {"real": Arr(("k",), 0, 5), "simulated": Arr(("k",), 0, 5), "resamples": Int(1, 30), "permutations": Int(1, 30),
+                                   "seed": Int(0, 3)}, {"k": (3, 6)}, finite=False),  # nan correlation when a side is constant (documented)
+]
+
+
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
@@ -911,6 +1047,17 @@ KNOWN: dict = {
     ("socp", "is_admissible", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("planar", "region_centroid", "box"): "planar owner: box='box', (1, 0, 0, 1) and (0, inf, 0, 1) are accepted when the region is "
                                           "bounded (box is validated only when it is used)",
+    ("sim", "Gripper.gamma", "friction"): "sim owner: bad friction (None, NaN, -0.5, strings, bools, [1, 2]) refused by metrics.pad_gamma "
+                                          "naming mu, not friction",
+    ("sim", "SimObject", "mesh"): "sim owner: SimObject(mesh=None) and mesh='bar' accepted",
+    ("sim", "SimObject", "inertia"): "sim owner: SimObject(inertia=-np.eye(3)) accepted (not positive definite)",
+    ("sim", "convex_parts", "cache_dir"): "sim owner: cache_dir=3 and b'dir' accepted (a convex mesh never reaches the cache, so it "
+                                          "is never checked)",
+    ("sim", "grasp_study", "objects"): "sim owner: objects=[3] raises 'obj must be a trimesh.Trimesh' (names obj, not objects)",
+    ("sim", "lab_trials", "objects"): "sim owner: objects=('no_such_object',) raises \"name must be one of ('pawn', 'nozzle')\" "
+                                      "(names name, not objects)",
+    ("sim", "Gripper.gamma", "*random*"): "sim owner: friction=nan refused naming mu",
+    ("sim", "Trial", "*random*"): "sim owner: Trial accepts NaN/inf/negative slip, rotation, friction",
     ("socp", "socp_canonical_form", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("socp", "grasp_optimization_cvxpy", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("socp", "precompute_force_closure", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
@@ -945,6 +1092,10 @@ KNOWN: dict = {
 for _field in ("method", "arms", "outcomes", "recommended", "counts", "alpha", "beta", "survivors"):
     KNOWN[("bandits", "Run", _field)] = (f"bandits owner: Run validates nothing: {_field}=None, strings and wrong shapes/kinds "
                                          "(float arms, 3 outcomes for 2 pulls, negative counts, NaN alpha) are accepted")
+
+for _field in ("slip", "rotation", "rise", "contacts", "friction"):
+    KNOWN[("sim", "Trial", _field)] = (f"sim owner: Trial checks reason and success only: {_field}=None, strings, complex, bools, NaN, "
+                                       "inf, [1, 2] and negative values (counts: 2.5, -1) are accepted")
 
 # Public names not fuzzed, with the reason.
 SKIP = {
