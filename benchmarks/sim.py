@@ -202,7 +202,7 @@ def main(argv=None):
     trials = sum(len(r["outcomes"]) for r in rows)
     parallel = throughput(rows, WORKERS)
     parallel_approach = throughput(rows, WORKERS, approach=APPROACH)
-    sample = rows if args.smoke else rows[::5]  # 4 grasps per object
+    sample = rows[:2] if args.smoke else rows[::5]  # 4 grasps per object (2 grasps in a smoke run)
     phases = {"no approach": phase_times(sample, 0.0), f"approach {100 * APPROACH:.0f} cm": phase_times(sample, APPROACH)}
     load = os.getloadavg()
     _, approach_reasons = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True)
