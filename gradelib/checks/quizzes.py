@@ -128,9 +128,10 @@ QUIZZES = {
     "12.2": ("From a uniform prior, a grasp closed in 3 of 4 perturbed force-closure tests. Its posterior mean robust probability?",
              {"a": "3/4", "b": "4/6, about 0.67", "c": "3/5"},
              "Beta(1, 1) updated by 3 successes and 1 failure is Beta(4, 2), mean 4 / (4 + 2): the prior acts as one success and one failure."),
-    "12.3": ("In some seeds iterative pruning never gets within 3% of the best grasp, however many samples it spends. Why?",
-             {"a": "its budget is too small", "b": "a grasp pruned on a few noisy samples is never sampled again, so losing the best one early is final",
-              "c": "it uses the wrong prior"},
+    "12.3": ("Why can iterative pruning miss the best grasp however many samples it is given after a pruning round, "
+             "while Thompson sampling cannot?",
+             {"a": "pruning uses a smaller budget", "b": "a grasp pruned on a few noisy samples is never sampled again, so losing the best one early is final",
+              "c": "pruning uses the wrong prior"},
              "Pruning decides on posterior means after a few samples per grasp; Thompson sampling never rules a grasp out, it only samples it less."),
     "12.4": ("The correlated variant counts an outcome on grasp j as k_ij of a success or failure of grasp i. What goes wrong with a kernel far "
              "wider than the distances over which robust probability changes?",
