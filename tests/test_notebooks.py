@@ -23,6 +23,7 @@ EXPECTED = [
     "09_force_and_impedance_control",
     "10_visual_servoing",
     "11_simulated_grasp_trials",
+    "12_robust_grasp_planning_at_scale",
 ]
 
 

@@ -203,7 +203,7 @@ def references(source: str, name: str) -> bool:
 MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization",
           "05_learning_intuitive_physics", "06_grasp_quality_metrics", "07_grasp_planning_on_meshes",
           "08_antipodal_grasps_from_point_clouds", "09_force_and_impedance_control", "10_visual_servoing",
-          "11_simulated_grasp_trials"}
+          "11_simulated_grasp_trials", "12_robust_grasp_planning_at_scale"}
 """Lessons whose written answers are marked (issue 14, section 1); the others are expected to fail until marked."""
 
 STILL_CALLED = {"05_learning_intuitive_physics": {"build_model": "sections 4-9 train and study the course's network before exercise 3 "
