@@ -16,8 +16,11 @@ majority class on the held-out grasps; for speed the robust Monte Carlo
 (``metrics.robust_force_closure`` on the mesh, the dataset's noise and sample count), one grasp
 after another, as a ratio in the same run.
 
-    python benchmarks/gqcnn.py            # full run (a few minutes on 2 cores), results/gqcnn.{json,md}
-    python benchmarks/gqcnn.py --smoke    # seconds (a tiny dataset, 2 epochs), results/gqcnn.smoke.*
+    python benchmarks/gqcnn.py            # full run, results/gqcnn.{json,md}
+    # (measured under heavy load, load average about 20 on 2 cores: the dataset 37 min, renders 82 s,
+    # training 2 x 75 s; the dataset is cached in build/benchmarks/, so a rerun is renders + training)
+    python benchmarks/gqcnn.py --rebuild  # the same, the cached dataset (build/benchmarks/) built afresh
+    python benchmarks/gqcnn.py --smoke    # seconds (a tiny dataset, 1 epoch), results/gqcnn.smoke.*
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import argparse
 import collections
 import json
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -48,16 +52,26 @@ PLAN_CANDIDATES = 100  # candidates a planner scores per object, for the plannin
 SEED = 0
 
 
-def build(params, smoke):
-    """Build (or resume) the dataset under build/ and load it."""
+def build(params, smoke, rebuild=False):
+    """Build (or resume) the dataset under build/benchmarks/ and load it (a cache of this script's own:
+    a rerun on the same code reuses it; one whose parameters or code version differ is rebuilt)."""
     from gradelib import dataset
 
     out = ROOT / "build" / "benchmarks" / (f"gqcnn-dataset-{params['objects']}x{params['grasps']}x{params['repeats']}"
                                            + ("-smoke" if smoke else ""))
     start = time.perf_counter()
     # the smoke run computes in this process (no cluster start-up); the full run on a local 2-worker cluster
-    dataset.build_dataset(out, objects=params["objects"], grasps_per_object=params["grasps"], repeats=params["repeats"],
-                          seed=SEED, workers=2, progress=False, scheduler="synchronous" if smoke else None)
+    if rebuild and out.exists():
+        shutil.rmtree(out)
+    kwargs = dict(objects=params["objects"], grasps_per_object=params["grasps"], repeats=params["repeats"], seed=SEED,
+                  workers=2, progress=False, scheduler="synchronous" if smoke else None)
+    try:
+        dataset.build_dataset(out, **kwargs)
+    except ValueError as exc:  # a cache from another version of the dataset code: this script's own, rebuild it
+        if "other parameters" not in str(exc):
+            raise
+        shutil.rmtree(out)
+        dataset.build_dataset(out, **kwargs)
     seconds = time.perf_counter() - start
     columns, specs = dataset.load_dataset(out)
     manifest = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").exists() else {}
@@ -259,10 +273,12 @@ def markdown(payload):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--smoke", action="store_true", help="a tiny dataset and 2 epochs (seconds)")
+    ap.add_argument("--smoke", action="store_true", help="a tiny dataset and 1 epoch (seconds)")
+    ap.add_argument("--rebuild", action="store_true", help="delete the cached dataset under build/benchmarks/ first "
+                    "(so its build time is measured)")
     args = ap.parse_args(argv)
     params = SMOKE if args.smoke else FULL
-    columns, specs, build_seconds, manifest = build(params, args.smoke)
+    columns, specs, build_seconds, manifest = build(params, args.smoke, args.rebuild)
     feats, timing = features(columns, specs)
     models, results = evaluate(columns, feats, params)
     sp = speed(columns, specs, models["robust_fc"], feats, timing, manifest, params["speed_grasps"])

@@ -457,6 +457,20 @@ def _inputs(crops, depths):
     return {"crop": X[..., None].astype(np.float32), "depth": z[:, None].astype(np.float32)}
 
 
+def _features(features, name):
+    if not isinstance(features, dict) or not {"crop", "depth"} <= set(features):
+        raise ValueError(f"{name} must be a dict with 'crop' (N, size, size) and 'depth' (N,), as grasp_crops and "
+                         "dataset_features return them")
+    return _inputs(features["crop"], features["depth"])
+
+
+def _binary(labels, name, n):
+    y = np.asarray(labels).ravel()
+    if y.shape != (n,) or not np.isin(y, (0, 1)).all():
+        raise ValueError(f"{name} must be {n} booleans or 0/1, one per score")
+    return y.astype(bool)
+
+
 def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, learning_rate: float = 2e-3,
                 seed: int = 0, augment: bool = True, balance: bool = True, validation=None, **build_kwargs):
     """Train a :func:`build_gqcnn` network on ``features`` (``{"crop": (N, s, s), "depth": (N,)}``).
@@ -483,8 +497,8 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
     >>> bool(s[labels].min() > s[~labels].max()), len(history["loss"])
     (True, 10)
     """
+    x = _features(features, "features")
     keras, tf = _keras()
-    x = _inputs(features["crop"], features["depth"])
     y = np.asarray(labels).ravel()
     if y.shape != (len(x["depth"]),) or not np.isin(y, (0, 1)).all():
         raise ValueError(f"labels must be {len(x['depth'])} booleans or 0/1, one per crop")
@@ -510,7 +524,7 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
                   loss="binary_crossentropy", metrics=["accuracy"])
     val = None
     if validation is not None:
-        vx = _inputs(validation[0]["crop"], validation[0]["depth"])
+        vx = _features(validation[0], "validation[0]")
         val = (vx, np.asarray(validation[1]).astype(np.float32).reshape(-1, 1))
     history = model.fit(x, y[:, None], sample_weight=weights, validation_data=val, epochs=epochs,
                         batch_size=batch_size, shuffle=True, verbose=0)
@@ -538,8 +552,7 @@ def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int
     ``{"accuracy", "ci": (low, high), "majority"}``.
     """
     s = as_float_array(scores, "scores").ravel()
-    y = np.asarray(labels).ravel().astype(bool)
-    check_same_length(scores=s, labels=y)
+    y = _binary(labels, "labels", len(s))
     g = np.arange(len(s)) if groups is None else np.asarray(groups).ravel()
     check_same_length(scores=s, groups=g)
     correct = (s >= as_probability(threshold, "threshold")) == y

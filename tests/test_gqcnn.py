@@ -266,6 +266,10 @@ def test_training_arguments_are_checked():
         gqcnn.train_gqcnn({"crop": features["crop"], "depth": features["depth"][:4]}, y, epochs=1)
     with pytest.raises(ValueError, match="crops"):
         gqcnn.score_grasps(None, np.zeros((3, 4, 5)), np.zeros(3))
+    with pytest.raises(ValueError, match="features"):
+        gqcnn.train_gqcnn({"crops": features["crop"]}, y, epochs=1)
+    with pytest.raises(ValueError, match="labels"):
+        gqcnn.accuracy([0.2, 0.8], [0, 2])
 
 
 render_depth = gqcnn.render_depth
