@@ -17,8 +17,9 @@ of each kind and the kind mix of ``make_objects(10000)`` the script writes the c
 10,000-object dataset with the same parameters, split by phase, and the wall time on 2 cores and
 on 64 cores at the measured 2-worker efficiency.
 
-    python benchmarks/dataset.py            # full run (a few minutes on 2 cores)
-    python benchmarks/dataset.py --smoke    # seconds
+    python benchmarks/dataset.py            # full run (about 15 minutes on an idle 2-core machine)
+    python benchmarks/dataset.py --smoke    # under a minute
+    python benchmarks/dataset.py --render   # no builds: rewrite the summary and markdown from results/dataset.json
 """
 
 from __future__ import annotations
@@ -70,11 +71,9 @@ def _cost_model(costs, target):
             "core_hours_total": sum(hours.values()), "grasps_expected": grasps}
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--smoke", action="store_true", help="a few seconds: tiny dataset")
-    args = parser.parse_args(argv)
-    if args.smoke:
+def measure(smoke: bool) -> dict:
+    """Build the dataset with 1 and 2 workers (alternating rounds); the raw measurements."""
+    if smoke:
         objects, rounds, params = 8, 1, dict(grasps_per_object=2, repeats=1, robust_samples=50, seed=0)  # every kind once
     else:
         objects, rounds, params = 24, 2, dict(grasps_per_object=10, repeats=5, robust_samples=500, seed=0)
@@ -89,10 +88,16 @@ def main(argv=None):
                 print(f"round {r}, {workers} worker(s): {run['grasps']} grasps in {run['seconds']:.1f} s = "
                       f"{run['grasps_per_s']:.2f} grasps/s", flush=True)
         costs = ds.dataset_costs(Path(tmp) / "w1-0")
-    load = os.getloadavg()
     identical = all(h == hashes[0] for h in hashes)
     if not identical:
         raise SystemExit("the 1- and 2-worker datasets differ: determinism broken")
+    return {"smoke": smoke, "objects": objects, "parameters": params, "load_average": list(os.getloadavg()),
+            "runs": runs, "identical_shards": identical, "measured_costs": costs}
+
+
+def summarise(raw: dict) -> dict:
+    """The results payload: the raw measurements plus the ratios and the cost model derived from them."""
+    runs, load = raw["runs"], raw["load_average"]
     best = {w: max(run["grasps_per_s"] for run in runs if run["workers"] == w) for w in (1, 2)}
     ratio = best[2] / best[1]
     # what the ratio would be without other jobs: 2 x how busy the two workers were x how much CPU a
@@ -101,54 +106,82 @@ def main(argv=None):
     cpu2 = min(run["cpu_per_grasp"] for run in runs if run["workers"] == 2)
     busy2 = max(run["utilisation"] for run in runs if run["workers"] == 2)
     projected = 2 * busy2 * cpu1 / cpu2
-    efficiency = ratio / 2
-    model = _cost_model(costs, TARGET_OBJECTS)
-    share = {ph: model["core_hours"][ph] / model["core_hours_total"] for ph in PHASES}
     loaded = load[0] > 1.5
-    wall_2 = model["core_hours_total"] / (2 * efficiency)
-    wall_64 = model["core_hours_total"] / (64 * efficiency)
-    payload = {"baseline": BASELINE, "smoke": args.smoke, "objects": objects, "parameters": params,
-               "load_average": load, "loaded": loaded, "runs": runs, "best_grasps_per_s": best, "speedup_2_over_1": ratio,
-               "projected_idle_speedup": projected, "cpu_per_grasp": {"1": cpu1, "2": cpu2}, "busy_2_workers": busy2,
-               "goal_speedup": 1.8, "goal_met": ratio >= 1.8, "identical_shards": identical,
-               "measured_costs": costs, "cost_model": model, "phase_share": share,
-               "wall_hours_2_cores": wall_2, "wall_hours_64_cores": wall_64}
+    efficiency = (projected if loaded else ratio) / 2  # per core, for the wall-time estimates
+    model = _cost_model(raw["measured_costs"], TARGET_OBJECTS)
+    share = {ph: model["core_hours"][ph] / model["core_hours_total"] for ph in PHASES}
+    return {"baseline": BASELINE, **raw, "loaded": loaded, "best_grasps_per_s": {str(k): v for k, v in best.items()},
+            "speedup_2_over_1": ratio, "projected_idle_speedup": projected, "cpu_per_grasp": {"1": cpu1, "2": cpu2},
+            "busy_2_workers": busy2, "goal_speedup": 1.8, "goal_met": ratio >= 1.8, "cost_model": model,
+            "phase_share": share, "efficiency_per_core": efficiency,
+            "efficiency_source": "projected (machine loaded)" if loaded else "measured",
+            "wall_hours_2_cores": model["core_hours_total"] / (2 * efficiency),
+            "wall_hours_64_cores": model["core_hours_total"] / (64 * efficiency)}
+
+
+def render(res: dict) -> str:
+    """The results as markdown."""
+    params, load, runs, model, costs = res["parameters"], res["load_average"], res["runs"], res["cost_model"], res["measured_costs"]
+    best, ratio = res["best_grasps_per_s"], res["speedup_2_over_1"]
     lines = [
         "# Grasp dataset on Dask (gradelib.dataset)", "",
-        f"Baseline: {BASELINE}. {objects} objects of `make_objects` (seed {params['seed']}), "
+        f"Baseline: {BASELINE}. {res['objects']} objects of `make_objects` (seed {params['seed']}), "
         f"{params['grasps_per_object']} candidates asked per object, {params['repeats']} simulated lifts per grasp, "
         f"{params['robust_samples']} robust-force-closure samples; one object per shard.", "",
         f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end"
-        + (": **timed under load** (other jobs share the cores): the ratio and rates are lower than on an idle machine."
-           if loaded else "."), "",
+        + (": **timed under load** (other jobs share the cores): the rates and their ratio are not the idle "
+           "machine's (each build got another share of the cores)." if res["loaded"] else "."), "",
         "| round | workers | grasps | compute s | grasps/s | workers busy | start-up + close s |",
         "|---|---|---|---|---|---|---|"]
     for run in runs:
         lines.append(f"| {run['round']} | {run['workers']} | {run['grasps']} | {run['seconds']:.1f} | "
                      f"{run['grasps_per_s']:.2f} | {100 * run['utilisation']:.0f}% | {run['startup_and_close_seconds']:.1f} |")
-    lines += ["", f"Best rate of each: {best[1]:.2f} grasps/s with one worker, {best[2]:.2f} with two: "
-              f"**{ratio:.2f}x** (goal 1.8x: {'met' if ratio >= 1.8 else 'not met'}). "
-              f"Shards byte-identical across all {len(runs)} builds: {identical}.", "",
-              f"Load-independent check: the two workers were busy {100 * busy2:.0f}% of the build, and a grasp took "
-              f"{cpu1:.3f} CPU s with one worker and {cpu2:.3f} with two; 2 x busy x that ratio = **{projected:.2f}x**, "
-              "the ratio to expect on an idle machine (a model, not a measurement: the integrator's idle rerun "
-              "measures it)." + ("" if loaded else " The machine was idle here: the measured ratio above is the one to quote."), "",
+    cpu = res["cpu_per_grasp"]
+    lines += ["", f"Best rate of each: {best['1']:.2f} grasps/s with one worker, {best['2']:.2f} with two: "
+              f"**{ratio:.2f}x** (goal 1.8x: {'met' if res['goal_met'] else 'not met'}). "
+              f"Shards byte-identical across all {len(runs)} builds: {res['identical_shards']}.", "",
+              f"Load-independent check: the two workers were busy {100 * res['busy_2_workers']:.0f}% of their build, "
+              f"and a grasp took {cpu['1']:.3f} CPU s with one worker and {cpu['2']:.3f} with two; 2 x busy x that "
+              f"ratio = **{res['projected_idle_speedup']:.2f}x**, the ratio to expect on an idle machine (a model, "
+              "not a measurement)." + (" The machine was idle here: the measured ratio above is the one to quote."
+                                       if not res["loaded"] else ""), "",
               f"## Cost model: {TARGET_OBJECTS:,} objects", "",
               f"Kind mix of `make_objects({TARGET_OBJECTS})`: " + ", ".join(f"{k} {n}" for k, n in model["mix"].items())
-              + f"; about {model['grasps_expected']:,.0f} grasps. Worker CPU seconds per object, measured on the "
-              "one-worker build:", "",
+              + f"; about {model['grasps_expected']:,.0f} grasps at the measured candidates per object. Worker CPU "
+              "seconds per object, measured on the first one-worker build:", "",
               "| kind | objects measured | candidates s | metrics s | sims s |", "|---|---|---|---|---|"]
     for kind, per in model["cpu_seconds_per_object"].items():
         lines.append(f"| {kind} | {costs['objects'][kind]} | " + " | ".join(f"{per[ph]:.2f}" for ph in PHASES) + " |")
     lines += ["", "| phase | core-hours | share |", "|---|---|---|"]
     for ph in PHASES:
-        lines.append(f"| {ph} | {model['core_hours'][ph]:.1f} | {100 * share[ph]:.0f}% |")
+        lines.append(f"| {ph} | {model['core_hours'][ph]:.1f} | {100 * res['phase_share'][ph]:.0f}% |")
     lines += [f"| total | {model['core_hours_total']:.1f} | 100% |", "",
-              f"At the measured two-worker efficiency ({100 * efficiency:.0f}% per core): {wall_2:.1f} h of wall time on "
-              f"2 cores, {wall_64:.2f} h on 64 cores (assuming the same efficiency). Objects measured: "
-              f"{sum(costs['objects'].values())} (few per kind in a smoke run: the model is rough there).", ""]
-    write_results("dataset", payload, args.smoke, "\n".join(lines))
-    print(f"2/1 workers: {ratio:.2f}x; 10,000 objects: {model['core_hours_total']:.1f} core-hours", flush=True)
+              f"Wall time at the {res['efficiency_source']} two-worker efficiency "
+              f"({100 * res['efficiency_per_core']:.0f}% per core): {res['wall_hours_2_cores']:.1f} h on 2 cores, "
+              f"{res['wall_hours_64_cores']:.2f} h on 64 cores (if that efficiency holds). CPU seconds are the "
+              "workers' own (time.process_time), so other jobs inflate them less than wall times. "
+              f"Objects measured: {sum(costs['objects'].values())}"
+              + (" (one per kind in a smoke run: the model is rough there)." if res["smoke"] else "."), ""]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="a few seconds: tiny dataset")
+    parser.add_argument("--render", action="store_true",
+                        help="no builds: recompute the summary and markdown from the raw measurements in the results json")
+    args = parser.parse_args(argv)
+    if args.render:
+        stem = "dataset.smoke" if args.smoke else "dataset"
+        saved = json.loads((Path(__file__).resolve().parent / "results" / f"{stem}.json").read_text())
+        raw = {k: saved[k] for k in ("smoke", "objects", "parameters", "load_average", "runs", "identical_shards",
+                                     "measured_costs")}
+    else:
+        raw = measure(args.smoke)
+    res = summarise(raw)
+    write_results("dataset", res, args.smoke, render(res))
+    print(f"2/1 workers: {res['speedup_2_over_1']:.2f}x (projected idle {res['projected_idle_speedup']:.2f}x); "
+          f"10,000 objects: {res['cost_model']['core_hours_total']:.1f} core-hours", flush=True)
 
 
 if __name__ == "__main__":
