@@ -5,7 +5,7 @@ Each module is one concept and says in its docstring which lesson teaches it.
 =====================  ===========================================  =========
 module                 concept                                      lesson
 =====================  ===========================================  =========
-``validation``         argument checks with clear ``ValueError``     all
+``validation``         argument checks, named errors, work bounds    all
 ``datasets``           where the shipped data lives; lab grasps      06-11
 ``geometry``           cross matrix, wrench, contact frames          01
 ``closure``            cone edges, form/force closure LPs            01-03
@@ -18,9 +18,12 @@ module                 concept                                      lesson
 ``control``            impedance/admittance/force/hybrid, slip       09
 ``servo``              interaction matrix, IBVS, PBVS                10
 ``sim``                MuJoCo grasp-and-lift trials, reality gap     11
+``bandits``            sample allocation: Thompson, pruning          12
+``dataset``            grasp dataset on Dask: shards, manifest       12
+``gqcnn``              depth crops, GQ-CNN (TensorFlow, lazy)        12
 ``plotting``           course style, ``save_figure`` to figures/     all
 ``widgets``            interactive views (ipywidgets)                03-05
-``checks``             exercise checks (one module per lesson)       01-11
+``checks``             exercise checks (one module per lesson)       01-12
 ``release``            student copies (solutions replaced by stubs)  00
 ``grade``              grade a folder of submitted notebooks         00
 ``course``             execute the lessons, build the website        --

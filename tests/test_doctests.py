@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "checks.quizzes"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "bandits", "dataset", "gqcnn", "checks.quizzes"]
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -13,5 +13,4 @@ def test_docstring_examples(name):
     module = importlib.import_module(f"gradelib.{name}")
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0
-    if name != "validation":
-        assert result.attempted > 0
+    assert result.attempted > 0
