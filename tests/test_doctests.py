@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "bandits", "dataset", "gqcnn", "checks.quizzes"]
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "bandits", "checks.quizzes"]  # dataset, gqcnn: their own test files run their doctests
 
 
 @pytest.mark.parametrize("name", MODULES)
