@@ -24,6 +24,7 @@ is written to ``build/fuzz-count.txt`` (and printed by the last test).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import math
 import os
@@ -242,6 +243,7 @@ class Case:
     method: str = None  # call a method of the object built by the function ``name`` (args: constructor)
     call_args: dict = None
     names: dict = field(default_factory=dict)  # argument -> the name its messages use (default: itself)
+    guard: object = None  # a context-manager class entered around every call (dataset: no cluster may start)
 
     @property
     def id(self):
@@ -1039,6 +1041,171 @@ CASES += [
 ]
 
 
+# ---------------------------------------------------------------------------- dataset, gqcnn fixtures
+def _dataset():
+    """A finished one-object dataset (a box, 2 grasps, 1 trial each), built once, synchronously (no cluster)."""
+    def build():
+        from gradelib.dataset import build_dataset
+
+        out = _tmp() / "dataset"
+        build_dataset(out, objects=1, grasps_per_object=2, repeats=1, robust_samples=5, scheduler="synchronous", progress=False)
+        return str(out)
+
+    return _cached("dataset", build)
+
+
+def _dataset_columns():
+    from gradelib.dataset import load_dataset
+
+    return _cached("dataset_columns", lambda: load_dataset(_dataset()))
+
+
+def _fresh_dir():
+    import itertools
+
+    counter = _CACHE.setdefault("dirs", itertools.count())
+    return str(_tmp() / f"build-{next(counter)}")
+
+
+class ClusterStarted(RuntimeError):
+    """Raised by the patched LocalCluster: a build got past its argument checks and started a cluster."""
+
+
+class _NoCluster:
+    """Context: dask.distributed.LocalCluster raises instead of starting processes (bad input must be refused first)."""
+
+    def __enter__(self):
+        import dask.distributed
+
+        self.saved = dask.distributed.LocalCluster
+
+        def refuse(*args, **kwargs):
+            raise ClusterStarted("a LocalCluster was started: the arguments were not refused before the cluster")
+
+        dask.distributed.LocalCluster = refuse
+        return self
+
+    def __exit__(self, *exc):
+        import dask.distributed
+
+        dask.distributed.LocalCluster = self.saved
+        return False
+
+
+def _object_spec():
+    from gradelib.dataset import make_objects
+
+    return _cached("spec", lambda: make_objects(1)[0])
+
+
+def _cam():
+    from gradelib.gqcnn import Camera
+
+    return _cached("cam", lambda: Camera.overhead(height=0.5, size=32))
+
+
+def _box_pose():
+    from gradelib.gqcnn import resting_pose
+
+    return resting_pose(_box_mesh())
+
+
+def _depth():
+    from gradelib.gqcnn import render_depth
+
+    return _cached("depth", lambda: render_depth(_box_mesh(), _cam(), _box_pose()))
+
+
+def _centers_axes():
+    return np.array([[0.0, 0.0, 0.03], [0.005, 0.0, 0.02]]), np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+def _gqcnn():
+    from gradelib.gqcnn import build_gqcnn
+
+    return _cached("gqcnn", lambda: build_gqcnn(size=8, filters=(2, 2), hidden=4))
+
+
+def _gq_features():
+    rng = np.random.default_rng(0)
+    return {"crop": rng.normal(0, 0.01, (8, 8, 8)), "depth": rng.uniform(0.45, 0.5, 8)}
+
+
+_BAD_DIRS = (None, 3, b"d", str(_tmp() / "no_such_dataset"))
+_BAD_MESH = (None, "box", 3)
+_BAD_CAM = ("camera", 3, np.eye(4))
+_Y8 = np.array([0, 1, 0, 1, 1, 0, 1, 0])
+
+CASES += [
+    # ------------------------------------------------------------------ dataset (no cluster ever starts in this file)
+    Case("dataset", "ObjectSpec", {"object_id": Int(0, 5), "kind": Choice(("box", "cylinder", "bar")),
+                                   "params": Obj(lambda: {}, None, "p", [1, 2]), "seed": Int(0, 5)}),
+    Case("dataset", "make_objects", {"count": Int(1, 3), "seed": Int(0, 5),
+                                     "kinds": Obj(lambda: ("box", "bar"), None, "box", (), ("box", "box"), ("teapot",), (3,))},
+         shape=lambda r, kw: len(r) == kw["count"]),
+    Case("dataset", "object_seed", {"seed": Int(0, 5), "object_id": Int(0, 9), "stream": Int(0, 1)}),
+    Case("dataset", "sim_object", {"spec": Obj(lambda: _object_spec(), None, "box", 3, {"kind": "box"})}, weight=0.3),
+    Case("dataset", "build_dataset", {"out_dir": Obj(lambda: _fresh_dir(), None, 3, True, str(Path(_bad_files(".npz")[0]))),
+                                      "objects": Obj(lambda: 1, 0, -1, 1.5, True, None, "1", [], ["box"], np.float64(1.0)),
+                                      "grasps_per_object": Int(1, 2), "repeats": Int(1, 2), "seed": Int(0, 3),
+                                      "scheduler": Obj(lambda: None, 3, "localhost:8786", b"tcp://x", ["tcp://x"]),
+                                      "workers": Int(1, 2), "progress": Obj(lambda: False, None, 1, "no", 0.0),
+                                      "friction": Num(0.1, 1, "positive"), "grip_force": Num(1, 20, "positive"),
+                                      "noise_position": Num(0, 0.01, "nonneg"), "noise_rotation": Num(0, 0.1, "nonneg"),
+                                      "noise_friction": Num(0, 0.5, "nonneg"), "robust_samples": Int(1, 5), "approach": Num(0, 0.01, "nonneg"),
+                                      "shard_size": Int(1, 2)},
+         weight=0.0, guard=_NoCluster),  # bad input only; LocalCluster raises ClusterStarted (a defect) if a bad value gets that far
+    Case("dataset", "load_dataset", {"path": Obj(lambda: _dataset(), *_BAD_DIRS, _bad_files(".npz")[0]), "allow_partial": Bool()},
+         shape=lambda r, kw: len(r) == 2 and len(r[0]["object_id"]) == 2),
+    Case("dataset", "load_parts", {"path": Obj(lambda: _dataset(), *_BAD_DIRS), "object_id": Obj(lambda: 0, -1, 1, 0.5, True, None, "0")},
+         shape=lambda r, kw: len(r) >= 1),
+    Case("dataset", "dataset_costs", {"path": Obj(lambda: _dataset(), *_BAD_DIRS)}),
+    # ------------------------------------------------------------------ gqcnn (one untrained 8-pixel net per session)
+    Case("gqcnn", "Camera", {"fx": Num(100, 1000, "positive"), "fy": Num(100, 1000, "positive"), "cx": Num(0, 31), "cy": Num(0, 31),
+                             "width": Int(2, 32), "height": Int(2, 32),
+                             "pose": Obj(lambda: _cam().pose, None, np.eye(3), np.eye(4), 2 * _cam().pose, np.full((4, 4), np.nan), "pose")}),
+    Case("gqcnn", "resting_pose", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH)}, shape=(4, 4)),
+    Case("gqcnn", "render_depth", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH), "camera": Obj(lambda: _cam(), None, *_BAD_CAM),
+                                   "object_pose": Obj(lambda: _box_pose(), np.eye(3), 2 * np.eye(4), np.full((4, 4), np.inf), "X")},
+         shape=(32, 32), weight=0.3),
+    Case("gqcnn", "grasp_angle", {"camera": Obj(lambda: _cam(), None, *_BAD_CAM), "center": Arr((3,), -0.02, 0.02), "axis": Arr((3,), 0.2, 1.0),
+                                  "object_pose": Obj(lambda: None, np.eye(3), "X", np.full((4, 4), np.nan))}),
+    Case("gqcnn", "grasp_crop", {"depth": Obj(lambda: _depth(), None, np.zeros((5, 5)), np.full((32, 32), np.nan), "d"),
+                                 "camera": Obj(lambda: _cam(), None, *_BAD_CAM), "center": Arr((3,), -0.02, 0.02), "axis": Arr((3,), 0.2, 1.0),
+                                 "size": Int(1, 9), "scale": Num(1e-3, 0.01, "positive"), "object_pose": Obj(lambda: None, np.eye(3), "X")},
+         shape=lambda r, kw: r.shape == (kw["size"], kw["size"])),
+    Case("gqcnn", "grasp_crops", {"depth": Obj(lambda: _depth(), None, np.zeros((5, 5))), "camera": Obj(lambda: _cam(), None, *_BAD_CAM),
+                                  "centers": Arr(("k", 3), -0.02, 0.02), "axes": Arr(("k", 3), 0.2, 1.0), "size": Int(1, 9),
+                                  "scale": Num(1e-3, 0.01, "positive"), "object_pose": Obj(lambda: None, np.eye(3), "X")}, {"k": (1, 3)},
+         shape=lambda r, kw: np.shape(r)[:3] == (len(kw["centers"]), kw["size"], kw["size"]) if isinstance(r, np.ndarray) else True),
+    Case("gqcnn", "default_camera", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH), "object_pose": Obj(lambda: None, np.eye(3), "X", np.full((4, 4), np.nan))}),
+    Case("gqcnn", "object_features", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH), "centers": Obj(lambda: _centers_axes()[0], None, np.zeros((2, 2)), np.full((2, 3), np.nan)),
+                                      "axes": Obj(lambda: _centers_axes()[1], None, np.zeros((2, 3)), np.zeros((3, 3))),
+                                      "camera": Obj(lambda: _cam(), *_BAD_CAM), "object_pose": Obj(lambda: _box_pose(), np.eye(3), "X"),
+                                      "size": Int(1, 9), "scale": Num(1e-3, 0.01, "positive")}, weight=0.3),
+    Case("gqcnn", "dataset_features", {"columns": Obj(lambda: _dataset_columns()[0], None, {}, "columns", {"object_id": np.zeros(2)}),
+                                       "specs": Obj(lambda: _dataset_columns()[1], None, [], "specs", [3]),
+                                       "camera": Obj(lambda: _cam(), *_BAD_CAM), "size": Int(1, 9), "scale": Num(1e-3, 0.01, "positive")}, weight=0.3),
+    Case("gqcnn", "lift_label", {"lift": Arr(("n",), 0, 1, any_shape=True), "threshold": Num(0, 1, "prob")}, {"n": (1, 5)}, shape=("n",)),
+    Case("gqcnn", "build_gqcnn", {"size": Int(4, 8), "crop_scale": Num(1e-3, 0.1, "positive"), "depth_mean": Num(0.1, 1), "depth_scale": Num(0.01, 0.1, "positive"),
+                                  "filters": Obj(lambda: (2, 2), None, (), (0, 2), (2.5, 2), "16", 3), "hidden": Int(1, 4), "seed": Int(0, 3)}, weight=0.2),
+    Case("gqcnn", "train_gqcnn", {"features": Obj(lambda: _gq_features(), None, {}, "f", {"crop": np.zeros((8, 8, 8))}, {"crop": np.zeros((8, 8, 8)), "depth": np.zeros(7)}),
+                                  "labels": Obj(lambda: _Y8, None, np.zeros(7), np.full(8, 2), "y", np.full(8, np.nan)), "epochs": Int(1, 1),
+                                  "batch_size": Int(1, 8), "learning_rate": Num(1e-4, 1e-2, "positive"), "seed": Int(0, 3),
+                                  "augment": Obj(lambda: True, "yes"), "balance": Obj(lambda: True, "yes"),  # one bad value each (if accepted, it trains)
+                                  "validation": Obj(lambda: None, "v", 3, (1, 2, 3))},
+         weight=0.0),  # bad input only: a valid call compiles and fits (tests/test_gqcnn.py trains)
+    Case("gqcnn", "score_grasps", {"model": Obj(lambda: _gqcnn(), None, "model", 3), "crops": Obj(lambda: _gq_features()["crop"], None, np.zeros((8, 9, 9)), np.full((8, 8, 8), np.nan), "c"),
+                                   "depths": Obj(lambda: _gq_features()["depth"], None, np.zeros(7), np.full(8, np.inf), "d")}, shape=(8,), weight=0.3),
+    Case("gqcnn", "accuracy", {"scores": Arr((8,), 0, 1), "labels": Obj(lambda: _Y8, None, np.zeros(7), np.full(8, 2), "y"),
+                               "groups": Obj(lambda: None, np.zeros(7), "g", np.full(8, np.nan)), "threshold": Num(0, 1, "prob"),
+                               "resamples": Int(1, 30), "seed": Int(0, 3)}),
+    Case("gqcnn", "heldout_scores", {"scores": Obj(lambda: {"a": np.linspace(0, 1, 8)}, None, "s", {"a": np.zeros(7)}, {"a": np.full(8, np.nan)}, [np.zeros(8)]),
+                                     "labels": Obj(lambda: _Y8, None, np.zeros(7), np.full(8, 2)), "object_id": Obj(lambda: np.repeat(np.arange(4), 2), None, np.zeros(7), "ids"),
+                                     "resamples": Int(1, 30), "seed": Int(0, 3)}, finite=False),  # nan interval when no resample has both classes
+]
+
+
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
@@ -1058,6 +1225,37 @@ KNOWN: dict = {
                                       "(names name, not objects)",
     ("sim", "Gripper.gamma", "*random*"): "sim owner: friction=nan refused naming mu",
     ("sim", "Trial", "*random*"): "sim owner: Trial accepts NaN/inf/negative slip, rotation, friction",
+    ("dataset", "object_seed", "*random*"): "dataset owner: seed=-1 raises numpy's 'expected non-negative integer' naming no argument",
+    ("dataset", "ObjectSpec", "*random*"): "dataset owner: ObjectSpec(object_id=-1) accepted",
+    ("dataset", "load_dataset", "allow_partial"): "dataset owner: allow_partial=None, 1, 0, 'True', 1.0 accepted (no bool check)",
+    ("dataset", "load_dataset", "*random*"): "dataset owner: allow_partial=0 accepted",
+    ("gqcnn", "Camera", "cx"): "gqcnn owner: Camera(cx=[1.0, 2.0]) raises numpy's 'only 0-dimensional arrays can be converted', naming no argument",
+    ("gqcnn", "Camera", "cy"): "gqcnn owner: Camera(cy=[1.0, 2.0]): as cx",
+    ("gqcnn", "resting_pose", "mesh"): "gqcnn owner: mesh=None, 'box', 3 raise AttributeError (no attribute 'bounds')",
+    ("gqcnn", "default_camera", "mesh"): "gqcnn owner: mesh=None, 'box', 3 raise AttributeError (no attribute 'bounds')",
+    ("gqcnn", "grasp_angle", "camera"): "gqcnn owner: camera=None, 'camera', 3, np.eye(4) raise AttributeError (no attribute 'to_camera')",
+    ("gqcnn", "dataset_features", "columns"): "gqcnn owner: columns=None/'columns' TypeError naming nothing; {} and {'object_id': ...} KeyError",
+    ("gqcnn", "dataset_features", "specs"): "gqcnn owner: specs=None TypeError 'not iterable'; 'specs' and [3] AttributeError (no 'object_id')",
+    ("gqcnn", "dataset_features", "size"): "gqcnn owner: size=None, '1.0', 2.5, True, nan, [1] raise Python's 'cannot be interpreted as an "
+                                           "integer', naming no argument",
+    ("gqcnn", "build_gqcnn", "depth_mean"): "gqcnn owner: depth_mean NaN, inf, True, '1.0', b'1' accepted (a model that outputs NaN); "
+                                            "None/complex/[1, 2] raise float()'s TypeError naming no argument",
+    ("gqcnn", "build_gqcnn", "filters"): "gqcnn owner: filters=None or 3 raise TypeError 'not iterable'; filters=() accepted",
+    ("gqcnn", "train_gqcnn", "features"): "gqcnn owner: features with 8 crops and 7 depths: 'crops and depths must have the same length' "
+                                          "names crops/depths, not features",
+    ("gqcnn", "train_gqcnn", "augment"): "gqcnn owner: augment='yes' accepted (no bool check; the model trains)",
+    ("gqcnn", "train_gqcnn", "balance"): "gqcnn owner: balance='yes' accepted (no bool check; the model trains)",
+    ("gqcnn", "train_gqcnn", "validation"): "gqcnn owner: validation=3 raises TypeError 'int object is not subscriptable'",
+    ("gqcnn", "score_grasps", "model"): "gqcnn owner: model=None, 'model', 3 raise TypeError 'object is not callable', naming no argument",
+    ("gqcnn", "score_grasps", "crops"): "gqcnn owner: crops of 9 x 9 pixels for an 8-pixel net: Keras' 'Input 0 with name crop of layer "
+                                        "gqcnn is incompatible' (names the layer input, not crops)",
+    ("gqcnn", "accuracy", "scores"): "gqcnn owner: scores of 9 or 0 entries for 8 labels: the message blames labels",
+    ("gqcnn", "accuracy", "groups"): "gqcnn owner: groups full of NaN accepted",
+    ("gqcnn", "accuracy", "seed"): "gqcnn owner: seed=None, True and [0] accepted; b'1', 2.5, nan raise SeedSequence's TypeError, -1 "
+                                   "numpy's 'expected non-negative integer': none names seed",
+    ("gqcnn", "heldout_scores", "scores"): "gqcnn owner: scores=None, 's', [array] raise AttributeError (no attribute 'items')",
+    ("gqcnn", "heldout_scores", "object_id"): "gqcnn owner: object_id=None accepted (the interval then resamples rows, not objects); 7 ids "
+                                              "for 8 scores: the message names groups",
     ("socp", "socp_canonical_form", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("socp", "grasp_optimization_cvxpy", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("socp", "precompute_force_closure", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
@@ -1093,6 +1291,12 @@ for _field in ("method", "arms", "outcomes", "recommended", "counts", "alpha", "
     KNOWN[("bandits", "Run", _field)] = (f"bandits owner: Run validates nothing: {_field}=None, strings and wrong shapes/kinds "
                                          "(float arms, 3 outcomes for 2 pulls, negative counts, NaN alpha) are accepted")
 
+for _field in ("object_id", "kind", "params", "seed"):
+    KNOWN[("dataset", "ObjectSpec", _field)] = (f"dataset owner: ObjectSpec validates nothing: {_field}=None, strings, floats, bools, "
+                                                "negative ids/seeds, kind='__not_an_option__', params='p' are accepted")
+for _field in ("seed", "object_id", "stream"):
+    KNOWN[("dataset", "object_seed", _field)] = (f"dataset owner: object_seed({_field}=...): None/complex/[0] raise int()'s TypeError and -1 "
+                                                 "numpy's 'expected non-negative integer' (no name); True, 2.5, 1.0, b'1' accepted")
 for _field in ("slip", "rotation", "rise", "contacts", "friction"):
     KNOWN[("sim", "Trial", _field)] = (f"sim owner: Trial checks reason and success only: {_field}=None, strings, complex, bools, NaN, "
                                        "inf, [1, 2] and negative values (counts: 2.5, -1) are accepted")
@@ -1105,6 +1309,8 @@ SKIP = {
                 "grasp_force_widget": "builds ipywidgets; grasp_force_view is fuzzed",
                 "physics_view": "needs a trained Keras model", "physics_browser": "needs a trained Keras model"},
     "datasets": {"data_dir": "no arguments"},
+    "dataset": {"main": "the command line: argparse exits (SystemExit 2, a usage line) on bad argv by design; every option "
+                        "goes to build_dataset, fuzzed here; tests/test_dataset.py runs the CLI"},
     "planning": {"course_objects": "no arguments"},
     "validation": {},
 }
@@ -1123,13 +1329,17 @@ def _call(case, kwargs):
     """Call the case with ``kwargs``; returns (result, exception, seconds). Never longer than TIME_LIMIT
     for Python code (a C loop that ignores signals is caught when it returns, by its duration)."""
     fn = getattr(importlib.import_module(f"gradelib.{case.module}"), case.name)
+    if case.module in ("physics", "gqcnn", "widgets") and "tf" not in _CACHE:
+        _CACHE["tf"] = importlib.import_module("gradelib.physics")._keras()  # the first import is not the call's time
     COUNT["inputs"] += 1
     use_alarm = hasattr(signal, "setitimer")
     if use_alarm:
         old = signal.signal(signal.SIGALRM, _alarm)
         signal.setitimer(signal.ITIMER_REAL, TIME_LIMIT)
     start = time.perf_counter()
+    guard = case.guard() if case.guard else contextlib.nullcontext()
     try:
+        guard.__enter__()
         if case.method:
             ctor = {k: v for k, v in kwargs.items() if k in case.args}
             call = {k: v for k, v in kwargs.items() if k in (case.call_args or {})}
@@ -1141,6 +1351,7 @@ def _call(case, kwargs):
     except Exception as exc:  # noqa: BLE001 -- judged by the caller
         result, error = None, exc
     finally:
+        guard.__exit__(None, None, None)
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
@@ -1341,21 +1552,141 @@ def test_random_valid_input(case):
     run()
 
 
+# ============================================================================ malformed dataset files
+def _corrupt(out: Path, kind: str) -> str:
+    """Damage a copy of the session's dataset in ``out`` one way; returns the file name the error must name."""
+    import hashlib
+    import json
+
+    manifest_path, shard, log = out / "manifest.json", out / "shard-00000.npz", out / "log.jsonl"
+    manifest = json.loads(manifest_path.read_text())
+
+    def rehash():  # the manifest (and the log) record the damaged shard's new sha256, so only its contents are wrong
+        digest = hashlib.sha256(shard.read_bytes()).hexdigest()
+        manifest["done"]["shard-00000.npz"]["sha256"] = digest
+        manifest_path.write_text(json.dumps(manifest))
+        log.write_text("")
+
+    if kind == "truncated_shard":
+        shard.write_bytes(shard.read_bytes()[:200])
+        return shard.name
+    if kind == "truncated_shard_rehashed":
+        shard.write_bytes(shard.read_bytes()[:200])
+        rehash()
+        return shard.name
+    if kind == "shard_missing_key":
+        with np.load(shard) as z:
+            arrays = {k: z[k] for k in z.files if k != "lift"}
+        with open(shard, "wb") as f:
+            np.savez(f, **arrays)
+        rehash()
+        return shard.name
+    if kind == "shard_not_npz":
+        shard.write_text("clip 1 2.5\n", encoding="utf-16")
+        rehash()
+        return shard.name
+    if kind == "manifest_not_json":
+        manifest_path.write_text("{not json")
+        return manifest_path.name
+    if kind == "manifest_utf16":
+        manifest_path.write_text(json.dumps(manifest), encoding="utf-16")
+        return manifest_path.name
+    if kind.startswith("manifest_without_"):
+        del manifest[kind[len("manifest_without_"):]]
+        manifest_path.write_text(json.dumps(manifest))
+        return manifest_path.name
+    if kind == "manifest_wrong_types":
+        manifest.update(shards="shard-00000.npz", done=[], parameters=None)
+        manifest_path.write_text(json.dumps(manifest))
+        return manifest_path.name
+    if kind == "log_garbage":
+        log.write_bytes(b"\x00\xff{not json\n")
+        return log.name
+    if kind == "log_utf16":
+        log.write_text('{"shard": "shard-00000.npz"}\n', encoding="utf-16")
+        return log.name
+    raise AssertionError(kind)
+
+
+CORRUPTIONS = ["truncated_shard", "truncated_shard_rehashed", "shard_missing_key", "shard_not_npz", "manifest_not_json",
+               "manifest_utf16", "manifest_without_shards", "manifest_without_objects",
+               "manifest_without_parameters", "manifest_without_fingerprint", "manifest_wrong_types", "log_garbage", "log_utf16"]
+READERS = {"load_dataset": lambda p: importlib.import_module("gradelib.dataset").load_dataset(p),
+           "load_parts": lambda p: importlib.import_module("gradelib.dataset").load_parts(p, 0),
+           "dataset_costs": lambda p: importlib.import_module("gradelib.dataset").dataset_costs(p)}
+# (reader, damage) pairs where the damaged part is not read, so accepting it is right (a manifest without "done" is
+# not among the damages: the log restores it, by design)
+NOT_READ = {("dataset_costs", k) for k in CORRUPTIONS if k.startswith(("truncated", "shard"))} | {
+    ("load_parts", "shard_missing_key"), ("load_parts", "manifest_without_objects"), ("load_parts", "manifest_without_parameters"),
+    ("dataset_costs", "manifest_without_parameters")}
+_FILE_DEFECTS = {
+    "truncated_shard_rehashed": "a truncated shard whose sha256 the manifest records raises zipfile.BadZipFile naming no file",
+    "shard_missing_key": "a shard without its 'lift' array raises KeyError 'lift is not a file in the archive' (no file named)",
+    "shard_not_npz": "a shard of UTF-16 text raises numpy's 'contains pickled (object) data' ValueError naming no file",
+    "manifest_without_shards": "manifest.json without 'shards' raises KeyError 'shards'",
+    "manifest_without_objects": "manifest.json without 'objects' raises KeyError 'objects'",
+    "manifest_without_parameters": "manifest.json without 'parameters' raises KeyError 'parameters'",
+    "manifest_without_fingerprint": "manifest.json without 'fingerprint' raises KeyError 'fingerprint' (when the log has entries)",
+    "manifest_wrong_types": "manifest.json with done=[] raises AttributeError ('list' object has no attribute 'setdefault')",
+    "log_garbage": "a log.jsonl of garbage bytes raises UnicodeDecodeError naming neither the file nor the line",
+    "log_utf16": "a UTF-16 log.jsonl raises UnicodeDecodeError naming neither the file nor the line",
+}
+for _reader in READERS:
+    for _kind, _what in _FILE_DEFECTS.items():
+        if (_reader, _kind) not in NOT_READ:
+            KNOWN[("dataset", _reader, f"file:{_kind}")] = f"dataset owner: {_reader}: {_what}"
+FILE_PARAMS = [pytest.param(reader, kind, id=f"{reader}-{kind}",
+                            marks=[pytest.mark.xfail(strict=True, reason=KNOWN[("dataset", reader, f"file:{kind}")])]
+                            if ("dataset", reader, f"file:{kind}") in KNOWN else [])
+               for reader in READERS for kind in CORRUPTIONS]
+
+
+@pytest.mark.parametrize("reader, kind", FILE_PARAMS)
+def test_dataset_malformed_files(reader, kind, tmp_path):
+    """A damaged dataset file gives a ValueError (CorruptShardError is one) naming the file, never another exception."""
+    import shutil
+
+    _module_or_skip("dataset")
+    out = tmp_path / "dataset"
+    shutil.copytree(_dataset(), out)
+    name = _corrupt(out, kind)
+    COUNT["inputs"] += 1
+    COUNT["bad"] += 1
+    try:
+        result = READERS[reader](str(out))
+    except ValueError as exc:
+        assert name in str(exc), f"{reader} on {kind}: the message does not name {name}: {exc}"
+        return
+    except Exception as exc:  # noqa: BLE001 -- the defect being reported
+        pytest.fail(f"{reader} on {kind}: {type(exc).__name__}: {str(exc)[:160]}")
+    if (reader, kind) in NOT_READ:
+        return  # the damage is in a part this reader does not read
+    pytest.fail(f"{reader} on {kind}: accepted, returned {type(result).__name__}")
+
+
 MODULES = ["geometry", "validation", "closure", "planar", "socp", "metrics", "planning", "control", "servo", "phys101",
            "physics", "datasets", "sim", "plotting", "widgets", "bandits", "dataset", "gqcnn"]
 
 
 @pytest.mark.parametrize("module", MODULES)
 def test_every_public_name_is_fuzzed_or_skipped(module):
-    """A callable in a module's __all__ must be a row of CASES or listed in SKIP with a reason."""
+    """Every name in a module's __all__ exists and is a row of CASES, listed in SKIP with a reason, an exception class
+    (raised, not called) or a constant (not callable: nothing to fuzz). Strict: a new public function fails it."""
     mod = _module_or_skip(module)
+    names = getattr(mod, "__all__", None)
+    assert names, f"gradelib.{module} has no __all__"
+    absent = [n for n in names if not hasattr(mod, n)]
+    assert not absent, f"gradelib.{module}.__all__ lists names the module does not define: {absent}"
     rows = {c.name for c in CASES if c.module == module}
     skipped = SKIP.get(module, {})
-    missing = [n for n in getattr(mod, "__all__", []) if callable(getattr(mod, n, None)) and not isinstance(getattr(mod, n), type(Exception))
-               and not (isinstance(getattr(mod, n), type) and issubclass(getattr(mod, n), BaseException))
-               and n not in rows and n not in skipped]
-    if module not in SKIP:
-        pytest.xfail(f"gradelib.{module}: not in the table yet ({len(missing)} public callables)")
+    assert all(isinstance(r, str) and len(r) > 10 for r in skipped.values()), f"gradelib.{module}: every SKIP entry needs a reason"
+    stale = sorted(set(skipped) - set(names)) + sorted(rows - set(names))
+    assert not stale, f"gradelib.{module}: rows or SKIP entries for names not in __all__: {stale}"
+
+    def exempt(obj):
+        return not callable(obj) or (isinstance(obj, type) and issubclass(obj, BaseException))
+
+    missing = [n for n in names if not exempt(getattr(mod, n)) and n not in rows and n not in skipped]
     assert not missing, f"gradelib.{module}: add a row to CASES or a reason to SKIP for {missing}"
 
 
