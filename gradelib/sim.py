@@ -178,7 +178,7 @@ class Gripper:
 
     def gamma(self, friction: float) -> float:
         """Torsional friction length (m) of a fingertip contact: ``metrics.pad_gamma(friction, patch_radius)``."""
-        return pad_gamma(friction, self.patch_radius)
+        return pad_gamma(as_nonnegative(friction, "friction"), self.patch_radius)
 
     @property
     def half_thickness(self) -> float:
@@ -206,13 +206,20 @@ class SimObject:
     key: str = ""
 
     def __post_init__(self):
+        import trimesh
+
         if not isinstance(self.name, str):
             raise ArgumentTypeError(f"name must be a string, got {type(self.name).__name__}")
+        if not isinstance(self.mesh, trimesh.Trimesh):
+            raise ArgumentTypeError(f"mesh must be a trimesh.Trimesh, got {type(self.mesh).__name__}")
         if not isinstance(self.parts, tuple) or not self.parts:
             raise ValueError("parts must be a non-empty tuple of (V (n, 3), F (m, 3)) convex pieces")
         object.__setattr__(self, "mass", as_positive(self.mass, "mass"))
         object.__setattr__(self, "com", as_shape(self.com, "com", (3,)))
         object.__setattr__(self, "inertia", as_shape(self.inertia, "inertia", (3, 3)))
+        I = self.inertia
+        if not (np.allclose(I, I.T, rtol=1e-9, atol=1e-15 * max(1.0, np.abs(I).max())) and np.linalg.eigvalsh(0.5 * (I + I.T)).min() > 0):
+            raise ValueError("inertia must be a symmetric positive definite 3x3 matrix (kg m^2, about the centre of mass)")
         object.__setattr__(self, "rest_z", as_real_scalar(self.rest_z, "rest_z"))
 
 
@@ -250,6 +257,8 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     """
     _check_mesh(mesh, closed=False)  # CoACD's preprocessing repairs meshes with holes
     threshold, seed = as_positive(threshold, "threshold", maximum=1.0), as_count(seed, "seed")
+    if cache_dir is not None and not isinstance(cache_dir, (str, os.PathLike)):
+        raise ArgumentTypeError(f"cache_dir must be a folder path or None, got {type(cache_dir).__name__}")
     if _is_convex(mesh):
         return [_hull(mesh)]
     committed = _committed_parts(mesh) if (threshold, seed) == (0.05, 0) else None
@@ -655,6 +664,13 @@ class Trial:
     approach_force: float = 0.0
 
     def __post_init__(self):
+        for name in ("slip", "rotation", "friction", "seconds", "penetration", "push", "turn", "approach_force"):
+            as_nonnegative(getattr(self, name), name)
+        as_real_scalar(self.rise, "rise")
+        as_count(self.contacts, "contacts")
+        as_bool(self.success, "success")
+        if not isinstance(self.points, tuple):
+            raise ArgumentTypeError(f"points must be a tuple of 3-tuples, got {type(self.points).__name__}")
         if self.reason not in REASONS:
             raise ValueError(f"reason must be one of {', '.join(REASONS)}, got {self.reason!r}")
         if self.success != (self.reason == "lifted"):
@@ -1495,9 +1511,14 @@ def _check_objects(objects, name="objects") -> list:
     """A non-empty list of course-object names or meshes (a lone string is refused: it is not a list)."""
     if isinstance(objects, (str, bytes)) or not hasattr(objects, "__iter__"):
         raise ArgumentTypeError(f"{name} must be a list of course object names or meshes, got {type(objects).__name__}")
+    import trimesh
+
     objects = list(objects)
     if not objects:
         raise ValueError(f"{name} must not be empty")
+    for o in objects:
+        if not isinstance(o, (str, trimesh.Trimesh)):
+            raise ArgumentTypeError(f"{name} must hold course object names or trimesh meshes, got {type(o).__name__}")
     return objects
 
 
@@ -1590,6 +1611,10 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     objects = _check_objects(objects)
     if not all(isinstance(o, str) for o in objects):
         raise ArgumentTypeError("objects must be names (strings) of lab objects")
+    from .datasets import LAB_OBJECTS
+
+    if folder is None and not set(objects) <= set(LAB_OBJECTS):
+        raise ValueError(f"objects must be lab objects {tuple(LAB_OBJECTS)} (or give folder), got {tuple(objects)}")
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise ArgumentTypeError(f"folder must be a path or None, got {type(folder).__name__}")
     rows = []
