@@ -12,6 +12,13 @@ Baseline: ``gradelib.physics.build_baseline_model`` (the same trunk and inputs, 
 constant per (object, angle), per (material, angle) and per angle (fitted on the training clips).
 Real labels (surface 1): the shipped ``data/phys101_ramp_accelerations.log``.
 
+Speed (issue 17): seconds per training epoch of the image CNN (physics net, lesson 05's recipe:
+592 training clips, batches of 32, validation on 128 clips each epoch) with TensorFlow's oneDNN
+kernels off (the baseline: the course's setting before, ``TF_ENABLE_ONEDNN_OPTS=0``) and on
+(``gradelib.physics`` now), each in a fresh process (the setting is read at import), alternated,
+wall and CPU time, the median over epochs after the first (which traces the graph). The ratio
+off / on is measured in one run; absolute times depend on the load, which is recorded.
+
     python benchmarks/physics.py            # full run (minutes), results/physics.{json,md}
     python benchmarks/physics.py --smoke    # seconds
 """
@@ -19,6 +26,9 @@ Real labels (surface 1): the shipped ``data/phys101_ramp_accelerations.log``.
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -145,16 +155,76 @@ def run_real(epochs, smoke):
     }
 
 
+def epoch_probe(epochs: int, clips: int) -> dict:
+    """Wall and CPU seconds of each training epoch of the physics net (run in a fresh process)."""
+    keras, _ = physics._keras()
+    data, _ = phys101.default_datasets()
+    train, val = phys101.homework_split(data)
+    train = train.subset(np.arange(min(clips, len(train))))
+
+    class Clock(keras.callbacks.Callback):
+        wall, cpu = [], []
+
+        def on_epoch_begin(self, epoch, logs=None):
+            self.t = (time.perf_counter(), time.process_time())
+
+        def on_epoch_end(self, epoch, logs=None):
+            self.wall.append(time.perf_counter() - self.t[0])
+            self.cpu.append(time.process_time() - self.t[1])
+
+    clock = Clock()
+    physics.train(physics.build_model(), train, val, epochs=epochs, verbose=0, callbacks=[clock])
+    return {"onednn": os.environ.get("TF_ENABLE_ONEDNN_OPTS"), "wall": clock.wall, "cpu": clock.cpu}
+
+
+def speed(epochs: int, clips: int, repeats: int) -> dict:
+    """Per-epoch seconds with oneDNN off (baseline) and on, alternating fresh processes."""
+    runs = {"off": [], "on": []}
+    for _ in range(repeats):
+        for name, flag in (("off", "0"), ("on", "1")):
+            env = {**os.environ, "TF_ENABLE_ONEDNN_OPTS": flag}
+            out = subprocess.run([sys.executable, __file__, "--epoch-probe", str(epochs), str(clips)], env=env,
+                                 capture_output=True, text=True, check=True)
+            runs[name].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    med = {name: {kind: float(np.median([t for r in rs for t in r[kind][1:]])) for kind in ("wall", "cpu")} for name, rs in runs.items()}
+    return {"epochs_per_probe": epochs, "training_clips": clips, "repeats": repeats, "median_seconds_per_epoch": med,
+            "ratio_off_over_on": {kind: med["off"][kind] / med["on"][kind] for kind in ("wall", "cpu")}, "runs": runs}
+
+
+def load_note(before, after) -> dict:
+    cpus = os.cpu_count() or 1
+    return {"loadavg_1min_before": before, "loadavg_1min_after": after, "cpus": cpus,
+            "loaded": max(before, after) > 0.5 * cpus}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true")
+    parser.add_argument("--epoch-probe", nargs=2, type=int, metavar=("EPOCHS", "CLIPS"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.epoch_probe:
+        print(json.dumps(epoch_probe(*args.epoch_probe)))
+        return
+    load_before = os.getloadavg()[0]
     epochs = 1 if args.smoke else 60
-    results = {"baseline": BASELINE, "synthetic": run_synthetic(epochs, args.smoke)}
+    results = {"baseline": BASELINE, "speed": speed(2, 64, 1) if args.smoke else speed(6, 592, 2)}
+    results["synthetic"] = run_synthetic(epochs, args.smoke)
     results["real_labels_surface_1"] = run_real(epochs, args.smoke)
+    results["load"] = load_note(load_before, os.getloadavg()[0])
     s = results["synthetic"]
     v, u = s["val_batch_l2"], s["unseen_30deg_batch_l2"]
-    lines = [f"# Physics net benchmark ({epochs} epochs, 2 cores)", "", f"Baseline: {BASELINE}.", "",
+    sp, ld = results["speed"], results["load"]
+    med, ratio = sp["median_seconds_per_epoch"], sp["ratio_off_over_on"]
+    lines = [f"# Physics net benchmark ({epochs} epochs, 2 cores)", "",
+             f"Machine {'LOADED' if ld['loaded'] else 'idle'}: 1-minute load average {ld['loadavg_1min_before']:.1f} at the start, "
+             f"{ld['loadavg_1min_after']:.1f} at the end, {ld['cpus']} CPUs (ratios measured in one run hold under load, absolute times do not).", "",
+             f"## Speed: seconds per training epoch (physics net, {sp['training_clips']} clips, batches of 32)", "",
+             "| TensorFlow kernels | wall s/epoch | CPU s/epoch |", "|---|---|---|",
+             f"| oneDNN off (baseline, the course's setting before) | {med['off']['wall']:.2f} | {med['off']['cpu']:.2f} |",
+             f"| oneDNN on (gradelib.physics now) | {med['on']['wall']:.2f} | {med['on']['cpu']:.2f} |",
+             f"| ratio off / on | {ratio['wall']:.2f}x | {ratio['cpu']:.2f}x |", "",
+             f"Medians over epochs 2-{sp['epochs_per_probe']} of {sp['repeats']} alternating fresh processes per setting.", "",
+             f"Baseline (accuracy): {BASELINE}.", "",
              "| data | physics | baseline | per object | per material | per angle | noise floor |", "|---|---|---|---|---|---|---|",
              f"| synthetic, validation | {v['physics']:.3f} | {v['baseline']:.3f} | {v['best_constant_per_object']:.3f} | "
              f"{v['best_constant_per_material']:.3f} | {v['mean_per_angle']:.3f} | {v['noise_floor']:.3f} |"]
