@@ -1214,17 +1214,6 @@ KNOWN: dict = {
     ("socp", "is_admissible", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("planar", "region_centroid", "box"): "planar owner: box='box', (1, 0, 0, 1) and (0, inf, 0, 1) are accepted when the region is "
                                           "bounded (box is validated only when it is used)",
-    ("sim", "Gripper.gamma", "friction"): "sim owner: bad friction (None, NaN, -0.5, strings, bools, [1, 2]) refused by metrics.pad_gamma "
-                                          "naming mu, not friction",
-    ("sim", "SimObject", "mesh"): "sim owner: SimObject(mesh=None) and mesh='bar' accepted",
-    ("sim", "SimObject", "inertia"): "sim owner: SimObject(inertia=-np.eye(3)) accepted (not positive definite)",
-    ("sim", "convex_parts", "cache_dir"): "sim owner: cache_dir=3 and b'dir' accepted (a convex mesh never reaches the cache, so it "
-                                          "is never checked)",
-    ("sim", "grasp_study", "objects"): "sim owner: objects=[3] raises 'obj must be a trimesh.Trimesh' (names obj, not objects)",
-    ("sim", "lab_trials", "objects"): "sim owner: objects=('no_such_object',) raises \"name must be one of ('pawn', 'nozzle')\" "
-                                      "(names name, not objects)",
-    ("sim", "Gripper.gamma", "*random*"): "sim owner: friction=nan refused naming mu",
-    ("sim", "Trial", "*random*"): "sim owner: Trial accepts NaN/inf/negative slip, rotation, friction",
     ("dataset", "object_seed", "*random*"): "dataset owner: seed=-1 raises numpy's 'expected non-negative integer' naming no argument",
     ("dataset", "ObjectSpec", "*random*"): "dataset owner: ObjectSpec(object_id=-1) accepted",
     ("dataset", "load_dataset", "allow_partial"): "dataset owner: allow_partial=None, 1, 0, 'True', 1.0 accepted (no bool check)",
@@ -1297,10 +1286,6 @@ for _field in ("object_id", "kind", "params", "seed"):
 for _field in ("seed", "object_id", "stream"):
     KNOWN[("dataset", "object_seed", _field)] = (f"dataset owner: object_seed({_field}=...): None/complex/[0] raise int()'s TypeError and -1 "
                                                  "numpy's 'expected non-negative integer' (no name); True, 2.5, 1.0, b'1' accepted")
-for _field in ("slip", "rotation", "rise", "contacts", "friction"):
-    KNOWN[("sim", "Trial", _field)] = (f"sim owner: Trial checks reason and success only: {_field}=None, strings, complex, bools, NaN, "
-                                       "inf, [1, 2] and negative values (counts: 2.5, -1) are accepted")
-
 # Public names not fuzzed, with the reason.
 SKIP = {
     "control": {},
