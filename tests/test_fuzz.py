@@ -12,13 +12,22 @@ A spec knows how to draw a VALID value and which BAD values to try. Three tests 
 * ``test_random_valid_input``: hypothesis draws valid arguments; the result must be finite (every
   number in it) and, where the row says so, of the documented shape.
 
-Adding a function is one row. ``test_every_public_name_is_fuzzed_or_skipped`` fails when a module's
-``__all__`` gains a callable that is neither a row nor listed in ``SKIP`` with its reason.
+Adding a function is one row. ``test_every_public_name_is_fuzzed_or_skipped`` (strict) fails when a module's
+``__all__`` gains a callable that is neither a row nor listed in ``SKIP`` with its reason (exception classes and
+constants are exempt: nothing to call). ``test_dataset_malformed_files`` damages a copy of a tiny dataset (built once,
+synchronously) in ``tmp_path`` (truncated shards, missing keys, UTF-16, manifests without keys or of the wrong
+types, damaged logs): each reader must raise a ``ValueError`` naming the damaged file.
+
+Expensive calls (training, bisections, studies, dataset builds) are rows with ``weight=0``: bad input only, so a
+refusal costs microseconds and only an accepted bad value does real work. ``dataset.build_dataset`` runs with
+``dask.distributed.LocalCluster`` patched to raise (``guard=_NoCluster``): a bad value that is not refused before
+a cluster would start is reported as ``ClusterStarted``. TensorFlow is imported before the clock of the first
+physics/gqcnn call starts; models are tiny and untrained (one per session).
 Defects found in modules owned by other engineers are ``xfail(strict=True)`` rows in ``KNOWN``: the
 suite stays green and flips to a failure when they are fixed (then delete the entry).
 
-Profiles: ``ci`` (default; derandomized, the whole file in about a minute) and ``nightly`` (many
-more examples): ``HYPOTHESIS_PROFILE=nightly pytest tests/test_fuzz.py``. The number of inputs tried
+Profiles: ``ci`` (default; derandomized, no shrinking, the whole file in about 40 s of CPU) and ``nightly`` (many
+more examples, shrinking): ``HYPOTHESIS_PROFILE=nightly pytest tests/test_fuzz.py``. The number of inputs tried
 is written to ``build/fuzz-count.txt`` (and printed by the last test).
 """
 
@@ -706,8 +715,9 @@ CASES += [
     Case("metrics", "edge_wrenches", {"forces": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
                                       "torque_scale": Num(0.5, 2, "positive", optional=True), "gamma": Num(0, 0.01, "nonneg", optional=True)},
          {"n": (1, 4)}, shape=lambda r, kw: r.ndim == 3 and r.shape[0] == kw["forces"].shape[0] and r.shape[2] == 6),
-    Case("metrics", "grasp_matrix_measures", {"normals": N3, "points": P3, "torque_scale": Num(0.5, 2, "positive", optional=True)}, {"n": (1, 4)},
-         finite=False),  # the isotropy of a rank-deficient map is documented as inf or nan? (judged by the keys below)
+    Case("metrics", "grasp_matrix_measures", {"normals": N3, "points": Arr(("n", 3), 0.2, 1.0),  # off the origin: torque_scale=None needs a length
+                                              "torque_scale": Num(0.5, 2, "positive", optional=True)}, {"n": (1, 4)},
+         shape=lambda r, kw: {"min_singular_value", "ellipsoid_volume", "isotropy", "singular_values"} <= set(r) and np.shape(r["singular_values"]) == (6,)),
     Case("metrics", "soft_finger_basis", {"normal": Arr((3,), 0.2, 1.0), "point": Arr((3,))}, shape=(6, 4)),
     Case("metrics", "soft_grasp_map", {"normals": N3, "points": P3}, {"n": (1, 4)}, shape=lambda r, kw: r.shape == (6, 4 * len(kw["points"]))),
     Case("metrics", "gravity_resistance", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), None), "points": Obj(lambda: _pair3()[0], np.full((2, 3), np.nan), "p"),
@@ -1177,7 +1187,7 @@ CASES += [
     Case("gqcnn", "grasp_crops", {"depth": Obj(lambda: _depth(), None, np.zeros((5, 5))), "camera": Obj(lambda: _cam(), None, *_BAD_CAM),
                                   "centers": Arr(("k", 3), -0.02, 0.02), "axes": Arr(("k", 3), 0.2, 1.0), "size": Int(1, 9),
                                   "scale": Num(1e-3, 0.01, "positive"), "object_pose": Obj(lambda: None, np.eye(3), "X")}, {"k": (1, 3)},
-         shape=lambda r, kw: np.shape(r)[:3] == (len(kw["centers"]), kw["size"], kw["size"]) if isinstance(r, np.ndarray) else True),
+         shape=lambda r, kw: r[0].shape == (len(kw["centers"]), kw["size"], kw["size"]) and r[1].shape == (len(kw["centers"]),)),
     Case("gqcnn", "default_camera", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH), "object_pose": Obj(lambda: None, np.eye(3), "X", np.full((4, 4), np.nan))}),
     Case("gqcnn", "object_features", {"mesh": Obj(lambda: _box_mesh(), *_BAD_MESH), "centers": Obj(lambda: _centers_axes()[0], None, np.zeros((2, 2)), np.full((2, 3), np.nan)),
                                       "axes": Obj(lambda: _centers_axes()[1], None, np.zeros((2, 3)), np.zeros((3, 3))),
