@@ -29,8 +29,8 @@ squared norm, no square root). A tiny constant under the root keeps its gradient
 error (``sqrt`` has an infinite slope at 0, and ``0 * inf`` is NaN).
 
 **Speed.** TensorFlow is imported with oneDNN's CPU kernels on (``TF_ENABLE_ONEDNN_OPTS=1``, set
-by :func:`quiet_tensorflow` unless the variable is already set): the image CNN trains about
-2.2x fewer CPU-seconds per epoch than with TensorFlow's own kernels (``benchmarks/results/physics.md``).
+by :func:`quiet_tensorflow` unless the variable is already set): an epoch of the image CNN takes about
+2.2x fewer CPU-seconds than with TensorFlow's own kernels (``benchmarks/results/physics.md``).
 oneDNN sums in a different order, so trained weights differ from a run without it in the last
 bits, and training then diverges slowly from there; a run is still deterministic (seeds and
 op determinism) on a given machine. The log line oneDNN prints at import is kept out of the
