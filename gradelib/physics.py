@@ -1,7 +1,7 @@
 """A physics-informed friction network and its plain baseline (homework problem 3).
 
-Taught in lesson ``05_learning_intuitive_physics``. The only gradelib module (besides nothing
-else) that imports TensorFlow / Keras, and only when one of its models or layers is first used:
+Taught in lesson ``05_learning_intuitive_physics``. It imports TensorFlow / Keras only when one of
+its models or layers is first used (as :mod:`gradelib.gqcnn` does, lesson 12):
 ``import gradelib.physics`` itself is cheap.
 
 The physics net predicts a material distribution ``p`` (softmax layer ``p_class``) from the first
