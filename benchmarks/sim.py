@@ -307,7 +307,7 @@ def main(argv=None):
         lines += [f"Where a trial spends its time, {label} ({ph['trials']} study grasps, one thread, ms per trial; model compiled "
                   f"once per object and settings, {ph['compile_ms_per_object']:.1f} ms, then copied per trial, "
                   f"{ph['model_copy_ms']:.2f} ms):", "",
-                  "| phase | steps | reference: wall | of it MuJoCo's step | of it Python | native path |", "|---|---|---|---|---|---|"]
+                  "| phase | steps per trial (mean: a trial that ends after the squeeze takes no lift or hold steps) | reference: wall | of it MuJoCo's step | of it Python | native path |", "|---|---|---|---|---|---|"]
         for p in PHASES:
             v = ref[p]
             if p in ("placement", "read back"):
