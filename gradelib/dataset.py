@@ -428,8 +428,9 @@ def _object_columns(spec: ObjectSpec, p: dict):
                                    seed=object_seed(s, k, 2)) for k in range(K)]
         cpu["metrics"] = time.process_time() - t
         t = time.process_time()
-        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],
-                                grip_force=p["grip_force"], gripper=gripper, approach=p["approach"])
+        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],  # one thread per
+                                grip_force=p["grip_force"], gripper=gripper, approach=p["approach"],  # worker: Dask
+                                workers=1)  # spreads the objects over the cores (the trials are the same)
         cpu["sims"] = time.process_time() - t
         axis = C[:, 1] - C[:, 0]
         width = np.linalg.norm(axis, axis=1)
