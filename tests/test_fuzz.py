@@ -1692,6 +1692,9 @@ def _write_count():
     out.parent.mkdir(exist_ok=True)
     out.write_text(f"profile {PROFILE}: {COUNT['inputs']} inputs tried ({COUNT['bad']} bad, {COUNT['valid']} valid) "
                    f"over {len(CASES)} rows\n")
+    import shutil
+
+    shutil.rmtree(_tmp(), ignore_errors=True)  # the session's files (bad files, the tiny dataset, meshes, logs)
 
 
 def test_zz_count_inputs():
