@@ -155,14 +155,18 @@ class SOCPData:
         return 2 if self.F.shape[0] == 3 else 3
 
 
-def _grasp_inputs(grasp_normals, points, friction_coeffs=None, normals_name="grasp_normals"):
+_NO_FRICTION = object()  # grasp_map's marker: no friction_coeffs argument (None is a caller's bad value)
+
+
+def _grasp_inputs(grasp_normals, points, friction_coeffs=_NO_FRICTION, normals_name="grasp_normals"):
+    """Validated ``(normals, points, mus)``; ``(normals, points)`` when no ``friction_coeffs`` is passed."""
     normals = as_unit_vectors(grasp_normals, normals_name, ndim=2)
     points = as_vectors(points, "points", ndim=2)
     if normals.shape[0] == 0:
         raise ValueError(f"{normals_name} must hold at least one contact, got shape {normals.shape}")
     if points.shape != normals.shape:
         raise ValueError(f"points must have the shape of {normals_name} {normals.shape}, got {points.shape}")
-    if friction_coeffs is None:
+    if friction_coeffs is _NO_FRICTION:
         return normals, points
     mus = as_coefficients(friction_coeffs, "friction_coeffs", (normals.shape[0],))
     return normals, points, mus

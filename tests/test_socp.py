@@ -653,3 +653,20 @@ def test_socp_bad_input_names_the_argument():
         solve_socp(None, [], [], [], [], np.ones((1, 3)), [1.0], np.ones(3))
     with pytest.raises(ValueError, match="h must have 3 entries"):
         solve_socp(x, [], [], [], [], np.ones((1, 3)), [1.0], np.ones(2))
+
+
+def test_friction_coeffs_none_is_refused_by_name_in_every_function():
+    """friction_coeffs=None is a bad value, not "no friction given" (it once failed to unpack, naming nothing)."""
+    n, p, w = [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], [0.0, -1.0, 0.0]
+    calls = [
+        lambda: socp_canonical_form(n, p, None, w),
+        lambda: grasp_optimization(n, p, None, w),
+        lambda: grasp_optimization_cvxpy(n, p, None, w),
+        lambda: is_admissible([[0.0, 0.5], [0.0, 0.5]], n, p, None, w),
+        lambda: precompute_force_closure(n, p, None),
+    ]
+    for call in calls:
+        with pytest.raises(TypeError, match="friction_coeffs must be numeric, got None"):
+            call()
+    # grasp_map takes no friction and still works: its normal-force columns are (n_i, p_i x n_i)
+    np.testing.assert_allclose(grasp_map(n, p)[:, [0, 2]], [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]], atol=1e-15)
