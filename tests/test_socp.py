@@ -668,5 +668,5 @@ def test_friction_coeffs_none_is_refused_by_name_in_every_function():
     for call in calls:
         with pytest.raises(TypeError, match="friction_coeffs must be numeric, got None"):
             call()
-    # grasp_map takes no friction and still works: its normal-force columns are (n_i, p_i x n_i)
-    np.testing.assert_allclose(grasp_map(n, p)[:, [0, 2]], [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]], atol=1e-15)
+    # grasp_map takes no friction and still works: its normal-force columns (the second of each contact frame) are (n_i, p_i x n_i)
+    np.testing.assert_allclose(grasp_map(n, p)[:, [1, 3]], [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]], atol=1e-15)
