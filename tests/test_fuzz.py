@@ -1219,9 +1219,6 @@ CASES += [
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
-    ("socp", "grasp_optimization", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack "
-                                                       "(expected 3, got 2)', naming no argument",
-    ("socp", "is_admissible", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("planar", "region_centroid", "box"): "planar owner: box='box', (1, 0, 0, 1) and (0, inf, 0, 1) are accepted when the region is "
                                           "bounded (box is validated only when it is used)",
     ("dataset", "object_seed", "*random*"): "dataset owner: seed=-1 raises numpy's 'expected non-negative integer' naming no argument",
@@ -1255,9 +1252,6 @@ KNOWN: dict = {
     ("gqcnn", "heldout_scores", "scores"): "gqcnn owner: scores=None, 's', [array] raise AttributeError (no attribute 'items')",
     ("gqcnn", "heldout_scores", "object_id"): "gqcnn owner: object_id=None accepted (the interval then resamples rows, not objects); 7 ids "
                                               "for 8 scores: the message names groups",
-    ("socp", "socp_canonical_form", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
-    ("socp", "grasp_optimization_cvxpy", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
-    ("socp", "precompute_force_closure", "friction_coeffs"): "socp owner: friction_coeffs=None raises 'not enough values to unpack', naming no argument",
     ("metrics", "lab_trial_rows", "grasps"): "metrics owner: grasps={'pawn': None} raises TypeError 'argument of type NoneType is not "
                                              "iterable', naming no argument",
     ("metrics", "lab_trial_rows", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
