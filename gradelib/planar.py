@@ -171,6 +171,14 @@ def feasible_cor_regions(wrenches, tol: float = 1e-9) -> CoRRegions:
     return CoRRegions(plus, minus, _unique_rows(v, 1e-9), True)
 
 
+def _as_box(box) -> np.ndarray:
+    """``box = (xmin, xmax, ymin, ymax)`` as finite floats with ``xmin < xmax`` and ``ymin < ymax``."""
+    box = as_float_array(box, "box")
+    if box.shape != (4,) or box[0] >= box[1] or box[2] >= box[3]:
+        raise ValueError(f"box must be (xmin, xmax, ymin, ymax) with xmin < xmax and ymin < ymax, got {box.tolist()}")
+    return box
+
+
 def region_polygon(wrenches, sign: int, box) -> np.ndarray:
     """Polygon of the ``sign`` (+1 or -1) CoR region clipped to ``box = (xmin, xmax, ymin, ymax)``.
 
@@ -180,10 +188,7 @@ def region_polygon(wrenches, sign: int, box) -> np.ndarray:
     """
     W = _as_wrenches(wrenches)
     sign = _as_sign(sign)
-    box = as_float_array(box, "box")
-    if box.shape != (4,) or box[0] >= box[1] or box[2] >= box[3]:
-        raise ValueError(f"box must be (xmin, xmax, ymin, ymax) with xmin < xmax and ymin < ymax, got {box.tolist()}")
-    xmin, xmax, ymin, ymax = box
+    xmin, xmax, ymin, ymax = _as_box(box)
     poly = [np.array(v, float) for v in [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)]]
     for fx, fy, tau in W.T:
         # (p - c) x f = tau - (c_x fy - c_y fx) >= 0 for sign +1
@@ -232,7 +237,8 @@ def region_centroid(wrenches, sign: int, box=None):
     sign : int
         +1 for counter-clockwise, -1 for clockwise centres of rotation.
     box : (xmin, xmax, ymin, ymax), optional
-        Required when the region is unbounded.
+        Required when the region is unbounded; checked (finite, ``xmin < xmax``, ``ymin < ymax``)
+        whenever it is given.
 
     Returns
     -------
@@ -240,6 +246,8 @@ def region_centroid(wrenches, sign: int, box=None):
     """
     W = _as_wrenches(wrenches)
     sign = _as_sign(sign)
+    if box is not None:
+        box = _as_box(box)  # validated even when the region is bounded and box is not used
     r = feasible_cor_regions(W)
     if not r.full_rank:
         raise ValueError("wrenches must span the planar wrench space (rank 3) for the regions to be polygons")

@@ -238,3 +238,14 @@ def test_planar_bad_input_names_the_argument():
     with pytest.raises(TypeError, match="ax must be matplotlib axes"):
         plot_cor_regions(None, [[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 0.5)
     plt.close(fig)
+
+
+def test_region_centroid_checks_box_even_when_the_region_is_bounded():
+    """A bad box is refused by name even when the bounded region does not need it (it was once ignored)."""
+    keep = [0, 1, 3, 4]  # the bounded - region of test_triangle_without_finger_3_has_the_derived_minus_region
+    W = grasp_wrench_matrix(TRIANGLE["normals"][keep], TRIANGLE["points"][keep])
+    for bad, kind in (("box", TypeError), ((1, 0, 0, 1), ValueError), ((0, np.inf, 0, 1), ValueError), ((0, 1, 0), ValueError)):
+        with pytest.raises(kind, match="box must"):
+            region_centroid(W, -1, box=bad)
+    # a good box changes nothing for a bounded region: the exact vertices' centroid is returned
+    np.testing.assert_array_equal(region_centroid(W, -1, box=(-1, 1, -1, 1)), region_centroid(W, -1))
