@@ -1219,39 +1219,10 @@ CASES += [
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
-    ("planar", "region_centroid", "box"): "planar owner: box='box', (1, 0, 0, 1) and (0, inf, 0, 1) are accepted when the region is "
-                                          "bounded (box is validated only when it is used)",
     ("dataset", "object_seed", "*random*"): "dataset owner: seed=-1 raises numpy's 'expected non-negative integer' naming no argument",
     ("dataset", "ObjectSpec", "*random*"): "dataset owner: ObjectSpec(object_id=-1) accepted",
     ("dataset", "load_dataset", "allow_partial"): "dataset owner: allow_partial=None, 1, 0, 'True', 1.0 accepted (no bool check)",
     ("dataset", "load_dataset", "*random*"): "dataset owner: allow_partial=0 accepted",
-    ("gqcnn", "Camera", "cx"): "gqcnn owner: Camera(cx=[1.0, 2.0]) raises numpy's 'only 0-dimensional arrays can be converted', naming no argument",
-    ("gqcnn", "Camera", "cy"): "gqcnn owner: Camera(cy=[1.0, 2.0]): as cx",
-    ("gqcnn", "resting_pose", "mesh"): "gqcnn owner: mesh=None, 'box', 3 raise AttributeError (no attribute 'bounds')",
-    ("gqcnn", "default_camera", "mesh"): "gqcnn owner: mesh=None, 'box', 3 raise AttributeError (no attribute 'bounds')",
-    ("gqcnn", "grasp_angle", "camera"): "gqcnn owner: camera=None, 'camera', 3, np.eye(4) raise AttributeError (no attribute 'to_camera')",
-    ("gqcnn", "dataset_features", "columns"): "gqcnn owner: columns=None/'columns' TypeError naming nothing; {} and {'object_id': ...} KeyError",
-    ("gqcnn", "dataset_features", "specs"): "gqcnn owner: specs=None TypeError 'not iterable'; 'specs' and [3] AttributeError (no 'object_id')",
-    ("gqcnn", "dataset_features", "size"): "gqcnn owner: size=None, '1.0', 2.5, True, nan, [1] raise Python's 'cannot be interpreted as an "
-                                           "integer', naming no argument",
-    ("gqcnn", "build_gqcnn", "depth_mean"): "gqcnn owner: depth_mean NaN, inf, True, '1.0', b'1' accepted (a model that outputs NaN); "
-                                            "None/complex/[1, 2] raise float()'s TypeError naming no argument",
-    ("gqcnn", "build_gqcnn", "filters"): "gqcnn owner: filters=None or 3 raise TypeError 'not iterable'; filters=() accepted",
-    ("gqcnn", "train_gqcnn", "features"): "gqcnn owner: features with 8 crops and 7 depths: 'crops and depths must have the same length' "
-                                          "names crops/depths, not features",
-    ("gqcnn", "train_gqcnn", "augment"): "gqcnn owner: augment='yes' accepted (no bool check; the model trains)",
-    ("gqcnn", "train_gqcnn", "balance"): "gqcnn owner: balance='yes' accepted (no bool check; the model trains)",
-    ("gqcnn", "train_gqcnn", "validation"): "gqcnn owner: validation=3 raises TypeError 'int object is not subscriptable'",
-    ("gqcnn", "score_grasps", "model"): "gqcnn owner: model=None, 'model', 3 raise TypeError 'object is not callable', naming no argument",
-    ("gqcnn", "score_grasps", "crops"): "gqcnn owner: crops of 9 x 9 pixels for an 8-pixel net: Keras' 'Input 0 with name crop of layer "
-                                        "gqcnn is incompatible' (names the layer input, not crops)",
-    ("gqcnn", "accuracy", "scores"): "gqcnn owner: scores of 9 or 0 entries for 8 labels: the message blames labels",
-    ("gqcnn", "accuracy", "groups"): "gqcnn owner: groups full of NaN accepted",
-    ("gqcnn", "accuracy", "seed"): "gqcnn owner: seed=None, True and [0] accepted; b'1', 2.5, nan raise SeedSequence's TypeError, -1 "
-                                   "numpy's 'expected non-negative integer': none names seed",
-    ("gqcnn", "heldout_scores", "scores"): "gqcnn owner: scores=None, 's', [array] raise AttributeError (no attribute 'items')",
-    ("gqcnn", "heldout_scores", "object_id"): "gqcnn owner: object_id=None accepted (the interval then resamples rows, not objects); 7 ids "
-                                              "for 8 scores: the message names groups",
     ("metrics", "lab_trial_rows", "grasps"): "metrics owner: grasps={'pawn': None} raises TypeError 'argument of type NoneType is not "
                                              "iterable', naming no argument",
     ("metrics", "lab_trial_rows", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
@@ -1277,7 +1248,6 @@ KNOWN: dict = {
                                                "(names method, not methods); methods=() accepted (a dict of nothing)",
     ("bandits", "compare_methods", "checkpoints"): "bandits owner: checkpoints=[0] and [1.5] accepted; [100] (beyond the budget) IndexError",
     ("bandits", "compare_methods", "*random*"): "bandits owner: budget=0 gives numpy's 'Geometric sequence cannot include zero'",
-    ("gqcnn", "split_by_object", "object_id"): "gqcnn owner: non-integer object ids [0.5, 1.5] accepted",
 }
 
 for _field in ("method", "arms", "outcomes", "recommended", "counts", "alpha", "beta", "survivors"):
