@@ -33,8 +33,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .validation import (as_count, as_float_array, as_positive, as_probability, as_shape, as_unit_vectors,
-                         check_same_length)
+from .validation import (ArgumentTypeError, as_bool, as_count, as_float_array, as_positive, as_probability, as_real_scalar,
+                         as_shape, as_unit_vectors, check_same_length)
 
 __all__ = ["Camera", "resting_pose", "render_depth", "grasp_angle", "grasp_crop", "grasp_crops", "default_camera", "object_features",
            "dataset_features", "ROBUST_THRESHOLD", "LIFT_THRESHOLD", "robust_label", "lift_label",
@@ -104,7 +104,7 @@ class Camera:
 
     def __post_init__(self):
         self.fx, self.fy = as_positive(self.fx, "fx"), as_positive(self.fy, "fy")
-        self.cx, self.cy = float(as_float_array(self.cx, "cx")), float(as_float_array(self.cy, "cy"))
+        self.cx, self.cy = as_real_scalar(self.cx, "cx"), as_real_scalar(self.cy, "cy")
         self.width = as_count(self.width, "width", minimum=2, maximum=4096)
         self.height = as_count(self.height, "height", minimum=2, maximum=4096)
         self.pose = _rigid(self.pose, "pose")
@@ -150,10 +150,23 @@ def _overhead_pose(xy, height):
     return X
 
 
+def _mesh(mesh, name="mesh"):
+    """``mesh`` if it is a trimesh (anything with ``bounds``, ``faces`` and a ray intersector), else ``TypeError``."""
+    if not all(hasattr(mesh, a) for a in ("bounds", "faces", "ray")):
+        raise ArgumentTypeError(f"{name} must be a trimesh.Trimesh, got {type(mesh).__name__}")
+    return mesh
+
+
+def _camera(camera, name="camera"):
+    if not isinstance(camera, Camera):
+        raise ArgumentTypeError(f"{name} must be a gqcnn.Camera, got {type(camera).__name__}")
+    return camera
+
+
 def resting_pose(mesh) -> np.ndarray:
     """``X_WO`` that stands ``mesh`` on the table: a translation putting its lowest vertex on ``z = 0``."""
     X = np.eye(4)
-    X[2, 3] = -float(mesh.bounds[0][2])
+    X[2, 3] = -float(_mesh(mesh).bounds[0][2])
     return X
 
 
@@ -179,10 +192,8 @@ def render_depth(mesh, camera: Camera, object_pose=None) -> np.ndarray:
     >>> float(D[32, 32].round(6)), float(D[0, 0].round(6))   # the box top (6 cm high), the table
     (0.44, 0.5)
     """
-    if not hasattr(mesh, "ray") or not hasattr(mesh, "faces"):
-        raise TypeError(f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}")
-    if not isinstance(camera, Camera):
-        raise TypeError(f"camera must be a gqcnn.Camera, got {type(camera).__name__}")
+    _mesh(mesh)
+    _camera(camera)
     X = _pose(object_pose)
     u, v = np.meshgrid(np.arange(camera.width, dtype=float), np.arange(camera.height, dtype=float))
     D = camera._directions(np.column_stack([u.ravel(), v.ravel()]))  # world, camera-z component 1
@@ -225,6 +236,7 @@ def grasp_angle(camera: Camera, center, axis, object_pose=None) -> float:
     ``u`` right, ``v`` down, so a positive angle turns from ``+u`` toward ``+v`` (clockwise on
     screen). :func:`grasp_crop` rotates the image by this angle so the axis becomes horizontal.
     """
+    _camera(camera)
     c = as_shape(center, "center", (3,))[None]
     a = as_unit_vectors(axis, "axis", dims=(3,), ndim=1)[None]
     _, _, e = _grasp_geometry(camera, c, a, object_pose)
@@ -262,8 +274,7 @@ def grasp_crops(depth, camera: Camera, centers, axes, size: int = CROP_SIZE, sca
     """
     from scipy.ndimage import map_coordinates
 
-    if not isinstance(camera, Camera):
-        raise TypeError(f"camera must be a gqcnn.Camera, got {type(camera).__name__}")
+    _camera(camera)
     D = as_shape(depth, "depth", (camera.height, camera.width))
     C = as_shape(centers, "centers", (None, 3))
     A = as_unit_vectors(axes, "axes", dims=(3,), ndim=2)
@@ -309,7 +320,7 @@ def default_camera(mesh, object_pose=None) -> Camera:
     """:meth:`Camera.overhead` (0.5 m up, 1 mm pixels on the table, 160 x 160) above the centre of the
     footprint of ``mesh`` at ``object_pose``: the course's objects (up to 12 cm across) fit in its 16 cm view."""
     X = _pose(object_pose)
-    corners = np.array(np.meshgrid(*np.asarray(mesh.bounds, float).T)).reshape(3, -1).T @ X[:3, :3].T + X[:3, 3]
+    corners = np.array(np.meshgrid(*np.asarray(_mesh(mesh).bounds, float).T)).reshape(3, -1).T @ X[:3, :3].T + X[:3, 3]
     lo, hi = corners.min(axis=0), corners.max(axis=0)
     return Camera.overhead(xy=(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])))
 
@@ -322,7 +333,7 @@ def object_features(mesh, centers, axes, camera: Camera | None = None, object_po
     ``center`` and ``axis`` columns.
     """
     X = _pose(object_pose)
-    camera = default_camera(mesh, X) if camera is None else camera
+    camera = default_camera(mesh, X) if camera is None else _camera(camera)
     image = render_depth(mesh, camera, X)
     crops, depths = grasp_crops(image, camera, centers, axes, size, scale, X)
     return {"crop": crops, "depth": depths, "image": image}
@@ -336,9 +347,22 @@ def dataset_features(columns: dict, specs, camera: Camera | None = None, size: i
     ``specs`` are the dataset's ``ObjectSpec`` objects, whose ``mesh()`` stands on the table.
     Each object is rendered once. Returns ``{"crop": (G, size, size), "depth": (G,)}`` in row order.
     """
-    ids = np.asarray(columns["object_id"]).ravel()
+    if not isinstance(columns, dict) or not {"object_id", "center", "axis"} <= set(columns):
+        raise ArgumentTypeError("columns must be a dict with 'object_id' (G,), 'center' (G, 3) and 'axis' (G, 3), as "
+                                f"gradelib.dataset.load_dataset returns it; got {type(columns).__name__}"
+                                + (f" with keys {sorted(map(str, columns))[:8]}" if isinstance(columns, dict) else ""))
+    ids = _ids(columns["object_id"], "columns['object_id']")
     C = as_shape(columns["center"], "columns['center']", (len(ids), 3))
     A = as_shape(columns["axis"], "columns['axis']", (len(ids), 3))
+    if isinstance(specs, (str, bytes, dict)) or not hasattr(specs, "__iter__"):
+        raise ArgumentTypeError(f"specs must be a list of ObjectSpec (gradelib.dataset.load_dataset), got {type(specs).__name__}")
+    specs = list(specs)
+    if not all(hasattr(s, "object_id") and callable(getattr(s, "mesh", None)) for s in specs):
+        raise ArgumentTypeError("specs must be a list of ObjectSpec (each with object_id and mesh()), got "
+                                f"{sorted({type(s).__name__ for s in specs})}")
+    if camera is not None:
+        _camera(camera)
+    size, scale = as_count(size, "size", minimum=1, maximum=512), as_positive(scale, "scale")
     by_id = {int(s.object_id): s for s in specs}
     missing = sorted(set(int(i) for i in np.unique(ids)) - set(by_id))
     if missing:
@@ -353,6 +377,20 @@ def dataset_features(columns: dict, specs, camera: Camera | None = None, size: i
 
 
 # ----------------------------------------------------------------------------- labels and splits
+def _ids(x, name) -> np.ndarray:
+    """Integer ids (G,) (object ids): integer arrays, or floats with integral values; bools, NaN, strings refused."""
+    if x is None or isinstance(x, (str, bytes)):
+        raise ArgumentTypeError(f"{name} must be integer ids, got {type(x).__name__}")
+    ids = np.asarray(x).ravel()
+    if ids.dtype.kind in "iu":
+        return ids
+    if ids.dtype.kind == "f" and np.all(np.isfinite(ids)) and np.all(ids == np.round(ids)):
+        return ids.astype(np.int64)
+    if ids.dtype.kind == "f":
+        raise ValueError(f"{name} must be integer ids, got non-integral or non-finite values")
+    raise ArgumentTypeError(f"{name} must be integer ids, got an array of dtype {ids.dtype}")
+
+
 def robust_label(robust_fc, threshold: float = ROBUST_THRESHOLD) -> np.ndarray:
     """Boolean labels ``robust_fc >= threshold`` (see :data:`ROBUST_THRESHOLD` for the choice)."""
     p = as_float_array(robust_fc, "robust_fc").ravel()
@@ -382,7 +420,7 @@ def split_by_object(object_id, fraction: float = 0.25, seed: int = 0):
     >>> len(train), len(test), sorted(set([0, 0, 1, 1, 2, 2, 3, 3][i] for i in test))
     (6, 2, [3])
     """
-    ids = np.asarray(object_id).ravel()
+    ids = _ids(object_id, "object_id")
     if ids.size == 0:
         raise ValueError("object_id must not be empty")
     fraction = as_probability(fraction, "fraction")
@@ -429,17 +467,24 @@ def build_gqcnn(size: int = CROP_SIZE, crop_scale: float = 0.01, depth_mean: flo
     >>> sorted((t.name, tuple(t.shape)) for t in model.inputs), tuple(model.output.shape)
     ([('crop', (None, 16, 16, 1)), ('depth', (None, 1))], (None, 1))
     """
-    keras, _ = _keras()
     size = as_count(size, "size", minimum=4, maximum=512)
-    keras.utils.set_random_seed(as_count(seed, "seed"))
+    crop_scale, depth_scale = as_positive(crop_scale, "crop_scale"), as_positive(depth_scale, "depth_scale")
+    depth_mean = as_real_scalar(depth_mean, "depth_mean")
+    if isinstance(filters, (str, bytes)) or not isinstance(filters, (tuple, list, np.ndarray)) \
+            or np.ndim(filters) != 1 or not 1 <= len(filters) <= 2:
+        raise ArgumentTypeError(f"filters must be a tuple of one or two channel counts (one per convolution), got {filters!r:.40}")
+    filters = tuple(as_count(f, "filters", minimum=1, maximum=4096) for f in filters)
+    hidden, seed = as_count(hidden, "hidden", minimum=1), as_count(seed, "seed")
+    keras, _ = _keras()
+    keras.utils.set_random_seed(seed)
     crop = keras.Input((size, size, 1), name="crop")
     depth = keras.Input((1,), name="depth")
-    x = keras.layers.Rescaling(1.0 / as_positive(crop_scale, "crop_scale"))(crop)
+    x = keras.layers.Rescaling(1.0 / crop_scale)(crop)
     for k, (f, kernel) in enumerate(zip(filters, (5, 3))):
-        x = keras.layers.Conv2D(as_count(f, "filters", minimum=1), kernel, padding="same", activation="relu", name=f"conv{k + 1}")(x)
+        x = keras.layers.Conv2D(f, kernel, padding="same", activation="relu", name=f"conv{k + 1}")(x)
         x = keras.layers.MaxPooling2D(2)(x)
-    x = keras.layers.Dense(as_count(hidden, "hidden", minimum=1), activation="relu", name="image_fc")(keras.layers.Flatten()(x))
-    z = keras.layers.Rescaling(1.0 / as_positive(depth_scale, "depth_scale"), offset=-float(depth_mean) / depth_scale)(depth)
+    x = keras.layers.Dense(hidden, activation="relu", name="image_fc")(keras.layers.Flatten()(x))
+    z = keras.layers.Rescaling(1.0 / depth_scale, offset=-depth_mean / depth_scale)(depth)
     z = keras.layers.Dense(16, activation="relu", name="depth_fc")(z)
     h = keras.layers.Dense(hidden, activation="relu", name="joint_fc")(keras.layers.Concatenate()([x, z]))
     out = keras.layers.Dense(1, activation="sigmoid", name="quality")(h)
@@ -461,7 +506,12 @@ def _features(features, name):
     if not isinstance(features, dict) or not {"crop", "depth"} <= set(features):
         raise ValueError(f"{name} must be a dict with 'crop' (N, size, size) and 'depth' (N,), as grasp_crops and "
                          "dataset_features return them")
-    return _inputs(features["crop"], features["depth"])
+    try:
+        return _inputs(features["crop"], features["depth"])
+    except ArgumentTypeError as exc:
+        raise ArgumentTypeError(f"{name}: {exc}") from None
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
 
 
 def _binary(labels, name, n):
@@ -498,12 +548,20 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
     (True, 10)
     """
     x = _features(features, "features")
-    keras, tf = _keras()
     y = np.asarray(labels).ravel()
     if y.shape != (len(x["depth"]),) or not np.isin(y, (0, 1)).all():
         raise ValueError(f"labels must be {len(x['depth'])} booleans or 0/1, one per crop")
     y = y.astype(np.float32)
     epochs, batch_size = as_count(epochs, "epochs", minimum=1), as_count(batch_size, "batch_size", minimum=1)
+    augment, balance = as_bool(augment, "augment"), as_bool(balance, "balance")
+    learning_rate = as_positive(learning_rate, "learning_rate")
+    val = None
+    if validation is not None:
+        if not isinstance(validation, (tuple, list)) or len(validation) != 2:
+            raise ArgumentTypeError(f"validation must be None or a pair (features, labels), got {type(validation).__name__}")
+        vx = _features(validation[0], "validation[0]")
+        val = (vx, _binary(validation[1], "validation[1]", len(vx["depth"])).astype(np.float32).reshape(-1, 1))
+    keras, tf = _keras()
     z = x["depth"].ravel()
     build = {"size": x["crop"].shape[1], "depth_mean": float(z.mean()), "depth_scale": max(float(z.std()), 1e-3),
              "seed": seed, **build_kwargs}
@@ -520,20 +578,26 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
         tf.config.experimental.enable_op_determinism()
     except Exception:  # already enabled
         pass
-    model.compile(optimizer=keras.optimizers.Adam(as_positive(learning_rate, "learning_rate")),
-                  loss="binary_crossentropy", metrics=["accuracy"])
-    val = None
-    if validation is not None:
-        vx = _features(validation[0], "validation[0]")
-        val = (vx, np.asarray(validation[1]).astype(np.float32).reshape(-1, 1))
+    model.compile(optimizer=keras.optimizers.Adam(learning_rate), loss="binary_crossentropy", metrics=["accuracy"])
     history = model.fit(x, y[:, None], sample_weight=weights, validation_data=val, epochs=epochs,
                         batch_size=batch_size, shuffle=True, verbose=0)
     return model, history.history
 
 
+def _model_size(model) -> int:
+    """Crop side the model takes (its input named ``crop``), or ``TypeError`` naming ``model``."""
+    shapes = {getattr(t, "name", None): tuple(getattr(t, "shape", ())) for t in getattr(model, "inputs", None) or ()}
+    if not callable(model) or "crop" not in shapes or len(shapes["crop"]) != 4:
+        raise ArgumentTypeError(f"model must be a Keras model from build_gqcnn or train_gqcnn, got {type(model).__name__}")
+    return int(shapes["crop"][1])
+
+
 def score_grasps(model, crops, depths) -> np.ndarray:
     """Predicted grasp quality in [0, 1] (K,) for crops (K, size, size) and grasp depths (K,) in metres."""
     x = _inputs(crops, depths)
+    size = _model_size(model)
+    if x["crop"].shape[1] != size:
+        raise ValueError(f"crops must be {size} x {size} pixels for this model, got {x['crop'].shape[1]} x {x['crop'].shape[2]}")
     if len(x["depth"]) == 0:
         return np.zeros(0)
     # the model called directly, in batches: Keras' predict() builds a data pipeline per call (about
@@ -544,6 +608,18 @@ def score_grasps(model, crops, depths) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- evaluation
+def _groups(groups, name) -> np.ndarray:
+    """Group labels (G,): any hashable values (ids, names); None, NaN, infinities and complex numbers refused."""
+    if groups is None or isinstance(groups, bytes):
+        raise ArgumentTypeError(f"{name} must be one group label per row, got {type(groups).__name__}")
+    g = np.asarray(groups).ravel()
+    if g.dtype.kind == "c" or g.dtype == object:
+        raise ArgumentTypeError(f"{name} must be group ids or names, got an array of dtype {g.dtype}")
+    if g.dtype.kind == "f" and not np.all(np.isfinite(g)):
+        raise ValueError(f"{name} must be finite group ids (no NaN or infinity)")
+    return g
+
+
 def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int = 2000, seed: int = 0) -> dict:
     """Classification accuracy of ``scores >= threshold`` with a 95% bootstrap interval over ``groups``.
 
@@ -552,15 +628,17 @@ def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int
     ``{"accuracy", "ci": (low, high), "majority"}``.
     """
     s = as_float_array(scores, "scores").ravel()
+    check_same_length(scores=s, labels=np.asarray(labels).ravel())
     y = _binary(labels, "labels", len(s))
-    g = np.arange(len(s)) if groups is None else np.asarray(groups).ravel()
+    g = np.arange(len(s)) if groups is None else _groups(groups, "groups")
     check_same_length(scores=s, groups=g)
+    seed, resamples = as_count(seed, "seed"), as_count(resamples, "resamples", minimum=1)
     correct = (s >= as_probability(threshold, "threshold")) == y
     ids, inv = np.unique(g, return_inverse=True)
     members = [np.flatnonzero(inv == i) for i in range(len(ids))]
     rng = np.random.default_rng(seed)
     values = [correct[np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])].mean()
-              for _ in range(as_count(resamples, "resamples", minimum=1))]
+              for _ in range(resamples)]
     return {"accuracy": float(correct.mean()), "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),
             "majority": float(max(y.mean(), 1 - y.mean()))}
 
@@ -573,5 +651,10 @@ def heldout_scores(scores: dict, labels, object_id, resamples: int = 2000, seed:
     """
     from .metrics import bootstrap_auc
 
-    return {name: bootstrap_auc(np.asarray(v, float), labels, groups=object_id, resamples=resamples, seed=seed)
-            for name, v in scores.items()}
+    if not isinstance(scores, dict) or not scores:
+        raise ArgumentTypeError(f"scores must be a non-empty dict {{name: (G,) values}}, got {type(scores).__name__}")
+    values = {name: as_float_array(v, f"scores[{name!r}]").ravel() for name, v in scores.items()}
+    ids = _groups(object_id, "object_id")
+    for name, v in values.items():
+        check_same_length(**{f"scores[{name!r}]": v, "object_id": ids})
+    return {name: bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed) for name, v in values.items()}

@@ -273,3 +273,75 @@ def test_training_arguments_are_checked():
 
 
 render_depth = gqcnn.render_depth
+
+
+# ----------------------------------------------------------------------------- bad input (issue 18)
+def test_objects_of_the_wrong_kind_raise_type_errors_naming_the_argument():
+    cam = Camera.overhead(height=0.5, size=16)
+    for bad in (None, "box", 3):
+        with pytest.raises(TypeError, match="mesh"):
+            gqcnn.resting_pose(bad)
+        with pytest.raises(TypeError, match="mesh"):
+            gqcnn.default_camera(bad)
+    with pytest.raises(TypeError, match="camera"):
+        gqcnn.grasp_angle(np.eye(4), [0, 0, 0.02], [1.0, 0, 0])
+    columns = {"object_id": np.array([7]), "center": np.array([[0.0, 0.0, 0.02]]), "axis": np.array([[1.0, 0, 0]])}
+    for bad in (None, "columns", {}, {"object_id": np.zeros(2)}):
+        with pytest.raises(TypeError, match="columns"):
+            gqcnn.dataset_features(bad, [_Spec(7, (0.03, 0.04, 0.05))], cam)
+    for bad in (None, "specs", [3]):
+        with pytest.raises(TypeError, match="specs"):
+            gqcnn.dataset_features(columns, bad, cam)
+    for bad in (None, "model", 3):
+        with pytest.raises(TypeError, match="model"):
+            gqcnn.score_grasps(bad, np.zeros((2, 8, 8)), np.full(2, 0.45))
+    for bad in (None, "s", [np.zeros(2)]):
+        with pytest.raises(TypeError, match="scores"):
+            gqcnn.heldout_scores(bad, [0, 1], [0, 1])
+    with pytest.raises(TypeError, match="validation"):
+        gqcnn.train_gqcnn(*_toy(n=8, size=8), epochs=1, validation=3)
+
+
+def test_bad_values_are_refused_before_any_work():
+    features, y = _toy(n=8, size=8)
+    for bad in (np.nan, np.inf, True, "1.0", None, [1.0, 2.0]):
+        with pytest.raises(ValueError, match="depth_mean"):  # a TypeError here is also a ValueError
+            gqcnn.build_gqcnn(size=8, depth_mean=bad)
+    for bad in (None, 3, (), (0, 2), (2.5, 2), "16"):
+        with pytest.raises(ValueError, match="filters"):
+            gqcnn.build_gqcnn(size=8, filters=bad)
+    for name in ("augment", "balance"):
+        with pytest.raises(TypeError, match=name):
+            gqcnn.train_gqcnn(features, y, epochs=1, **{name: "yes"})
+    with pytest.raises(ValueError, match="groups"):
+        gqcnn.accuracy([0.2, 0.8], [0, 1], groups=[np.nan, 0.0])
+    for bad in (None, True, [0], 2.5, -1):
+        with pytest.raises(ValueError, match="seed"):
+            gqcnn.accuracy([0.2, 0.8], [0, 1], seed=bad)
+    with pytest.raises(ValueError, match="object_id"):
+        gqcnn.split_by_object([0.5, 1.5, 0.5])
+    with pytest.raises(TypeError, match="object_id"):  # None would resample rows, not objects
+        gqcnn.heldout_scores({"a": [0.2, 0.8]}, [0, 1], None)
+    with pytest.raises(ValueError, match="size"):
+        gqcnn.dataset_features({"object_id": np.array([7]), "center": np.zeros((1, 3)), "axis": np.array([[1.0, 0, 0]])},
+                               [_Spec(7, (0.03, 0.04, 0.05))], size=-1)
+    # integral float ids are ids (as a float column of a file would hold them): the split is the integer one
+    np.testing.assert_array_equal(gqcnn.split_by_object([0.0, 0.0, 1.0, 2.0], 0.34, seed=1)[1],
+                                  gqcnn.split_by_object([0, 0, 1, 2], 0.34, seed=1)[1])
+
+
+def test_messages_name_the_argument_the_caller_passed():
+    with pytest.raises(ValueError, match="cx"):
+        Camera(500, 500, [1.0, 2.0], 10, 20, 20)
+    with pytest.raises(ValueError, match="cy"):
+        Camera(500, 500, 10, [1.0, 2.0], 20, 20)
+    features, y = _toy(n=8, size=8)
+    with pytest.raises(ValueError, match="^features"):  # 8 crops, 7 depths: the caller passed features
+        gqcnn.train_gqcnn({"crop": features["crop"], "depth": features["depth"][:7]}, y, epochs=1)
+    with pytest.raises(ValueError, match="^scores and labels"):  # 9 scores for 8 labels: scores is as likely wrong
+        gqcnn.accuracy(np.full(9, 0.5), y)
+    with pytest.raises(ValueError, match="object_id"):
+        gqcnn.heldout_scores({"a": np.linspace(0, 1, 8)}, y, np.zeros(7))
+    model = gqcnn.build_gqcnn(size=8, filters=(2, 2), hidden=4)
+    with pytest.raises(ValueError, match="crops must be 8 x 8"):
+        gqcnn.score_grasps(model, np.zeros((2, 9, 9)), np.full(2, 0.45))
