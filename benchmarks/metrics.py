@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
 from gradelib.closure import is_in_force_closure  # noqa: E402
+from gradelib.closure import AUTO_COMPILED_MIN_BATCH  # noqa: E402
 from gradelib.metrics import PAD_GAMMA, ferrari_canny, robust_force_closure  # noqa: E402
 
 BASELINE = "robust_force_closure(method='loop'): one force-closure test per noisy sample, the same draws"
@@ -69,9 +70,12 @@ def robust_rows(grasps, samples, repeats):
         kw = dict(sigma_position=SP, sigma_normal=SN, sigma_mu=SM, samples=samples, seed=g)
         t_loop, loop = timed(lambda: robust_force_closure(P, N, MU, method="loop", **kw), 1)
         t_batch, batch = timed(lambda: robust_force_closure(P, N, MU, **kw), repeats)
+        robust_force_closure(P, N, MU, closure_method="compiled", **kw)  # the kernel loaded once per process
+        t_comp, comp = timed(lambda: robust_force_closure(P, N, MU, closure_method="compiled", **kw), repeats)
         rows.append({"grasp": g, "successes_loop": round(loop["p"] * samples), "successes_batch": round(batch["p"] * samples),
+                     "successes_compiled": round(comp["p"] * samples),
                      "p": batch["p"], "ci": batch["ci"], "ms_loop": 1e3 * t_loop, "ms_batch": 1e3 * t_batch,
-                     "speedup": t_loop / t_batch})
+                     "ms_compiled": 1e3 * t_comp, "speedup": t_loop / t_batch, "speedup_compiled": t_loop / t_comp})
     return rows
 
 
@@ -153,8 +157,9 @@ def main(argv=None):
     load_end = os.getloadavg()
     loaded = max(load_start[0], load_end[0]) > 1.5
     med = {k: float(np.median([r[k] for r in linf])) for k in ("ms_facets", "ms_hull", "ms_L1")}
-    med_robust = float(np.median([r["ms_batch"] for r in robust]))
-    identical = all(r["successes_loop"] == r["successes_batch"] for r in robust) and \
+    med_robust = float(np.median([r["ms_compiled"] for r in robust]))
+    med_robust_numpy = float(np.median([r["ms_batch"] for r in robust]))
+    identical = all(r["successes_loop"] == r["successes_batch"] == r["successes_compiled"] for r in robust) and \
         soft["successes_loop"] == soft["successes_batch"] and soft["mesh"]["successes_loop"] == soft["mesh"]["successes_batch"]
     measured = {"robust_3_contacts": med_robust, "robust_soft_pair": soft["ms_batch"], "linf_3_contacts_8_edges": med["ms_facets"]}
 
@@ -173,16 +178,20 @@ def main(argv=None):
              + (": **timed under load** (other jobs share the cores): absolute times are inflated, the ratios of one run hold."
                 if loaded else "."), "",
              "| target (issue 17) | measured (median) | budget | met |", "|---|---|---|---|"]
-    labels = {"robust_3_contacts": f"robust force closure, 3 contacts, {samples} samples",
+    labels = {"robust_3_contacts": f"robust force closure, 3 contacts, {samples} samples (closure_method='compiled')",
               "robust_soft_pair": f"robust force closure, the lab's two soft fingers, {samples} samples (no mesh)",
               "linf_3_contacts_8_edges": "Ferrari-Canny L-infinity, 3 contacts, 8 edges"}
     for k, label in labels.items():
         lines.append(f"| {label} | {measured[k]:.2f} ms | {TARGETS_MS[k]:.1f} ms | {'yes' if measured[k] <= TARGETS_MS[k] else 'no'} |")
-    lines += ["", f"Baseline (robust): {BASELINE}. Identical success counts in every case: {identical}.", "",
-              "| grasp | successes loop | successes batch | P (95% CI) | loop ms | batch ms | speed-up |", "|---|---|---|---|---|---|---|"]
+    lines += ["", f"Baseline (robust): {BASELINE}. Identical success counts in every case (loop, numpy batch, compiled "
+              f"batch): {identical}. The numpy batch (closure_method='auto' below {AUTO_COMPILED_MIN_BATCH:,} samples, what "
+              f"lessons use) takes {med_robust_numpy:.1f} ms (median).", "",
+              "| grasp | successes loop / batch / compiled | P (95% CI) | loop ms | batch ms | compiled ms | speed-up batch, compiled |",
+              "|---|---|---|---|---|---|---|"]
     for r in robust:
-        lines.append(f"| {r['grasp']} | {r['successes_loop']} | {r['successes_batch']} | {r['p']:.3f} ({r['ci'][0]:.3f}-{r['ci'][1]:.3f}) | "
-                     f"{r['ms_loop']:.0f} | {r['ms_batch']:.2f} | {r['speedup']:.0f}x |")
+        lines.append(f"| {r['grasp']} | {r['successes_loop']} / {r['successes_batch']} / {r['successes_compiled']} | "
+                     f"{r['p']:.3f} ({r['ci'][0]:.3f}-{r['ci'][1]:.3f}) | "
+                     f"{r['ms_loop']:.0f} | {r['ms_batch']:.2f} | {r['ms_compiled']:.2f} | {r['speedup']:.0f}x, {r['speedup_compiled']:.0f}x |")
     m = soft["mesh"]
     lines += ["", f"The lab's two soft fingers ({samples} samples): batch {soft['ms_batch']:.3f} ms, loop {soft['ms_loop']:.1f} ms "
               f"({soft['speedup']:.0f}x), successes {soft['successes_batch']} / {soft['successes_loop']}. Projected onto the "
@@ -202,7 +211,7 @@ def main(argv=None):
     payload = {"baseline": BASELINE, "baseline_linf": BASELINE_LINF, "samples": samples, "load_average_start": load_start,
                "load_average_end": load_end, "timed_under_load": loaded, "targets_ms": TARGETS_MS, "measured_ms": measured,
                "identical_counts": identical, "robust": robust, "soft_pair": soft, "linf_agreement": agree,
-               "linf_median_ms": med, "linf_grasps": linf, "five_contacts": many, "mesh_sampler": sampler}
+               "linf_median_ms": med, "robust_numpy_batch_median_ms": med_robust_numpy, "linf_grasps": linf, "five_contacts": many, "mesh_sampler": sampler}
     path = write_results("metrics", payload, args.smoke, markdown)
     print(markdown)
     print(f"written: {path}")

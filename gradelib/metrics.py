@@ -845,7 +845,7 @@ def _pair_closure(points: np.ndarray, normals: np.ndarray, mus: np.ndarray) -> n
 
 def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,
                          samples: int = 1000, gamma=None, mesh=None, seed: int = 0, num_edges: int = 4,
-                         method: str = "batch") -> dict:
+                         method: str = "batch", closure_method: str = "auto") -> dict:
     """Probability of force closure under Gaussian noise, by Monte Carlo with a 95% interval.
 
     Each sample perturbs every contact position by N(0, sigma_position^2 I) (metres); with a
@@ -873,6 +873,10 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
         samples) or ``"loop"`` (the reference: one test per sample, :func:`gradelib.closure.is_in_force_closure`
         or the closed form on that sample). Both decide the same draws, so their counts are equal
         (``tests/test_metrics.py``; ``benchmarks/metrics.py`` times them).
+    closure_method : the ``method`` of :func:`gradelib.closure.is_in_force_closure_batch` for the
+        batch of hard-contact samples: ``"auto"`` (default), ``"compiled"`` (the numba kernel:
+        about 2 s to load once per process, then the fastest; for Dex-Net-scale runs) or
+        ``"simplex"``. All three give the same verdicts.
 
     Returns ``{"p": estimate, "ci": (low, high), "samples": n}``. Taught in lessons 06 and 07.
     """
@@ -894,6 +898,7 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
     rng = np.random.default_rng(as_count(seed, "seed"))
     num_edges = as_count(num_edges, "num_edges", minimum=3, maximum=MAX_EDGES)
     method = as_choice(method, "method", ("batch", "loop"))
+    closure_method = as_choice(closure_method, "closure_method", ("auto", "compiled", "simplex"))
     P, Nn, MU = _noisy_contacts(points, normals, mus, sigma_position, sigma_normal, sigma_mu, samples, mesh, rng)
     soft, planar_pair = M == 2 and gamma is not None and d == 3, M == 2 and d == 2
     if method == "loop":
@@ -908,7 +913,7 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
     elif planar_pair:
         ok = _pair_closure(P, Nn, MU)
     else:
-        ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges)
+        ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges, method=closure_method)
     k = int(np.sum(ok))
     return {"p": k / samples, "ci": wilson_interval(k, samples), "samples": samples}
 

@@ -678,3 +678,18 @@ def test_l1_and_edge_size_limits():
         ferrari_canny(N, P, 0.8, "L1", 8)
     with pytest.raises(ValueError, match=f"num_edges must be at most {MAX_EDGES}"):
         ferrari_canny(N[:3], P[:3], 0.8, "L1", MAX_EDGES + 1)
+
+
+def test_robust_force_closure_closure_methods_give_the_same_counts():
+    """closure_method picks the batch kernel only: compiled, simplex and auto decide the same draws."""
+    a = np.radians([0, 120, 240])
+    for z, mu, sn in [(0.0, 0.3, 0.3), (0.01, 0.2, 0.3), (0.005, 0.25, 0.4)]:  # P = 0.44, 0.21, 0.18: mixed verdicts
+        P = np.stack([0.03 * np.cos(a), 0.03 * np.sin(a), [z, -z, 0]], axis=1)
+        N = -P / np.linalg.norm(P, axis=1, keepdims=True)
+        kw = dict(sigma_position=0.002, sigma_normal=sn, sigma_mu=0.1, samples=300, seed=1)
+        counts = {m: robust_force_closure(P, N, mu, closure_method=m, **kw)["p"] for m in ("auto", "simplex", "compiled")}
+        loop = robust_force_closure(P, N, mu, method="loop", **kw)["p"]
+        assert 0.1 < loop < 0.5
+        assert counts["auto"] == counts["simplex"] == counts["compiled"] == loop
+    with pytest.raises(ValueError, match="closure_method"):
+        robust_force_closure(P, N, 0.5, closure_method="fast")
