@@ -56,7 +56,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import as_choice, as_count, as_float_array, as_positive, as_probability, check_work
+from .validation import (
+    ArgumentTypeError,
+    as_choice,
+    as_coefficients,
+    as_count,
+    as_float_array,
+    as_positive,
+    as_probability,
+    check_work,
+)
 
 __all__ = [
     "METHODS",
@@ -77,6 +86,31 @@ __all__ = [
 
 METHODS = ("uniform", "pruning", "thompson", "correlated")
 """The allocation methods of :func:`allocate`, in the order lesson 12 compares them."""
+
+
+def _as_indices(x, name: str, size: int | None = None, minimum: int = 0) -> np.ndarray:
+    """(n,) integer array from ``x`` (integer-valued numbers, ``minimum <= x < minimum + size``), or raise naming ``name``."""
+    raw = np.asarray(x) if isinstance(x, (list, tuple, np.ndarray)) else x
+    v = as_float_array(raw, name)
+    if v.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, got shape {v.shape}")
+    if np.any(v != np.round(v)):
+        raise ArgumentTypeError(f"{name} must be integers, got values such as {v[v != np.round(v)][0]:g}")
+    if np.any(v < minimum) or (size is not None and np.any(v >= minimum + size)):
+        hi = "" if size is None else f" and below {minimum + size}"
+        raise ValueError(f"{name} must be at least {minimum}{hi}, got values from {v.min():g} to {v.max():g}")
+    return v.astype(int)
+
+
+def _as_flags(x, name: str) -> np.ndarray:
+    """(n,) bool array from bools or 0/1 integers, or raise naming ``name``."""
+    P = np.asarray(x) if isinstance(x, (list, tuple, np.ndarray)) else None
+    if P is None or P.dtype.kind not in "biu" or P.ndim != 1:
+        kind = type(x).__name__ if P is None else f"dtype {P.dtype} shape {P.shape}"
+        raise ArgumentTypeError(f"{name} must be a one-dimensional array of bools or 0/1 integers, got {kind}")
+    if P.dtype.kind != "b" and np.any((P != 0) & (P != 1)):
+        raise ValueError(f"{name} must hold zeros and ones")
+    return P.astype(bool)
 
 
 # ----------------------------------------------------------------------------- Beta posteriors
@@ -210,7 +244,8 @@ def outcome_pool(contacts, outward_normals, mesh, draws: int, mu: float = 0.5, g
     ``exp(N(0, sigma_mu^2))``), then its closure verdict (soft fingers with torsional length
     ``gamma``, default :data:`gradelib.metrics.PAD_GAMMA`; ``gamma=0`` or hard contacts are not
     used here). The inputs are as :func:`gradelib.planning.sample_jaw_grasps` returns them (normals
-    outward; flipped here). Cost: about a millisecond per entry (one mesh projection each).
+    outward; flipped here). ``mu`` is a non-negative number or one per jaw (2,); ``mesh`` is
+    required. Cost: about a millisecond per entry (one mesh projection each).
     """
     from . import metrics
 
@@ -218,8 +253,11 @@ def outcome_pool(contacts, outward_normals, mesh, draws: int, mu: float = 0.5, g
     N = as_float_array(outward_normals, "outward_normals", allow_empty=False)
     if C.ndim != 3 or C.shape[1:] != (2, 3) or N.shape != C.shape:
         raise ValueError(f"contacts and outward_normals must have shape (K, 2, 3), got {C.shape} and {N.shape}")
+    if mesh is None or not (hasattr(mesh, "nearest") and hasattr(mesh, "face_normals")):
+        raise ArgumentTypeError(f"mesh must be the candidates' trimesh.Trimesh, got {type(mesh).__name__}")
     draws = as_count(draws, "draws", minimum=1)
     check_work(C.shape[0] * draws, "len(contacts) * draws")
+    mu = as_coefficients(mu, "mu", (2,))  # friction of the two jaws (a number or one per jaw)
     gamma = metrics.PAD_GAMMA if gamma is None else as_positive(gamma, "gamma")
     seed = as_count(seed, "seed")
     out = np.zeros((C.shape[0], draws), bool)
@@ -273,6 +311,32 @@ class Run:
     beta: np.ndarray
     survivors: np.ndarray
 
+    def __post_init__(self):
+        self.method = as_choice(self.method, "method", METHODS)
+        self.alpha = as_float_array(self.alpha, "alpha", allow_empty=False)
+        if self.alpha.ndim != 1 or np.any(self.alpha <= 0):
+            raise ValueError(f"alpha must be (K,) positive posterior parameters, got shape {self.alpha.shape}")
+        K = self.alpha.size
+        self.beta = as_float_array(self.beta, "beta")
+        if self.beta.shape != (K,) or np.any(self.beta <= 0):
+            raise ValueError(f"beta must be ({K},) positive posterior parameters like alpha, got shape {self.beta.shape}")
+        self.counts = _as_indices(self.counts, "counts")
+        if self.counts.shape != (K,):
+            raise ValueError(f"counts must have one entry per candidate ({K},), got shape {self.counts.shape}")
+        self.survivors = _as_flags(self.survivors, "survivors")
+        if self.survivors.shape != (K,):
+            raise ValueError(f"survivors must have one entry per candidate ({K},), got shape {self.survivors.shape}")
+        self.arms = _as_indices(self.arms, "arms", K)
+        T = self.arms.size
+        self.outcomes = _as_flags(self.outcomes, "outcomes")
+        if self.outcomes.shape != (T,):
+            raise ValueError(f"outcomes must have one verdict per pull ({T},), got shape {self.outcomes.shape}")
+        self.recommended = _as_indices(self.recommended, "recommended", K)
+        if self.recommended.shape != (T,):
+            raise ValueError(f"recommended must have one entry per pull ({T},), got shape {self.recommended.shape}")
+        if not np.array_equal(np.bincount(self.arms, minlength=K), self.counts):
+            raise ValueError("counts must be the number of pulls of each candidate in arms")
+
 
 class _Pruner:
     """Iterative pruning's schedule: ``pulls_per_round`` pulls per survivor, then drop the worse ``prune_fraction``."""
@@ -318,6 +382,9 @@ def allocate(pool, method: str, budget: int, seed: int = 0, kernel=None, prior=(
     K = P.shape[0]
     method = as_choice(method, "method", METHODS)
     budget = as_count(budget, "budget", minimum=1)
+    prior = as_float_array(prior, "prior")
+    if prior.shape != (2,):
+        raise ValueError(f"prior must be a pair (alpha_0, beta_0), got shape {prior.shape}")
     a0, b0 = (as_positive(v, name) for v, name in zip(prior, ("prior[0]", "prior[1]")))
     pulls_per_round = as_count(pulls_per_round, "pulls_per_round", minimum=1)
     prune_fraction = as_probability(prune_fraction, "prune_fraction")
@@ -379,8 +446,10 @@ def samples_to_within(true_p, recommended, tolerance: float = 0.03) -> int:
     >>> samples_to_within([0.5, 1.0], [0, 1, 0, 1, 1])
     4
     """
-    p = as_float_array(true_p, "true_p", allow_empty=False).ravel()
-    r = np.asarray(recommended, int).ravel()
+    p = as_float_array(true_p, "true_p", allow_empty=False)
+    if p.ndim != 1 or np.any(p < 0) or np.any(p > 1):
+        raise ValueError(f"true_p must be (K,) probabilities in [0, 1], got shape {p.shape}")
+    r = _as_indices(recommended, "recommended", p.size)
     tolerance = as_probability(tolerance, "tolerance")
     ok = p[r] >= (1.0 - tolerance) * p.max()
     bad = np.flatnonzero(~ok)
@@ -396,11 +465,18 @@ def compare_methods(pool, budget: int, seeds: int, kernel=None, tolerance: float
     ``1 - true_p[recommended] / max(true_p)`` at the checkpoints}}``.
     """
     P = _as_pool(pool)
+    budget = as_count(budget, "budget", minimum=1)
     seeds = as_count(seeds, "seeds", minimum=1)
+    if isinstance(methods, str) or not isinstance(methods, (list, tuple)) or len(methods) == 0:
+        raise ArgumentTypeError(f"methods must be a non-empty list or tuple of names from {METHODS}, got {methods!r:.40}")
+    methods = [as_choice(m, "methods", METHODS) for m in methods]
     true_p = P.mean(axis=1)
     if true_p.max() <= 0:
         raise ValueError("no candidate ever closes in the pool: nothing to find")
-    cp = np.unique(np.geomspace(1, budget, 40).astype(int)) if checkpoints is None else np.asarray(checkpoints, int)
+    if checkpoints is None:
+        cp = np.unique(np.geomspace(1, budget, 40).astype(int))
+    else:
+        cp = _as_indices(checkpoints, "checkpoints", budget, minimum=1)  # pull counts 1 .. budget
     out = {"true_p": true_p, "checkpoints": cp}
     for method in methods:
         samples, regret = np.zeros(seeds, int), np.zeros((seeds, cp.size))

@@ -234,3 +234,62 @@ def test_median_and_ratio_intervals():
         bandits.ratio_interval([1.0, 2.0], [1.0])
     with pytest.raises(ValueError, match="samples"):
         bandits.median_interval([[1.0, 2.0]])
+
+
+# ----------------------------------------------------------------------------- bad input names the caller's argument (issue 18)
+def test_outcome_pool_names_mu_and_requires_a_mesh():
+    """Bad friction is refused as ``mu`` (metrics once named its own friction_coeffs); mesh=None is refused."""
+    mesh = planning.course_objects()["box"]
+    c, n = planning.sample_jaw_grasps(mesh, 40, seed=0)
+    c, n = c[:1], n[:1]
+    for bad, kind in ((np.nan, ValueError), (None, TypeError), (-0.5, ValueError), ("0.5", TypeError), (True, TypeError),
+                      ([0.1, 0.2, 0.3], ValueError)):
+        with pytest.raises(kind, match=r"^mu must"):
+            bandits.outcome_pool(c, n, mesh, 2, mu=bad)
+    for bad in (None, "box", 3):
+        with pytest.raises(TypeError, match="mesh must be the candidates' trimesh"):
+            bandits.outcome_pool(c, n, bad, 2)
+    # one mu per jaw equal to the scalar gives the same verdicts
+    np.testing.assert_array_equal(bandits.outcome_pool(c, n, mesh, 4, mu=[0.5, 0.5], seed=1), bandits.outcome_pool(c, n, mesh, 4, seed=1))
+
+
+def test_run_validates_its_fields():
+    good = dict(method="uniform", arms=np.array([0, 1]), outcomes=np.array([True, False]), recommended=np.array([0, 0]),
+                counts=np.array([1, 1]), alpha=np.array([2.0, 1.0]), beta=np.array([1.0, 2.0]), survivors=np.array([True, True]))
+    run = bandits.Run(**good)
+    np.testing.assert_array_equal(run.arms, [0, 1])
+    np.testing.assert_array_equal(run.counts, [1, 1])
+    cases = [("method", "nope", ValueError), ("method", None, TypeError), ("arms", np.array([0.5, 1.5]), TypeError),
+             ("arms", np.array([0, 2]), ValueError), ("outcomes", np.zeros(3, bool), ValueError), ("outcomes", "o", TypeError),
+             ("recommended", np.zeros(5, int), ValueError), ("counts", np.array([-1, 3]), ValueError),
+             ("counts", np.array([2, 0]), ValueError), ("alpha", np.array([np.nan, 1.0]), ValueError),
+             ("alpha", np.array([-1.0, 1.0]), ValueError), ("beta", np.array([np.inf, 1.0]), ValueError),
+             ("survivors", np.array([2, 0]), ValueError), ("survivors", np.ones(3, bool), ValueError)]
+    for field, bad, kind in cases:
+        with pytest.raises(kind, match=f"^{field} must"):
+            bandits.Run(**{**good, field: bad})
+
+
+def test_evaluation_bad_input_names_the_argument():
+    pool = np.array([[1, 0] * 6, [1] * 11 + [0]], dtype=bool)
+    for bad in (None, (1.0,), (np.nan, 1.0), "prior"):
+        with pytest.raises(ValueError, match="prior"):
+            bandits.allocate(pool, "thompson", 5, prior=bad)
+    with pytest.raises(ValueError, match="prior\\[0\\] must be positive"):
+        bandits.allocate(pool, "thompson", 5, prior=(0.0, 1.0))
+    with pytest.raises(ValueError, match="true_p must be \\(K,\\) probabilities"):
+        bandits.samples_to_within([[0.5, 1.0], [0.2, 0.1]], [0, 1])
+    for bad in (None, [0.5, 1.0], [-1, 0], [5, 0]):
+        with pytest.raises(ValueError, match="recommended must"):
+            bandits.samples_to_within([0.5, 1.0], bad)
+    for bad in (None, "1.0", 0, 2.5):
+        with pytest.raises(ValueError, match="budget must"):
+            bandits.compare_methods(pool, bad, 1)
+    for bad in (None, ("nope",), "uniform", ()):
+        with pytest.raises(ValueError, match="methods must"):
+            bandits.compare_methods(pool, 10, 1, methods=bad)
+    for bad in ([0], [1.5], [11], "c"):
+        with pytest.raises(ValueError, match="checkpoints must"):
+            bandits.compare_methods(pool, 10, 1, methods=("uniform",), checkpoints=bad)
+    res = bandits.compare_methods(pool, 10, 2, methods=["uniform"], checkpoints=[1, 10])  # a list of names works as a tuple does
+    assert set(res) == {"true_p", "checkpoints", "uniform"} and res["uniform"]["regret"].shape == (2, 2)
