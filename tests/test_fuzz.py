@@ -1233,26 +1233,7 @@ KNOWN: dict = {
                                                "('outcomes must have shape (K, R) with K = 8')",
     ("metrics", "separation_table", "names"): "metrics owner: names=None or 3 raise TypeError naming no argument; names=('no_such_metric',) "
                                               "blames rows; names='force_closure' (a bare string) is accepted",
-    ("bandits", "outcome_pool", "mesh"): "bandits owner: mesh=None accepted (perturbed contacts then projected onto no surface; "
-                                         "documented as the candidates' mesh)",
-    ("bandits", "outcome_pool", "mu"): "bandits owner: bad mu (None, NaN, -0.5, strings, bools) refused by metrics with a message naming "
-                                       "friction_coeffs, not mu",
-    ("bandits", "allocate", "prior"): "bandits owner: prior=None raises TypeError 'NoneType object is not iterable', prior=(1.0,) "
-                                      "'not enough values to unpack': neither names prior",
-    ("bandits", "samples_to_within", "true_p"): "bandits owner: 2-D true_p (2, 2) accepted (flattened; documented (K,))",
-    ("bandits", "samples_to_within", "recommended"): "bandits owner: recommended=None raises int()'s TypeError naming nothing; float "
-                                                     "indices [0.5, 1.0] and negative [-1, 0] accepted; [5, 0] with K = 2 IndexError",
-    ("bandits", "compare_methods", "budget"): "bandits owner: budget=None/'1.0'/object() raise TypeError/DTypePromotionError from numpy, "
-                                              "budget=0 'Geometric sequence cannot include zero': none names budget",
-    ("bandits", "compare_methods", "methods"): "bandits owner: methods=None TypeError 'not iterable'; ('nope',) 'method must be one of' "
-                                               "(names method, not methods); methods=() accepted (a dict of nothing)",
-    ("bandits", "compare_methods", "checkpoints"): "bandits owner: checkpoints=[0] and [1.5] accepted; [100] (beyond the budget) IndexError",
-    ("bandits", "compare_methods", "*random*"): "bandits owner: budget=0 gives numpy's 'Geometric sequence cannot include zero'",
 }
-
-for _field in ("method", "arms", "outcomes", "recommended", "counts", "alpha", "beta", "survivors"):
-    KNOWN[("bandits", "Run", _field)] = (f"bandits owner: Run validates nothing: {_field}=None, strings and wrong shapes/kinds "
-                                         "(float arms, 3 outcomes for 2 pulls, negative counts, NaN alpha) are accepted")
 
 for _field in ("object_id", "kind", "params", "seed"):
     KNOWN[("dataset", "ObjectSpec", _field)] = (f"dataset owner: ObjectSpec validates nothing: {_field}=None, strings, floats, bools, "
