@@ -65,6 +65,7 @@ import hashlib
 import io
 import json
 import logging
+import numbers
 import os
 import sys
 import time
@@ -112,7 +113,9 @@ def object_seed(seed: int, object_id: int, stream: int) -> int:
     >>> object_seed(0, 3, 1) == object_seed(0, 3, 1) != object_seed(0, 4, 1)
     True
     """
-    return int(np.random.SeedSequence([int(seed), int(object_id), int(stream)]).generate_state(1)[0])
+    seed, object_id = as_count(seed, "seed"), as_count(object_id, "object_id")
+    stream = as_count(stream, "stream")
+    return int(np.random.SeedSequence([seed, object_id, stream]).generate_state(1)[0])
 
 
 # ----------------------------------------------------------------------------- objects
@@ -266,6 +269,17 @@ class ObjectSpec:
     kind: str
     params: dict = field(default_factory=dict)
     seed: int = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "object_id", as_count(self.object_id, "object_id"))
+        object.__setattr__(self, "kind", as_choice(self.kind, "kind", KINDS))
+        if not isinstance(self.params, dict):
+            raise ArgumentTypeError(f"params must be a dict of dimensions (name -> metres), got {type(self.params).__name__}")
+        for k, v in self.params.items():
+            if not isinstance(k, str) or isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) \
+                    or not np.isfinite(v):
+                raise ValueError(f"params must map names to finite numbers, got {k!r}: {v!r:.40}")
+        object.__setattr__(self, "seed", as_count(self.seed, "seed"))
 
     def __hash__(self):
         return hash((self.object_id, self.kind, json.dumps(self.params, sort_keys=True), self.seed))
@@ -501,16 +515,28 @@ def _write_atomic(path: Path, data: bytes):
 
 
 def _read_log(out: Path) -> list:
-    """Complete lines of ``log.jsonl`` (a line cut short by a kill is ignored)."""
+    """Complete lines of ``log.jsonl`` (a line cut short by a kill is ignored).
+
+    The writer writes ASCII JSON objects, one a line: bytes that are not UTF-8 (another encoding,
+    garbage) or a line holding JSON that is not an object raise ``ValueError`` naming the file and line.
+    """
     path = out / LOG
     if not path.is_file():
         return []
     entries = []
-    for line in path.read_text().splitlines():
+    for number, raw in enumerate(path.read_bytes().splitlines(), start=1):
         try:
-            entries.append(json.loads(line))
+            line = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{path} line {number} is not UTF-8 text ({exc.reason} at byte {exc.start}): "
+                             "not a dataset log; delete it and rerun build_dataset") from None
+        try:
+            entry = json.loads(line)
         except json.JSONDecodeError:
             continue
+        if not isinstance(entry, dict):
+            raise ValueError(f"{path} line {number} holds a JSON {type(entry).__name__}, not a log entry (an object)")
+        entries.append(entry)
     return entries
 
 
@@ -529,11 +555,57 @@ def _read_manifest(out: Path) -> dict:
         raise ValueError(f"{path} is not a readable dataset manifest: {exc}") from None
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise ValueError(f"{path} is not a {FORMAT} manifest")
+    _check_manifest(path, manifest)
     done = manifest.setdefault("done", {})
     for entry in _read_log(out):  # shards written after the manifest was last saved
         if entry.get("fingerprint") == manifest["fingerprint"] and "shard" in entry:
             done.setdefault(entry["shard"], {k: entry[k] for k in ("sha256", "rows", "seconds", "run") if k in entry})
     return manifest
+
+
+_MANIFEST_TYPES = {"fingerprint": str, "parameters": dict, "objects": list, "shards": list}
+
+
+def _check_manifest(path: Path, manifest: dict):
+    """Raise ``ValueError`` naming ``path`` when a key the readers use is missing or of the wrong type."""
+    def bad(what):
+        raise ValueError(f"{path} is a damaged dataset manifest: {what}; rebuild the dataset (build_dataset)")
+
+    for key, kind in _MANIFEST_TYPES.items():
+        if key not in manifest:
+            bad(f"the key {key!r} is missing")
+        if not isinstance(manifest[key], kind):
+            bad(f"{key!r} must be a {kind.__name__}, got {type(manifest[key]).__name__}")
+    if not isinstance(manifest.get("done", {}), dict):
+        bad(f"'done' must be a dict, got {type(manifest['done']).__name__}")
+    for s in manifest["shards"]:
+        if not isinstance(s, dict) or not isinstance(s.get("file"), str) or not isinstance(s.get("objects"), list):
+            bad(f"every entry of 'shards' must be {{'file': name, 'objects': [ids]}}, got {s!r:.60}")
+    for d in manifest["objects"]:
+        if not isinstance(d, dict) or not {"object_id", "kind", "params", "seed"} <= set(d):
+            bad(f"every entry of 'objects' must have object_id, kind, params and seed, got {d!r:.60}")
+    for name, r in manifest.get("done", {}).items():
+        if not isinstance(r, dict) or not isinstance(r.get("sha256"), str) or not isinstance(r.get("rows"), int):
+            bad(f"the record of {name} in 'done' must have a sha256 string and a rows count, got {r!r:.60}")
+
+
+def _shard_arrays(path: Path, keys=None, prefix: str = "") -> dict:
+    """Arrays ``keys`` (default: every member starting with ``prefix``) of a shard; any reading problem
+    (not a zip, truncated, a member missing or unreadable) raises :class:`CorruptShardError` naming the shard."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            files = z.files
+            wanted = [k for k in files if k.startswith(prefix)] if keys is None else list(keys)
+            missing = [k for k in wanted if k not in files]
+            if missing:
+                raise CorruptShardError(f"{path.name} in {path.parent} lacks the array(s) {missing[:5]}; "
+                                        "delete it and rerun build_dataset")
+            return {k: z[k] for k in wanted}
+    except CorruptShardError:
+        raise
+    except Exception as exc:  # BadZipFile, zlib.error, EOFError, numpy's format errors, an .npy instead of an .npz
+        raise CorruptShardError(f"{path.name} in {path.parent} is not a readable shard ({type(exc).__name__}: {exc}); "
+                                "delete it and rerun build_dataset") from None
 
 
 def _check_shard(path: Path, record: dict):
@@ -859,6 +931,7 @@ def load_dataset(path, allow_partial: bool = False):
     ``allow_partial`` (then only the finished shards are read).
     """
     out = _dataset_dir(path)
+    allow_partial = as_bool(allow_partial, "allow_partial")
     manifest = _read_manifest(out)
     names = [s["file"] for s in manifest["shards"]]
     missing = [n for n in names if n not in manifest["done"]]
@@ -872,15 +945,21 @@ def load_dataset(path, allow_partial: bool = False):
             continue
         record = manifest["done"][name]
         _check_shard(out / name, record)
-        with np.load(out / name, allow_pickle=False) as z:
-            for col in COLUMNS:
-                parts[col].append(z[col])
-            if len(z["object_id"]) != record["rows"]:
-                raise CorruptShardError(f"{name} in {out} has {len(z['object_id'])} rows, the manifest {record['rows']}")
-    R = manifest["parameters"]["repeats"]
+        z = _shard_arrays(out / name, COLUMNS)
+        for col in COLUMNS:
+            parts[col].append(z[col])
+        if len(z["object_id"]) != record["rows"]:
+            raise CorruptShardError(f"{name} in {out} has {len(z['object_id'])} rows, the manifest {record['rows']}")
+    R = manifest["parameters"].get("repeats")
+    if isinstance(R, bool) or not isinstance(R, int) or R < 1:
+        raise ValueError(f"{out / MANIFEST} is a damaged dataset manifest: parameters.repeats must be a positive count, got {R!r}")
     empty = _empty_columns(R)
     columns = {c: (np.concatenate(v) if v else empty[c]) for c, v in parts.items()}
-    return columns, [ObjectSpec.from_dict(d) for d in manifest["objects"]]
+    try:
+        specs = [ObjectSpec.from_dict(d) for d in manifest["objects"]]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{out / MANIFEST} is a damaged dataset manifest: an object spec is invalid ({exc})") from None
+    return columns, specs
 
 
 def load_parts(path, object_id: int) -> list:
@@ -894,9 +973,12 @@ def load_parts(path, object_id: int) -> list:
     if shard not in manifest["done"]:
         raise ValueError(f"object_id {object_id}'s shard {shard} in {out} is not written yet")
     _check_shard(out / shard, manifest["done"][shard])
-    with np.load(out / shard, allow_pickle=False) as z:
-        n = sum(1 for k in z.files if k.startswith(f"parts/{object_id}/v"))
-        return [(z[f"parts/{object_id}/v{i}"], z[f"parts/{object_id}/f{i}"]) for i in range(n)]
+    z = _shard_arrays(out / shard, prefix=f"parts/{object_id}/")
+    n = sum(1 for k in z if k.startswith(f"parts/{object_id}/v"))
+    missing = [k for i in range(n) for k in (f"parts/{object_id}/v{i}", f"parts/{object_id}/f{i}") if k not in z]
+    if missing:
+        raise CorruptShardError(f"{shard} in {out} lacks the array(s) {missing[:5]}; delete it and rerun build_dataset")
+    return [(z[f"parts/{object_id}/v{i}"], z[f"parts/{object_id}/f{i}"]) for i in range(n)]
 
 
 def dataset_costs(path) -> dict:

@@ -1219,10 +1219,6 @@ CASES += [
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
-    ("dataset", "object_seed", "*random*"): "dataset owner: seed=-1 raises numpy's 'expected non-negative integer' naming no argument",
-    ("dataset", "ObjectSpec", "*random*"): "dataset owner: ObjectSpec(object_id=-1) accepted",
-    ("dataset", "load_dataset", "allow_partial"): "dataset owner: allow_partial=None, 1, 0, 'True', 1.0 accepted (no bool check)",
-    ("dataset", "load_dataset", "*random*"): "dataset owner: allow_partial=0 accepted",
     ("metrics", "lab_trial_rows", "grasps"): "metrics owner: grasps={'pawn': None} raises TypeError 'argument of type NoneType is not "
                                              "iterable', naming no argument",
     ("metrics", "lab_trial_rows", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
@@ -1235,12 +1231,6 @@ KNOWN: dict = {
                                               "blames rows; names='force_closure' (a bare string) is accepted",
 }
 
-for _field in ("object_id", "kind", "params", "seed"):
-    KNOWN[("dataset", "ObjectSpec", _field)] = (f"dataset owner: ObjectSpec validates nothing: {_field}=None, strings, floats, bools, "
-                                                "negative ids/seeds, kind='__not_an_option__', params='p' are accepted")
-for _field in ("seed", "object_id", "stream"):
-    KNOWN[("dataset", "object_seed", _field)] = (f"dataset owner: object_seed({_field}=...): None/complex/[0] raise int()'s TypeError and -1 "
-                                                 "numpy's 'expected non-negative integer' (no name); True, 2.5, 1.0, b'1' accepted")
 # Public names not fuzzed, with the reason.
 SKIP = {
     "control": {},
@@ -1559,22 +1549,6 @@ READERS = {"load_dataset": lambda p: importlib.import_module("gradelib.dataset")
 NOT_READ = {("dataset_costs", k) for k in CORRUPTIONS if k.startswith(("truncated", "shard"))} | {
     ("load_parts", "shard_missing_key"), ("load_parts", "manifest_without_objects"), ("load_parts", "manifest_without_parameters"),
     ("dataset_costs", "manifest_without_parameters")}
-_FILE_DEFECTS = {
-    "truncated_shard_rehashed": "a truncated shard whose sha256 the manifest records raises zipfile.BadZipFile naming no file",
-    "shard_missing_key": "a shard without its 'lift' array raises KeyError 'lift is not a file in the archive' (no file named)",
-    "shard_not_npz": "a shard of UTF-16 text raises numpy's 'contains pickled (object) data' ValueError naming no file",
-    "manifest_without_shards": "manifest.json without 'shards' raises KeyError 'shards'",
-    "manifest_without_objects": "manifest.json without 'objects' raises KeyError 'objects'",
-    "manifest_without_parameters": "manifest.json without 'parameters' raises KeyError 'parameters'",
-    "manifest_without_fingerprint": "manifest.json without 'fingerprint' raises KeyError 'fingerprint' (when the log has entries)",
-    "manifest_wrong_types": "manifest.json with done=[] raises AttributeError ('list' object has no attribute 'setdefault')",
-    "log_garbage": "a log.jsonl of garbage bytes raises UnicodeDecodeError naming neither the file nor the line",
-    "log_utf16": "a UTF-16 log.jsonl raises UnicodeDecodeError naming neither the file nor the line",
-}
-for _reader in READERS:
-    for _kind, _what in _FILE_DEFECTS.items():
-        if (_reader, _kind) not in NOT_READ:
-            KNOWN[("dataset", _reader, f"file:{_kind}")] = f"dataset owner: {_reader}: {_what}"
 FILE_PARAMS = [pytest.param(reader, kind, id=f"{reader}-{kind}",
                             marks=[pytest.mark.xfail(strict=True, reason=KNOWN[("dataset", reader, f"file:{kind}")])]
                             if ("dataset", reader, f"file:{kind}") in KNOWN else [])
