@@ -339,3 +339,74 @@ def test_cli_reports_bad_arguments(tmp_path):
     run = subprocess.run([sys.executable, "-m", "gradelib.dataset", "build", str(tmp_path / "o"), "--objects", "0"],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "objects" in run.stderr and run.stdout == ""
+
+
+# ----------------------------------------------------------------------------- bad input (issue 18)
+def test_specs_seeds_and_flags_are_checked_naming_the_argument(reference):
+    for kwargs, name in [(dict(object_id=-1), "object_id"), (dict(object_id=1.0), "object_id"), (dict(kind="teapot"), "kind"),
+                         (dict(kind=None), "kind"), (dict(params="p"), "params"), (dict(params={"size_x": np.nan}), "params"),
+                         (dict(params={"size_x": True}), "params"), (dict(seed=-1), "seed"), (dict(seed=None), "seed")]:
+        with pytest.raises(ValueError, match=name):  # the TypeErrors here are ValueErrors too (ArgumentTypeError)
+            ds.ObjectSpec(**{"object_id": 0, "kind": "box", **kwargs})
+    spec = ds.ObjectSpec(np.int64(3), "box", {"size_x": np.float64(0.05)}, np.uint32(9))  # numpy integers are counts
+    assert type(spec.object_id) is int and type(spec.seed) is int and json.dumps(spec.to_dict())
+    for args, name in [((-1, 0, 0), "seed"), ((0, True, 0), "object_id"), ((0, 0, 1.0), "stream"), ((b"1", 0, 0), "seed")]:
+        with pytest.raises(ValueError, match=name):
+            ds.object_seed(*args)
+    assert ds.object_seed(np.int64(7), 2, 1) == ds.object_seed(7, 2, 1)
+    out, _ = reference
+    for bad in (None, 1, 0, "True", 1.0):
+        with pytest.raises(TypeError, match="allow_partial"):
+            ds.load_dataset(out, allow_partial=bad)
+
+
+def _damage(out, kind):
+    manifest_path, shard, log = out / "manifest.json", out / "shard-00000.npz", out / "log.jsonl"
+    manifest = json.loads(manifest_path.read_text())
+    if kind.startswith("shard"):
+        if kind == "shard_truncated":
+            shard.write_bytes(shard.read_bytes()[:200])
+        elif kind == "shard_not_npz":
+            shard.write_text("clip 1 2.5\n", encoding="utf-16")
+        else:  # a shard without its lift column
+            with np.load(shard) as z:
+                arrays = {k: z[k] for k in z.files if k != "lift"}
+            with open(shard, "wb") as fh:
+                np.savez(fh, **arrays)
+        import hashlib
+
+        manifest["done"][shard.name]["sha256"] = hashlib.sha256(shard.read_bytes()).hexdigest()  # only the contents are wrong
+        log.write_text("")
+        manifest_path.write_text(json.dumps(manifest))
+        return shard.name
+    if kind.startswith("manifest_without_"):
+        del manifest[kind[len("manifest_without_"):]]
+        manifest_path.write_text(json.dumps(manifest))
+        return "manifest.json"
+    if kind == "manifest_wrong_types":
+        manifest.update(done=[])
+        manifest_path.write_text(json.dumps(manifest))
+        return "manifest.json"
+    if kind == "log_utf16":
+        log.write_text(log.read_text(), encoding="utf-16")
+        return r"log.jsonl line 1\b"
+    if kind == "log_not_an_object":
+        log.write_text('[1, 2]\n' + log.read_text())
+        return r"log.jsonl line 1\b"
+    raise AssertionError(kind)
+
+
+@pytest.mark.parametrize("kind", ["shard_truncated", "shard_not_npz", "shard_missing_key", "manifest_without_shards",
+                                  "manifest_without_objects", "manifest_without_parameters", "manifest_without_fingerprint",
+                                  "manifest_wrong_types", "log_utf16", "log_not_an_object"])
+def test_damaged_files_raise_value_errors_naming_the_file(reference, tmp_path, kind):
+    import shutil
+
+    out = tmp_path / "damaged"
+    shutil.copytree(reference[0], out)
+    name = _damage(out, kind)
+    with pytest.raises(ValueError, match=name):
+        ds.load_dataset(out)
+    if kind != "shard_missing_key":  # load_parts reads only the parts of a shard
+        with pytest.raises(ValueError, match=name):
+            ds.load_parts(out, 0)
