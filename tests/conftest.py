@@ -28,8 +28,10 @@ def failed_with(result, case_label, hint_fragment):
 # starts it early and the workers finish together (measured: lesson 05 trains, the student copies run
 # every lesson, the browser test starts JupyterLab and Chromium). Without --no-loadscope-reorder xdist
 # would reorder the work by the number of tests in each file and start the long notebooks last.
-SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "test_release.py", "11_simulated_grasp_trials.ipynb", "test_browser.py",
-              "test_sim.py", "test_grade.py", "test_benchmarks.py", "07_grasp_planning_on_meshes.ipynb", "06_grasp_quality_metrics.ipynb"]
+SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "11_simulated_grasp_trials.ipynb", "12_robust_grasp_planning_at_scale.ipynb",
+              "test_release.py", "test_browser.py", "test_fuzz.py", "test_sim.py", "test_benchmarks.py", "test_dataset.py",
+              "test_grade.py", "test_assignments.py", "test_physics.py", "test_gqcnn.py", "test_planar.py",
+              "07_grasp_planning_on_meshes.ipynb", "06_grasp_quality_metrics.ipynb"]
 
 # Tests that are each as long as a whole file (one student copy executed per lesson): each is its own
 # unit of work, so the workers can share them. Everything else runs file by file (a notebook's cells
