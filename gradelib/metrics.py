@@ -50,6 +50,7 @@ from .validation import (
     as_nonnegative,
     as_positive,
     as_real_scalar,
+    as_shape,
     as_unit_vectors,
     as_vectors,
     check_work,
@@ -1020,16 +1021,29 @@ def lab_trial_rows(grasps: dict, meshes: dict, mu: float = 0.5, gamma: float = P
     return rows
 
 
-def _check_lab_grasps(grasps, meshes) -> None:
+def _check_lab_grasps(grasps, meshes, nonempty: bool = False) -> None:
+    """Check the dicts of :func:`lab_trial_rows` and :func:`gamma_sensitivity`, naming the caller's argument."""
     for arg, value in (("grasps", grasps), ("meshes", meshes)):
         if not isinstance(value, dict):
             raise ArgumentTypeError(f"{arg} must be a dict keyed by object name, got {type(value).__name__}")
     for name, z in grasps.items():
+        if not isinstance(z, dict):
+            raise ArgumentTypeError(f"grasps[{name!r}] must be the dict of datasets.lab_grasps, got {type(z).__name__}")
         if name not in meshes:
             raise ValueError(f"meshes has no mesh for object {name!r}")
         missing = [k for k in ("grasp_vertices", "normals", "results") if k not in z]
         if missing:
             raise ValueError(f"grasps[{name!r}] has no {', '.join(missing)} (expected the dict of datasets.lab_grasps)")
+        mesh = meshes[name]
+        if not all(hasattr(mesh, a) for a in ("nearest", "face_normals", "is_watertight", "vertices")):
+            raise ArgumentTypeError(f"meshes[{name!r}] must be a trimesh.Trimesh, got {type(mesh).__name__}")
+        results = _labels(z["results"], None, f"grasps[{name!r}]['results']")
+        if results.ndim != 2 or results.shape[1] == 0:
+            raise ValueError(f"grasps[{name!r}]['results'] must have shape (K, R) with R >= 1 lifts, got {results.shape}")
+        for key in ("grasp_vertices", "normals"):
+            as_shape(z[key], f"grasps[{name!r}][{key!r}]", (results.shape[0], 2, 3))
+    if nonempty and not any(len(z["results"]) for z in grasps.values()):
+        raise ValueError("grasps must hold at least one recorded grasp, got none")
 
 
 def _ranking_score(values, name: str) -> np.ndarray:
@@ -1080,6 +1094,8 @@ def grasp_separation(scores, outcomes, resamples: int = 2000, permutations: int 
     (both intervals exclude chance and both p-values are below 0.05). A constant score gives AUC
     1/2, nan correlations and p = 1. Taught in lesson 06.
     """
+    if np.ndim(as_float_array(scores, "scores")) != 1:
+        raise ValueError(f"scores must have shape (K,), one value per grasp, got shape {np.shape(scores)}")
     s = _scores(scores)
     y = as_float_array(outcomes, "outcomes")
     if y.ndim != 2 or y.shape[0] != s.shape[0] or y.shape[1] == 0:
@@ -1122,15 +1138,31 @@ def separation_table(rows, names=LAB_METRICS, resamples: int = 2000, permutation
     """:func:`grasp_separation` of every metric in ``names`` over the rows of :func:`lab_trial_rows`.
 
     Metrics in :data:`LOWER_IS_BETTER` are negated (``inf``, an impossible hold, ranks last).
-    Returns ``{name: grasp_separation(...)}``. Taught in lesson 06.
+    ``names`` is a list or tuple of keys present in every row (a bare string is refused: pass
+    ``(name,)``). Returns ``{name: grasp_separation(...)}``. Taught in lesson 06.
     """
-    if isinstance(names, str):
-        names = (names,)
-    if not rows or any(not isinstance(r, dict) or "trials" not in r or any(n not in r for n in names) for r in rows):
-        raise ValueError(f"rows must be the non-empty list of lab_trial_rows, each with 'trials' and {list(names)}")
-    outcomes = np.array([r["trials"] for r in rows], int)
-    return {n: grasp_separation(_ranking_score([r[n] for r in rows], n), outcomes, resamples, permutations, seed)
-            for n in names}
+    if isinstance(names, (str, bytes)) or not isinstance(names, (list, tuple)):
+        raise ArgumentTypeError(f"names must be a list or tuple of metric names (one name: (name,)), got {type(names).__name__}")
+    if not names or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"names must be a non-empty list of metric names (strings), got {list(names)}")
+    if not isinstance(rows, (list, tuple)) or not rows or any(not isinstance(r, dict) or "trials" not in r for r in rows):
+        raise ValueError("rows must be the non-empty list of lab_trial_rows, each a dict with 'trials'")
+    unknown = [n for n in names if any(n not in r for r in rows)]
+    if unknown:
+        raise ValueError(f"names {unknown} are not metrics of every row (rows have {sorted(set(rows[0]) - {'trials'})})")
+    try:
+        outcomes = np.array([r["trials"] for r in rows], int)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"rows' 'trials' must be lists of 0/1 lifts of one length R ({exc})") from None
+    scores = {}
+    for n in names:
+        try:
+            scores[n] = _ranking_score([r[n] for r in rows], n)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"rows' {n!r} must be one number per row ({exc})") from None
+        if scores[n].shape != (len(rows),) or np.isnan(scores[n]).any():
+            raise ValueError(f"rows' {n!r} must be one number per row (inf allowed, no NaN)")
+    return {n: grasp_separation(scores[n], outcomes, resamples, permutations, seed) for n in names}
 
 
 def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass: float = 0.25,
@@ -1146,7 +1178,7 @@ def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass:
     gammas = [float(g) for g in np.atleast_1d(as_float_array(gammas, "gammas", allow_empty=False))]
     if any(g <= 0 for g in gammas):
         raise ValueError(f"gammas must be positive lengths (m), got {gammas}")
-    _check_lab_grasps(grasps, meshes)
+    _check_lab_grasps(grasps, meshes, nonempty=True)
     mu, mass = as_nonnegative(mu, "mu"), as_positive(mass, "mass")
     pairs, outcomes = [], []
     for name, z in grasps.items():
@@ -1183,7 +1215,7 @@ def _labels(labels, shape, name: str = "labels", ravel: bool = False) -> np.ndar
     y = y.ravel() if ravel else y
     if y.dtype.kind not in "biuf":
         raise ArgumentTypeError(f"{name} must be booleans or 0/1 (1 = success), got an array of dtype {y.dtype}")
-    if y.shape != shape:
+    if shape is not None and y.shape != shape:
         raise ValueError(f"{name} must have the shape of scores {shape}, got {y.shape}")
     if y.dtype != bool and not np.isin(y, (0, 1)).all():
         raise ValueError(f"{name} must be booleans or 0/1 (1 = success)")

@@ -1219,16 +1219,6 @@ CASES += [
 # ============================================================================ known defects in modules owned by others
 # (module, function, argument) -> reason. Each is xfail(strict=True): fix the module, then delete the entry.
 KNOWN: dict = {
-    ("metrics", "lab_trial_rows", "grasps"): "metrics owner: grasps={'pawn': None} raises TypeError 'argument of type NoneType is not "
-                                             "iterable', naming no argument",
-    ("metrics", "lab_trial_rows", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
-    ("metrics", "gamma_sensitivity", "grasps"): "metrics owner: grasps={} raises 'scores must hold at least one value' (names scores); "
-                                                "grasps={'pawn': None} a TypeError naming no argument",
-    ("metrics", "gamma_sensitivity", "meshes"): "metrics owner: meshes={'pawn': None} raises AttributeError ('NoneType' has no 'is_watertight')",
-    ("metrics", "grasp_separation", "scores"): "metrics owner: scores of shape (4, 2) are flattened to 8 and the error blames outcomes "
-                                               "('outcomes must have shape (K, R) with K = 8')",
-    ("metrics", "separation_table", "names"): "metrics owner: names=None or 3 raise TypeError naming no argument; names=('no_such_metric',) "
-                                              "blames rows; names='force_closure' (a bare string) is accepted",
 }
 
 # Public names not fuzzed, with the reason.

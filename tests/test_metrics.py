@@ -693,3 +693,47 @@ def test_robust_force_closure_closure_methods_give_the_same_counts():
         assert counts["auto"] == counts["simplex"] == counts["compiled"] == loop
     with pytest.raises(ValueError, match="closure_method"):
         robust_force_closure(P, N, 0.5, closure_method="fast")
+
+
+def test_lab_helpers_name_the_malformed_entry_of_grasps_or_meshes():
+    """Issue 18: {'pawn': None} in grasps or meshes, or an empty grasps for gamma_sensitivity, names the argument."""
+    from gradelib.datasets import lab_grasps
+    from gradelib.metrics import gamma_sensitivity, lab_trial_rows
+    from gradelib.planning import lab_mesh
+
+    grasps, meshes = {"pawn": lab_grasps("pawn")}, {"pawn": lab_mesh("pawn")}
+    for fn in (lambda g, m: lab_trial_rows(g, m, samples=1),
+               lambda g, m: gamma_sensitivity(g, m, [0.001], resamples=1, permutations=1)):
+        with pytest.raises(TypeError, match=r"grasps\['pawn'\] must be the dict"):
+            fn({"pawn": None}, meshes)
+        with pytest.raises(TypeError, match=r"meshes\['pawn'\] must be a trimesh"):
+            fn(grasps, {"pawn": None})
+        with pytest.raises(ValueError, match=r"grasps\['pawn'\]\['normals'\] must have shape \(5, 2, 3\)"):
+            fn({"pawn": {**grasps["pawn"], "normals": grasps["pawn"]["normals"][:3]}}, meshes)
+    with pytest.raises(ValueError, match="grasps must hold at least one recorded grasp"):
+        gamma_sensitivity({}, meshes, [0.001], resamples=1, permutations=1)
+    assert lab_trial_rows({}, meshes) == []  # no objects: no rows (documented: one row per grasp)
+
+
+def test_grasp_separation_blames_scores_of_the_wrong_shape():
+    from gradelib.metrics import grasp_separation
+
+    outcomes = np.array([[1, 0], [0, 0], [1, 1], [0, 1]])
+    with pytest.raises(ValueError, match=r"scores must have shape \(K,\).*\(4, 2\)"):
+        grasp_separation(np.zeros((4, 2)), outcomes, resamples=5, permutations=5)
+    ok = grasp_separation(np.arange(4.0), outcomes, resamples=5, permutations=5)
+    assert ok["auc"] == pytest.approx(grasp_separation(list(range(4)), outcomes, resamples=5, permutations=5)["auc"])
+
+
+def test_separation_table_names_its_names_argument():
+    from gradelib.metrics import separation_table
+
+    rows = [{"trials": [g % 2, 1, int(g > 2)], "lever_arm_m": 0.01 * g, "force_closure": float(g % 2)} for g in range(6)]
+    for bad, kind in ((None, TypeError), (3, TypeError), ("force_closure", TypeError), (("no_such_metric",), ValueError), ((), ValueError)):
+        with pytest.raises(kind, match="names"):
+            separation_table(rows, bad, resamples=5, permutations=5)
+    with pytest.raises(ValueError, match="rows' 'lever_arm_m' must be one number per row"):
+        separation_table([{**r, "lever_arm_m": None} for r in rows], ["lever_arm_m"], resamples=5, permutations=5)
+    one = separation_table(rows, ("force_closure",), resamples=5, permutations=5)
+    assert set(one) == {"force_closure"} and one["force_closure"]["auc"] == separation_table(
+        rows, ["force_closure", "lever_arm_m"], resamples=5, permutations=5)["force_closure"]["auc"]
