@@ -103,7 +103,16 @@ def leaks(instructor, student, name: str = "notebook") -> list[str]:
     data = "\n".join(_cell_text(c) for c in kept if c.cell_type == "code")
     text = "\n".join(_cell_text(c) for c in student.cells)
     flat_text, words_text = _norm(text), " ".join(w.lower() for w in re.findall(r"[A-Za-z]+", MATH.sub(" ", text)))
-    numbers_text, lists_text = set(NUMBER.findall(text)), _int_lists(text)
+    lists_text = _int_lists(text)
+    # A number counts where the student copy shows it: in any source, or in an output that the same cell
+    # of the instructor copy prints too (a cell that prints an answer does so in both copies; the tests run
+    # the student copy in SMOKE mode, whose trained numbers differ, and a coincidence there is no leak).
+    by_id = {c.get("id"): _cell_text(c)[len(c.source):] for c in instructor.cells if c.cell_type == "code"}
+    numbers_text = set(NUMBER.findall("\n".join(c.source for c in student.cells)))
+    for c in student.cells:
+        if c.cell_type == "code":
+            printed = set(NUMBER.findall(_cell_text(c)[len(c.source):]))
+            numbers_text |= printed & set(NUMBER.findall(by_id.get(c.get("id"), "")))
     found = []
     for index, cell in enumerate(kept):
         if cell.cell_type != "markdown":
@@ -159,6 +168,17 @@ def test_given_tokens_are_not_leaks():
     student = student_notebook(instructor, "02_demo.ipynb")
     student.cells[1].outputs = [v4.new_output("stream", text="h = 0.5\n")]
     assert leaks(instructor, student, "02_demo.ipynb") == []  # 0.5 is the lesson's data here
+
+
+def test_a_smoke_run_number_in_an_output_is_not_a_leak_but_in_prose_it_is():
+    v4 = nbformat.v4
+    instructor = _lesson(v4.new_markdown_cell(REGION), v4.new_code_cell("print(loss)"))
+    instructor.cells[1].outputs = [v4.new_output("stream", text="loss 0.41\n")]
+    student = student_notebook(instructor, "02_demo.ipynb")
+    student.cells[1].outputs = [v4.new_output("stream", text="loss 0.5\n")]  # 2 epochs in SMOKE mode: by chance
+    assert leaks(instructor, student, "02_demo.ipynb") == []
+    student.cells.append(v4.new_markdown_cell("Hint: mu is 0.5 here."))
+    assert leaks(instructor, student, "02_demo.ipynb") == ["number 0.5"]
 
 
 # ------------------------------------------------------------------ the function an exercise asks for
