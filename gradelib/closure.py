@@ -939,6 +939,13 @@ def two_contact_force_closure(points, normals, friction_coeffs) -> np.ndarray:
     if normals.shape != points.shape:
         raise ValueError(f"normals must have the shape of points {points.shape}, got {normals.shape}")
     mus = as_coefficients(friction_coeffs, "friction_coeffs", points.shape[:-1])
+    return _two_contact_verdicts(points, normals, mus)
+
+
+def _two_contact_verdicts(points: np.ndarray, normals: np.ndarray, mus: np.ndarray) -> np.ndarray:
+    """The arithmetic of :func:`two_contact_force_closure` on checked (..., 2, d) arrays with unit
+    ``normals`` and (..., 2) ``mus``: the connecting line inside both friction cones, pointing
+    inward at both contacts (a squeeze) or outward at both (an expansion)."""
     line = points[..., 1, :] - points[..., 0, :]
     length = np.linalg.norm(line, axis=-1)
     u = line / np.where(length > 0, length, 1.0)[..., None]

@@ -37,7 +37,7 @@ import itertools
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .closure import is_in_force_closure, is_in_force_closure_batch, two_contact_force_closure
+from .closure import _two_contact_verdicts, is_in_force_closure, is_in_force_closure_batch, two_contact_force_closure
 from .geometry import contact_frame, cross_matrix, wrench
 from .socp import grasp_map
 from .validation import (
@@ -829,19 +829,10 @@ def _noisy_contacts(points, normals, mus, sigma_position, sigma_normal, sigma_mu
 
 
 def _pair_closure(points: np.ndarray, normals: np.ndarray, mus: np.ndarray) -> np.ndarray:
-    """:func:`gradelib.closure.two_contact_force_closure` on checked (S, 2, d) samples: the same
-    arithmetic line for line (the normals normalised as its validation does), without checking
+    """:func:`gradelib.closure.two_contact_force_closure` on checked (S, 2, d) samples: its own
+    arithmetic (``closure._two_contact_verdicts``, the normals normalised first), without checking
     the S samples' arrays again. Equal to it on every sample (``tests/test_metrics.py``)."""
-    normals = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
-    line = points[..., 1, :] - points[..., 0, :]
-    length = np.linalg.norm(line, axis=-1)
-    u = line / np.where(length > 0, length, 1.0)[..., None]
-    cos0 = np.sum(normals[..., 0, :] * u, axis=-1)
-    cos1 = np.sum(normals[..., 1, :] * u, axis=-1)
-    limit = 1.0 / np.sqrt(1.0 + mus**2)  # cos(atan(mu))
-    squeeze = (cos0 > limit[..., 0]) & (-cos1 > limit[..., 1])
-    expand = (-cos0 > limit[..., 0]) & (cos1 > limit[..., 1])
-    return (length > 1e-12) & (squeeze | expand)
+    return _two_contact_verdicts(points, normals / np.linalg.norm(normals, axis=-1, keepdims=True), mus)
 
 
 def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,

@@ -124,7 +124,7 @@ def as_float_array(x, name: str, allow_empty: bool = True) -> np.ndarray:
         raise ArgumentTypeError(f"{name} must be numbers, got bools")
     if kind in "USaVMm":
         raise ArgumentTypeError(f"{name} must be numeric, got an array of dtype {raw.dtype}")
-    arr = raw.astype(float, copy=kind != "f" or raw.dtype != np.float64)
+    arr = raw.astype(float, copy=False)
     if not allow_empty and arr.size == 0:
         raise ValueError(f"{name} must not be empty")
     if not np.all(np.isfinite(arr)):
