@@ -62,6 +62,7 @@ from .validation import (
     as_coefficients,
     as_count,
     as_float_array,
+    as_integers,
     as_positive,
     as_probability,
     check_work,
@@ -90,16 +91,7 @@ METHODS = ("uniform", "pruning", "thompson", "correlated")
 
 def _as_indices(x, name: str, size: int | None = None, minimum: int = 0) -> np.ndarray:
     """(n,) integer array from ``x`` (integer-valued numbers, ``minimum <= x < minimum + size``), or raise naming ``name``."""
-    raw = np.asarray(x) if isinstance(x, (list, tuple, np.ndarray)) else x
-    v = as_float_array(raw, name)
-    if v.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {v.shape}")
-    if np.any(v != np.round(v)):
-        raise ArgumentTypeError(f"{name} must be integers, got values such as {v[v != np.round(v)][0]:g}")
-    if np.any(v < minimum) or (size is not None and np.any(v >= minimum + size)):
-        hi = "" if size is None else f" and below {minimum + size}"
-        raise ValueError(f"{name} must be at least {minimum}{hi}, got values from {v.min():g} to {v.max():g}")
-    return v.astype(int)
+    return as_integers(x, name, ndim=1, minimum=minimum, maximum=None if size is None else minimum + size - 1)
 
 
 def _as_flags(x, name: str) -> np.ndarray:

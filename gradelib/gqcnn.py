@@ -33,7 +33,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .validation import (ArgumentTypeError, as_bool, as_count, as_float_array, as_positive, as_probability, as_real_scalar,
+from .validation import (ArgumentTypeError, as_bool, as_count, as_float_array, as_integers, as_positive, as_probability, as_real_scalar,
                          as_shape, as_unit_vectors, check_same_length)
 
 __all__ = ["Camera", "resting_pose", "render_depth", "grasp_angle", "grasp_crop", "grasp_crops", "default_camera", "object_features",
@@ -378,17 +378,8 @@ def dataset_features(columns: dict, specs, camera: Camera | None = None, size: i
 
 # ----------------------------------------------------------------------------- labels and splits
 def _ids(x, name) -> np.ndarray:
-    """Integer ids (G,) (object ids): integer arrays, or floats with integral values; bools, NaN, strings refused."""
-    if x is None or isinstance(x, (str, bytes)):
-        raise ArgumentTypeError(f"{name} must be integer ids, got {type(x).__name__}")
-    ids = np.asarray(x).ravel()
-    if ids.dtype.kind in "iu":
-        return ids
-    if ids.dtype.kind == "f" and np.all(np.isfinite(ids)) and np.all(ids == np.round(ids)):
-        return ids.astype(np.int64)
-    if ids.dtype.kind == "f":
-        raise ValueError(f"{name} must be integer ids, got non-integral or non-finite values")
-    raise ArgumentTypeError(f"{name} must be integer ids, got an array of dtype {ids.dtype}")
+    """Integer ids (G,) (object ids): integer arrays, or floats with integral values, any shape, flattened."""
+    return as_integers(x, name).ravel()
 
 
 def robust_label(robust_fc, threshold: float = ROBUST_THRESHOLD) -> np.ndarray:

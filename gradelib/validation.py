@@ -46,6 +46,7 @@ __all__ = [
     "as_nonnegative",
     "as_probability",
     "as_count",
+    "as_integers",
     "as_bool",
     "as_choice",
     "as_shape",
@@ -206,6 +207,39 @@ def as_count(x, name: str, minimum: int = 0, maximum: int | None = None) -> int:
         raise ValueError(f"{name} must be at least {minimum}, got {v}")
     if maximum is not None and v > maximum:
         raise ValueError(f"{name} must be at most {maximum}, got {v}")
+    return v
+
+
+def as_integers(x, name: str, ndim: int | None = None, minimum: int | None = None, maximum: int | None = None) -> np.ndarray:
+    """Return ``x`` as an int64 array of ids or indices (integer arrays, or floats with integral values).
+
+    ``ndim`` (None: any) is the required number of dimensions; ``minimum``/``maximum`` (None: no
+    bound) are inclusive bounds. ``None``, strings, bools, complex numbers, NaN and non-integral
+    floats are refused, naming ``name``. Used for candidate indices (``gradelib.bandits``, lesson 12)
+    and object ids (``gradelib.gqcnn``).
+
+    >>> as_integers([0, 2.0, 5], "arms", ndim=1, minimum=0, maximum=5)
+    array([0, 2, 5])
+    """
+    if x is None or isinstance(x, (str, bytes)) or _is_bool(x):
+        raise ArgumentTypeError(f"{name} must be integers, got {type(x).__name__}")
+    raw = np.asarray(x) if isinstance(x, (list, tuple, np.ndarray)) else x
+    if isinstance(raw, np.ndarray) and raw.dtype.kind in "iu":
+        v = raw.astype(np.int64)
+    else:
+        f = as_float_array(raw, name)
+        if np.any(f != np.round(f)):
+            raise ArgumentTypeError(f"{name} must be integers, got values such as {f[f != np.round(f)].ravel()[0]:g}")
+        v = f.astype(np.int64)
+    if ndim is not None and v.ndim != ndim:
+        raise ValueError(f"{name} must have {ndim} dimension{'s' if ndim != 1 else ''}, got shape {v.shape}")
+    low = v.size and minimum is not None and v.min() < minimum
+    high = v.size and maximum is not None and v.max() > maximum
+    if low or high:
+        lo = "" if minimum is None else f" at least {minimum}"
+        hi = "" if maximum is None else f" at most {maximum}"
+        both = " and" if lo and hi else ""
+        raise ValueError(f"{name} must be{lo}{both}{hi}, got values from {v.min()} to {v.max()}")
     return v
 
 

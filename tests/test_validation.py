@@ -125,6 +125,36 @@ def test_as_count_bounds():
     assert v.as_count(10**30, "n") == 10**30  # Python ints are exact
 
 
+@pytest.mark.parametrize("x", [[0, 2, 5], np.array([0, 2, 5], np.int8), np.array([0.0, 2.0, 5.0]), (0, 2.0, np.uint16(5))])
+def test_as_integers_accepts_integer_valued_arrays(x):
+    out = v.as_integers(x, "arms", ndim=1, minimum=0, maximum=5)
+    assert out.dtype == np.int64 and out.tolist() == [0, 2, 5]
+
+
+@pytest.mark.parametrize("x, kind, match", [
+    (None, ArgumentTypeError, "arms must be integers, got NoneType"),
+    ("0", ArgumentTypeError, "arms must be integers, got str"),
+    (True, ArgumentTypeError, "arms must be integers, got bool"),
+    ([0.5], ArgumentTypeError, "arms must be integers, got values such as 0.5"),
+    (np.array([True, False]), ArgumentTypeError, "arms must be numbers, got bools"),
+    ([1 + 1j], ArgumentTypeError, "arms must be real"),
+    ([np.nan], ValueError, "arms must be finite"),
+    ([[0, 1]], ValueError, r"arms must have 1 dimension, got shape \(1, 2\)"),
+    ([6], ValueError, "arms must be at least 0 and at most 5, got values from 6 to 6"),
+    ([-1], ValueError, "arms must be at least 0 and at most 5, got values from -1 to -1"),
+])
+def test_as_integers_refuses_with_the_argument_named(x, kind, match):
+    with pytest.raises(kind, match=match):
+        v.as_integers(x, "arms", ndim=1, minimum=0, maximum=5)
+
+
+def test_as_integers_bounds_are_optional_and_any_shape_is_kept():
+    assert v.as_integers(np.array([[-7, 3]]), "ids").shape == (1, 2)
+    assert v.as_integers([], "ids").shape == (0,)
+    with pytest.raises(ValueError, match="ids must be at most 2"):
+        v.as_integers([3], "ids", maximum=2)
+
+
 @pytest.mark.parametrize("x, expected", [(True, True), (False, False), (np.bool_(True), True)])
 def test_as_bool_accepts_bools(x, expected):
     assert v.as_bool(x, "soft") is expected
