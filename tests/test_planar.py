@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gradelib.checks import TRIANGLE, square_grasp
-from gradelib.closure import grasp_wrench_matrix, is_in_force_closure, is_in_form_closure
+from gradelib.closure import grasp_wrench_matrix, is_in_force_closure, is_in_force_closure_batch, is_in_form_closure
 from gradelib.planar import (
     feasible_cor_regions,
     graphical_force_closure,
@@ -20,18 +20,33 @@ from gradelib.planar import (
 
 
 def test_graphical_equals_lp_on_thousands_of_random_grasps():
+    """2,500 random planar grasps (2-6 contacts, 30% frictionless): the graphical verdicts equal the LP's.
+
+    The LP verdicts come from the batch simplex, grouped by contact count (its verdicts equal the
+    single-call HiGHS LP's: tests/test_closure.py); form closure is the LP with every contact
+    frictionless. The first 200 grasps are also checked against the single-call LPs.
+    """
     rng = np.random.default_rng(20)
-    n_closure = 0
+    grasps = []
     for _ in range(2500):
         M = int(rng.integers(2, 7))
         points = rng.normal(size=(M, 2))
         forces = -points + 0.8 * rng.normal(size=(M, 2))
         mus = rng.uniform(0, 1, M) * (rng.random(M) < 0.7)
-        lp_force = is_in_force_closure(forces, points, mus)
-        assert graphical_force_closure(forces, points, mus) == lp_force
-        assert graphical_form_closure(forces, points) == is_in_form_closure(forces, points)
-        n_closure += lp_force
-    assert 300 < n_closure < 2200
+        grasps.append((forces, points, mus))
+    lp_force, lp_form = np.zeros(len(grasps), bool), np.zeros(len(grasps), bool)
+    for M in range(2, 7):
+        idx = [i for i, g in enumerate(grasps) if len(g[1]) == M]
+        F, P, MU = (np.array([grasps[i][k] for i in idx]) for k in range(3))
+        lp_force[idx] = is_in_force_closure_batch(F, P, MU, method="simplex")
+        lp_form[idx] = is_in_force_closure_batch(F, P, np.zeros_like(MU), method="simplex")
+    for i, (forces, points, mus) in enumerate(grasps):
+        assert graphical_force_closure(forces, points, mus) == lp_force[i], i
+        assert graphical_form_closure(forces, points) == lp_form[i], i
+        if i < 200:
+            assert is_in_force_closure(forces, points, mus) == lp_force[i], i
+            assert is_in_form_closure(forces, points) == lp_form[i], i
+    assert 300 < lp_force.sum() < 2200 and 50 < lp_form.sum() < lp_force.sum()
 
 
 def test_single_contact_regions_by_hand():
