@@ -53,14 +53,22 @@ PUSH_HINT = ("a frictionless contact must push: with mu = 0 the cone ||f_t|| <= 
 
 
 def _admissible(forces, normals, points, mu, w, tol=1e-5) -> bool:
-    """:func:`gradelib.socp.is_admissible` with a tolerance relative to the force and wrench sizes."""
+    """:func:`gradelib.socp.is_admissible` (relative to the problem's force scale) at a solver's tolerance.
+
+    False for a missing answer, an exception, or forces of the wrong shape or kind.
+    """
     if forces is None or isinstance(forces, BaseException):
         return False
-    f = np.asarray(forces, float)
+    try:
+        f = np.asarray(forces, float)
+    except (TypeError, ValueError):
+        return False
     if f.shape != np.shape(points):
         return False
-    scale = 1.0 + np.abs(f).max() + np.abs(w).max()
-    return socp.is_admissible(f, normals, points, mu, w, tol * scale)
+    try:
+        return socp.is_admissible(f, normals, points, mu, w, tol)
+    except ValueError:  # NaN or infinite forces
+        return False
 
 
 def _grasp_map_cases() -> list:
