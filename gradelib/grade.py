@@ -1,8 +1,9 @@
 """Grade a folder of submitted student notebooks: ``python -m gradelib.grade SUBMISSIONS/``.
 
 Every ``*.ipynb`` below the folder is executed in isolation (its own kernel, working directory a
-fresh temporary copy, a time limit per cell: a hanging cell is interrupted and the rest runs). Each ``gradelib.checks`` call in it
-appends its score to a private file (``GRADELIB_SCORES``); after the run the grader writes one CSV
+fresh temporary copy, a time limit per cell: a hanging cell is interrupted and the rest runs), up to
+``workers`` at a time (``--workers``; while one submission hangs, the others run). Each ``gradelib.checks`` call in it
+appends its score to a private file (``GRADELIB_SCORES``, set in that kernel's environment only); after the run the grader writes one CSV
 row per (notebook, exercise) with the score and total. The expected exercises come from the
 reference lesson with the same number prefix (``02_...``), so an exercise whose cell crashed,
 hung or was deleted scores 0 of its total, and the other notebooks are still graded.
@@ -14,6 +15,7 @@ Output: ``SUBMISSIONS/grades.csv`` (or ``--out FILE``) with columns
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import csv
 import json
 import os
@@ -64,8 +66,9 @@ def grade_notebook(path: Path, cell_timeout: int = 120) -> list[dict]:
         work = Path(tmp) / path.name
         shutil.copy(path, work)
         scores = Path(tmp) / "scores.jsonl"
-        env_before = os.environ.get("GRADELIB_SCORES")
-        os.environ["GRADELIB_SCORES"] = str(scores)
+        # the kernel's own environment (not this process's): submissions graded at the same time
+        # each write to their own file
+        env = dict(os.environ, GRADELIB_SCORES=str(scores))
         try:
             nb = nbformat.read(work, as_version=4)
             # a cell that errors is recorded and the next cells still run; a cell that hangs past
@@ -73,7 +76,7 @@ def grade_notebook(path: Path, cell_timeout: int = 120) -> list[dict]:
             client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", allow_errors=True,
                                     interrupt_on_timeout=True, resources={"metadata": {"path": tmp}})
             try:
-                client.execute()
+                client.execute(env=env)
             except CellTimeoutError:
                 status = "timed out"
             except DeadKernelError:
@@ -82,11 +85,6 @@ def grade_notebook(path: Path, cell_timeout: int = 120) -> list[dict]:
                 status = f"failed: {type(exc).__name__}"
         except Exception as exc:
             status = f"unreadable: {type(exc).__name__}"
-        finally:
-            if env_before is None:
-                os.environ.pop("GRADELIB_SCORES", None)
-            else:
-                os.environ["GRADELIB_SCORES"] = env_before
         got = {}
         if scores.exists():
             for line in scores.read_text().splitlines():
@@ -108,18 +106,26 @@ def grade_notebook(path: Path, cell_timeout: int = 120) -> list[dict]:
     return rows
 
 
-def grade_folder(folder: Path, out: Path | None = None, cell_timeout: int = 120) -> Path:
-    """Grade every notebook below ``folder`` and write the CSV; returns its path."""
+def grade_folder(folder: Path, out: Path | None = None, cell_timeout: int = 120, workers: int = 1) -> Path:
+    """Grade every notebook below ``folder`` and write the CSV; returns its path.
+
+    ``workers`` submissions are executed at the same time (one kernel each; threads wait on the
+    kernels). The CSV is the same for any ``workers``: rows in the order of the sorted paths.
+    """
+    from .validation import as_count
+
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"folder must be a directory of submitted notebooks, got {folder}")
+    workers = as_count(workers, "workers", minimum=1)
     out = Path(out) if out else folder / "grades.csv"
-    rows = []
-    for path in sorted(folder.rglob("*.ipynb")):
-        if ".ipynb_checkpoints" in path.parts:
-            continue
-        rows.extend(grade_notebook(path, cell_timeout))
-        print(f"graded {path.relative_to(folder)}", flush=True)
+    paths = [p for p in sorted(folder.rglob("*.ipynb")) if ".ipynb_checkpoints" not in p.parts]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(grade_notebook, path, cell_timeout) for path in paths]
+        for path, future in zip(paths, futures):
+            future.result()
+            print(f"graded {path.relative_to(folder)}", flush=True)
+    rows = [row for future in futures for row in future.result()]
     with open(out, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=["notebook", "exercise", "score", "total", "status"])
         writer.writeheader()
@@ -132,9 +138,10 @@ def main(argv=None) -> int:
     parser.add_argument("folder", type=Path)
     parser.add_argument("--out", type=Path, default=None)
     parser.add_argument("--cell-timeout", type=int, default=120, help="seconds per cell")
+    parser.add_argument("--workers", type=int, default=1, help="submissions executed at the same time")
     args = parser.parse_args(argv)
     try:
-        path = grade_folder(args.folder, args.out, args.cell_timeout)
+        path = grade_folder(args.folder, args.out, args.cell_timeout, args.workers)
     except ValueError as err:
         print(err, file=sys.stderr)
         return 2

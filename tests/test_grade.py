@@ -3,6 +3,7 @@
 import csv
 
 import nbformat
+import pytest
 
 from gradelib.course import lessons
 from gradelib.grade import expected_exercises, grade_folder
@@ -38,9 +39,10 @@ def test_grade_folder(tmp_path, monkeypatch):
     crash = _with_cell_replaced(reference, "def my_wrench", "import sys\nraise SystemExit('crash')")
     nbformat.write(crash, sub / "01_dave.ipynb")
     hang = _with_cell_replaced(reference, "def my_cone_edges", "import time\nwhile True:\n    time.sleep(0.1)")
-    nbformat.write(hang, sub / "01_erin.ipynb")
+    nbformat.write(hang, sub / "01_abe.ipynb")  # sorted first: the others are graded while it hangs
     (sub / "notes.txt").write_text("not a notebook")
-    out = grade_folder(sub, cell_timeout=20)
+    # two at a time: each kernel writes its scores to its own file (a mix-up would move scores between rows)
+    out = grade_folder(sub, cell_timeout=20, workers=2)
     rows = list(csv.DictReader(open(out)))
     by = {(r["notebook"], r["exercise"]): r for r in rows}
     assert by["01_alice.ipynb", "check_wrench"]["score"] == "5" and by["01_alice.ipynb", "check_cone_edges"]["score"] == "5"
@@ -50,5 +52,14 @@ def test_grade_folder(tmp_path, monkeypatch):
     # the crash in the exercise cell leaves my_wrench undefined: its check errors, the rest is graded
     assert by["01_dave.ipynb", "check_wrench"]["score"] == "0" and by["01_dave.ipynb", "check_cone_edges"]["score"] == "5"
     # the hanging cell is interrupted; my_cone_edges never defined, the wrench exercise still counts
-    assert by["01_erin.ipynb", "check_wrench"]["score"] == "5" and by["01_erin.ipynb", "check_cone_edges"]["score"] == "0"
+    assert by["01_abe.ipynb", "check_wrench"]["score"] == "5" and by["01_abe.ipynb", "check_cone_edges"]["score"] == "0"
     assert {r["total"] for r in rows if r["exercise"] == "check_wrench"} == {"5"}
+    # rows in the order of the sorted paths, whichever submission finished first
+    assert [r["notebook"] for r in rows if r["exercise"] == "check_wrench"] == [
+        "01_abe.ipynb", "01_alice.ipynb", "01_bob.ipynb", "01_carol.ipynb", "01_dave.ipynb"]
+
+
+@pytest.mark.parametrize("workers", [0, 1.5, True, "2"])
+def test_grade_folder_refuses_bad_workers(tmp_path, workers):
+    with pytest.raises((TypeError, ValueError), match="workers"):
+        grade_folder(tmp_path, workers=workers)
