@@ -4,7 +4,9 @@ Instructors already run nbgrader (0.9.x): it versions assignments, locks grade c
 checksums, autogrades in a clean kernel with time limits, keeps a gradebook (SQLite), gives a form
 grader for hand-graded written answers and writes feedback. This module turns the lessons (the
 single source, ``notebooks/``) into an nbgrader course directory and drives nbgrader's own
-commands; it adds nothing nbgrader does itself.
+commands (through nbgrader's Python API, ``nbgrader.apps.NbGraderAPI``, in this process: the same
+converters as the command line, without starting and importing nbgrader once per command); it adds
+nothing nbgrader does itself.
 
 ``python -m gradelib.assignments release [LESSON ...]``
     writes ``build/nbgrader/`` (``nbgrader_config.py`` and ``source/<lesson>/<lesson>.ipynb`` with
@@ -36,13 +38,14 @@ lessons whose checks load TensorFlow (05) need its logging silenced before gradi
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import csv
 import os
 import re
 import shutil
-import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 from .course import BUILD, lessons
@@ -180,14 +183,66 @@ def write_course(notebooks=None, root: Path = COURSE_DIR, timeout: int = 60) -> 
     return ids
 
 
-def _nbgrader(root: Path, *args: str, timeout: int = 1800) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
-    force = [] if args[0] == "export" else ["--force"]  # export has no --force; it overwrites grades.csv
-    done = subprocess.run([sys.executable, "-m", "nbgrader", *args, *force, "--log-level=WARN"], cwd=root, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-    if done.returncode != 0:
-        raise RuntimeError(f"nbgrader {' '.join(args)} failed:\n{done.stdout[-2000:]}\n{done.stderr[-3000:]}")
-    return done
+def _config(root: Path):
+    """The traitlets config of ``root/nbgrader_config.py``, with the course root and gradebook made absolute."""
+    from traitlets.config.loader import PyFileConfigLoader
+
+    root = Path(root).resolve()
+    config = PyFileConfigLoader("nbgrader_config.py", path=str(root)).load_config()
+    config.CourseDirectory.root = str(root)
+    config.CourseDirectory.db_url = f"sqlite:///{root / 'gradebook.db'}"  # the file's URL is relative to the working directory
+    config.NbGraderAPI.log_level = "WARN"
+    return config
+
+
+def _api(root: Path):
+    """nbgrader's Python API on the course directory ``root`` (what ``nbgrader <command>`` runs there)."""
+    from nbgrader.apps import NbGraderAPI
+    from nbgrader.coursedir import CourseDirectory
+
+    config = _config(root)
+    return NbGraderAPI(coursedir=CourseDirectory(config=config), config=config)
+
+
+@contextlib.contextmanager
+def _tools_on_path():
+    """This environment's ``bin`` first on ``PATH`` meanwhile (nbgrader runs ``alembic`` by name on a new
+    gradebook), and the SQLAlchemy warnings nbgrader's gradebook raises internally silenced (the
+    command line wrote them to its own stderr)."""
+    from sqlalchemy.exc import SAWarning
+
+    before = os.environ.get("PATH")
+    os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), before or ""])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SAWarning)
+            yield
+    finally:
+        if before is None:
+            os.environ.pop("PATH", None)
+        else:
+            os.environ["PATH"] = before
+
+
+def _checked(result: dict, what: str) -> dict:
+    """``result`` of an NbGraderAPI call; RuntimeError with nbgrader's log and traceback when it failed."""
+    if not result.get("success"):
+        raise RuntimeError(f"nbgrader {what} failed:\n{result.get('log', '')[-2000:]}\n{result.get('error', '')[-3000:]}")
+    return result
+
+
+def _export(root: Path) -> Path:
+    """``nbgrader export``: the gradebook's scores to ``root/grades.csv`` (one row per student and assignment)."""
+    from nbgrader.api import Gradebook
+    from nbgrader.plugins.export import CsvExportPlugin
+
+    config = _config(root)
+    out = Path(config.CourseDirectory.root) / "grades.csv"
+    plugin = CsvExportPlugin(config=config)
+    plugin.to = str(out)
+    with Gradebook(config.CourseDirectory.db_url, config.CourseDirectory.course_id) as gb:
+        plugin.export(gb)
+    return out
 
 
 def release(notebooks=None, root: Path = COURSE_DIR, student_dir: Path | None = None) -> list[Path]:
@@ -196,7 +251,8 @@ def release(notebooks=None, root: Path = COURSE_DIR, student_dir: Path | None = 
     ids = write_course(notebooks, root)
     written = []
     for aid in ids:
-        _nbgrader(root, "generate_assignment", aid)
+        with _tools_on_path():
+            _checked(_api(root).generate_assignment(aid, force=True), f"generate_assignment {aid}")
         nb = root / "release" / aid / f"{aid}.ipynb"
         if student_dir is not None:
             Path(student_dir).mkdir(parents=True, exist_ok=True)
@@ -230,12 +286,15 @@ def collect(submissions: Path, root: Path = COURSE_DIR) -> dict:
 
 
 def autograde(found: dict, root: Path = COURSE_DIR) -> None:
-    """``nbgrader autograde`` every collected submission, then ``export`` and ``generate_feedback``."""
+    """``nbgrader autograde`` every collected submission, then ``generate_feedback`` and ``export``."""
     root = Path(root)
-    for aid in found:
-        _nbgrader(root, "autograde", aid)
-        _nbgrader(root, "generate_feedback", aid)
-    _nbgrader(root, "export")
+    with _tools_on_path():
+        api = _api(root)
+        for aid, students in found.items():
+            for student in students:
+                _checked(api.autograde(aid, student, force=True), f"autograde {aid} for {student}")
+            _checked(api.generate_feedback(aid, force=True), f"generate_feedback {aid}")
+        _export(root)
 
 
 def exercise_scores(root: Path = COURSE_DIR) -> list[dict]:

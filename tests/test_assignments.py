@@ -48,7 +48,7 @@ def graded(tmp_path_factory):
     student_dir = root / "student-copies"
     [released] = assignments.release([LESSON], root=root, student_dir=student_dir)
     source = json.loads((root / "source" / AID / f"{AID}.ipynb").read_text())
-    assignments.write_course([LESSON], root=root, timeout=15)  # a hanging cell is interrupted after 15 s
+    assignments.write_course([LESSON], root=root, timeout=10)  # a hanging cell is interrupted after 10 s (the slowest lesson-01 cell: 4 s at load 9 on 2 cores)
     student = json.loads(released.read_text())
     subs = root / "submissions"
     reference = source
