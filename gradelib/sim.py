@@ -56,7 +56,15 @@ loops. Both give the same :class:`Trial` bit for bit (``tests/test_sim.py``, whi
 implementation before the native path); an approach on which the gripper touches anything (a
 contact sensor counts them) is handed to the reference, whose force rule needs every step's
 contact forces. The physics is the same either way, and it is most of a trial's time
-(``benchmarks/results/sim.md``, per-phase table).
+(``benchmarks/results/sim.md``, per-phase table). ``method="fast"``, the study functions' default,
+steps the same states in chunks (a chunk starts from the stored state and the previous step's warm
+start, so the states stay the reference's bit for bit) and stops a trial once its outcome is fixed:
+after the squeeze for "missed" and "ejected" (where the reference stops too), and during the lift
+and hold once a dropped object is out of the gripper's reach for good (:func:`_out_of_reach`).
+Changing the physics instead (the object meeting the table through its convex hull, MuJoCo's
+sleeping islands, an approximate warm start) was measured to change 1-20 of the study's outcome
+kinds per 100-500 trials: near their margins the trials are chaotic, so only exact shortcuts keep
+the outcomes (``benchmarks/results/sim.md``).
 
 Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
 compiles both and compares them with an empty model). What each tuned value does, measured on the
@@ -94,6 +102,7 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -580,6 +589,8 @@ def _scene_xml(obj: SimObject, gripper: Gripper, settings: Settings, table_frict
     <!-- how many contacts a gripper geom has (with the object, the table or anything): read by
          run_trial's native path to find approaches that touch nothing (sensors change no dynamics) -->
     <contact name="gripper_contacts" subtree1="hand" data="found" num="1"/>
+    <!-- how many of them are with the object: method="fast" tests its stop rule only when none is -->
+    <contact name="object_contacts" subtree1="hand" subtree2="object" data="found" num="1"/>
   </sensor>
 </mujoco>"""
 
@@ -751,16 +762,21 @@ def _perturbed(X_OG, friction, noise, seed):
     return X_OG, mu
 
 
-def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.0):
-    """Model and data with the object on the table and the open gripper at ``X_OG`` (forward run)."""
-    import mujoco
-
-    model = build_scene(obj, gripper, settings, table_friction)
+def _trial_values(model, gripper, mu, grip_force):
+    """``model`` (a copy of a cached model) with one trial's finger friction and force limits."""
     gamma = gripper.gamma(mu)
     for name in ("left_tip", "right_tip", "left_link", "right_link", "palm"):  # per-trial values in the cached model
         model.geom_friction[model.geom(name).id] = [mu, gamma, 0.0]
     for act in ("left", "right"):
         model.actuator_forcerange[model.actuator(act).id] = [-grip_force, grip_force]
+    return model
+
+
+def _placed(obj, X_OG, gripper, settings, table_friction, mu=0.5, grip_force=10.0):
+    """Model and data with the object on the table and the open gripper at ``X_OG`` (forward run)."""
+    import mujoco
+
+    model = _trial_values(build_scene(obj, gripper, settings, table_friction), gripper, mu, grip_force)
     d = mujoco.MjData(model)
     X_WG = X_OG.copy()
     X_WG[2, 3] += obj.rest_z  # the object frame stands rest_z above the table (world z = 0)
@@ -889,11 +905,19 @@ def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Setti
     return _gripper_overlaps(*_placed(obj, _check_pose(grasp_pose), gripper, settings, float(table_friction)))
 
 
-METHODS = ("rollout", "step")
+METHODS = ("rollout", "step", "fast")
 """How :func:`run_trial` steps MuJoCo: ``"rollout"`` (default) computes the whole trial's
 controls up front and steps it natively with ``mujoco.rollout`` (many trials on several threads);
 ``"step"`` is the reference, one ``mj_step`` call per step from Python with the checks in the loop.
-Both give the same :class:`Trial`, bit for bit (``tests/test_sim.py``)."""
+Both give the same :class:`Trial`, bit for bit (``tests/test_sim.py``). ``"fast"`` (the default of
+the study functions :func:`grasp_study`, :func:`rerun` and :func:`lab_trials`) steps natively too,
+each trial in the calling worker thread, and stops it once its outcome is fixed: after the squeeze
+when it is "missed" or "ejected" (as the reference does), and during the lift or hold when the
+dropped object is out of the gripper's reach for good (:func:`_out_of_reach`, an energy bound).
+Every state it computes is the reference's, bit for bit, so every trial has the reference's
+success and outcome kind, and every trial but those stopped as "dropped" is the reference's
+:class:`Trial` field for field (``tests/test_sim.py``; all 500 of the study's trials, with and
+without the approach, in ``benchmarks/sim.py``)."""
 
 
 @dataclass
@@ -912,6 +936,12 @@ class _Plan:
     open_q: float
     overshoot: float
     job: tuple  # (grasp_pose, keyword arguments) to run the trial again with method="step"
+
+    @property
+    def gripper_geoms(self) -> list:
+        """Every geom of the hand and the fingers."""
+        bodies = {self.model.body(n).id for n in ("hand", "left", "right")}
+        return [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] in bodies]
 
     @property
     def pre(self) -> int:
@@ -1170,7 +1200,28 @@ def _finish(plan: _Plan, init, S, sensors):
     After ``mj_step`` number ``k`` (0-based) MuJoCo's data holds positions, contacts and sensors
     computed from the state *before* that step (the integration comes last), so what the
     reference reads after step ``k`` is recomputed here from state ``k - 1`` (``init`` for k = 0).
+    ``None``: an approach that touched something, for the reference to decide.
     """
+    grip = _grip(plan, init, S, sensors)
+    if grip is None or isinstance(grip, Trial):
+        return grip
+    return _held(plan, _read(plan, S[plan.nstep - 2]), grip, float(S[plan.nstep - 1][0]))
+
+
+def _read(plan: _Plan, state, position: bool = True):
+    """The plan's data at ``state`` with positions (and contacts) recomputed: what ``mj_step`` leaves
+    in the data after the step that starts from ``state``."""
+    import mujoco
+
+    mujoco.mj_setState(plan.model, plan.data, state, _state_specs()[0])
+    (mujoco.mj_fwdPosition if position else mujoco.mj_kinematics)(plan.model, plan.data)
+    return plan.data
+
+
+def _grip(plan: _Plan, init, S, sensors):
+    """The approach and grip read-back of :func:`_finish` from states ``S`` of steps ``0..closed-1``
+    (at least): a finished :class:`Trial` ("approach_collision", "missed", "ejected"), ``None`` for
+    the reference, or the grip that :func:`_held` compares the end of the hold with."""
     import mujoco
 
     full, _ = _state_specs()
@@ -1209,10 +1260,138 @@ def _finish(plan: _Plan, init, S, sensors):
     end = plan.closed - 1
     per_tip, points, depth = _tip_contacts(m, after(end))
     d.time = S[end][0]
-    grip = _gripped(plan, d, per_tip, points, depth, push, turn, force, touched)
-    if isinstance(grip, Trial):
+    return _gripped(plan, d, per_tip, points, depth, push, turn, force, touched)
+
+
+_LOCAL = threading.local()
+
+
+def _rollout_here():
+    """A ``mujoco.rollout.Rollout`` that steps in the calling thread (``nthread=0``), one per thread."""
+    from mujoco import rollout
+
+    if getattr(_LOCAL, "pid", None) != os.getpid():
+        _LOCAL.pid, _LOCAL.rollout = os.getpid(), rollout.Rollout(nthread=0)
+    return _LOCAL.rollout
+
+
+DROP_CHECK = 100
+"""Steps (0.2 s) between the checks of ``method="fast"``'s stop rule during the lift and hold."""
+DROP_MARGIN = 0.01
+"""Clearance (m) the stop rule of ``method="fast"`` keeps between the highest point the dropped
+object can reach and the lowest point the gripper can reach (see :func:`_out_of_reach`)."""
+
+
+_REACH: dict = {}
+_GRID = 40
+"""Directions per cube-face edge of :func:`_object_reach`'s grid (6 x 40 x 40 = 9,600 directions)."""
+
+
+def _object_reach(obj: SimObject):
+    """``(reach, up, down, slack)``: bounds on how high the object's points can stand above its centre of mass.
+
+    ``reach`` (m): the largest distance of a collision vertex from the centre of mass. For the
+    unit directions ``u`` of a grid on the cube's faces, normalised (:data:`_GRID`), ``up[i]`` is
+    the support ``max_p u_i . p`` and ``down[i]`` is ``max_p -u_i . p`` (vertices ``p`` relative to
+    the centre of mass, object frame). Any unit direction lies within ``slack / reach`` radians of
+    a grid direction (the grid's spacing ``2 / _GRID`` on the cube, at most ``sqrt(2) / _GRID``
+    from a node, and normalising the cube's surface, at least 1 from the centre, does not lengthen
+    arcs), and a support function changes by at most ``reach`` times the angle: so for every
+    orientation of the object, with ``u`` the world's vertical in the object frame, the height of
+    its highest point above the centre of mass is within ``slack`` of ``up`` at some grid
+    direction whose ``down`` is within ``slack`` of the true depth of its lowest point. Cached per object."""
+    if obj.key not in _REACH:
+        P = np.concatenate([v for v, _ in obj.parts]) - obj.com
+        reach = float(np.linalg.norm(P, axis=1).max())
+        t = (np.arange(_GRID + 1) / _GRID) * 2 - 1
+        a, b = [x.ravel() for x in np.meshgrid(t, t)]
+        one = np.ones_like(a)
+        U = np.concatenate([np.stack(c, axis=1) for s in (1.0, -1.0)
+                            for c in ((s * one, a, b), (a, s * one, b), (a, b, s * one))])
+        U /= np.linalg.norm(U, axis=1, keepdims=True)
+        heights = P @ U.T  # (vertices, directions)
+        _REACH[obj.key] = (reach, heights.max(axis=0), (-heights).max(axis=0), reach * np.sqrt(2) / _GRID)
+    return _REACH[obj.key]
+
+
+def _out_of_reach(plan: _Plan, state) -> bool:
+    """Can the gripper never touch the object again? The stop rule of ``method="fast"``, exact:
+
+    Tested at ``state`` during the lift and hold, when the hand only rises (the lift's cosine
+    profile is non-decreasing, the hold constant) and the jaws are commanded shut (each finger
+    moves along the jaw axis between where it is and the hand's centre, its joint limit). Until
+    the gripper next touches the object only gravity and the table (passive contacts) act on it,
+    so its centre of mass stays below ``H = z + K / (m g)`` (``K`` its kinetic energy, from the
+    free joint's velocities) and no point of it sinks more than 1 mm into the table (the table
+    top is ``z = 0``): an orientation whose lowest point lies more than ``H + 1 mm`` below the
+    centre of mass cannot be reached. Over the reachable orientations :func:`_object_reach`
+    bounds the highest point above the centre of mass (and by ``reach`` in any case). The
+    gripper's lowest point is at most each gripper geom's bounding sphere (``geom_rbound``) below
+    the geom, lowered by the fingers' whole travel along the jaw axis times the axis' vertical
+    component. If the object's highest reachable point stays :data:`DROP_MARGIN` below that
+    (1 cm: the welded hand's tracking error, well under a millimetre, and the contacts' elastic
+    energy are far smaller), the first future gripper contact could not happen, so there is
+    none: at the end of the hold neither tip touches the object and :func:`_held` reports
+    "dropped" whatever happens in between, the outcome the whole trial gives.
+    """
+    m, d, obj = plan.model, _read(plan, state, position=False), plan.obj
+    body = m.body("object").id
+    a, v = m.joint("object").qposadr[0], m.joint("object").dofadr[0]
+    R = d.xmat[body].reshape(3, 3)
+    omega = d.qvel[v + 3:v + 6]  # body frame
+    v_com = d.qvel[v:v + 3] + np.cross(R @ omega, d.xipos[body] - d.qpos[a:a + 3])
+    K = 0.5 * obj.mass * float(v_com @ v_com) + 0.5 * float(omega @ obj.inertia @ omega)
+    H = float(d.xipos[body][2]) + K / (obj.mass * 9.81)
+    reach, up, down, slack = _object_reach(obj)
+    possible = down <= H + 0.001 + slack
+    top = H + min(reach, float(up[possible].max()) + slack if possible.any() else reach)
+    hand = m.body("hand").id
+    travel = abs(float(d.xmat[hand].reshape(3, 3)[2, 1])) * (plan.gripper.max_opening / 2 + plan.gripper.half_thickness + 0.01)
+    low = min(float(d.geom_xpos[g][2] - m.geom_rbound[g]) - (travel if m.geom_bodyid[g] != hand else 0.0)
+              for g in plan.gripper_geoms)
+    return top + DROP_MARGIN < low
+
+
+def _fast(plan: _Plan):
+    """``method="fast"``: the trial stepped natively in the calling thread, stopped when its outcome is fixed.
+
+    Steps to the end of the squeeze; a trial that ends there ("missed", "ejected", or an
+    approach collision) is returned as :func:`_finish` reads it, without the lift and hold the
+    reference never steps either. A gripped trial goes on in chunks of :data:`DROP_CHECK` steps,
+    each started from the stored state and the data's warm start (``qacc_warmstart``, the only
+    other thing a step carries over), so every state is the one :func:`_native` computes, bit for
+    bit; it stops as "dropped" when :func:`_out_of_reach` shows the gripper can never touch the
+    object again. Such a trial's ``slip``, ``rotation``, ``rise`` and ``seconds`` are those at the
+    stop; every other trial is the reference's, field for field. ``None``: the reference decides.
+    """
+    import mujoco
+
+    full, spec = _state_specs()
+    m = plan.model
+    data = mujoco.MjData(m)
+    U = _controls(plan)
+    init = np.empty(mujoco.mj_stateSize(m, full))
+    mujoco.mj_getState(m, plan.data, init, full)
+    step = _rollout_here()
+    S, sensors = step.rollout(m, data, init, U[:plan.closed], control_spec=spec,
+                              initial_warmstart=plan.data.qacc_warmstart.copy())
+    warm = data.qacc_warmstart.copy()
+    S, sensors = S[0], sensors[0]
+    grip = _grip(plan, init, S, sensors)
+    if not isinstance(grip, dict):
         return grip
-    return _held(plan, after(plan.nstep - 1), grip, float(S[plan.nstep - 1][0]))
+    k, state = plan.closed, S[-1]
+    while True:
+        stop = plan.nstep if plan.nstep - k < 2 * DROP_CHECK else k + DROP_CHECK
+        S, sensors = step.rollout(m, data, state, U[k:stop], control_spec=spec, initial_warmstart=warm)
+        warm = data.qacc_warmstart.copy()
+        if stop == plan.nstep:
+            return _held(plan, _read(plan, S[0][-2]), grip, float(S[0][-1][0]))
+        k, state = stop, S[0][-1]
+        if sensors[0][-1, 1] == 0 and _out_of_reach(plan, state):  # the sensor: no gripper-object contact at the last step
+            return _held(plan, _read(plan, state), grip, float(state[0]))
+
+
 
 
 def _redo(obj, job) -> Trial:
@@ -1239,6 +1418,8 @@ def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
         obj = sim_object(obj)
     if method == "step":
         return [t if isinstance(t, Trial) else _stepped(t) for t in (_prepare(obj, X, **kw) for X, kw in jobs)]
+    if method == "fast":
+        return _run_fast(obj, jobs, workers)
     out, buffers, pending = [None] * len(jobs), {}, []
     size = _CHUNK * workers
 
@@ -1267,6 +1448,30 @@ def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
             submit(idx)
         while pending:
             finish_oldest()
+    return out
+
+
+def _run_fast(obj, jobs, workers) -> list:
+    """``method="fast"`` for :func:`_run_jobs`: each trial one task (:func:`_fast`) on ``workers``
+    threads (MuJoCo releases the GIL while it steps), placed here while the others step."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    out, running = [None] * len(jobs), []
+
+    def collect():
+        i, future = running.pop(0)
+        t = future.result()
+        out[i] = t if t is not None else _redo(obj, out[i].job)
+
+    with ThreadPoolExecutor(workers) as pool:
+        for i, (X, kw) in enumerate(jobs):
+            out[i] = plan = _prepare(obj, X, **kw)
+            if isinstance(plan, _Plan):
+                running.append((i, pool.submit(_fast, plan)))
+                if len(running) > 4 * workers:  # a bounded queue: placed trials hold a model and data each
+                    collect()
+        while running:
+            collect()
     return out
 
 
@@ -1309,8 +1514,9 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     whole trial natively with ``mujoco.rollout``, then reads the states at the moments the checks
     need; ``"step"`` is the reference that steps from Python and checks inside the loops. The two
     give the same :class:`Trial`, bit for bit (``tests/test_sim.py``); an approach on which the
-    gripper touches anything is decided by the reference. :func:`run_trials` runs many trials on
-    several threads.
+    gripper touches anything is decided by the reference. ``"fast"`` steps the same states but
+    stops a trial as soon as its outcome is fixed (:data:`METHODS`): the same success and reason.
+    :func:`run_trials` runs many trials on several threads.
 
     Examples
     --------
@@ -1398,6 +1604,8 @@ def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = No
     unchanged. Keyword arguments go to :func:`run_trial`. ``workers`` (default: the CPUs this
     process may use) native threads step the trials together (``mujoco.rollout``); every trial is
     the same, bit for bit, with any number of workers and with ``method="step"``, the reference.
+    ``method="fast"`` (:data:`METHODS`) gives the same success and outcome kind per trial and stops
+    dropped objects early (those trials' slip, rotation, rise and seconds are at the stop).
 
     >>> b = bar()
     >>> [t.reason for t in run_trials(b, [approach_frame([0, -0.015, 0], [0, 0.015, 0])], repeats=2, friction=0.4)[0]]
@@ -1460,7 +1668,7 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
 def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),
                 friction: float = 0.5, grip_force: float = 10.0, mass: float = 0.25, seed: int = 0,
                 gripper: Gripper = Gripper(), settings: Settings = TUNED, decompose: bool = True,
-                metrics: bool = True, samples: int = 500) -> list:
+                metrics: bool = True, samples: int = 500, method: str = "fast") -> list:
     """Candidates on each object, noisy repeated trials, and every course metric per grasp.
 
     Each object gets its own seed, derived from ``seed`` and its position in ``objects``, for its
@@ -1471,7 +1679,9 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     fingers' torsional friction length (:meth:`Gripper.gamma`, the same value MuJoCo's contacts
     use; :data:`gradelib.metrics.PAD_GAMMA` at friction 0.5 with the default patch), the mass and the noise sizes (robust force closure moves
     each contact by ``noise.position`` on the mesh and draws friction per contact; the trials move
-    the whole gripper and also turn it). Taught in lesson 11.
+    the whole gripper and also turn it). ``method`` (:data:`METHODS`) steps the trials; the default
+    ``"fast"`` gives the reference's outcomes (the rows hold only successes and outcome kinds).
+    Taught in lesson 11.
     """
     from .metrics import two_finger_metrics
 
@@ -1481,6 +1691,7 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     count, repeats, seed = as_count(count, "count", 1, 10_000), as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed")
     samples = as_count(samples, "samples", 1, 1_000_000)
     decompose, metrics = as_bool(decompose, "decompose"), as_bool(metrics, "metrics")
+    method = as_choice(method, "method", METHODS)
     if not isinstance(noise, TrialNoise):
         raise ArgumentTypeError(f"noise must be a TrialNoise (the metrics use its sizes), got {type(noise).__name__}")
     args = _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper, settings)
@@ -1493,7 +1704,8 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
             obj = sim_object(name, mass=mass, decompose=decompose)
             cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
             running = background.submit(run_trials, obj, cand["poses"], repeats=repeats, noise=noise, seed=s,
-                                        friction=friction, grip_force=grip_force, gripper=gripper, settings=settings)
+                                        friction=friction, grip_force=grip_force, gripper=gripper, settings=settings,
+                                        method=method)
             scores = [two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
                                          mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
                                          samples=samples, seed=_seed(s, k)) if metrics else {}
@@ -1539,7 +1751,7 @@ def _check_rows(rows, keys, name="rows") -> list:
 def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
           grip_force: float = 10.0, mass: float = 0.25, decompose: bool = True,
           gripper: Gripper = Gripper(), settings: Settings = TUNED, approach: float = 0.0,
-          approach_speed: float = APPROACH_SPEED, reasons: bool = False, workers=None):
+          approach_speed: float = APPROACH_SPEED, reasons: bool = False, workers=None, method: str = "fast"):
     """Success counts (K,) of the poses of :func:`grasp_study` rows under another model variant.
 
     The same grasps, seeds (stored in the rows) and noise as the study, but another gripper
@@ -1547,8 +1759,10 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
     approach (``approach`` m at ``approach_speed`` m/s, :func:`run_trial`): the reality-gap
     experiments of lesson 11. ``reasons=True`` returns ``(counts, reasons)``, ``reasons`` a list
     of K lists of the trials' :attr:`Trial.reason`, in the order of the rows' own ``reasons``.
+    ``method`` (:data:`METHODS`, default ``"fast"``) and ``workers`` as in :func:`run_trials`.
     """
     rows = _check_rows(rows, ("object", "grasp", "seed", "pose"))
+    method = as_choice(method, "method", METHODS)
     repeats = as_count(repeats, "repeats", 1, 1000)
     mass, decompose, reasons = as_positive(mass, "mass"), as_bool(decompose, "decompose"), as_bool(reasons, "reasons")
     out = np.zeros(len(rows), int)
@@ -1561,7 +1775,7 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
                                        seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings,
                                        approach=approach, approach_speed=approach_speed))
                 for i in idx for r in range(repeats)]
-        trials = _run_jobs(obj, jobs, workers)
+        trials = _run_jobs(obj, jobs, workers, method)
         for j, i in enumerate(idx):
             mine = trials[j * repeats:(j + 1) * repeats]
             out[i] = sum(t.success for t in mine)
@@ -1589,7 +1803,8 @@ def _recorded_trials(path) -> dict:
 
 def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
                grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, objects=("pawn", "nozzle"),
-               gripper: Gripper = Gripper(), approach: float = 0.0, approach_speed: float = APPROACH_SPEED) -> list:
+               gripper: Gripper = Gripper(), approach: float = 0.0, approach_speed: float = APPROACH_SPEED,
+               method: str = "fast") -> list:
     """Simulate the lab report's recorded grasps and set them beside its real lift outcomes.
 
     By default the shipped lab data (:func:`gradelib.planning.lab_mesh`, :func:`gradelib.datasets.lab_grasps`;
@@ -1601,6 +1816,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     waypoint (:func:`run_trial`; default none, the open gripper placed at the recorded pose).
     Returns one dict per grasp: ``object``, ``grasp``, ``real`` (successes), ``real_trials``, ``sim`` (successes of
     ``repeats``), ``reasons``, and per trial the approach's ``push`` (m) and ``turn`` (rad) (:class:`Trial`; 0 without one).
+    ``method``: :data:`METHODS` (the default ``"fast"`` computes the reference's outcomes, pushes and turns).
     """
     from .datasets import lab_grasps
     from .planning import lab_mesh, load_mesh
@@ -1608,6 +1824,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     repeats, seed, mass = as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed"), as_positive(mass, "mass")
     _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper)
     _check_approach(approach, approach_speed, TUNED.timestep)
+    method = as_choice(method, "method", METHODS)
     objects = _check_objects(objects)
     if not all(isinstance(o, str) for o in objects):
         raise ArgumentTypeError("objects must be names (strings) of lab objects")
@@ -1636,7 +1853,8 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
             X[:3, :3] = U @ Vt
             poses.append(X)
         trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, friction=friction,
-                            grip_force=grip_force, gripper=gripper, approach=approach, approach_speed=approach_speed)
+                            grip_force=grip_force, gripper=gripper, approach=approach, approach_speed=approach_speed,
+                            method=method)
         for k, row in enumerate(trials):
             real = results[k].astype(bool)
             rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),

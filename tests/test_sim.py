@@ -590,7 +590,7 @@ BAD_CALLS = [
     (lambda b: sim.approach_frame([0, 0, 0], [0, 0.01, 0], approach=(0, 0, 0)), "approach"),
     (lambda b: sim.build_scene(b, table_friction=-0.5), "table_friction"), (lambda b: sim.build_scene(b, gripper="pad"), "gripper"),
     (lambda b: sim.pose_collides(b, CENTRE, settings=None), "settings"), (lambda b: sim.run_trial(b, CENTRE, seed=-1), "seed"),
-    (lambda b: sim.run_trial(b, CENTRE, lift=5.0), "lift"), (lambda b: sim.run_trial(b, CENTRE, method="fast"), "method"),
+    (lambda b: sim.run_trial(b, CENTRE, lift=5.0), "lift"), (lambda b: sim.run_trial(b, CENTRE, method="turbo"), "method"),
     (lambda b: sim.run_trial(b, CENTRE, slip_limit=np.nan), "slip_limit"), (lambda b: sim.run_trials(b, [CENTRE], repeats=0), "repeats"),
     (lambda b: sim.run_trials(b, [CENTRE], workers=0), "workers"), (lambda b: sim.contact_offsets(b, CENTRE), "grasp_poses"),
     (lambda b: sim.friction_threshold(b, CENTRE, hi=-1.0), "hi"), (lambda b: sim.candidate_grasps(b, count=0), "count"),
@@ -601,6 +601,8 @@ BAD_CALLS = [
     (lambda b: sim.metric_aucs([{"object": "a", "outcomes": [True]}], ["teapot"]), "names"),
     (lambda b: sim.per_object_aucs([{"object": "a", "outcomes": [True], "force_closure": 1.0}], ["force_closure"], resamples=0), "resamples"),
     (lambda b: sim.rank_agreement([1, 2, 3], [1, 2, 3], seed=-2), "seed"),
+    (lambda b: sim.rerun([{"object": "box", "grasp": 0, "seed": 0, "pose": CENTRE}], method="quick"), "method"),
+    (lambda b: sim.grasp_study(["box"], method=None), "method"), (lambda b: sim.lab_trials(method=1), "method"),
 ]
 
 
@@ -642,3 +644,74 @@ def test_approach_motion_is_the_running_maxima_bit_for_bit():
                 failed = j
                 break
         assert sim._approach_motion(P, R, p0, R0) == (push, turn, failed), scale
+
+
+# ----------------------------------------------------------------------------- stopping when the outcome is fixed (issue 17)
+def test_fast_trials_have_the_reference_outcomes(pinned_objects):
+    """method="fast" steps the same states in chunks and stops once the outcome is fixed: on every
+    pinned trial (every outcome kind but "slipped", both approach collisions, pads, MuJoCo's
+    defaults) it returns the reference's trial field for field, except the dropped bar, which it
+    stops early with the same outcome."""
+    early = 0
+    for name, pose, kwargs, reason, slip, seconds, push in PINNED:
+        fast = sim.run_trial(pinned_objects[name], pose, method="fast", **kwargs)
+        ref = sim.run_trial(pinned_objects[name], pose, method="step", **kwargs)
+        assert (fast.success, fast.reason) == (ref.success, ref.reason) == (reason == "lifted", reason), (name, kwargs)
+        if fast != ref:
+            assert fast.reason == "dropped" and fast.seconds < ref.seconds - 0.5, (fast, ref)
+            assert (fast.points, fast.penetration, fast.push, fast.turn) == (ref.points, ref.penetration, ref.push, ref.turn)
+            early += 1
+    assert early == 1  # the bar at friction 0.248
+
+
+def test_fast_study_trials_on_the_gear_match_the_reference():
+    """Noisy trials of gear candidates (17 convex parts on the table: the costly object), with and
+    without the approach: method="fast" gives the reference's success and outcome kind on every one,
+    the reference's trial field for field on every one it does not stop early, and stops the
+    dropped ones early."""
+    gear = sim.sim_object("gear", mass=0.25)
+    poses = sim.candidate_grasps(gear, count=3, seed=5)["poses"]
+    for approach in (0.0, 0.1):
+        fast = [t for row in sim.run_trials(gear, poses, repeats=2, noise=NOISE, approach=approach, method="fast") for t in row]
+        ref = [t for row in sim.run_trials(gear, poses, repeats=2, noise=NOISE, approach=approach, method="rollout") for t in row]
+        assert [(t.success, t.reason) for t in fast] == [(t.success, t.reason) for t in ref]
+        stopped = [(a, b) for a, b in zip(fast, ref) if a != b]
+        assert all(a.reason == "dropped" and a.seconds < b.seconds for a, b in stopped)
+        assert stopped and len(stopped) < len(fast), [t.reason for t in ref]  # some stop early, some run to the end
+
+
+def test_out_of_reach_needs_the_energy_and_the_distance(bar):
+    """The stop rule is False while the bar is held (the tips touch it), True once the dropped bar
+    lies on the table below the raised hand, and False again for that bar thrown upward fast
+    enough to reach the gripper (K / (m g) from the free joint's velocity)."""
+    import mujoco
+
+    for friction, held in ((0.4, True), (0.2, False)):
+        plan = sim._prepare(bar, CENTRE, friction=friction)
+        init, S, _ = sim._native([plan], 1)
+        end_of_lift = S[0][plan.closed + plan.steps["lift"] - 1].copy()
+        assert sim._out_of_reach(plan, end_of_lift) == (not held), friction
+    gap = plan.data.xpos[plan.model.body("hand").id][2] - plan.data.xipos[plan.model.body("object").id][2]
+    thrown = end_of_lift.copy()
+    v = 1 + plan.model.nq + plan.model.joint("object").dofadr[0]
+    thrown[v + 2] = np.sqrt(2 * 9.81 * (gap + 0.1))  # enough to rise 10 cm above where the hand now is
+    assert not sim._out_of_reach(plan, thrown)
+    reach, up, down, slack = sim._object_reach(bar)
+    assert reach == pytest.approx(np.linalg.norm([0.1, 0.015, 0.015])) and slack < 0.004
+    assert up.max() == pytest.approx(reach, abs=slack) and np.all(up >= 0.015 - 1e-12)  # the bar's half sizes
+    mujoco.mj_resetData(plan.model, plan.data)
+
+
+def test_object_reach_grid_bounds_every_orientation(bar):
+    """The grid bound of _object_reach against random orientations of the bar: for each, the
+    highest point above the centre of mass is within slack of some grid direction's support whose
+    depth is within slack of the orientation's own depth (what _out_of_reach relies on)."""
+    from scipy.spatial.transform import Rotation
+
+    reach, up, down, slack = sim._object_reach(bar)
+    P = np.concatenate([v for v, _ in bar.parts]) - bar.com
+    for R in Rotation.random(300, random_state=3).as_matrix():
+        u = R.T[:, 2]  # the world's vertical in the object frame
+        height, depth = float((P @ u).max()), float((-P @ u).max())
+        near = down <= depth + slack
+        assert height <= up[near].max() + slack + 1e-12
