@@ -74,7 +74,7 @@ def _cost_model(costs, target):
 def measure(smoke: bool) -> dict:
     """Build the dataset with 1 and 2 workers (alternating rounds); the raw measurements."""
     if smoke:
-        objects, rounds, params = 8, 1, dict(grasps_per_object=2, repeats=1, robust_samples=50, seed=0)  # every kind once
+        objects, rounds, params = 8, 1, dict(grasps_per_object=1, repeats=1, robust_samples=20, seed=0)  # every kind once
     else:
         objects, rounds, params = 24, 2, dict(grasps_per_object=10, repeats=5, robust_samples=500, seed=0)
     runs, hashes = [], []

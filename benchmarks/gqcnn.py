@@ -44,8 +44,10 @@ from gradelib import gqcnn, metrics, sim  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ("constant predictor (AUC 0.5) and the dataset's analytic metrics for AUCs; the majority class for "
             "accuracy; robust Monte Carlo (metrics.robust_force_closure, the dataset's noise and samples) for speed")
-FULL = {"objects": 80, "grasps": 16, "repeats": 4, "epochs": 30, "resamples": 2000, "speed_grasps": 40}
-SMOKE = {"objects": 4, "grasps": 3, "repeats": 1, "epochs": 1, "resamples": 50, "speed_grasps": 3}
+FULL = {"objects": 80, "grasps": 16, "repeats": 4, "robust_samples": 500, "epochs": 30, "resamples": 2000, "speed_grasps": 40}
+# smoke: every code path once, each size the smallest that runs it (robust_samples: the Monte Carlo of the
+# dataset's robust label and of the speed baseline; 500 is the dataset's default, the full run's)
+SMOKE = {"objects": 4, "grasps": 3, "repeats": 1, "robust_samples": 50, "epochs": 1, "resamples": 50, "speed_grasps": 2}
 LOWER_IS_BETTER = ("gravity_resistance_N", "lever_arm_m")
 TEST_FRACTION = 0.25
 PLAN_CANDIDATES = 100  # candidates a planner scores per object, for the planning-time line
@@ -64,7 +66,8 @@ def build(params, smoke, rebuild=False):
     if rebuild and out.exists():
         shutil.rmtree(out)
     kwargs = dict(objects=params["objects"], grasps_per_object=params["grasps"], repeats=params["repeats"], seed=SEED,
-                  workers=2, progress=False, scheduler="synchronous" if smoke else None)
+                  robust_samples=params["robust_samples"], workers=2, progress=False,
+                  scheduler="synchronous" if smoke else None)
     try:
         dataset.build_dataset(out, **kwargs)
     except ValueError as exc:  # a cache from another version of the dataset code: this script's own, rebuild it

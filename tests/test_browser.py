@@ -122,8 +122,7 @@ def test_lesson_runs_and_widget_reacts_in_jupyterlab(browser, lab):
     assert "not force closure" in before_text  # three frictionless contacts
     handle = widget.locator(".widget-slider").last.locator(".noUi-handle")
     handle.focus()
-    for _ in range(60):  # mu from 0.00 to 0.60 in steps of 0.01
-        handle.press("ArrowRight")
+    handle.press("End")  # the slider's keyboard: mu from 0.00 to its maximum, one value sent to the kernel
     page.wait_for_function("(t) => { const e = document.querySelectorAll('.widget-html-content'); return [...e].some(x => x.innerText !== t); }",
                            arg=before_text, timeout=30_000)
     page.wait_for_function(KERNEL_IDLE, timeout=60_000)
@@ -189,8 +188,7 @@ def test_site_offline_navigation_math_search_and_images(browser, site):
     visited, rendered_math = [], 0
     while True:
         page.wait_for_load_state("load")
-        page.wait_for_function("() => document.readyState === 'complete'")
-        page.wait_for_timeout(200)
+        page.wait_for_function("() => document.readyState === 'complete'")  # deferred scripts (MathJax) have run
         page.evaluate(WAIT_MATH)
         page.wait_for_function(MATH_DONE, timeout=30_000)
         stem = Path(page.url).stem
@@ -212,7 +210,7 @@ def test_site_offline_navigation_math_search_and_images(browser, site):
     assert any("03_force_closure" in h for h in hits), hits
     SHOTS.mkdir(parents=True, exist_ok=True)
     page.goto((site.parent / "04_grasp_force_optimization.html").as_uri())
-    page.wait_for_timeout(200)
+    page.wait_for_load_state("load")
     page.evaluate(WAIT_MATH)
     page.wait_for_function(MATH_DONE, timeout=30_000)
     page.screenshot(path=str(SHOTS / "site_04.png"))
