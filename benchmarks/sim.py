@@ -11,10 +11,15 @@ The approach (issue 15): the lab's straight approach from a pre-grasp waypoint
 pose, trial by trial (outcome kinds and successes changed) and by the Spearman correlation of the
 lab's simulated and real counts before and after; the throughput is measured with it too.
 
-Speed (issue 17): the study's grasps stepped by the reference (``method="step"``, Python per step) and
-natively (``mujoco.rollout``) on one and on two threads, with and without the approach, every trial
-identical on all paths; and a per-phase table of where a trial spends its time (placement, settle or
-approach, close, squeeze, lift, hold, read-back; MuJoCo's own step timer against Python).
+Speed (issue 17): the study's grasps stepped by the reference (``method="step"``, Python per step),
+natively (``mujoco.rollout``) and by ``method="fast"`` (native, stopped once the outcome is fixed) on
+one and on two threads, with and without the approach: every trial identical field for field on the
+reference and native paths, the same success and outcome kind on the fast path; the same identity on
+all of the study's trials (with and without the approach) against the native path; a per-phase table
+of where a trial spends its time (placement, settle or approach, close, squeeze, lift, hold,
+read-back; MuJoCo's own step timer against Python); and the levers that change the physics (the
+object meeting the table through its convex hull, MuJoCo's sleeping islands), measured by how many
+of the study's outcome kinds they change.
 
     python benchmarks/sim.py            # full run (several minutes), results/sim.{json,md}
     python benchmarks/sim.py --smoke    # a minute or two
@@ -136,46 +141,110 @@ def phase_times(rows, approach):
 
 def throughput(rows, workers, approach=0.0):
     """Trials per second over the study's grasps (one noise-free trial per grasp, each object's trials in
-    one batch): the reference stepping (``method="step"``) on one thread, the native path on one thread and
-    on ``workers`` threads. Every trial must be the same in all three."""
+    one batch): the reference stepping (``method="step"``) on one thread, the native path and the fast
+    path on one thread and on ``workers`` threads. Every trial must be the same on the reference and
+    native paths, and have the same success and outcome kind on the fast path."""
     objects = {name: sim.sim_object(name, mass=0.25) for name in dict.fromkeys(r["object"] for r in rows)}
     groups = {name: np.array([r["pose"] for r in rows if r["object"] == name]) for name in objects}
     for name, obj in objects.items():
         sim.run_trial(obj, groups[name][0], approach=approach)  # compile and cache the models outside the timing
     out, trials = {}, {}
     for label, kwargs in (("reference_1_thread", dict(method="step", workers=1)), ("native_1_thread", dict(workers=1)),
-                          (f"native_{workers}_threads", dict(workers=workers))):
+                          (f"native_{workers}_threads", dict(workers=workers)), ("fast_1_thread", dict(workers=1, method="fast")),
+                          (f"fast_{workers}_threads", dict(workers=workers, method="fast"))):
         start = time.perf_counter()
-        trials[label] = [sim.run_trials(obj, groups[name], repeats=1, approach=approach, **kwargs) for name, obj in objects.items()]
+        trials[label] = [t for name, obj in objects.items()
+                         for row in sim.run_trials(obj, groups[name], repeats=1, approach=approach, **kwargs) for t in row]
         out[label] = len(rows) / (time.perf_counter() - start)
-    first = next(iter(trials.values()))
-    assert all(t == first for t in trials.values()), "every path must give the same trials"
+    ref = trials["reference_1_thread"]
+    assert trials["native_1_thread"] == ref and trials[f"native_{workers}_threads"] == ref, "native trials must be the reference's"
+    for label in ("fast_1_thread", f"fast_{workers}_threads"):
+        assert [(t.success, t.reason) for t in trials[label]] == [(t.success, t.reason) for t in ref], "fast: same outcomes"
+    fast = trials[f"fast_{workers}_threads"]
+    dt = sim.TUNED.timestep
+    out.update(trials=len(ref), fast_same_outcomes=len(ref), fast_same_trial=sum(a == b for a, b in zip(fast, ref)),
+               fast_stopped_early=sum(a != b for a, b in zip(fast, ref)),
+               steps_per_trial_reference=float(np.mean([t.seconds for t in ref])) / dt,
+               steps_per_trial_fast=float(np.mean([t.seconds for t in fast])) / dt)
     out["native_vs_reference"] = out["native_1_thread"] / out["reference_1_thread"]
     out["threads_speedup"] = out[f"native_{workers}_threads"] / out["native_1_thread"]
-    out["total_vs_reference"] = out[f"native_{workers}_threads"] / out["reference_1_thread"]
+    out["fast_vs_native"] = out[f"fast_{workers}_threads"] / out[f"native_{workers}_threads"]
+    out["fast_threads_speedup"] = out[f"fast_{workers}_threads"] / out["fast_1_thread"]
+    out["total_vs_reference"] = out[f"fast_{workers}_threads"] / out["reference_1_thread"]
+    return out
+
+
+HULL_BITS = {"table": 'contype="2" conaffinity="0"', "finger": 'contype="1" conaffinity="3"', "hull": 'contype="0" conaffinity="2"'}
+
+
+def _hull_table(xml, obj):
+    """The scene with an object of several parts meeting the table through the convex hull of its parts
+    (one geom, colliding with the table only; the parts collide with the gripper only)."""
+    import trimesh
+
+    if len(obj.parts) < 2:
+        return xml
+    hull = trimesh.convex.convex_hull(np.concatenate([v for v, _ in obj.parts]))
+    fmt = sim._fmt
+    xml = xml.replace("</asset>", f'<mesh name="support" vertex="{fmt(hull.vertices)}" face="{fmt(hull.faces)}"/></asset>')
+    xml = xml.replace('group="1" mass="0"/>', 'group="1" mass="0" contype="1" conaffinity="1"/>')
+    first = '<geom name="obj0"'
+    xml = xml.replace(first, f'<geom name="support" type="mesh" mesh="support" mass="0" group="3" {HULL_BITS["hull"]}/>{first}', 1)
+    xml = xml.replace('solimp="0.95 0.99 0.001"/>', f'solimp="0.95 0.99 0.001" {HULL_BITS["finger"]}/>')
+    return xml.replace('rgba="0.7 0.7 0.7 1"/>', f'rgba="0.7 0.7 0.7 1" {HULL_BITS["table"]}/>')
+
+
+LEVERS = {"object meets the table through the convex hull of its parts": lambda xml, obj: _hull_table(xml, obj),
+          "MuJoCo's sleeping islands (mjENBL_SLEEP)": lambda xml, obj: xml.replace("<flag multiccd", '<flag sleep="enable" multiccd')}
+
+
+def physics_levers(rows, repeats):
+    """Each lever that changes the model, on all of the study's trials (no approach, native stepping):
+    how many outcome kinds it changes against the study's, and its speed against the tuned model."""
+    original = sim._scene_xml
+    out = {}
+    reference = [x for r in rows for x in r["reasons"]]
+    start = time.perf_counter()
+    sim.rerun(rows, repeats=repeats, method="rollout")
+    base = time.perf_counter() - start
+    for label, change in LEVERS.items():
+        sim._MODELS.clear()
+        sim._scene_xml = lambda obj, gripper, settings, tf, change=change: change(original(obj, gripper, settings, tf), obj)
+        try:
+            start = time.perf_counter()
+            _, why = sim.rerun(rows, repeats=repeats, method="rollout", reasons=True)
+            seconds = time.perf_counter() - start
+        finally:
+            sim._scene_xml = original
+            sim._MODELS.clear()
+        after = [x for w in why for x in w]
+        out[label] = {"trials": len(after), "outcome_kind_changed": sum(a != b for a, b in zip(reference, after)),
+                      "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in zip(reference, after)),
+                      "speed_vs_tuned": base / seconds}
     return out
 
 
 ABLATION_MUS = (0.22, 0.25, 0.27, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
 
 
-def ablation():
-    """The centred bar under MuJoCo's defaults, the tuned settings, and each one setting changed."""
+def ablation(mus=ABLATION_MUS, fields=("cone", "impratio", "condim", "multiccd", "integrator", "noslip_iterations")):
+    """The centred bar under MuJoCo's defaults, the tuned settings, and each one setting changed
+    (each variant's frictions stepped together, natively: the reference's trials, slips included)."""
     bar = sim.bar()
     centre = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])
     T, D = sim.TUNED, sim.MUJOCO_DEFAULTS
     variants = {"tuned": T, "mujoco_defaults": D}
-    for field in ("cone", "impratio", "condim", "multiccd", "integrator", "noslip_iterations"):
+    for field in fields:
         variants[f"defaults + tuned {field}"] = dataclasses.replace(D, **{field: getattr(T, field)})
         variants[f"tuned + default {field}"] = dataclasses.replace(T, **{field: getattr(D, field)})
     out = {}
     for label, settings in variants.items():
-        trials = [sim.run_trial(bar, centre, friction=mu, settings=settings) for mu in ABLATION_MUS]
+        trials = sim._run_jobs(bar, [(centre, dict(friction=mu, settings=settings)) for mu in mus], WORKERS, "rollout")
         lifted = [t.success for t in trials]
-        out[label] = {"lowest_lifting_mu": next((mu for mu, ok in zip(ABLATION_MUS, lifted) if ok), None),
+        out[label] = {"lowest_lifting_mu": next((mu for mu, ok in zip(mus, lifted) if ok), None),
                       "drops_above_it": sum(1 for i, ok in enumerate(lifted) if not ok and any(lifted[:i])),
-                      "slip_mm_mu_0.5": 1000 * trials[ABLATION_MUS.index(0.5)].slip,
-                      "slip_mm_mu_1": 1000 * trials[ABLATION_MUS.index(1.0)].slip,
+                      "slip_mm_mu_0.5": 1000 * trials[mus.index(0.5)].slip,
+                      "slip_mm_mu_1": 1000 * trials[mus.index(1.0)].slip,
                       "max_slip_mm_when_lifted": 1000 * max((t.slip for t in trials if t.success), default=float("nan"))}
     return out
 
@@ -195,7 +264,8 @@ def main(argv=None):
                   "tuned_slip_at_most_1mm": sim.friction_threshold(bar, centre, tol=0.0005, slip_limit=0.001)}
 
     timing = speed(objects, 4 if args.smoke else 10)
-    settings_table = ablation()
+    mus = (0.25, 0.5, 1.0) if args.smoke else ABLATION_MUS  # the smoke run: two variants and three frictions
+    settings_table = ablation(mus, ("cone",)) if args.smoke else ablation()
     start = time.perf_counter()
     rows = sim.grasp_study(objects, count=count, repeats=repeats, samples=100 if args.smoke else 500)
     study_seconds = time.perf_counter() - start
@@ -206,6 +276,13 @@ def main(argv=None):
     phases = {"no approach": phase_times(sample, 0.0), f"approach {100 * APPROACH:.0f} cm": phase_times(sample, APPROACH)}
     load = os.getloadavg()
     _, approach_reasons = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True)
+    # the fast path (the study and the rerun above) against the native one, bit for bit the reference's, on every trial
+    _, native_reasons = sim.rerun(rows, repeats=repeats, reasons=True, method="rollout")
+    _, native_approach = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True, method="rollout")
+    identity = {"trials": trials,
+                "no_approach_same_kind": sum(a == b for r, w in zip(rows, native_reasons) for a, b in zip(r["reasons"], w)),
+                "approach_same_kind": sum(a == b for u, w in zip(approach_reasons, native_approach) for a, b in zip(u, w))}
+    levers = physics_levers(rows[:2] if args.smoke else rows, repeats)
     pairs = [(a, b) for r, w in zip(rows, approach_reasons) for a, b in zip(r["reasons"], w)]
     study_approach = {"trials": len(pairs), "outcome_kind_changed": sum(a != b for a, b in pairs),
                       "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in pairs),
@@ -236,11 +313,12 @@ def main(argv=None):
     lab = None
     lab_repeats = 1 if args.smoke else 5  # the smoke run exercises the lab comparison with one trial per grasp
     if lab_repeats:  # always: 5 trials per grasp in a full run, 1 in a smoke run
-        variants = [(tip, force) for tip in ("sphere", "pad") for force in (10.0, 30.0)]
+        variants = [(tip, force) for tip in ("sphere", "pad") for force in ((10.0,) if args.smoke else (10.0, 30.0))]
+        permutations = 2000 if args.smoke else 20000
         runs = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], repeats=lab_repeats) for v in variants}
         real = [x["real"] for x in runs[variants[0]]]
         counts = [[x["sim"] for x in runs[v]] for v in variants]
-        agree = sim.rank_agreement(real, counts, resamples=2000, permutations=20000)
+        agree = sim.rank_agreement(real, counts, resamples=resamples, permutations=permutations)
         lab = {"real": real, "grasps": [f"{x['object']} {x['grasp']}" for x in runs[variants[0]]]}
         for (tip, force), c, a in zip(variants, counts, agree):
             lab[f"{tip}_{force:.0f}N"] = {"sim": c, **a}
@@ -249,7 +327,7 @@ def main(argv=None):
                          for v in variants}
         lab_approach_seconds = time.perf_counter() - start
         counts_after = [[x["sim"] for x in with_approach[v]] for v in variants]
-        both = sim.rank_agreement(real, counts + counts_after, resamples=2000, permutations=20000)  # family: all eight
+        both = sim.rank_agreement(real, counts + counts_after, resamples=resamples, permutations=permutations)  # family: all eight
         lab_approach = {}
         for i, (tip, force) in enumerate(variants):
             before = [x for r in runs[(tip, force)] for x in r["reasons"]]
@@ -273,7 +351,7 @@ def main(argv=None):
              f"{thresholds['tuned_slip_at_most_1mm']:.4f} when it allows 1 mm ({abs(thresholds['tuned_slip_at_most_1mm'] - thresholds['hand_calculation_lifting']):.4f} "
              "from the lifting value). "
              "MuJoCo's defaults: see the table (success is not monotone in friction there, so no bisection).", "",
-             "Settings, one at a time (the bar at its centre, friction " + ", ".join(str(m) for m in ABLATION_MUS) + "):", "",
+             "Settings, one at a time (the bar at its centre, friction " + ", ".join(str(m) for m in mus) + "):", "",
              "| settings | lowest friction that lifts | drops above it | slip at mu 0.5 (mm) | slip at mu 1 (mm) | worst slip when lifted (mm) |",
              "|---|---|---|---|---|---|"]
     for label, a in settings_table.items():
@@ -288,14 +366,30 @@ def main(argv=None):
     lines += ["", f"Throughput on the study's grasps ({len(rows)} grasps, one noise-free trial each; target {TARGET:.0f} trials/s on "
               f"{os.cpu_count()} cores, issue 17). Baseline: the reference stepping (`method=\"step\"`, one `mj_step` per step "
               "from Python, the checks in the loop) on one thread; native: the controls computed up front and the trial stepped by "
-              "`mujoco.rollout`, on one thread and on several (pipelined with the Python placement and read-back). "
-              "Every trial is the same, field for field, on all three paths.", "",
-              "| | reference, 1 thread | native, 1 thread | native, " + f"{WORKERS} threads | native / reference | threads speed-up | total | target met |",
-              "|---|---|---|---|---|---|---|---|"]
+              "`mujoco.rollout`, on one thread and on several (pipelined with the Python placement and read-back), every trial "
+              "the reference's field for field; fast (`method=\"fast\"`, the study's default): the same states, stepped in chunks "
+              "and stopped once the outcome is fixed (missed or ejected after the squeeze, dropped objects out of the gripper's "
+              "reach for good), every trial with the reference's success and outcome kind. Rates in trials/s.", "",
+              "| | reference, 1 thread | native, 1 thread | native, " + f"{WORKERS} threads | fast, 1 thread | fast, {WORKERS} threads | "
+              "native / reference | fast / native | fast threads speed-up | total | same outcome / same trial / stopped early | "
+              "steps per trial (reference / fast) | target met |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    fastmany = f"fast_{WORKERS}_threads"
     for label, t in (("no approach", parallel), (f"approach {100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s", parallel_approach)):
         lines.append(f"| {label} | {t['reference_1_thread']:.1f} | {t['native_1_thread']:.1f} | {t[many]:.1f} | "
-                     f"{t['native_vs_reference']:.2f}x | {t['threads_speedup']:.2f}x | {t['total_vs_reference']:.2f}x | "
-                     f"{'yes' if t[many] >= TARGET else f'no ({TARGET / t[many]:.2f}x short)'} |")
+                     f"{t['fast_1_thread']:.1f} | {t[fastmany]:.1f} | "
+                     f"{t['native_vs_reference']:.2f}x | {t['fast_vs_native']:.2f}x | {t['fast_threads_speedup']:.2f}x | "
+                     f"{t['total_vs_reference']:.2f}x | {t['fast_same_outcomes']} / {t['fast_same_trial']} / {t['fast_stopped_early']} of {t['trials']} | "
+                     f"{t['steps_per_trial_reference']:.0f} / {t['steps_per_trial_fast']:.0f} | "
+                     f"{'yes' if t[fastmany] >= TARGET else f'no ({TARGET / t[fastmany]:.2f}x short)'} |")
+    lines += ["", f"The fast path on all {identity['trials']} of the study's trials against the native path (the reference's trials): "
+              f"the same outcome kind on {identity['no_approach_same_kind']} without the approach and on "
+              f"{identity['approach_same_kind']} with it.", "",
+              "Levers that change the physics, on the same trials (no approach, native stepping; outcome kinds against the "
+              "tuned model's): near their margins the trials are chaotic, so a change of the model changes outcomes.", "",
+              "| lever | outcome kinds changed | successes changed | speed vs the tuned model |", "|---|---|---|---|"]
+    for label, v in levers.items():
+        lines.append(f"| {label} | {v['outcome_kind_changed']} of {v['trials']} | {v['success_changed']} | {v['speed_vs_tuned']:.2f}x |")
     lines += ["", f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of "
               "the throughput runs" + (": **timed under load** (other jobs share the cores): the rates are lower than on an idle "
                                       "machine and the threads' speed-up is not measurable; the ratios on one thread hold."
@@ -322,7 +416,8 @@ def main(argv=None):
                   f"{100 * nat['rollout'] / total_nat:.0f}% of the native path's: on one thread at most "
                   f"{1000 / mujoco_ms:.1f} trials/s with no Python at all, {os.cpu_count() * 1000 / mujoco_ms:.1f} on "
                   f"{os.cpu_count()} cores; the rest of the distance to {TARGET:.0f} trials/s is the physics itself "
-                  "(the tuned solver, the contacts, the 2 ms step), which identical outcomes do not let us change.", ""]
+                  "(the tuned solver, the contacts, the 2 ms step), which identical outcomes do not let us change: the fast "
+                  "path only leaves out the steps after an outcome is fixed (steps per trial in the throughput table).", ""]
     lines += [
               "", f"Approach on the study's trials: outcome kind changed in {study_approach['outcome_kind_changed']} of "
               f"{study_approach['trials']}, success in {study_approach['success_changed']}; approach collisions "
@@ -358,7 +453,7 @@ def main(argv=None):
         lines += ["", "Lab grasps (data/lab/: 10 grasps x 5 real lifts on Baxter) "
                   f"simulated {lab_repeats} time(s) each at their recorded poses; "
                   "Spearman with a 95% bootstrap interval over grasps and permutation p-values (p_family: against the largest "
-                  "of the four variants' correlations under each shuffle):", "",
+                  f"of the {len(variants)} variants' correlations under each shuffle):", "",
                   "| model | successes (" + ", ".join(lab["grasps"]) + ") | total | Spearman vs real (95% interval) | p | p_family |",
                   "|---|---|---|---|---|---|", f"| real | {lab['real']} | {sum(lab['real'])} | | | |"]
         for label, v in lab.items():
@@ -369,8 +464,9 @@ def main(argv=None):
             lines.append(f"| {label} | {v['sim']} | {sum(v['sim'])} | {v['spearman']:.2f} ({v['ci'][0]:.2f} - {v['ci'][1]:.2f}) | "
                          f"{v['p']:.3f} | {v['p_family']:.3f} |")
         lines += ["", f"The same lab grasps with the approach ({100 * APPROACH:.0f} cm at {100 * sim.APPROACH_SPEED:.0f} cm/s, same seeds; "
-                  f"{lab['approach_seconds']:.0f} s for the four variants). Spearman before and after with 95% bootstrap "
-                  "intervals over grasps, p and p_family (family: the eight rows, four variants without and four with the approach):", "",
+                  f"{lab['approach_seconds']:.0f} s for the {len(variants)} variants). Spearman before and after with 95% bootstrap "
+                  f"intervals over grasps, p and p_family (family: the {2 * len(variants)} rows, {len(variants)} variants without and "
+                  f"{len(variants)} with the approach):", "",
                   "| model | successes with approach | outcome kinds changed | successes changed | approach collisions | "
                   "largest push (mm) / turn (deg) | Spearman before (95%), p, p_family | Spearman after (95%), p, p_family |",
                   "|---|---|---|---|---|---|---|---|"]
@@ -386,6 +482,7 @@ def main(argv=None):
     path = write_results("sim", {"baseline": BASELINE, "bar_thresholds": thresholds, "speed": timing,
                                  "study": {"grasps": len(rows), "repeats": repeats, "seconds": study_seconds},
                                  "throughput": parallel, "throughput_with_approach": parallel_approach, "phases": phases,
+                                 "fast_identity": identity, "physics_levers": levers,
                                  "load_average": load, "approach": {"distance_m": APPROACH, "speed_m_per_s": sim.APPROACH_SPEED,
                                                                     "study": study_approach}, "settings_ablation": settings_table, "aucs": aucs,
                                  "aucs_within_object": within, "aucs_per_object": per_object, "reality_gap": gap, "lab": lab},
