@@ -19,6 +19,10 @@ kernels off (the baseline: the course's setting before, ``TF_ENABLE_ONEDNN_OPTS=
 wall and CPU time, the median over epochs after the first (which traces the graph). The ratio
 off / on is measured in one run; absolute times depend on the load, which is recorded.
 
+Non-negative variant: warm-started from the trained net (``physics.nonneg_copy``, 5 epochs) against
+training it from scratch (60 epochs, the baseline). ``real_label_runs``: one step per call of the
+compiled training function (baseline) against a whole epoch per call (``steps_per_execution``).
+
     python benchmarks/physics.py            # full run (minutes), results/physics.{json,md}
     python benchmarks/physics.py --smoke    # seconds
 """
@@ -115,12 +119,13 @@ def run_synthetic(epochs, smoke):
     data, held = phys101.default_datasets()
     train, val = phys101.homework_split(data)
     if smoke:
-        train, held = train.subset(np.arange(64)), held.subset(np.arange(32))
+        train, val, held = train.subset(np.arange(64)), val.subset(np.arange(64)), held.subset(np.arange(32))
     floor = phys101.noise_floor(val, data.info["noise"])
     # the physics net (seed 0) is the clamped run of the comparison; seeds 1 and 2: how much of the result is luck
     comparison, fitted = clamp_vs_hinge(train, val, held, floor, epochs, (0,) if smoke else (0, 1, 2))
     phys, h_phys, t_phys = fitted["clamped/seed0"]  # its time per epoch includes the callback (one predict of 118 clips)
     base, h_base, t_base = fit(physics.build_baseline_model, train, val, epochs, clipnorm=None)  # its better setting
+    nonneg = nonneg_variant(phys, train, val, epochs, 1 if smoke else 5)
     seeds = {seed: comparison["runs"][f"clamped/seed{seed}"]["over_noise_floor"] for seed in (1, 2) if f"clamped/seed{seed}" in fitted}
     learned = physics.learned_mu_per_material(phys, data)
     e_phys = physics.batch_l2(held.accel, physics.predict(phys, held))
@@ -135,14 +140,58 @@ def run_synthetic(epochs, smoke):
         "unseen_30deg_batch_l2": {"physics": e_phys, "baseline": e_base, "ratio_baseline_over_physics": e_base / e_phys},
         "physics_over_floor_other_seeds": seeds,
         "clamped_vs_hinge": comparison,
+        "nonneg_variant": nonneg,
     }
+
+
+def nonneg_variant(phys, train, val, epochs, warm_epochs):
+    """The non-negative variant two ways: warm-started from the trained net (``physics.nonneg_copy``:
+    mu_i clipped to >= 0, then ``warm_epochs`` at 1e-3, lesson 05 now) and from scratch (``epochs``,
+    lesson 05 before, the baseline of this comparison). Validation batch L2 and CPU seconds of each."""
+    out = {}
+    start = time.process_time()
+    warm = physics.nonneg_copy(phys)
+    projected = physics.batch_l2(val.accel, physics.predict(warm, val))
+    physics.train(warm, train, val, epochs=warm_epochs, learning_rate=1e-3, verbose=0)
+    out["warm_start"] = {"epochs": warm_epochs, "cpu_seconds": time.process_time() - start, "val_after_clip": projected,
+                         "val_batch_l2": physics.batch_l2(val.accel, physics.predict(warm, val)),
+                         "mu_min": float(warm.get_layer("mu").get_weights()[0].min())}
+    start = time.process_time()
+    scratch = physics.build_model(nonneg_mu=True)
+    physics.train(scratch, train, val, epochs=epochs, verbose=0)
+    out["from_scratch"] = {"epochs": epochs, "cpu_seconds": time.process_time() - start,
+                           "val_batch_l2": physics.batch_l2(val.accel, physics.predict(scratch, val)),
+                           "mu_min": float(scratch.get_layer("mu").get_weights()[0].min())}
+    return out
+
+
+def real_runs_speed(epochs, smoke):
+    """One run of ``physics.real_label_runs``'s object model (split 0, seed 0) with one optimizer step
+    per call of the compiled training function (the baseline, lesson 05 before) and a whole epoch per
+    call (``steps_per_execution``, lesson 05 now): CPU seconds and whether the weights are identical."""
+    data = phys101.real_label_dataset(REAL_LOG, surface=1)
+    train, _ = phys101.homework_split(data)
+    if smoke:
+        train = train.subset(np.arange(64))
+    steps = -(-len(train) // 32)
+    out, weights = {}, {}
+    for name, spe in (("one_step_per_call", 1), ("one_epoch_per_call", steps)):
+        model = physics.build_object_model(int(np.max(data.object)) + 1, g_init=physics.g_scale_guess(data), seed=0)
+        start = time.process_time()
+        physics.train(model, train, None, epochs=epochs, learning_rate=0.03, verbose=0, steps_per_execution=spe)
+        out[name] = {"steps_per_execution": spe, "cpu_seconds": time.process_time() - start}
+        weights[name] = model.get_weights()
+    out["identical_weights"] = all(np.array_equal(a, b) for a, b in zip(*weights.values()))
+    out["ratio_cpu"] = out["one_step_per_call"]["cpu_seconds"] / out["one_epoch_per_call"]["cpu_seconds"]
+    out["epochs"] = epochs
+    return out
 
 
 def run_real(epochs, smoke):
     data = phys101.real_label_dataset(REAL_LOG, surface=1)
     train, val = phys101.homework_split(data)
     if smoke:
-        train = train.subset(np.arange(64))
+        train, val = train.subset(np.arange(64)), val.subset(np.arange(64))
     g0 = float(np.percentile(data.accel[data.angle_deg() == 20], 95) / np.sin(np.deg2rad(20)))
     phys, _, t_phys = fit(lambda: physics.build_model(g_init=g0), train, val, epochs)
     base, _, t_base = fit(physics.build_baseline_model, train, val, epochs, clipnorm=None)
@@ -210,6 +259,7 @@ def main(argv=None):
     results = {"baseline": BASELINE, "speed": speed(2, 64, 1) if args.smoke else speed(6, 592, 2)}
     results["synthetic"] = run_synthetic(epochs, args.smoke)
     results["real_labels_surface_1"] = run_real(epochs, args.smoke)
+    results["real_label_runs_speed"] = real_runs_speed(2 if args.smoke else 40, args.smoke)
     results["load"] = load_note(load_before, os.getloadavg()[0])
     s = results["synthetic"]
     v, u = s["val_batch_l2"], s["unseen_30deg_batch_l2"]
@@ -253,6 +303,21 @@ def main(argv=None):
         marks = ", ".join(str(d[i]) for i in (0, 1, 5, 10, 20) if i < len(d)) + f", {d[-1]}"
         lines.append(f"| {name} | {seed[4:]} | {run['val_batch_l2']:.3f} | {run['over_noise_floor']:.2f}x | "
                      f"{run['unseen_30deg_batch_l2']:.3f} | {run['epochs_to_1.5x_noise_floor_val_loss']} | {marks} |")
+    nn = s["nonneg_variant"]
+    w, sc = nn["warm_start"], nn["from_scratch"]
+    lines += ["", "## Non-negative variant (nonneg_mu=True): warm start vs from scratch (synthetic)", "",
+              "| recipe | epochs | validation | min mu_i | CPU s |", "|---|---|---|---|---|",
+              f"| from scratch (baseline, lesson 05 before) | {sc['epochs']} | {sc['val_batch_l2']:.3f} | {sc['mu_min']:.3f} | {sc['cpu_seconds']:.1f} |",
+              f"| warm start from the trained net, mu_i clipped to >= 0, Adam 1e-3 (lesson 05 now) | {w['epochs']} | {w['val_batch_l2']:.3f} "
+              f"| {w['mu_min']:.3f} | {w['cpu_seconds']:.1f} |", "",
+              f"Right after the clip, before training: validation {w['val_after_clip']:.3f}. CPU ratio scratch / warm: "
+              f"{sc['cpu_seconds'] / w['cpu_seconds']:.1f}x."]
+    rs = results["real_label_runs_speed"]
+    lines += ["", f"## real_label_runs: one object-model run ({rs['epochs']} epochs, real labels, split 0, seed 0)", "",
+              f"One optimizer step per call of Keras's compiled training function (baseline, lesson 05 before): "
+              f"{rs['one_step_per_call']['cpu_seconds']:.2f} CPU s; a whole epoch per call (steps_per_execution="
+              f"{rs['one_epoch_per_call']['steps_per_execution']}, lesson 05 now): {rs['one_epoch_per_call']['cpu_seconds']:.2f} CPU s; "
+              f"ratio {rs['ratio_cpu']:.2f}x; bit-identical weights: {rs['identical_weights']}."]
     real = results["real_labels_surface_1"]
     f = real["in_sample_floors"]
     lines += ["", f"Real labels (pixels/frame^2, surface 1, {real['clips']} clips): in-sample floors per batch of 32, best constant "

@@ -50,7 +50,7 @@ from functools import lru_cache
 from .validation import ArgumentTypeError, as_bool, as_count, as_float_array, as_positive, as_real_scalar, check_work
 
 __all__ = ["AccelerationLaw", "loss", "hinge_loss", "build_model", "build_baseline_model", "train", "predict", "batch_l2",
-           "mu_gradients", "quiet_tensorflow", "build_object_model", "real_label_runs", "g_scale_guess"]
+           "mu_gradients", "nonneg_copy", "quiet_tensorflow", "build_object_model", "real_label_runs", "g_scale_guess"]
 
 
 def quiet_tensorflow(onednn: bool = False) -> None:
@@ -312,6 +312,34 @@ def build_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, nonn
     return keras.Model(inputs={"img": img, "th": th}, outputs=a, name="physics_net")
 
 
+def nonneg_copy(model, **build_kwargs):
+    """A ``build_model(nonneg_mu=True, **build_kwargs)`` net starting from ``model``'s weights, with
+    every per-class ``mu_i`` clipped to ``max(0, mu_i)`` (lesson 05, homework problem 3 (v)).
+
+    The clip is the Euclidean projection of the ``mu`` kernel onto the constraint ``mu_i >= 0`` (the
+    set Keras ``NonNeg`` projects onto after every step); every other weight is copied unchanged.
+    ``build_kwargs`` must rebuild ``model``'s architecture (the same ``num_classes``, ``image_shape``,
+    ``trunk``, ``static``); a weight-shape mismatch raises ``ValueError``. Train the copy further
+    with :func:`train` (a warm start: a few epochs instead of a run from scratch).
+
+    >>> nn = nonneg_copy(trained_net)  # doctest: +SKIP
+    >>> train(nn, train_data, val_data, epochs=5, learning_rate=1e-3)  # doctest: +SKIP
+    """
+    import numpy as np
+
+    _require_model(model)
+    if "mu" not in {l.name for l in model.layers}:
+        raise ValueError("model must be a physics net with a layer 'mu' (physics.build_model)")
+    copy = build_model(nonneg_mu=True, **build_kwargs)
+    weights, target = model.get_weights(), copy.get_weights()
+    if len(weights) != len(target) or any(w.shape != t.shape for w, t in zip(weights, target)):
+        raise ValueError("model and build_model(nonneg_mu=True, **build_kwargs) differ in architecture (weight shapes)")
+    copy.set_weights(weights)
+    kernel = copy.get_layer("mu").get_weights()[0]
+    copy.get_layer("mu").set_weights([np.maximum(kernel, 0.0)])
+    return copy
+
+
 def build_baseline_model(num_classes: int = 32, image_shape=(64, 64, 3), trunk=None, seed: int = 0):
     """The baseline: the same trunk up to ``p_class``, then the acceleration from features and angle.
 
@@ -404,7 +432,10 @@ def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int
         floors = phys101.constant_floors(train_data, val_data)
         for seed in model_seeds:
             model = build_object_model(num_objects, g_init=g_init, seed=seed)
-            train(model, train_data, None, epochs=epochs, learning_rate=learning_rate, seed=seed, verbose=0)
+            # a whole epoch per call of the compiled step loop: the same updates in the same order (the
+            # weights are bit-identical to steps_per_execution=1, tests/test_physics.py), less Python per step
+            train(model, train_data, None, epochs=epochs, learning_rate=learning_rate, seed=seed, verbose=0,
+                  steps_per_execution=_steps_per_epoch(len(train_data), 32))
             runs.append({
                 "split": split, "seed": seed,
                 "val": phys101.expected_batch_l2(val_data.accel, predict(model, val_data)),
@@ -415,6 +446,10 @@ def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int
                 "unseen": int(np.sum(~np.isin(val_data.object, train_data.object))),
             })
     return runs
+
+
+def _steps_per_epoch(clips: int, batch_size: int) -> int:
+    return max(1, -(-clips // batch_size))
 
 
 def _seeds(seeds, name: str) -> tuple:
@@ -436,8 +471,13 @@ def _arrays(data, model=None):
 
 
 def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
-          seed: int = 0, verbose=None, clipnorm: float = 1.0, loss_fn=None, callbacks=None):
+          seed: int = 0, verbose=None, clipnorm: float = 1.0, loss_fn=None, callbacks=None, steps_per_execution: int = 1):
     """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
+
+    ``steps_per_execution`` optimizer steps run per call of Keras's compiled training function (a
+    loop inside one ``tf.function``): the same steps on the same batches in the same order, with
+    less Python between them; it pays off for tiny models (:func:`real_label_runs`), where the
+    per-step overhead is most of the time.
 
     ``loss_fn`` replaces :func:`loss` (e.g. :func:`hinge_loss` for a ``static=False`` model; the
     history's ``val_loss`` is then that loss); ``callbacks`` are passed to ``model.fit``.
@@ -455,6 +495,7 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     epochs, batch_size = as_count(epochs, "epochs", minimum=1), as_count(batch_size, "batch_size", minimum=1)
     learning_rate, seed = as_positive(learning_rate, "learning_rate"), as_count(seed, "seed")
     verbose = None if verbose is None else as_count(verbose, "verbose", maximum=2)
+    steps_per_execution = as_count(steps_per_execution, "steps_per_execution", minimum=1, maximum=MAX_TRAINING_STEPS)
     clipnorm = None if clipnorm is None else as_positive(clipnorm, "clipnorm")
     if loss_fn is not None and not callable(loss_fn):
         raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
@@ -472,7 +513,8 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     x, y = _arrays(train_data, model)
     steps = epochs * -(-len(y) // batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
-    model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss if loss_fn is None else loss_fn)
+    model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss if loss_fn is None else loss_fn,
+                  steps_per_execution=steps_per_execution)
     val = _arrays(val_data, model) if val_data is not None else None
     history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose,
                         callbacks=callbacks)

@@ -292,3 +292,46 @@ def test_builders_and_training_name_their_bad_arguments():
     for call, kind, name in cases:
         with pytest.raises(kind, match=rf"\b{name}\b"):
             call()
+
+
+def test_steps_per_execution_gives_bit_identical_weights():
+    """real_label_runs runs a whole epoch per call of the compiled step loop: the same steps, the same weights."""
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=4, noise=0.1, size=8)
+    weights = []
+    for spe in (1, 3, 1000):  # 1000 > steps per epoch: Keras clips it to the epoch
+        m = physics.build_object_model(int(d.object.max()) + 1, g_init=6.0, seed=1)
+        physics.train(m, d, None, epochs=3, batch_size=16, learning_rate=0.03, seed=1, verbose=0, steps_per_execution=spe)
+        weights.append(m.get_weights())
+    for other in weights[1:]:
+        for a, b in zip(weights[0], other):
+            np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(weights[0][0], physics.build_object_model(int(d.object.max()) + 1, g_init=6.0, seed=1).get_weights()[0])
+    with pytest.raises(ValueError, match="steps_per_execution"):
+        physics.train(m, d, steps_per_execution=0)
+
+
+def test_nonneg_copy_is_the_projection_of_the_mu_kernel():
+    d = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=2, noise=0.1, size=16)
+    m = physics.build_model(image_shape=(16, 16, 3), mu_range=(-0.3, 0.6))  # a third of the mu_i start negative
+    mu = m.get_layer("mu").get_weights()[0]
+    assert np.sum(mu < 0) > 0
+    c = physics.nonneg_copy(m, image_shape=(16, 16, 3))
+    np.testing.assert_array_equal(c.get_layer("mu").get_weights()[0], np.maximum(mu, 0.0))  # the projection onto mu_i >= 0
+    assert c.get_layer("mu").kernel_constraint is not None and m.get_layer("mu").kernel_constraint is None
+    assert [type(x).__name__ for x in m.layers] == [type(x).__name__ for x in c.layers]
+    copied = 0
+    for layer, twin in zip(m.layers, c.layers):  # every other weight copied unchanged (same architecture, same order)
+        if layer.name != "mu":
+            for a, b in zip(layer.get_weights(), twin.get_weights()):
+                np.testing.assert_array_equal(a, b)
+                copied += 1
+    assert copied >= 10  # three convolutions, two dense layers (kernel and bias each), g
+    # mu = sum_i p_i max(0, mu_i): the copy's mu on a clip from the original's p_class (numpy)
+    p = physics.layer_outputs(m, d, ("p_class",))["p_class"]
+    np.testing.assert_allclose(physics.layer_outputs(c, d, ("mu",))["mu"], p @ np.maximum(mu, 0.0), rtol=1e-5, atol=1e-6)
+    physics.train(c, d, epochs=1, learning_rate=1e-3, verbose=0)
+    assert np.all(c.get_layer("mu").get_weights()[0] >= 0)  # NonNeg holds it during training
+    with pytest.raises(ValueError, match="architecture"):
+        physics.nonneg_copy(m, image_shape=(32, 32, 3))
+    with pytest.raises(TypeError, match="model"):
+        physics.nonneg_copy("model")
