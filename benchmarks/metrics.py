@@ -147,7 +147,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true")
     args = parser.parse_args(argv)
-    grasps, samples, repeats, linf_count = (2, 100, 3, 4) if args.smoke else (5, 1000, 7, 1000)
+    grasps, samples, repeats, linf_count = (2, 100, 3, 2) if args.smoke else (5, 1000, 7, 1000)  # smoke: each path once or twice
     load_start = os.getloadavg()
     robust = robust_rows(grasps, samples, repeats)
     soft = soft_pair(samples, 10 if args.smoke else 50, args.smoke)
