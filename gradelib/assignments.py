@@ -250,9 +250,11 @@ def release(notebooks=None, root: Path = COURSE_DIR, student_dir: Path | None = 
     root = Path(root)
     ids = write_course(notebooks, root)
     written = []
+    with _tools_on_path():
+        api = _api(root)
+        for aid in ids:
+            _checked(api.generate_assignment(aid, force=True), f"generate_assignment {aid}")
     for aid in ids:
-        with _tools_on_path():
-            _checked(_api(root).generate_assignment(aid, force=True), f"generate_assignment {aid}")
         nb = root / "release" / aid / f"{aid}.ipynb"
         if student_dir is not None:
             Path(student_dir).mkdir(parents=True, exist_ok=True)

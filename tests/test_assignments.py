@@ -125,3 +125,11 @@ def test_prose_naming_the_markers_is_not_read_as_a_region():
         if not cell.metadata.get("nbgrader", {}).get("solution"):
             assert "BEGIN SOLUTION" not in cell.source and "END SOLUTION" not in cell.source
     assert any("BEGIN\u00a0SOLUTION" in c.source for c in nb.cells)  # still shown to the reader
+
+
+def test_nbgrader_failure_raises_with_its_log(tmp_path):
+    """nbgrader runs in this process (its Python API): a failed command raises, naming it and quoting nbgrader's log."""
+    assignments.write_course([LESSON], root=tmp_path)
+    with assignments._tools_on_path(), pytest.raises(RuntimeError, match="nbgrader generate_assignment 99_missing failed") as err:
+        assignments._checked(assignments._api(tmp_path).generate_assignment("99_missing"), "generate_assignment 99_missing")
+    assert "No notebooks were matched" in str(err.value)
