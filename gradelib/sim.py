@@ -61,10 +61,10 @@ steps the same states in chunks (a chunk starts from the stored state and the pr
 start, so the states stay the reference's bit for bit) and stops a trial once its outcome is fixed:
 after the squeeze for "missed" and "ejected" (where the reference stops too), and during the lift
 and hold once a dropped object is out of the gripper's reach for good (:func:`_out_of_reach`).
-Changing the physics instead (the object meeting the table through its convex hull, MuJoCo's
-sleeping islands, an approximate warm start) was measured to change 1-20 of the study's outcome
-kinds per 100-500 trials: near their margins the trials are chaotic, so only exact shortcuts keep
-the outcomes (``benchmarks/results/sim.md``).
+Changing the physics instead (the object meeting the table through the convex hull of its parts,
+MuJoCo's sleeping islands) changes some of the study's outcome kinds (``benchmarks/results/sim.md``,
+the levers table): near their margins the trials are chaotic, so only shortcuts that keep every
+state exact keep every outcome.
 
 Solver settings (:class:`Settings`). :data:`MUJOCO_DEFAULTS` are MuJoCo 4.0's own (a test
 compiles both and compares them with an empty model). What each tuned value does, measured on the
