@@ -28,15 +28,16 @@ def failed_with(result, case_label, hint_fragment):
 # starts it early and the workers finish together (measured: lesson 05 trains, the student copies run
 # every lesson, the browser test starts JupyterLab and Chromium). Without --no-loadscope-reorder xdist
 # would reorder the work by the number of tests in each file and start the long notebooks last.
-SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "11_simulated_grasp_trials.ipynb", "12_robust_grasp_planning_at_scale.ipynb",
-              "test_release.py", "test_browser.py", "test_fuzz.py", "test_sim.py", "test_benchmarks.py", "test_dataset.py",
-              "test_grade.py", "test_assignments.py", "test_physics.py", "test_gqcnn.py", "test_planar.py",
+SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "11_simulated_grasp_trials.ipynb", "test_release.py", "test_benchmarks.py",
+              "test_browser.py", "12_robust_grasp_planning_at_scale.ipynb", "test_physics.py", "test_fuzz.py", "test_sim.py",
+              "test_assignments.py", "test_grade.py", "test_dataset.py", "test_closure.py", "test_planar.py", "test_gqcnn.py",
               "07_grasp_planning_on_meshes.ipynb", "06_grasp_quality_metrics.ipynb"]
 
-# Tests that are each as long as a whole file (one student copy executed per lesson): each is its own
+# Tests that are each as long as a whole file (one student copy executed per lesson, one benchmark script's smoke run): each is its own
 # unit of work, so the workers can share them. Everything else runs file by file (a notebook's cells
 # share one kernel; a test file's module fixtures are built once).
-SPLIT = {"test_release.py::test_student_notebook_runs_with_every_check_not_attempted"}
+SPLIT = {"test_release.py::test_student_notebook_runs_with_every_check_not_attempted",
+         "test_benchmarks.py::test_benchmark_smoke_run"}  # each smoke run is its own subprocess
 
 
 def _group(item) -> str:
