@@ -1944,6 +1944,20 @@ def _spearman_rows(x, Y):
         return np.where(den > 0, RY @ rx / np.where(den > 0, den, 1.0), np.nan)
 
 
+def _bootstrap_spearman(x, y, picks):
+    """Spearman correlation of ``x[pick]`` with ``y[pick]`` for each row ``pick`` of ``picks`` (R, n),
+    all rows at once: the arithmetic of :func:`_spearman_rows` per resample (ranks less their mean
+    are multiples of 1/2, so the sums are exact and the values the same bit for bit; a test compares)."""
+    from scipy.stats import rankdata
+
+    n = picks.shape[1]
+    rx = rankdata(x[picks], axis=1) - (n + 1) / 2
+    ry = rankdata(y[picks], axis=1) - (n + 1) / 2
+    den = np.sqrt(np.sum(rx * rx, axis=1) * np.sum(ry * ry, axis=1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, np.sum(ry * rx, axis=1) / np.where(den > 0, den, 1.0), np.nan)
+
+
 def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 20000, seed: int = 0):
     """Spearman rank correlation of simulated with real success counts, with its uncertainty.
 
@@ -1980,7 +1994,7 @@ def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 2
     picks = rng.integers(0, x.size, (int(resamples), x.size))
     out = []
     for v, y in enumerate(Y):
-        boot = np.array([_spearman_rows(x[pick], y[pick][None])[0] for pick in picks])
+        boot = _bootstrap_spearman(x, y, picks)
         boot = boot[np.isfinite(boot)]
         finite = np.isfinite(rho[v])
         out.append({"spearman": float(rho[v]),

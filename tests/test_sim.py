@@ -715,3 +715,18 @@ def test_object_reach_grid_bounds_every_orientation(bar):
         height, depth = float((P @ u).max()), float((-P @ u).max())
         near = down <= depth + slack
         assert height <= up[near].max() + slack + 1e-12
+
+
+def test_bootstrap_spearman_is_the_per_resample_loop():
+    """The vectorised bootstrap of rank_agreement gives, bit for bit, what one _spearman_rows call per
+    resample gives (ties, constant resamples as nan), and matches scipy's spearmanr."""
+    from scipy.stats import spearmanr
+
+    rng = np.random.default_rng(4)
+    x, y = np.array([0, 0, 0, 0, 0, 0, 0, 1, 2, 3.0]), rng.integers(0, 6, 10).astype(float)  # x often constant in a resample
+    picks = rng.integers(0, 10, (500, 10))
+    loop = np.array([sim._spearman_rows(x[p], y[p][None])[0] for p in picks])
+    fast = sim._bootstrap_spearman(x, y, picks)
+    assert np.array_equal(fast, loop, equal_nan=True) and np.isnan(loop).any() and np.isfinite(loop).sum() > 400
+    ok = np.flatnonzero(np.isfinite(loop))[:20]
+    assert all(fast[i] == pytest.approx(spearmanr(x[picks[i]], y[picks[i]]).statistic) for i in ok)
