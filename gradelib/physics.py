@@ -333,7 +333,11 @@ def nonneg_copy(model, **build_kwargs):
     copy = build_model(nonneg_mu=True, **build_kwargs)
     weights, target = model.get_weights(), copy.get_weights()
     if len(weights) != len(target) or any(w.shape != t.shape for w, t in zip(weights, target)):
-        raise ValueError("model and build_model(nonneg_mu=True, **build_kwargs) differ in architecture (weight shapes)")
+        args = ", ".join(f"{k}={v!r}" for k, v in build_kwargs.items()) or "the defaults"
+        mine = next(((w.shape, t.shape) for w, t in zip(weights, target) if w.shape != t.shape), (len(weights), len(target)))
+        raise ValueError(f"model and build_model(nonneg_mu=True) with {args} differ in architecture "
+                         f"(first differing weight: {mine[0]} in model, {mine[1]} in the copy); pass the "
+                         "num_classes, image_shape, trunk and static that built model")
     copy.set_weights(weights)
     kernel = copy.get_layer("mu").get_weights()[0]
     copy.get_layer("mu").set_weights([np.maximum(kernel, 0.0)])

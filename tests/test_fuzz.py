@@ -916,6 +916,9 @@ CASES += [
                                         "model_seeds": Obj(lambda: (0,), None, [], (True,)), "epochs": Int(1, 1),
                                         "learning_rate": Num(1e-3, 0.05, "positive"), "g_init": Num(1, 20, "positive", optional=True)},
          weight=0.0),  # bad input only: a valid call trains a network
+    Case("physics", "nonneg_copy", {"model": Obj(lambda: _phys_model(), None, "model", 3), "num_classes": value(4),
+                                    "image_shape": Obj(lambda: (16, 16, 3), (64, 64, 3), (16, 16), "img")},
+         weight=0.2),  # a valid call builds the constrained copy of the cached tiny net
     Case("physics", "g_scale_guess", {"data": Obj(lambda: _ramp(), *_BAD_DATA)}),
 ]
 
