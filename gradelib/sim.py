@@ -1329,8 +1329,9 @@ def _out_of_reach(plan: _Plan, state) -> bool:
     gripper's lowest point is at most each gripper geom's bounding sphere (``geom_rbound``) below
     the geom, lowered by the fingers' whole travel along the jaw axis times the axis' vertical
     component. If the object's highest reachable point stays :data:`DROP_MARGIN` below that
-    (1 cm: the welded hand's tracking error, well under a millimetre, and the contacts' elastic
-    energy are far smaller), the first future gripper contact could not happen, so there is
+    (1 cm: the welded hand trails its rising target by a few millimetres at most, so it never
+    sinks more than that below where it is, ``tests/test_sim.py`` checks the trail stays under half
+    the margin; the contacts' elastic energy is far smaller), the first future gripper contact could not happen, so there is
     none: at the end of the hold neither tip touches the object and :func:`_held` reports
     "dropped" whatever happens in between, the outcome the whole trial gives.
     """

@@ -691,6 +691,8 @@ def test_out_of_reach_needs_the_energy_and_the_distance(bar):
         init, S, _ = sim._native([plan], 1)
         end_of_lift = S[0][plan.closed + plan.steps["lift"] - 1].copy()
         assert sim._out_of_reach(plan, end_of_lift) == (not held), friction
+        trail = S[0][plan.closed:, 1 + plan.model.joint("hand").qposadr[0] + 2] - sim._controls(plan)[plan.closed:, 4]
+        assert np.abs(trail).max() < sim.DROP_MARGIN / 2  # the welded hand follows its target to well within the margin
     gap = plan.data.xpos[plan.model.body("hand").id][2] - plan.data.xipos[plan.model.body("object").id][2]
     thrown = end_of_lift.copy()
     v = 1 + plan.model.nq + plan.model.joint("object").dofadr[0]
