@@ -1021,7 +1021,7 @@ CASES += [
                               "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "noise": _NOISE, "seed": Int(0, 3),
                               "gripper": _GRIPPER, "settings": _SETTINGS, "table_friction": MU, "lift": Num(0.01, 0.1, "positive"),
                               "slip_limit": Num(0, 0.05, "nonneg"), "rotation_limit": Num(0, 1, "nonneg"), "approach": Num(0, 0.01, "nonneg"),
-                              "approach_speed": Num(0.05, 0.5, "positive"), "method": Choice(("rollout", "step"))}, weight=0.2),
+                              "approach_speed": Num(0.05, 0.5, "positive"), "method": Choice(("rollout", "step", "fast"))}, weight=0.2),
     Case("sim", "contact_offsets", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_poses": Obj(lambda: _bar_poses(), *_BAD_POSES),
                                     "workers": Obj(lambda: None, 0, -1, 1.5, "2", True)}, finite=False, weight=0.0),  # nan where no tip touched
     Case("sim", "friction_threshold", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_pose": Obj(lambda: _bar_pose(), *_BAD_POSE),
@@ -1029,7 +1029,7 @@ CASES += [
          weight=0.0),  # bad input only: a bisection runs a dozen trials
     Case("sim", "run_trials", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "grasp_poses": Obj(lambda: _bar_poses(), *_BAD_POSES), "repeats": Int(1, 2),
                                "noise": _NOISE, "seed": Int(0, 3), "workers": Obj(lambda: None, 0, -1, 1.5, "2", True),
-                               "method": Choice(("rollout", "step"))}, weight=0.0),
+                               "method": Choice(("rollout", "step", "fast"))}, weight=0.0),
     Case("sim", "candidate_grasps", {"obj": Obj(lambda: _bar(), *_BAD_OBJ), "count": Int(1, 5), "seed": Int(0, 3),
                                      "width": Obj(lambda: (0.005, 0.075), None, (0.08, 0.01), (-0.01, 0.05), (0.01,), (0.0, np.inf), "w"),
                                      "approach": Obj(lambda: (0.0, 0.0, -1.0), None, (0, 0, 0), (0, 0), "down"), "gripper": _GRIPPER, "settings": _SETTINGS},
@@ -1037,17 +1037,19 @@ CASES += [
     Case("sim", "grasp_study", {"objects": Obj(lambda: ["box"], None, [], "box", [3]), "count": Int(1, 2), "repeats": Int(1, 2),
                                 "noise": Obj(lambda: _cached("noise", lambda: importlib.import_module("gradelib.sim").TrialNoise(0.002, 0.05, 0.2)), None, "noise", 0.1),
                                 "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"),
-                                "seed": Int(0, 3), "gripper": _GRIPPER, "settings": _SETTINGS, "decompose": Bool(), "metrics": Bool(), "samples": Int(1, 10)},
+                                "seed": Int(0, 3), "gripper": _GRIPPER, "settings": _SETTINGS, "decompose": Bool(), "metrics": Bool(), "samples": Int(1, 10),
+                                "method": Choice(("fast", "rollout", "step"))},
          weight=0.0),  # bad input only: candidates, trials and metrics
     Case("sim", "rerun", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "repeats": Int(1, 2), "noise": Obj(lambda: importlib.import_module("gradelib.sim").TrialNoise(), "noise", 0.1),
                           "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"), "decompose": Bool(),
                           "gripper": _GRIPPER, "settings": _SETTINGS, "approach": Num(0, 0.01, "nonneg"), "approach_speed": Num(0.05, 0.5, "positive"),
-                          "reasons": Bool(), "workers": Obj(lambda: None, 0, 1.5, "2")}, weight=0.0),  # noise=None: no noise (as run_trial)
+                          "reasons": Bool(), "workers": Obj(lambda: None, 0, 1.5, "2"), "method": Choice(("fast", "rollout", "step"))}, weight=0.0),  # noise=None: no noise (as run_trial)
     Case("sim", "lab_trials", {"folder": Obj(lambda: None, 3, str(_tmp() / "no_such_lab")), "repeats": Int(1, 1),
                                "noise": Obj(lambda: importlib.import_module("gradelib.sim").TrialNoise(), "noise", 0.1),  # None: no noise
                                "friction": Num(0.2, 1, "nonneg"), "grip_force": Num(1, 20, "positive"), "mass": Num(0.05, 1, "positive"),
                                "seed": Int(0, 3), "objects": Obj(lambda: ("pawn",), None, (), "pawn", (3,), ("no_such_object",)),
-                               "gripper": _GRIPPER, "approach": Num(0, 0.01, "nonneg"), "approach_speed": Num(0.05, 0.5, "positive")},
+                               "gripper": _GRIPPER, "approach": Num(0, 0.01, "nonneg"), "approach_speed": Num(0.05, 0.5, "positive"),
+                               "method": Choice(("fast", "rollout", "step"))},
          raises=(FileNotFoundError,), weight=0.0),
     Case("sim", "metric_aucs", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "names": Obj(lambda: ("force_closure", "lever_arm_m"), None, "force_closure", ("nope",), (3,)),
                                 "resamples": Int(1, 30), "seed": Int(0, 3), "within_object": Bool()}, finite=False),  # nan with one outcome class
