@@ -8,6 +8,8 @@ MATHJAX_VERSION := 3.2.2
 MATHJAX_SHA256  := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c09
 MATHJAX := $(VENV)/share/mathjax-$(MATHJAX_VERSION)/es5/tex-chtml.js
 NBVAL  := --nbval-lax --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
+# pytest-xdist workers for make test (auto: one per core); e.g. make test TEST_WORKERS=3
+TEST_WORKERS ?= auto
 
 .PHONY: env course test browser-test lab refresh bench student grade clean
 
@@ -35,7 +37,7 @@ course: $(STAMP) $(MATHJAX)
 ## Run every test: unit and property tests, nbval over the lessons (FAST mode), benchmark smoke runs, the site
 ## in a browser; test files in parallel on every core (pytest-xdist), slowest first (tests/conftest.py).
 test: $(STAMP) $(MATHJAX)
-	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q -n auto --dist loadgroup --no-loadscope-reorder \
+	GRADELIB_FAST=1 GRADELIB_FIGURE_DIR=build/test-figures $(PY) -m pytest tests notebooks $(NBVAL) -q -n $(TEST_WORKERS) --dist loadgroup --no-loadscope-reorder \
 		--durations=15 --junitxml=build/test-report.xml
 
 ## The real-browser test alone (JupyterLab + headless Chromium; installs Debian's chromium as root if missing).
