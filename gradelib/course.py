@@ -200,6 +200,10 @@ def _execute_into(path: Path, folder: Path):
     return path.name, time.perf_counter() - start
 
 
+#: Lesson numbers in decreasing execution time (make course on the 2-core machine: 181, 96, 51, 19, 14 s).
+SLOWEST_FIRST = ("05", "11", "12", "07", "06")
+
+
 def build(workers: int | None = None) -> None:
     """Execute every lesson into build/notebooks (one kernel per core), then render the site."""
     folder = BUILD / "notebooks"
@@ -208,8 +212,9 @@ def build(workers: int | None = None) -> None:
     workers = workers or max(1, os.cpu_count() or 1)
     start = time.perf_counter()
     times = {}
-    # the two slowest lessons (training, simulation) first, so that they do not start last
-    order = sorted(paths, key=lambda p: p.stem[:2] not in ("05", "11"))
+    # longest first (measured: training, simulation, the Dask dataset, the mesh planner), so that no long
+    # lesson starts last while the other kernel idles; the rest in course order
+    order = sorted(paths, key=lambda p: SLOWEST_FIRST.index(p.stem[:2]) if p.stem[:2] in SLOWEST_FIRST else len(SLOWEST_FIRST))
     with ThreadPoolExecutor(max_workers=workers) as pool:
         for future in as_completed([pool.submit(_execute_into, p, folder) for p in order]):  # a line as each one finishes
             name, seconds = future.result()
