@@ -539,10 +539,7 @@ def train_gqcnn(features: dict, labels, epochs: int = 20, batch_size: int = 64, 
     (True, 10)
     """
     x = _features(features, "features")
-    y = np.asarray(labels).ravel()
-    if y.shape != (len(x["depth"]),) or not np.isin(y, (0, 1)).all():
-        raise ValueError(f"labels must be {len(x['depth'])} booleans or 0/1, one per crop")
-    y = y.astype(np.float32)
+    y = _binary(labels, "labels", len(x["depth"])).astype(np.float32)
     epochs, batch_size = as_count(epochs, "epochs", minimum=1), as_count(batch_size, "batch_size", minimum=1)
     augment, balance = as_bool(augment, "augment"), as_bool(balance, "balance")
     learning_rate = as_positive(learning_rate, "learning_rate")
@@ -599,18 +596,6 @@ def score_grasps(model, crops, depths) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- evaluation
-def _groups(groups, name) -> np.ndarray:
-    """Group labels (G,): any hashable values (ids, names); None, NaN, infinities and complex numbers refused."""
-    if groups is None or isinstance(groups, bytes):
-        raise ArgumentTypeError(f"{name} must be one group label per row, got {type(groups).__name__}")
-    g = np.asarray(groups).ravel()
-    if g.dtype.kind == "c" or g.dtype == object:
-        raise ArgumentTypeError(f"{name} must be group ids or names, got an array of dtype {g.dtype}")
-    if g.dtype.kind == "f" and not np.all(np.isfinite(g)):
-        raise ValueError(f"{name} must be finite group ids (no NaN or infinity)")
-    return g
-
-
 def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int = 2000, seed: int = 0) -> dict:
     """Classification accuracy of ``scores >= threshold`` with a 95% bootstrap interval over ``groups``.
 
@@ -618,11 +603,12 @@ def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int
     majority-class accuracy on the same rows (what a constant guess scores). Returns
     ``{"accuracy", "ci": (low, high), "majority"}``.
     """
+    from . import metrics
+
     s = as_float_array(scores, "scores").ravel()
     check_same_length(scores=s, labels=np.asarray(labels).ravel())
     y = _binary(labels, "labels", len(s))
-    g = np.arange(len(s)) if groups is None else _groups(groups, "groups")
-    check_same_length(scores=s, groups=g)
+    g = np.arange(len(s)) if groups is None else metrics._ids(groups, "groups", s.shape)
     seed, resamples = as_count(seed, "seed"), as_count(resamples, "resamples", minimum=1)
     correct = (s >= as_probability(threshold, "threshold")) == y
     ids, inv = np.unique(g, return_inverse=True)
@@ -640,12 +626,13 @@ def heldout_scores(scores: dict, labels, object_id, resamples: int = 2000, seed:
     ``scores``: ``{name: (G,) values, higher = better}`` (negate lower-is-better metrics first);
     returns ``{name: metrics.bootstrap_auc(...)}``, each resampling whole objects.
     """
-    from .metrics import bootstrap_auc
+    from . import metrics
 
     if not isinstance(scores, dict) or not scores:
         raise ArgumentTypeError(f"scores must be a non-empty dict {{name: (G,) values}}, got {type(scores).__name__}")
     values = {name: as_float_array(v, f"scores[{name!r}]").ravel() for name, v in scores.items()}
-    ids = _groups(object_id, "object_id")
+    out = {}
     for name, v in values.items():
-        check_same_length(**{f"scores[{name!r}]": v, "object_id": ids})
-    return {name: bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed) for name, v in values.items()}
+        ids = metrics._ids(object_id, "object_id", v.shape)  # checked here so that the error names object_id, not groups
+        out[name] = metrics.bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed)
+    return out
