@@ -1222,15 +1222,10 @@ def _grip(plan: _Plan, init, S, sensors):
     """The approach and grip read-back of :func:`_finish` from states ``S`` of steps ``0..closed-1``
     (at least): a finished :class:`Trial` ("approach_collision", "missed", "ejected"), ``None`` for
     the reference, or the grip that :func:`_held` compares the end of the hold with."""
-    import mujoco
-
-    full, _ = _state_specs()
     m, d, steps = plan.model, plan.data, plan.steps
 
     def after(k, position=True):
-        mujoco.mj_setState(m, d, init if k == 0 else S[k - 1], full)
-        (mujoco.mj_fwdPosition if position else mujoco.mj_kinematics)(m, d)
-        return d
+        return _read(plan, init if k == 0 else S[k - 1], position)
 
     push = turn = force = 0.0
     if plan.approach_steps:
