@@ -173,7 +173,7 @@ def real_runs_speed(epochs, smoke):
     train, _ = phys101.homework_split(data)
     if smoke:
         train = train.subset(np.arange(64))
-    steps = -(-len(train) // 32)
+    steps = physics._steps_per_epoch(len(train), 32)
     out, weights = {}, {}
     for name, spe in (("one_step_per_call", 1), ("one_epoch_per_call", steps)):
         model = physics.build_object_model(int(np.max(data.object)) + 1, g_init=physics.g_scale_guess(data), seed=0)

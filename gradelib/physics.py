@@ -453,6 +453,7 @@ def real_label_runs(data, split_seeds=(0, 1), model_seeds=(0, 1, 2), epochs: int
 
 
 def _steps_per_epoch(clips: int, batch_size: int) -> int:
+    """Optimizer steps in one epoch: ``ceil(clips / batch_size)``, at least 1."""
     return max(1, -(-clips // batch_size))
 
 
@@ -505,7 +506,8 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
         raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
     if callbacks is not None and not isinstance(callbacks, (list, tuple)):
         raise ArgumentTypeError(f"callbacks must be a list of Keras callbacks or None, got {type(callbacks).__name__}")
-    check_work(epochs * -(-len(train_data) // batch_size), "epochs x clips / batch_size (training steps)", limit=MAX_TRAINING_STEPS)
+    check_work(epochs * _steps_per_epoch(len(train_data), batch_size), "epochs x clips / batch_size (training steps)",
+               limit=MAX_TRAINING_STEPS)
     keras.utils.set_random_seed(seed)
     try:
         tf.config.experimental.enable_op_determinism()
@@ -515,7 +517,7 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
         interactive = sys.stdout.isatty() or "ipykernel" in sys.modules
         verbose = 1 if interactive and "PYTEST_CURRENT_TEST" not in os.environ else 0
     x, y = _arrays(train_data, model)
-    steps = epochs * -(-len(y) // batch_size)
+    steps = epochs * _steps_per_epoch(len(y), batch_size)
     schedule = keras.optimizers.schedules.CosineDecay(learning_rate, decay_steps=steps, alpha=0.05)
     model.compile(optimizer=keras.optimizers.Adam(schedule, clipnorm=clipnorm), loss=loss if loss_fn is None else loss_fn,
                   steps_per_execution=steps_per_execution)
