@@ -558,9 +558,18 @@ def _read_manifest(out: Path) -> dict:
     _check_manifest(path, manifest)
     done = manifest.setdefault("done", {})
     for entry in _read_log(out):  # shards written after the manifest was last saved
-        if entry.get("fingerprint") == manifest["fingerprint"] and "shard" in entry:
-            done.setdefault(entry["shard"], {k: entry[k] for k in ("sha256", "rows", "seconds", "run") if k in entry})
+        if entry.get("fingerprint") == manifest["fingerprint"] and entry.get("shard") not in (None, *done):
+            record = {k: entry[k] for k in ("sha256", "rows", "seconds", "run") if k in entry}
+            if not _is_done_record(record):  # the manifest's records are checked above, the log's here
+                raise ValueError(f"{out / LOG}: the entry of shard {entry['shard']!r} must have a sha256 string and a rows "
+                                 f"count, got {entry!r:.60}; not a dataset log: delete it and rerun build_dataset")
+            done[entry["shard"]] = record
     return manifest
+
+
+def _is_done_record(r) -> bool:
+    """A shard's record in the manifest's ``done`` (or its log entry): a sha256 string and a rows count."""
+    return isinstance(r, dict) and isinstance(r.get("sha256"), str) and isinstance(r.get("rows"), int)
 
 
 _MANIFEST_TYPES = {"fingerprint": str, "parameters": dict, "objects": list, "shards": list}
@@ -585,7 +594,7 @@ def _check_manifest(path: Path, manifest: dict):
         if not isinstance(d, dict) or not {"object_id", "kind", "params", "seed"} <= set(d):
             bad(f"every entry of 'objects' must have object_id, kind, params and seed, got {d!r:.60}")
     for name, r in manifest.get("done", {}).items():
-        if not isinstance(r, dict) or not isinstance(r.get("sha256"), str) or not isinstance(r.get("rows"), int):
+        if not _is_done_record(r):
             bad(f"the record of {name} in 'done' must have a sha256 string and a rows count, got {r!r:.60}")
 
 

@@ -393,12 +393,21 @@ def _damage(out, kind):
     if kind == "log_not_an_object":
         log.write_text('[1, 2]\n' + log.read_text())
         return r"log.jsonl line 1\b"
+    if kind == "log_entry_without_sha256":  # a shard the manifest has not recorded yet, known only from the log
+        del manifest["done"][shard.name]
+        manifest_path.write_text(json.dumps(manifest))
+        entries = [json.loads(line) for line in log.read_text().splitlines()]
+        for e in entries:
+            e.pop("sha256", None)
+        log.write_text("".join(json.dumps(e) + "\n" for e in entries))
+        return r"log.jsonl: the entry of shard 'shard-00000.npz'"
     raise AssertionError(kind)
 
 
 @pytest.mark.parametrize("kind", ["shard_truncated", "shard_not_npz", "shard_missing_key", "manifest_without_shards",
                                   "manifest_without_objects", "manifest_without_parameters", "manifest_without_fingerprint",
-                                  "manifest_wrong_types", "log_utf16", "log_not_an_object"])
+                                  "manifest_wrong_types", "log_utf16", "log_not_an_object",
+                                  "log_entry_without_sha256"])
 def test_damaged_files_raise_value_errors_naming_the_file(reference, tmp_path, kind):
     import shutil
 
