@@ -122,10 +122,10 @@ def grade_folder(folder: Path, out: Path | None = None, cell_timeout: int = 120,
     paths = [p for p in sorted(folder.rglob("*.ipynb")) if ".ipynb_checkpoints" not in p.parts]
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(grade_notebook, path, cell_timeout) for path in paths]
-        for path, future in zip(paths, futures):
-            future.result()
+        rows = []
+        for path, future in zip(paths, futures):  # in sorted-path order, whatever finishes first
+            rows.extend(future.result())
             print(f"graded {path.relative_to(folder)}", flush=True)
-    rows = [row for future in futures for row in future.result()]
     with open(out, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=["notebook", "exercise", "score", "total", "status"])
         writer.writeheader()
