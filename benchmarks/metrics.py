@@ -65,12 +65,14 @@ def timed(fn, repeats):
 def robust_rows(grasps, samples, repeats):
     rng = np.random.default_rng(0)
     rows = []
+    P, N = grasp(np.random.default_rng(99))  # load the compiled kernel once per process, outside the timings
+    robust_force_closure(P, N, MU, sigma_position=SP, samples=10, closure_method="compiled")
     for g in range(grasps):
         P, N = grasp(rng)
         kw = dict(sigma_position=SP, sigma_normal=SN, sigma_mu=SM, samples=samples, seed=g)
         t_loop, loop = timed(lambda: robust_force_closure(P, N, MU, method="loop", **kw), 1)
-        t_batch, batch = timed(lambda: robust_force_closure(P, N, MU, **kw), repeats)
-        robust_force_closure(P, N, MU, closure_method="compiled", **kw)  # the kernel loaded once per process
+        # the numpy batch named explicitly: once the kernel is loaded, "auto" runs compiled too
+        t_batch, batch = timed(lambda: robust_force_closure(P, N, MU, closure_method="simplex", **kw), repeats)
         t_comp, comp = timed(lambda: robust_force_closure(P, N, MU, closure_method="compiled", **kw), repeats)
         rows.append({"grasp": g, "successes_loop": round(loop["p"] * samples), "successes_batch": round(batch["p"] * samples),
                      "successes_compiled": round(comp["p"] * samples),
