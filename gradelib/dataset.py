@@ -442,9 +442,11 @@ def _object_columns(spec: ObjectSpec, p: dict):
                                    seed=object_seed(s, k, 2)) for k in range(K)]
         cpu["metrics"] = time.process_time() - t
         t = time.process_time()
-        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],  # one thread per
-                                grip_force=p["grip_force"], gripper=gripper, approach=p["approach"],  # worker: Dask
-                                workers=1)  # spreads the objects over the cores (the trials are the same)
+        # one thread per worker: Dask spreads the objects over the cores (the trials are the same). The native
+        # stepping, not method="fast": that stores the same columns (success and reason per trial) but is not
+        # faster on one thread (its early stops save few steps; its stop rule's reach table costs a set-up per object)
+        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],
+                                grip_force=p["grip_force"], gripper=gripper, approach=p["approach"], workers=1)
         cpu["sims"] = time.process_time() - t
         axis = C[:, 1] - C[:, 0]
         width = np.linalg.norm(axis, axis=1)
