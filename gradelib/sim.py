@@ -1929,29 +1929,30 @@ def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -
     return out
 
 
-def _spearman_rows(x, Y):
-    """Spearman correlation of ``x`` (n,) with each row of ``Y`` (k, n): Pearson of average ranks (nan if constant)."""
+def _centred_ranks(A):
+    """Average ranks along the last axis less their mean (multiples of 1/2)."""
     from scipy.stats import rankdata
 
-    rx = rankdata(x) - (len(x) + 1) / 2
-    RY = rankdata(Y, axis=1) - (Y.shape[1] + 1) / 2
-    den = np.sqrt((rx @ rx) * np.sum(RY * RY, axis=1))
+    return rankdata(A, axis=-1) - (np.shape(A)[-1] + 1) / 2
+
+
+def _pearson_of_centred(rx, ry):
+    """Pearson correlation of centred ranks along the last axis (broadcast; nan where either is constant).
+    The products of multiples of 1/2 are multiples of 1/4: every sum is exact, in any order or shape."""
+    den = np.sqrt(np.sum(rx * rx, axis=-1) * np.sum(ry * ry, axis=-1))
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, RY @ rx / np.where(den > 0, den, 1.0), np.nan)
+        return np.where(den > 0, np.sum(rx * ry, axis=-1) / np.where(den > 0, den, 1.0), np.nan)
+
+
+def _spearman_rows(x, Y):
+    """Spearman correlation of ``x`` (n,) with each row of ``Y`` (k, n): Pearson of average ranks (nan if constant)."""
+    return _pearson_of_centred(_centred_ranks(x), _centred_ranks(Y))
 
 
 def _bootstrap_spearman(x, y, picks):
     """Spearman correlation of ``x[pick]`` with ``y[pick]`` for each row ``pick`` of ``picks`` (R, n),
-    all rows at once: the arithmetic of :func:`_spearman_rows` per resample (ranks less their mean
-    are multiples of 1/2, so the sums are exact and the values the same bit for bit; a test compares)."""
-    from scipy.stats import rankdata
-
-    n = picks.shape[1]
-    rx = rankdata(x[picks], axis=1) - (n + 1) / 2
-    ry = rankdata(y[picks], axis=1) - (n + 1) / 2
-    den = np.sqrt(np.sum(rx * rx, axis=1) * np.sum(ry * ry, axis=1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, np.sum(ry * rx, axis=1) / np.where(den > 0, den, 1.0), np.nan)
+    all rows at once: :func:`_spearman_rows`'s formula per resample (the same values bit for bit; a test compares)."""
+    return _pearson_of_centred(_centred_ranks(x[picks]), _centred_ranks(y[picks]))
 
 
 def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 20000, seed: int = 0):
