@@ -1249,6 +1249,72 @@ def _auc(s: np.ndarray, y: np.ndarray, strata) -> float:
     return float(wins / pairs) if pairs else float("nan")
 
 
+def _weighted_aucs(s: np.ndarray, y: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """:func:`_auc` (no strata) of R resamples at once: ``counts`` (R, N) copies of each sample.
+
+    The Mann-Whitney count ``U = sum_{positive j, negative k} c_j c_k ([s_j > s_k] + [s_j = s_k] / 2)``
+    is a sum of multiples of 1/2, exact in floating point in any order (as the rank sum is), so each
+    value equals :func:`_auc` of the resampled arrays bit for bit (``tests/test_metrics.py``).
+    """
+    cp, cn = counts[:, y].astype(float), counts[:, ~y].astype(float)
+    wins = (s[y][:, None] > s[~y][None, :]) + 0.5 * (s[y][:, None] == s[~y][None, :])  # (positives, negatives)
+    npairs = cp.sum(axis=1) * cn.sum(axis=1)
+    u = np.sum((cp @ wins) * cn, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(npairs > 0, u / np.where(npairs > 0, npairs, 1.0), np.nan)
+
+
+def _resampled_aucs(s: np.ndarray, y: np.ndarray, strata, counts: np.ndarray) -> np.ndarray:
+    """:func:`_auc` of R resamples at once (``counts`` as in :func:`_weighted_aucs`), strata pooled
+    with the same operations in the same order as :func:`_auc`: bit-identical values."""
+    if strata is None:
+        return _weighted_aucs(s, y, counts)
+    wins = np.zeros(len(counts))
+    pairs = np.zeros(len(counts))
+    for k in np.unique(strata):
+        m = strata == k
+        n = counts[:, m & y].sum(axis=1).astype(float) * counts[:, m & ~y].sum(axis=1)
+        a = _weighted_aucs(s[m], y[m], counts[:, m])
+        wins = np.where(n > 0, wins + np.where(n > 0, a, 0.0) * n, wins)
+        pairs = np.where(n > 0, pairs + n, pairs)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(pairs > 0, wins / np.where(pairs > 0, pairs, 1.0), np.nan)
+
+
+BOOTSTRAP_PAIRS = 4_000_000
+"""Largest (positives x negatives) that :func:`bootstrap_auc` scores with one matrix product per
+chunk of resamples; above it, one :func:`_auc` per resample (the same values, less memory)."""
+
+
+def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised=None) -> np.ndarray:
+    """The AUC of every resample (nan where one class is missing), in the order they are drawn.
+
+    Resample r draws ``len(groups)`` groups with replacement (``rng.integers``, one call per
+    resample) and holds every sample of each drawn group once per draw. ``vectorised`` (default:
+    when positives x negatives <= :data:`BOOTSTRAP_PAIRS`) scores resamples in chunks from their
+    copy counts (:func:`_resampled_aucs`); otherwise each resample is built and scored by
+    :func:`_auc`, the reference. Both give the same values bit for bit.
+    """
+    ids, inv = np.unique(g, return_inverse=True)
+    rng = np.random.default_rng(seed)
+    if vectorised is None:
+        vectorised = int(y.sum()) * int((~y).sum()) <= BOOTSTRAP_PAIRS
+    if not vectorised:
+        members = [np.flatnonzero(inv == i) for i in range(len(ids))]
+        out = []
+        for _ in range(resamples):
+            pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
+            out.append(_auc(s[pick], y[pick], None if st is None else st[pick]))
+        return np.array(out, dtype=float)
+    chunk = max(1, 1_000_000 // max(len(s), 1))  # resamples per matrix product: about 1e6 copy counts
+    out = []
+    for start in range(0, resamples, chunk):
+        picks = np.array([np.bincount(rng.integers(0, len(ids), len(ids)), minlength=len(ids))
+                          for _ in range(min(chunk, resamples - start))])
+        out.append(_resampled_aucs(s, y, st, picks[:, inv]))  # copies of each sample: its group's draws
+    return np.concatenate(out)
+
+
 def roc_auc(scores, labels, strata=None) -> float:
     """ROC AUC of ``scores`` (higher = predicted success) against boolean ``labels``.
 
@@ -1292,17 +1358,10 @@ def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int 
     resamples = as_count(resamples, "resamples", minimum=1)
     check_work(resamples * s.size, "resamples * len(scores)")
     seed = as_count(seed, "seed")
-    ids, inv = np.unique(g, return_inverse=True)
-    members = [np.flatnonzero(inv == i) for i in range(len(ids))]
-    rng = np.random.default_rng(seed)
-    values = []
-    for _ in range(resamples):
-        pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
-        a = _auc(s[pick], y[pick], None if st is None else st[pick])
-        if np.isfinite(a):
-            values.append(a)
+    aucs = _bootstrap_values(s, y, st, g, resamples, seed)
+    values = aucs[np.isfinite(aucs)]
     auc = _auc(s, y, st)
-    if not values:
+    if values.size == 0:
         return {"auc": auc, "ci": (float("nan"), float("nan")), "se": float("nan")}
     return {"auc": auc, "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),
             "se": float(np.std(values))}

@@ -190,6 +190,33 @@ def test_bootstrap_auc_resamples_whole_groups():
     assert grouped["se"] > 1.3 * naive["se"]  # repeats are not independent: the honest interval is wider
 
 
+def test_bootstrap_resamples_scored_at_once_equal_the_resampled_arrays_bit_for_bit():
+    """The copy-count AUCs (one matrix product per chunk) against the reference: each resample built
+    by concatenating its drawn groups and scored with ``roc_auc``'s rank sum, strata pooled."""
+    from gradelib import metrics
+
+    rng = np.random.default_rng(1)
+    for case in range(150):
+        n = int(rng.integers(2, 50))
+        s = rng.integers(0, 5, n).astype(float) if case % 2 else rng.normal(size=n)  # ties, or none
+        y = rng.random(n) < rng.uniform(0.05, 0.95)
+        g = rng.integers(0, int(rng.integers(1, n + 1)), n)
+        st = rng.integers(0, 3, n) if case % 3 == 0 else None
+        fast = metrics._bootstrap_values(s, y, st, g, 41, case, vectorised=True)
+        ref = metrics._bootstrap_values(s, y, st, g, 41, case, vectorised=False)
+        assert np.array_equal(fast, ref, equal_nan=True), case
+    # the reference itself, rebuilt here from the draws: resample 0 of seed 0
+    s, y, g = np.array([0.3, 0.1, 0.1, 0.7, 0.2]), np.array([1, 0, 1, 1, 0], bool), np.array([0, 0, 1, 2, 2])
+    draw = np.random.default_rng(0).integers(0, 3, 3)
+    pick = np.concatenate([np.flatnonzero(g == i) for i in draw])
+    expected = metrics.roc_auc(s[pick], y[pick])
+    assert metrics._bootstrap_values(s, y, None, g, 1, 0)[0] == pytest.approx(expected, abs=0, nan_ok=True)
+    # 1,200 samples: 833 resamples per chunk, so 1,700 resamples take three chunks; the draws run on
+    s, y, g = rng.normal(size=1200), rng.random(1200) < 0.4, np.repeat(np.arange(240), 5)
+    assert np.array_equal(metrics._bootstrap_values(s, y, None, g, 1700, 3, vectorised=True),
+                          metrics._bootstrap_values(s, y, None, g, 1700, 3, vectorised=False))
+
+
 def test_two_finger_metrics_lever_arm_and_values():
     from gradelib.metrics import two_finger_metrics
 

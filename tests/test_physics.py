@@ -210,12 +210,14 @@ def test_object_model_learns_g_and_mu_from_noise_free_labels():
     inputs are the object id, not the image."""
     from gradelib import phys101
 
-    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=3, noise=0.0, size=8)
+    # 360 clips, 12 steps per epoch: the same 600 steps as 150 epochs of 90 clips, a quarter of the
+    # epochs (each epoch costs Keras a new input iterator, most of the time for a model this small)
+    d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=12, noise=0.0, size=8)
     model = physics.build_object_model(int(d.object.max()) + 1, g_init=6.0, seed=0)
     assert {t.name for t in model.inputs} == {"obj", "th"}
     x, _ = physics._arrays(d, model)
     assert set(x) == {"obj", "th"} and x["obj"].dtype == np.int32
-    physics.train(model, d, None, epochs=150, learning_rate=0.03, verbose=0)
+    physics.train(model, d, None, epochs=50, learning_rate=0.03, verbose=0, steps_per_execution=12)
     g = float(np.ravel(model.get_layer("a").get_weights()[0])[0])
     assert g == pytest.approx(9.81, rel=0.05)  # from 6.0
     mu = physics.learned_mu_per_material(model, d)
