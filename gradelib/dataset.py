@@ -79,7 +79,7 @@ import numpy as np
 from .validation import ArgumentTypeError, as_bool, as_choice, as_count, as_nonnegative, as_positive
 
 __all__ = ["KINDS", "PROCEDURAL_KINDS", "LAB_KINDS", "DENSITY", "LAB_MASS", "ObjectSpec", "make_objects", "object_seed",
-           "sim_object", "COLUMNS", "METRIC_COLUMNS", "DEFAULTS", "CorruptShardError", "build_dataset", "load_dataset",
+           "sim_object", "COLUMNS", "METRIC_COLUMNS", "DEFAULTS", "CorruptShardError", "OtherParametersError", "build_dataset", "load_dataset",
            "load_parts", "dataset_costs", "main"]
 
 PROCEDURAL_KINDS = ("box", "cylinder", "pawn", "nozzle", "gear", "bar")
@@ -499,6 +499,10 @@ class CorruptShardError(ValueError):
     """A shard's bytes do not match the sha256 its manifest records (or it cannot be read)."""
 
 
+class OtherParametersError(ValueError):
+    """:func:`build_dataset` was asked to resume a dataset that was built with other parameters or objects."""
+
+
 def _sha256(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
@@ -598,12 +602,21 @@ def _check_manifest(path: Path, manifest: dict):
     for name, r in manifest.get("done", {}).items():
         if not _is_done_record(r):
             bad(f"the record of {name} in 'done' must have a sha256 string and a rows count, got {r!r:.60}")
+    R = manifest["parameters"].get("repeats")
+    if isinstance(R, bool) or not isinstance(R, int) or R < 1:
+        bad(f"parameters.repeats must be a positive count, got {R!r:.60}")
 
 
-def _shard_arrays(path: Path, keys=None, prefix: str = "") -> dict:
+def _shard_arrays(path: Path, keys=None, prefix: str = "", crc: bool = False) -> dict:
     """Arrays ``keys`` (default: every member starting with ``prefix``) of a shard; any reading problem
-    (not a zip, truncated, a member missing or unreadable) raises :class:`CorruptShardError` naming the shard."""
+    (not a zip, truncated, a member missing or unreadable; with ``crc``, any member failing its CRC,
+    not only the members read) raises :class:`CorruptShardError` naming the shard."""
     try:
+        if crc:
+            with zipfile.ZipFile(path) as zf:
+                bad = zf.testzip()
+            if bad is not None:
+                raise ValueError(f"member {bad} fails its CRC")
         with np.load(path, allow_pickle=False) as z:
             files = z.files
             wanted = [k for k in files if k.startswith(prefix)] if keys is None else list(keys)
@@ -633,20 +646,16 @@ def _check_shard(path: Path, record: dict):
 def _adopt(path: Path, index: int, fingerprint: str):
     """Record of a shard file that was renamed into place but never logged (the build was killed
     between the two): accepted when it is a readable shard of this dataset, else an error."""
+    meta = _shard_arrays(path, ["meta"], crc=True)["meta"]  # every member's CRC
     try:
-        with zipfile.ZipFile(path) as zf:
-            bad = zf.testzip()  # every member's CRC
-        if bad is not None:
-            raise ValueError(f"member {bad} fails its CRC")
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-    except Exception as exc:
-        raise CorruptShardError(f"{path.name} in {path.parent} is not a readable shard ({exc}); "
-                                "delete it and rerun build_dataset") from None
-    if meta.get("fingerprint") != fingerprint or meta.get("shard") != index:
-        raise CorruptShardError(f"{path.name} in {path.parent} belongs to another dataset (other parameters); "
-                                "use another out_dir or delete it")
-    return {"sha256": _sha256(path), "rows": int(meta["rows"]), "seconds": None, "run": None}
+        meta = json.loads(str(meta))
+    except ValueError:
+        meta = None
+    if not isinstance(meta, dict) or meta.get("fingerprint") != fingerprint or meta.get("shard") != index \
+            or isinstance(meta.get("rows"), bool) or not isinstance(meta.get("rows"), int):
+        raise CorruptShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta names other "
+                                "parameters or another shard); use another out_dir or delete it")
+    return {"sha256": _sha256(path), "rows": meta["rows"], "seconds": None, "run": None}
 
 
 def _save_manifest(out: Path, manifest: dict):
@@ -761,7 +770,8 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
     ----------
     out_dir : path
         Created if missing. A rerun with the same parameters computes only the shards not yet
-        written and never rewrites a finished one; other parameters raise ``ValueError``.
+        written and never rewrites a finished one; other parameters (or objects, or a dataset of
+        another format version) raise :class:`OtherParametersError`, a ``ValueError``.
     objects : int or list of ObjectSpec
         A count (:func:`make_objects` with ``seed``) or the specs themselves (distinct ids).
     grasps_per_object, repeats : int
@@ -813,8 +823,8 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
         if manifest["fingerprint"] != fingerprint:
             old = manifest.get("parameters", {})
             diff = sorted(k for k in set(old) | set(p) if old.get(k) != p.get(k)) or ["objects"]
-            raise ValueError(f"out_dir {out} holds a dataset built with other parameters ({', '.join(diff)} differ); "
-                             "use another out_dir, or the same parameters to resume")
+            raise OtherParametersError(f"out_dir {out} holds a dataset built with other parameters ({', '.join(diff)} "
+                                       "differ); use another out_dir, or the same parameters to resume")
     else:
         from . import __version__
         from .sim import TUNED, Gripper
@@ -961,10 +971,7 @@ def load_dataset(path, allow_partial: bool = False):
             parts[col].append(z[col])
         if len(z["object_id"]) != record["rows"]:
             raise CorruptShardError(f"{name} in {out} has {len(z['object_id'])} rows, the manifest {record['rows']}")
-    R = manifest["parameters"].get("repeats")
-    if isinstance(R, bool) or not isinstance(R, int) or R < 1:
-        raise ValueError(f"{out / MANIFEST} is a damaged dataset manifest: parameters.repeats must be a positive count, got {R!r}")
-    empty = _empty_columns(R)
+    empty = _empty_columns(manifest["parameters"]["repeats"])  # a positive count (_check_manifest)
     columns = {c: (np.concatenate(v) if v else empty[c]) for c, v in parts.items()}
     try:
         specs = [ObjectSpec.from_dict(d) for d in manifest["objects"]]

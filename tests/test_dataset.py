@@ -264,7 +264,7 @@ def test_resume_adopts_a_renamed_but_unlogged_shard_and_refuses_other_parameters
     out.mkdir()
     specs = _tiny_specs()
     ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False, **TINY)
-    with pytest.raises(ValueError, match="other parameters.*repeats"):
+    with pytest.raises(ds.OtherParametersError, match="other parameters.*repeats"):
         ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False,
                          **dict(TINY, repeats=3))
     # a build killed between renaming shard 1 into place and logging it: the file is adopted, not recomputed
@@ -383,6 +383,10 @@ def _damage(out, kind):
         del manifest[kind[len("manifest_without_"):]]
         manifest_path.write_text(json.dumps(manifest))
         return "manifest.json"
+    if kind == "manifest_bad_repeats":
+        manifest["parameters"]["repeats"] = 0
+        manifest_path.write_text(json.dumps(manifest))
+        return "manifest.json.*parameters.repeats"
     if kind == "manifest_wrong_types":
         manifest.update(done=[])
         manifest_path.write_text(json.dumps(manifest))
@@ -406,7 +410,7 @@ def _damage(out, kind):
 
 @pytest.mark.parametrize("kind", ["shard_truncated", "shard_not_npz", "shard_missing_key", "manifest_without_shards",
                                   "manifest_without_objects", "manifest_without_parameters", "manifest_without_fingerprint",
-                                  "manifest_wrong_types", "log_utf16", "log_not_an_object",
+                                  "manifest_wrong_types", "manifest_bad_repeats", "log_utf16", "log_not_an_object",
                                   "log_entry_without_sha256"])
 def test_damaged_files_raise_value_errors_naming_the_file(reference, tmp_path, kind):
     import shutil
@@ -419,3 +423,44 @@ def test_damaged_files_raise_value_errors_naming_the_file(reference, tmp_path, k
     if kind != "shard_missing_key":  # load_parts reads only the parts of a shard
         with pytest.raises(ValueError, match=name):
             ds.load_parts(out, 0)
+
+
+def _unlogged(src, out, name):
+    """A copy of dataset ``src`` whose shard ``name`` was renamed into place but never logged (a kill between the two)."""
+    import shutil
+
+    shutil.copytree(src, out)
+    (out / "log.jsonl").write_text("".join(line + "\n" for line in (out / "log.jsonl").read_text().splitlines()
+                                           if name not in line))
+    manifest = json.loads((out / "manifest.json").read_text())
+    del manifest["done"][name]
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    return out / name
+
+
+@pytest.mark.parametrize("damage, message", [
+    ("truncated", "not a readable shard"), ("crc", "not a readable shard.*(CRC|Error)"),
+    ("other_shard", "not a shard of this dataset"), ("meta_not_json", "not a shard of this dataset")])
+def test_an_unlogged_shard_that_is_damaged_or_foreign_is_refused_by_name(reference, tmp_path, damage, message):
+    """Resuming adopts an unlogged shard only when every member passes its CRC and its meta is this shard's."""
+    shard = _unlogged(reference[0], tmp_path / "killed", "shard-00001.npz")
+    data = shard.read_bytes()
+    if damage == "truncated":
+        shard.write_bytes(data[:300])
+    elif damage == "crc":  # one byte of the first member's data changed, the zip's directory intact
+        import zipfile
+
+        with zipfile.ZipFile(shard) as zf:
+            info = zf.infolist()[0]
+        start = info.header_offset + 30 + len(info.filename) + len(info.extra) + info.compress_size // 2
+        shard.write_bytes(data[:start] + bytes([data[start] ^ 0xFF]) + data[start + 1:])
+    elif damage == "other_shard":
+        shard.write_bytes((shard.parent / "shard-00000.npz").read_bytes())
+    else:
+        with np.load(shard) as z:
+            arrays = {k: z[k] for k in z.files}
+        arrays["meta"] = np.array("{not json")
+        with open(shard, "wb") as fh:
+            np.savez(fh, **arrays)
+    with pytest.raises(ds.CorruptShardError, match=f"shard-00001.npz.*{message}"):
+        ds.build_dataset(shard.parent, objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
