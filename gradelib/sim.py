@@ -1282,7 +1282,7 @@ _GRID = 40
 """Directions per cube-face edge of :func:`_object_reach`'s grid (6 x 40 x 40 = 9,600 directions)."""
 
 
-def _object_reach(obj: SimObject):
+def _object_reach(obj: SimObject, hull: bool = True):
     """``(reach, up, down, slack)``: bounds on how high the object's points can stand above its centre of mass.
 
     ``reach`` (m): the largest distance of a collision vertex from the centre of mass. For the
@@ -1294,9 +1294,22 @@ def _object_reach(obj: SimObject):
     arcs), and a support function changes by at most ``reach`` times the angle: so for every
     orientation of the object, with ``u`` the world's vertical in the object frame, the height of
     its highest point above the centre of mass is within ``slack`` of ``up`` at some grid
-    direction whose ``down`` is within ``slack`` of the true depth of its lowest point. Cached per object."""
-    if obj.key not in _REACH:
+    direction whose ``down`` is within ``slack`` of the true depth of its lowest point. Cached per object.
+
+    ``hull`` (default): the maxima are taken over the vertices of the points' convex hull only, a
+    subset of the points: a linear function (a support) and a convex one (the distance) are largest
+    over a polytope at one of its vertices, so the values are the same (up to the last bit of the
+    products; ``tests/test_sim.py`` compares with ``hull=False``, every vertex). The lab pawn's parts
+    have 10,842 vertices, 3,138 of them on the hull."""
+    if (obj.key, hull) not in _REACH:
         P = np.concatenate([v for v, _ in obj.parts]) - obj.com
+        if hull:
+            from scipy.spatial import ConvexHull
+
+            try:
+                P = P[ConvexHull(P).vertices]
+            except Exception:  # flat or degenerate points (qhull refuses them): every point, the reference
+                pass
         reach = float(np.linalg.norm(P, axis=1).max())
         t = (np.arange(_GRID + 1) / _GRID) * 2 - 1
         a, b = [x.ravel() for x in np.meshgrid(t, t)]
@@ -1305,8 +1318,8 @@ def _object_reach(obj: SimObject):
                             for c in ((s * one, a, b), (a, s * one, b), (a, b, s * one))])
         U /= np.linalg.norm(U, axis=1, keepdims=True)
         heights = P @ U.T  # (vertices, directions)
-        _REACH[obj.key] = (reach, heights.max(axis=0), (-heights).max(axis=0), reach * np.sqrt(2) / _GRID)
-    return _REACH[obj.key]
+        _REACH[(obj.key, hull)] = (reach, heights.max(axis=0), (-heights).max(axis=0), reach * np.sqrt(2) / _GRID)
+    return _REACH[(obj.key, hull)]
 
 
 def _out_of_reach(plan: _Plan, state) -> bool:

@@ -732,3 +732,15 @@ def test_bootstrap_spearman_is_the_per_resample_loop():
     assert np.array_equal(fast, loop, equal_nan=True) and np.isnan(loop).any() and np.isfinite(loop).sum() > 400
     ok = np.flatnonzero(np.isfinite(loop))[:20]
     assert all(fast[i] == pytest.approx(spearmanr(x[picks[i]], y[picks[i]]).statistic) for i in ok)
+
+
+def test_object_reach_over_the_hull_vertices_is_over_every_vertex():
+    """_object_reach's maxima over the convex hull's vertices (the default) against every collision vertex
+    (hull=False): the same reach, supports and depths, to the last bits of the products, on the lab nozzle's
+    parts (3,058 vertices, 536 of them on the hull) and on the course gear (one prism per tooth)."""
+    from gradelib import dataset
+
+    for obj in (dataset.sim_object(dataset.make_objects(8)[7]), sim.sim_object("gear", mass=0.25)):
+        (r1, up1, down1, s1), (r0, up0, down0, s0) = sim._object_reach(obj), sim._object_reach(obj, hull=False)
+        assert r1 == r0 and s1 == s0 and up1.shape == up0.shape == (6 * (sim._GRID + 1) ** 2,)
+        assert np.abs(up1 - up0).max() <= 1e-15 and np.abs(down1 - down0).max() <= 1e-15
