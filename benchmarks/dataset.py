@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import write_results  # noqa: E402
+from common import RESULTS, write_results  # noqa: E402
 
 from gradelib import dataset as ds  # noqa: E402
 
@@ -173,7 +173,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.render:
         stem = "dataset.smoke" if args.smoke else "dataset"
-        saved = json.loads((Path(__file__).resolve().parent / "results" / f"{stem}.json").read_text())
+        saved = json.loads((RESULTS / f"{stem}.json").read_text())
         raw = {k: saved[k] for k in ("smoke", "objects", "parameters", "load_average", "runs", "identical_shards",
                                      "measured_costs")}
     else:

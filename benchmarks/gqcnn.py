@@ -60,7 +60,7 @@ def build(params, smoke, rebuild=False):
     from gradelib import dataset
 
     out = ROOT / "build" / "benchmarks" / (f"gqcnn-dataset-{params['objects']}x{params['grasps']}x{params['repeats']}"
-                                           + ("-smoke" if smoke else ""))
+                                           f"-rs{params['robust_samples']}" + ("-smoke" if smoke else ""))
     start = time.perf_counter()
     # the smoke run computes in this process (no cluster start-up); the full run on a local 2-worker cluster
     if rebuild and out.exists():
@@ -70,9 +70,7 @@ def build(params, smoke, rebuild=False):
                   scheduler="synchronous" if smoke else None)
     try:
         dataset.build_dataset(out, **kwargs)
-    except ValueError as exc:  # a cache from another version of the dataset code: this script's own, rebuild it
-        if "other parameters" not in str(exc):
-            raise
+    except dataset.OtherParametersError:  # a cache from another version of the dataset code: this script's own, rebuild it
         shutil.rmtree(out)
         dataset.build_dataset(out, **kwargs)
     seconds = time.perf_counter() - start

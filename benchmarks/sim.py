@@ -162,8 +162,8 @@ def throughput(rows, workers, approach=0.0):
         assert [(t.success, t.reason) for t in trials[label]] == [(t.success, t.reason) for t in ref], "fast: same outcomes"
     fast = trials[f"fast_{workers}_threads"]
     dt = sim.TUNED.timestep
-    out.update(trials=len(ref), fast_same_outcomes=len(ref), fast_same_trial=sum(a == b for a, b in zip(fast, ref)),
-               fast_stopped_early=sum(a != b for a, b in zip(fast, ref)),
+    # every trial has the reference's outcome (asserted above); the others were stopped early
+    out.update(trials=len(ref), fast_same_trial=sum(a == b for a, b in zip(fast, ref)),
                steps_per_trial_reference=float(np.mean([t.seconds for t in ref])) / dt,
                steps_per_trial_fast=float(np.mean([t.seconds for t in fast])) / dt)
     out["native_vs_reference"] = out["native_1_thread"] / out["reference_1_thread"]
@@ -198,15 +198,13 @@ LEVERS = {"object meets the table through the convex hull of its parts": lambda 
           "MuJoCo's sleeping islands (mjENBL_SLEEP)": lambda xml, obj: xml.replace("<flag multiccd", '<flag sleep="enable" multiccd')}
 
 
-def physics_levers(rows, repeats):
+def physics_levers(rows, repeats, base):
     """Each lever that changes the model, on all of the study's trials (no approach, native stepping):
-    how many outcome kinds it changes against the study's, and its speed against the tuned model."""
+    how many outcome kinds it changes against the study's, and its speed against the tuned model
+    (``base``: seconds of the same trials natively stepped on the tuned model, measured by the caller)."""
     original = sim._scene_xml
     out = {}
     reference = [x for r in rows for x in r["reasons"]]
-    start = time.perf_counter()
-    sim.rerun(rows, repeats=repeats, method="rollout")
-    base = time.perf_counter() - start
     for label, change in LEVERS.items():
         sim._MODELS.clear()
         sim._scene_xml = lambda obj, gripper, settings, tf, change=change: change(original(obj, gripper, settings, tf), obj)
@@ -277,12 +275,14 @@ def main(argv=None):
     load = os.getloadavg()
     _, approach_reasons = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True)
     # the fast path (the study and the rerun above) against the native one, bit for bit the reference's, on every trial
+    start = time.perf_counter()  # also the tuned model's time for the levers below (the same trials, the same stepping)
     _, native_reasons = sim.rerun(rows, repeats=repeats, reasons=True, method="rollout")
+    native_seconds = time.perf_counter() - start
     _, native_approach = sim.rerun(rows, repeats=repeats, approach=APPROACH, reasons=True, method="rollout")
     identity = {"trials": trials,
                 "no_approach_same_kind": sum(a == b for r, w in zip(rows, native_reasons) for a, b in zip(r["reasons"], w)),
                 "approach_same_kind": sum(a == b for u, w in zip(approach_reasons, native_approach) for a, b in zip(u, w))}
-    levers = physics_levers(rows[:2] if args.smoke else rows, repeats)
+    levers = physics_levers(rows, repeats, native_seconds)
     pairs = [(a, b) for r, w in zip(rows, approach_reasons) for a, b in zip(r["reasons"], w)]
     study_approach = {"trials": len(pairs), "outcome_kind_changed": sum(a != b for a, b in pairs),
                       "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in pairs),
@@ -297,9 +297,10 @@ def main(argv=None):
         return float(successes.sum() / (repeats * len(successes))) if len(successes) else float("nan")
 
     gap = {}
-    for label, kwargs in (("sphere_tips", {}), ("flat_pads", {"gripper": sim.Gripper(tip="pad")}),
+    study = np.array([r["successes"] for r in rows])  # the sphere tips: the study's own trials (rerun's seeds and model)
+    for label, kwargs in (("sphere_tips", None), ("flat_pads", {"gripper": sim.Gripper(tip="pad")}),
                           ("mujoco_defaults", {"settings": sim.MUJOCO_DEFAULTS})):
-        s = sim.rerun(rows, repeats=repeats, **kwargs)
+        s = study if kwargs is None else sim.rerun(rows, repeats=repeats, **kwargs)
         gap[label] = {"success_rate": rate(s), "success_rate_without_force_closure": rate(s[~fc]),
                       "success_rate_with_force_closure": rate(s[fc])}
     concave = [r for r in rows if r["object"] in ("pawn", "nozzle", "gear")]
@@ -313,7 +314,8 @@ def main(argv=None):
     lab = None
     lab_repeats = 1 if args.smoke else 5  # the smoke run exercises the lab comparison with one trial per grasp
     if lab_repeats:  # always: 5 trials per grasp in a full run, 1 in a smoke run
-        variants = [(tip, force) for tip in ("sphere", "pad") for force in ((10.0,) if args.smoke else (10.0, 30.0))]
+        # the smoke run: one variant (the pads step in the reality-gap rows above), with and without the approach
+        variants = [("sphere", 10.0)] if args.smoke else [(tip, force) for tip in ("sphere", "pad") for force in (10.0, 30.0)]
         permutations = 2000 if args.smoke else 20000
         runs = {v: sim.lab_trials(gripper=sim.Gripper(tip=v[0]), grip_force=v[1], repeats=lab_repeats) for v in variants}
         real = [x["real"] for x in runs[variants[0]]]
@@ -379,7 +381,7 @@ def main(argv=None):
         lines.append(f"| {label} | {t['reference_1_thread']:.1f} | {t['native_1_thread']:.1f} | {t[many]:.1f} | "
                      f"{t['fast_1_thread']:.1f} | {t[fastmany]:.1f} | "
                      f"{t['native_vs_reference']:.2f}x | {t['fast_vs_native']:.2f}x | {t['fast_threads_speedup']:.2f}x | "
-                     f"{t['total_vs_reference']:.2f}x | {t['fast_same_outcomes']} / {t['fast_same_trial']} / {t['fast_stopped_early']} of {t['trials']} | "
+                     f"{t['total_vs_reference']:.2f}x | {t['trials']} / {t['fast_same_trial']} / {t['trials'] - t['fast_same_trial']} of {t['trials']} | "
                      f"{t['steps_per_trial_reference']:.0f} / {t['steps_per_trial_fast']:.0f} | "
                      f"{'yes' if t[fastmany] >= TARGET else f'no ({TARGET / t[fastmany]:.2f}x short)'} |")
     lines += ["", f"The fast path on all {identity['trials']} of the study's trials against the native path (the reference's trials): "
