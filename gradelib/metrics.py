@@ -1252,14 +1252,20 @@ def _auc(s: np.ndarray, y: np.ndarray, strata) -> float:
 def _weighted_aucs(s: np.ndarray, y: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """:func:`_auc` (no strata) of R resamples at once: ``counts`` (R, N) copies of each sample.
 
-    The Mann-Whitney count ``U = sum_{positive j, negative k} c_j c_k ([s_j > s_k] + [s_j = s_k] / 2)``
-    is a sum of multiples of 1/2, exact in floating point in any order (as the rank sum is), so each
-    value equals :func:`_auc` of the resampled arrays bit for bit (``tests/test_metrics.py``).
+    With the samples sorted by score and the copies summed per distinct score (positives ``P``,
+    negatives ``Q``), the Mann-Whitney count is ``U = sum_v P_v (Q_{<v} + Q_v / 2)``: every pair
+    of a positive above a negative counts 1, a tie 1/2. Every term is a multiple of 1/2, so the sums
+    are exact in floating point in any order (as the rank sum is), and each value equals
+    :func:`_auc` of the resampled arrays bit for bit (``tests/test_metrics.py``).
     """
-    cp, cn = counts[:, y].astype(float), counts[:, ~y].astype(float)
-    wins = (s[y][:, None] > s[~y][None, :]) + 0.5 * (s[y][:, None] == s[~y][None, :])  # (positives, negatives)
-    npairs = cp.sum(axis=1) * cn.sum(axis=1)
-    u = np.sum((cp @ wins) * cn, axis=1)
+    order = np.argsort(s, kind="stable")
+    ss, ys = s[order], y[order]
+    starts = np.flatnonzero(np.r_[True, ss[1:] != ss[:-1]])  # first sample of each distinct score
+    c = counts[:, order].astype(float)
+    P = np.add.reduceat(np.where(ys, c, 0.0), starts, axis=1)
+    Q = np.add.reduceat(np.where(ys, 0.0, c), starts, axis=1)
+    u = np.sum(P * (np.cumsum(Q, axis=1) - Q + 0.5 * Q), axis=1)
+    npairs = P.sum(axis=1) * Q.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(npairs > 0, u / np.where(npairs > 0, npairs, 1.0), np.nan)
 
@@ -1281,24 +1287,16 @@ def _resampled_aucs(s: np.ndarray, y: np.ndarray, strata, counts: np.ndarray) ->
         return np.where(pairs > 0, wins / np.where(pairs > 0, pairs, 1.0), np.nan)
 
 
-BOOTSTRAP_PAIRS = 4_000_000
-"""Largest (positives x negatives) that :func:`bootstrap_auc` scores with one matrix product per
-chunk of resamples; above it, one :func:`_auc` per resample (the same values, less memory)."""
-
-
-def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised=None) -> np.ndarray:
+def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised: bool = True) -> np.ndarray:
     """The AUC of every resample (nan where one class is missing), in the order they are drawn.
 
     Resample r draws ``len(groups)`` groups with replacement (``rng.integers``, one call per
-    resample) and holds every sample of each drawn group once per draw. ``vectorised`` (default:
-    when positives x negatives <= :data:`BOOTSTRAP_PAIRS`) scores resamples in chunks from their
-    copy counts (:func:`_resampled_aucs`); otherwise each resample is built and scored by
-    :func:`_auc`, the reference. Both give the same values bit for bit.
+    resample) and holds every sample of each drawn group once per draw. ``vectorised`` scores
+    chunks of resamples from their copy counts (:func:`_resampled_aucs`); otherwise each resample
+    is built and scored by :func:`_auc`, the reference. Both give the same values bit for bit.
     """
     ids, inv = np.unique(g, return_inverse=True)
     rng = np.random.default_rng(seed)
-    if vectorised is None:
-        vectorised = int(y.sum()) * int((~y).sum()) <= BOOTSTRAP_PAIRS
     if not vectorised:
         members = [np.flatnonzero(inv == i) for i in range(len(ids))]
         out = []
@@ -1306,11 +1304,13 @@ def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised=None) -
             pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
             out.append(_auc(s[pick], y[pick], None if st is None else st[pick]))
         return np.array(out, dtype=float)
-    chunk = max(1, 1_000_000 // max(len(s), 1))  # resamples per matrix product: about 1e6 copy counts
+    chunk = max(1, 1_000_000 // max(len(s), 1))  # resamples per chunk: about 1e6 copy counts
     out = []
     for start in range(0, resamples, chunk):
-        picks = np.array([np.bincount(rng.integers(0, len(ids), len(ids)), minlength=len(ids))
-                          for _ in range(min(chunk, resamples - start))])
+        rows = min(chunk, resamples - start)
+        # one call draws what `rows` calls of size len(ids) draw, in the same order (tested)
+        draws = rng.integers(0, len(ids), (rows, len(ids))) + len(ids) * np.arange(rows)[:, None]
+        picks = np.bincount(draws.ravel(), minlength=rows * len(ids)).reshape(rows, len(ids))
         out.append(_resampled_aucs(s, y, st, picks[:, inv]))  # copies of each sample: its group's draws
     return np.concatenate(out)
 
@@ -1341,15 +1341,23 @@ def roc_auc(scores, labels, strata=None) -> float:
     return _auc(s, y, None if strata is None else _ids(strata, "strata", s.shape))
 
 
-def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0, strata=None) -> dict:
+def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0, strata=None,
+                  method: str = "counts") -> dict:
     """ROC AUC with a 95% percentile bootstrap interval, resampling whole ``groups``.
 
     Repeats of one grasp share its metric value and are not independent; resampling grasps
     (``groups``: one id per trial) rather than trials keeps the interval honest. ``strata`` as in
     :func:`roc_auc`. ``resamples`` (int >= 1, times the number of scores at most
     :data:`gradelib.validation.MAX_STEPS`) and ``seed`` (int >= 0) fix the bootstrap.
+    ``method``: ``"counts"`` (default) scores chunks of resamples at once from how often each trial
+    is drawn; ``"loop"`` builds each resample and scores it, the reference. Both give the same
+    values bit for bit (``benchmarks/results/bootstrap.md`` for the speed).
     Returns ``{"auc", "ci": (low, high), "se"}`` (nan interval when no resample has both classes).
     Taught in lessons 06 and 11.
+
+    >>> r = bootstrap_auc([0.1, 0.4, 0.35, 0.8, 0.7, 0.2], [0, 0, 1, 1, 1, 0], resamples=200)
+    >>> r["auc"], r["ci"][0] < r["auc"] <= r["ci"][1]
+    (0.8888888888888888, True)
     """
     s = _scores(scores)
     y = _labels(labels, s.shape, ravel=True)
@@ -1358,7 +1366,8 @@ def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int 
     resamples = as_count(resamples, "resamples", minimum=1)
     check_work(resamples * s.size, "resamples * len(scores)")
     seed = as_count(seed, "seed")
-    aucs = _bootstrap_values(s, y, st, g, resamples, seed)
+    method = as_choice(method, "method", ("counts", "loop"))
+    aucs = _bootstrap_values(s, y, st, g, resamples, seed, method == "counts")
     values = aucs[np.isfinite(aucs)]
     auc = _auc(s, y, st)
     if values.size == 0:

@@ -191,7 +191,7 @@ def test_bootstrap_auc_resamples_whole_groups():
 
 
 def test_bootstrap_resamples_scored_at_once_equal_the_resampled_arrays_bit_for_bit():
-    """The copy-count AUCs (one matrix product per chunk) against the reference: each resample built
+    """The copy-count AUCs (a chunk of resamples at once) against the reference: each resample built
     by concatenating its drawn groups and scored with ``roc_auc``'s rank sum, strata pooled."""
     from gradelib import metrics
 
