@@ -476,13 +476,19 @@ def _arrays(data, model=None):
 
 
 def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 32, learning_rate: float = 3e-3,
-          seed: int = 0, verbose=None, clipnorm: float = 1.0, loss_fn=None, callbacks=None, steps_per_execution: int = 1):
+          seed: int = 0, verbose=None, clipnorm: float = 1.0, loss_fn=None, callbacks=None, steps_per_execution: int = 1,
+          validation_freq: int = 1):
     """Train deterministically with Adam (cosine-decayed rate) on :func:`loss`; returns the history dict.
 
     ``steps_per_execution`` optimizer steps run per call of Keras's compiled training function (a
     loop inside one ``tf.function``): the same steps on the same batches in the same order, with
     less Python between them; it pays off for tiny models (:func:`real_label_runs`), where the
     per-step overhead is most of the time.
+
+    ``validation_freq`` scores ``val_data`` after every that-many epochs (``history["val_loss"]``
+    then holds one value per scoring); validation only evaluates, so the trained weights are the same
+    for every value (``tests/test_physics.py``). Lesson 05 under ``GRADELIB_FAST`` validates once,
+    after the last epoch, and skips the per-epoch curve its figure draws.
 
     ``loss_fn`` replaces :func:`loss` (e.g. :func:`hinge_loss` for a ``static=False`` model; the
     history's ``val_loss`` is then that loss); ``callbacks`` are passed to ``model.fit``.
@@ -501,6 +507,7 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     learning_rate, seed = as_positive(learning_rate, "learning_rate"), as_count(seed, "seed")
     verbose = None if verbose is None else as_count(verbose, "verbose", maximum=2)
     steps_per_execution = as_count(steps_per_execution, "steps_per_execution", minimum=1, maximum=MAX_TRAINING_STEPS)
+    validation_freq = as_count(validation_freq, "validation_freq", minimum=1, maximum=epochs)
     clipnorm = None if clipnorm is None else as_positive(clipnorm, "clipnorm")
     if loss_fn is not None and not callable(loss_fn):
         raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
@@ -523,7 +530,7 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
                   steps_per_execution=steps_per_execution)
     val = _arrays(val_data, model) if val_data is not None else None
     history = model.fit(x, y, validation_data=val, epochs=epochs, batch_size=batch_size, shuffle=True, verbose=verbose,
-                        callbacks=callbacks)
+                        callbacks=callbacks, validation_freq=validation_freq)
     return history.history
 
 

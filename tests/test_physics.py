@@ -312,6 +312,25 @@ def test_steps_per_execution_gives_bit_identical_weights():
         physics.train(m, d, steps_per_execution=0)
 
 
+def test_validating_less_often_trains_the_same_weights():
+    """Lesson 05 under FAST validates once, after the last epoch: validation only evaluates (no
+    shuffling, no random layer active), so the weights are those of a run that validates every
+    epoch, and the last validation loss is the same number."""
+    d = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=3, noise=0.1, size=8)
+    tr, va = phys101.homework_split(d)
+    runs = {}
+    for freq in (1, 3):
+        m = physics.build_model(image_shape=(8, 8, 3), seed=4)
+        runs[freq] = m, physics.train(m, tr, va, epochs=3, seed=4, verbose=0, validation_freq=freq)
+    for a, b in zip(runs[1][0].get_weights(), runs[3][0].get_weights()):
+        np.testing.assert_array_equal(a, b)
+    every, once = runs[1][1]["val_loss"], runs[3][1]["val_loss"]
+    assert len(every) == 3 and len(once) == 1 and once[0] == every[-1] and every[0] != every[-1]
+    for bad in (0, 4):
+        with pytest.raises(ValueError, match="validation_freq"):
+            physics.train(m, tr, va, epochs=3, validation_freq=bad)
+
+
 def test_nonneg_copy_is_the_projection_of_the_mu_kernel():
     d = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=2, noise=0.1, size=16)
     m = physics.build_model(image_shape=(16, 16, 3), mu_range=(-0.3, 0.6))  # a third of the mu_i start negative
