@@ -443,8 +443,9 @@ def _object_columns(spec: ObjectSpec, p: dict):
         cpu["metrics"] = time.process_time() - t
         t = time.process_time()
         # one thread per worker: Dask spreads the objects over the cores (the trials are the same). The native
-        # stepping, not method="fast": that stores the same columns (success and reason per trial) but is not
-        # faster on one thread (its early stops save few steps; its stop rule's reach table costs a set-up per object)
+        # stepping, not method="fast": that stores the same columns (success and reason per trial), but on one
+        # thread its early stops save about 4% of the steps (benchmarks/results/sim.md) and its stop rule builds a
+        # reach table per object; measured 0.95x with the table cached, before the table became 25x cheaper
         trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],
                                 grip_force=p["grip_force"], gripper=gripper, approach=p["approach"], workers=1)
         cpu["sims"] = time.process_time() - t

@@ -1270,17 +1270,24 @@ def _weighted_aucs(s: np.ndarray, y: np.ndarray, counts: np.ndarray) -> np.ndarr
         return np.where(npairs > 0, u / np.where(npairs > 0, npairs, 1.0), np.nan)
 
 
+def _members(inv: np.ndarray, count: int) -> list:
+    """Indices of the samples of each id ``0 .. count - 1`` (``inv`` from ``np.unique``), ascending."""
+    order = np.argsort(inv, kind="stable")
+    return np.split(order, np.cumsum(np.bincount(inv, minlength=count))[:-1])
+
+
 def _resampled_aucs(s: np.ndarray, y: np.ndarray, strata, counts: np.ndarray) -> np.ndarray:
-    """:func:`_auc` of R resamples at once (``counts`` as in :func:`_weighted_aucs`), strata pooled
+    """:func:`_auc` of R resamples at once (``counts`` as in :func:`_weighted_aucs`); ``strata`` is
+    None or the sample indices of each stratum (:func:`_members`, in ``np.unique`` order), pooled
     with the same operations in the same order as :func:`_auc`: bit-identical values."""
     if strata is None:
         return _weighted_aucs(s, y, counts)
     wins = np.zeros(len(counts))
     pairs = np.zeros(len(counts))
-    for k in np.unique(strata):
-        m = strata == k
-        n = counts[:, m & y].sum(axis=1).astype(float) * counts[:, m & ~y].sum(axis=1)
-        a = _weighted_aucs(s[m], y[m], counts[:, m])
+    for m in strata:
+        c, ym = counts[:, m], y[m]
+        n = c[:, ym].sum(axis=1).astype(float) * c[:, ~ym].sum(axis=1)
+        a = _weighted_aucs(s[m], ym, c)
         wins = np.where(n > 0, wins + np.where(n > 0, a, 0.0) * n, wins)
         pairs = np.where(n > 0, pairs + n, pairs)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -1293,17 +1300,24 @@ def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised: bool =
     Resample r draws ``len(groups)`` groups with replacement (``rng.integers``, one call per
     resample) and holds every sample of each drawn group once per draw. ``vectorised`` scores
     chunks of resamples from their copy counts (:func:`_resampled_aucs`); otherwise each resample
-    is built and scored by :func:`_auc`, the reference. Both give the same values bit for bit.
+    is built and scored by :func:`_auc`, the reference. Both give the same values bit for bit
+    while every resample holds fewer than about 9e7 samples: then every sum of halves they form is
+    below 2^53 and exact. (Groups of equal size keep a resample at the input's size, which
+    ``check_work`` bounds by 5e7; very unequal groups can draw larger resamples.)
     """
     ids, inv = np.unique(g, return_inverse=True)
     rng = np.random.default_rng(seed)
     if not vectorised:
-        members = [np.flatnonzero(inv == i) for i in range(len(ids))]
+        members = _members(inv, len(ids))
         out = []
         for _ in range(resamples):
             pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
             out.append(_auc(s[pick], y[pick], None if st is None else st[pick]))
         return np.array(out, dtype=float)
+    strata = None
+    if st is not None:
+        labels, sinv = np.unique(st, return_inverse=True)
+        strata = _members(sinv, len(labels))
     chunk = max(1, 1_000_000 // max(len(s), 1))  # resamples per chunk: about 1e6 copy counts
     out = []
     for start in range(0, resamples, chunk):
@@ -1311,7 +1325,7 @@ def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised: bool =
         # one call draws what `rows` calls of size len(ids) draw, in the same order (tested)
         draws = rng.integers(0, len(ids), (rows, len(ids))) + len(ids) * np.arange(rows)[:, None]
         picks = np.bincount(draws.ravel(), minlength=rows * len(ids)).reshape(rows, len(ids))
-        out.append(_resampled_aucs(s, y, st, picks[:, inv]))  # copies of each sample: its group's draws
+        out.append(_resampled_aucs(s, y, strata, picks[:, inv]))  # copies of each sample: its group's draws
     return np.concatenate(out)
 
 

@@ -486,9 +486,11 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     per-step overhead is most of the time.
 
     ``validation_freq`` scores ``val_data`` after every that-many epochs (``history["val_loss"]``
-    then holds one value per scoring); validation only evaluates, so the trained weights are the same
-    for every value (``tests/test_physics.py``). Lesson 05 under ``GRADELIB_FAST`` validates once,
-    after the last epoch, and skips the per-epoch curve its figure draws.
+    then holds one value per scoring); validation only evaluates (no shuffling, no random layer
+    active, no optimizer step), so the trained weights are the same for every value
+    (``tests/test_physics.py``). It must be 1 when ``callbacks`` are given: a callback that reads
+    ``val_loss`` (early stopping, say) would act on fewer epochs. Lesson 05 under ``GRADELIB_FAST``
+    validates once, after the last epoch, and skips the per-epoch curve its figure draws.
 
     ``loss_fn`` replaces :func:`loss` (e.g. :func:`hinge_loss` for a ``static=False`` model; the
     history's ``val_loss`` is then that loss); ``callbacks`` are passed to ``model.fit``.
@@ -507,12 +509,17 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     learning_rate, seed = as_positive(learning_rate, "learning_rate"), as_count(seed, "seed")
     verbose = None if verbose is None else as_count(verbose, "verbose", maximum=2)
     steps_per_execution = as_count(steps_per_execution, "steps_per_execution", minimum=1, maximum=MAX_TRAINING_STEPS)
-    validation_freq = as_count(validation_freq, "validation_freq", minimum=1, maximum=epochs)
+    validation_freq = as_count(validation_freq, "validation_freq", minimum=1)
+    if validation_freq > epochs:
+        raise ValueError(f"validation_freq must be at most epochs ({epochs}), got {validation_freq}")
     clipnorm = None if clipnorm is None else as_positive(clipnorm, "clipnorm")
     if loss_fn is not None and not callable(loss_fn):
         raise ArgumentTypeError(f"loss_fn must be a function (y, y_hat) -> loss or None, got {type(loss_fn).__name__}")
     if callbacks is not None and not isinstance(callbacks, (list, tuple)):
         raise ArgumentTypeError(f"callbacks must be a list of Keras callbacks or None, got {type(callbacks).__name__}")
+    if callbacks and validation_freq != 1:
+        raise ValueError(f"validation_freq must be 1 when callbacks are given (a callback may read val_loss every epoch), "
+                         f"got {validation_freq}")
     check_work(epochs * _steps_per_epoch(len(train_data), batch_size), "epochs x clips / batch_size (training steps)",
                limit=MAX_TRAINING_STEPS)
     keras.utils.set_random_seed(seed)

@@ -211,6 +211,12 @@ def test_bootstrap_resamples_scored_at_once_equal_the_resampled_arrays_bit_for_b
     pick = np.concatenate([np.flatnonzero(g == i) for i in draw])
     expected = metrics.roc_auc(s[pick], y[pick])
     assert metrics._bootstrap_values(s, y, None, g, 1, 0)[0] == pytest.approx(expected, abs=0, nan_ok=True)
+    # the public switch, string ids and string strata
+    ids, st = np.array(list("aabbccddee")), np.array(list("xxxxxyyyyy"))
+    sc, lab = np.array([0.1, 0.5, 0.2, 0.2, 0.9, 0.4, 0.3, 0.3, 0.8, 0.6]), np.array([0, 1, 0, 1, 1, 0, 0, 1, 1, 0])
+    assert metrics.bootstrap_auc(sc, lab, ids, 300, 5, st, method="counts") == metrics.bootstrap_auc(sc, lab, ids, 300, 5, st, method="loop")
+    with pytest.raises(ValueError, match="method must be one of"):
+        metrics.bootstrap_auc(sc, lab, method="fast")
     # 1,200 samples: 833 resamples per chunk, so 1,700 resamples take three chunks; the draws run on
     s, y, g = rng.normal(size=1200), rng.random(1200) < 0.4, np.repeat(np.arange(240), 5)
     assert np.array_equal(metrics._bootstrap_values(s, y, None, g, 1700, 3, vectorised=True),

@@ -210,8 +210,9 @@ def test_object_model_learns_g_and_mu_from_noise_free_labels():
     inputs are the object id, not the image."""
     from gradelib import phys101
 
-    # 360 clips, 12 steps per epoch: the same 600 steps as 150 epochs of 90 clips, a quarter of the
-    # epochs (each epoch costs Keras a new input iterator, most of the time for a model this small)
+    # 360 clips, 12 steps per epoch: 600 steps in 50 epochs (150 epochs of 90 clips were 450 steps):
+    # a third of the epochs, each of which costs Keras a new input iterator, most of the time for a
+    # model this small
     d = phys101.generate_synthetic(seed=3, objects_per_material=1, trials=12, noise=0.0, size=8)
     model = physics.build_object_model(int(d.object.max()) + 1, g_init=6.0, seed=0)
     assert {t.name for t in model.inputs} == {"obj", "th"}
@@ -329,6 +330,8 @@ def test_validating_less_often_trains_the_same_weights():
     for bad in (0, 4):
         with pytest.raises(ValueError, match="validation_freq"):
             physics.train(m, tr, va, epochs=3, validation_freq=bad)
+    with pytest.raises(ValueError, match=r"validation_freq must be 1 when callbacks"):
+        physics.train(m, tr, va, epochs=3, validation_freq=3, callbacks=[physics._keras()[0].callbacks.History()])
 
 
 def test_nonneg_copy_is_the_projection_of_the_mu_kernel():
