@@ -204,8 +204,9 @@ def run_real(epochs, smoke):
     }
 
 
-def epoch_probe(epochs: int, clips: int) -> dict:
-    """Wall and CPU seconds of each training epoch of the physics net (run in a fresh process)."""
+def epoch_probe(epochs: int, clips: int, validate: bool = True) -> dict:
+    """Wall and CPU seconds of each training epoch of the physics net (run in a fresh process); with
+    ``validate`` the epoch includes scoring the validation clips (Keras calls ``on_epoch_end`` after it)."""
     keras, _ = physics._keras()
     data, _ = phys101.default_datasets()
     train, val = phys101.homework_split(data)
@@ -222,22 +223,26 @@ def epoch_probe(epochs: int, clips: int) -> dict:
             self.cpu.append(time.process_time() - self.t[1])
 
     clock = Clock()
-    physics.train(physics.build_model(), train, val, epochs=epochs, verbose=0, callbacks=[clock])
-    return {"onednn": os.environ.get("TF_ENABLE_ONEDNN_OPTS"), "wall": clock.wall, "cpu": clock.cpu}
+    physics.train(physics.build_model(), train, val if validate else None, epochs=epochs, verbose=0, callbacks=[clock])
+    return {"onednn": os.environ.get("TF_ENABLE_ONEDNN_OPTS"), "validate": validate, "wall": clock.wall, "cpu": clock.cpu}
 
 
 def speed(epochs: int, clips: int, repeats: int) -> dict:
-    """Per-epoch seconds with oneDNN off (baseline) and on, alternating fresh processes."""
-    runs = {"off": [], "on": []}
+    """Per-epoch seconds with oneDNN off (baseline) and on, each epoch validated, and with oneDNN on
+    without the per-epoch validation (what ``train(validation_freq=epochs)`` would save), alternating
+    fresh processes."""
+    runs = {"off": [], "on": [], "on_no_validation": []}
     for _ in range(repeats):
-        for name, flag in (("off", "0"), ("on", "1")):
+        for name, flag, validate in (("off", "0", 1), ("on", "1", 1), ("on_no_validation", "1", 0)):
             env = {**os.environ, "TF_ENABLE_ONEDNN_OPTS": flag}
-            out = subprocess.run([sys.executable, __file__, "--epoch-probe", str(epochs), str(clips)], env=env,
+            out = subprocess.run([sys.executable, __file__, "--epoch-probe", str(epochs), str(clips), str(validate)], env=env,
                                  capture_output=True, text=True, check=True)
             runs[name].append(json.loads(out.stdout.strip().splitlines()[-1]))
     med = {name: {kind: float(np.median([t for r in rs for t in r[kind][1:]])) for kind in ("wall", "cpu")} for name, rs in runs.items()}
     return {"epochs_per_probe": epochs, "training_clips": clips, "repeats": repeats, "median_seconds_per_epoch": med,
-            "ratio_off_over_on": {kind: med["off"][kind] / med["on"][kind] for kind in ("wall", "cpu")}, "runs": runs}
+            "ratio_off_over_on": {kind: med["off"][kind] / med["on"][kind] for kind in ("wall", "cpu")},
+            "ratio_validated_over_not": {kind: med["on"][kind] / med["on_no_validation"][kind] for kind in ("wall", "cpu")},
+            "runs": runs}
 
 
 def load_note(before, after) -> dict:
@@ -249,10 +254,11 @@ def load_note(before, after) -> dict:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true")
-    parser.add_argument("--epoch-probe", nargs=2, type=int, metavar=("EPOCHS", "CLIPS"), help=argparse.SUPPRESS)
+    parser.add_argument("--epoch-probe", nargs=3, type=int, metavar=("EPOCHS", "CLIPS", "VALIDATE"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.epoch_probe:
-        print(json.dumps(epoch_probe(*args.epoch_probe)))
+        epochs, clips, validate = args.epoch_probe
+        print(json.dumps(epoch_probe(epochs, clips, bool(validate))))
         return
     load_before = os.getloadavg()[0]
     epochs = 1 if args.smoke else 60
@@ -272,8 +278,12 @@ def main(argv=None):
              "| TensorFlow kernels | wall s/epoch | CPU s/epoch |", "|---|---|---|",
              f"| oneDNN off (baseline, the course's setting before) | {med['off']['wall']:.2f} | {med['off']['cpu']:.2f} |",
              f"| oneDNN on (gradelib.physics now) | {med['on']['wall']:.2f} | {med['on']['cpu']:.2f} |",
-             f"| ratio off / on | {ratio['wall']:.2f}x | {ratio['cpu']:.2f}x |", "",
-             f"Medians over epochs 2-{sp['epochs_per_probe']} of {sp['repeats']} alternating fresh processes per setting.", "",
+             f"| ratio off / on | {ratio['wall']:.2f}x | {ratio['cpu']:.2f}x |",
+             f"| oneDNN on, no per-epoch validation | {med['on_no_validation']['wall']:.2f} | "
+             f"{med['on_no_validation']['cpu']:.2f} |",
+             f"| ratio validated / not | {sp['ratio_validated_over_not']['wall']:.2f}x | {sp['ratio_validated_over_not']['cpu']:.2f}x |", "",
+             f"Medians over epochs 2-{sp['epochs_per_probe']} of {sp['repeats']} alternating fresh processes per setting "
+             "(every epoch also scores the validation clips, except in the last setting).", "",
              f"Baseline (accuracy): {BASELINE}.", "",
              "| data | physics | baseline | per object | per material | per angle | noise floor |", "|---|---|---|---|---|---|---|",
              f"| synthetic, validation | {v['physics']:.3f} | {v['baseline']:.3f} | {v['best_constant_per_object']:.3f} | "

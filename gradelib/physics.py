@@ -489,8 +489,9 @@ def train(model, train_data, val_data=None, epochs: int = 30, batch_size: int = 
     then holds one value per scoring); validation only evaluates (no shuffling, no random layer
     active, no optimizer step), so the trained weights are the same for every value
     (``tests/test_physics.py``). It must be 1 when ``callbacks`` are given: a callback that reads
-    ``val_loss`` (early stopping, say) would act on fewer epochs. Lesson 05 under ``GRADELIB_FAST``
-    validates once, after the last epoch, and skips the per-epoch curve its figure draws.
+    ``val_loss`` (early stopping, say) would act on fewer epochs. For the lesson-05 net on its
+    validation clips, validating every epoch costs little (``benchmarks/results/physics.md``: 1.06x
+    wall, 0.99x CPU per epoch), so the lesson validates every epoch, also under ``GRADELIB_FAST``.
 
     ``loss_fn`` replaces :func:`loss` (e.g. :func:`hinge_loss` for a ``static=False`` model; the
     history's ``val_loss`` is then that loss); ``callbacks`` are passed to ``model.fit``.

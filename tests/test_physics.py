@@ -314,9 +314,9 @@ def test_steps_per_execution_gives_bit_identical_weights():
 
 
 def test_validating_less_often_trains_the_same_weights():
-    """Lesson 05 under FAST validates once, after the last epoch: validation only evaluates (no
-    shuffling, no random layer active), so the weights are those of a run that validates every
-    epoch, and the last validation loss is the same number."""
+    """Validating every third epoch: validation only evaluates (no shuffling, no random layer
+    active), so the weights are those of a run that validates every epoch, and the last validation
+    loss is the same number."""
     d = phys101.generate_synthetic(seed=2, objects_per_material=1, trials=3, noise=0.1, size=8)
     tr, va = phys101.homework_split(d)
     runs = {}
