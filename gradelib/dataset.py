@@ -652,7 +652,10 @@ def _adopt(path: Path, index: int, fingerprint: str):
         meta = json.loads(str(meta))
     except ValueError:
         meta = None
-    if not isinstance(meta, dict) or meta.get("fingerprint") != fingerprint or meta.get("shard") != index \
+    if not isinstance(meta, dict):
+        raise CorruptShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta is not a JSON "
+                                "record); use another out_dir or delete it")
+    if meta.get("fingerprint") != fingerprint or meta.get("shard") != index \
             or isinstance(meta.get("rows"), bool) or not isinstance(meta.get("rows"), int):
         raise CorruptShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta names other "
                                 "parameters or another shard); use another out_dir or delete it")
@@ -823,7 +826,9 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
         manifest = _read_manifest(out)
         if manifest["fingerprint"] != fingerprint:
             old = manifest.get("parameters", {})
-            diff = sorted(k for k in set(old) | set(p) if old.get(k) != p.get(k)) or ["objects"]
+            diff = sorted(k for k in set(old) | set(p) if old.get(k) != p.get(k))
+            if not diff:  # the same parameters: the objects, or the shards' format
+                diff = ["format_version"] if manifest.get("format_version") != FORMAT_VERSION else ["objects"]
             raise OtherParametersError(f"out_dir {out} holds a dataset built with other parameters ({', '.join(diff)} "
                                        "differ); use another out_dir, or the same parameters to resume")
     else:

@@ -1304,11 +1304,11 @@ def _object_reach(obj: SimObject, hull: bool = True):
     if (obj.key, hull) not in _REACH:
         P = np.concatenate([v for v, _ in obj.parts]) - obj.com
         if hull:
-            from scipy.spatial import ConvexHull
+            from scipy.spatial import ConvexHull, QhullError
 
             try:
                 P = P[ConvexHull(P).vertices]
-            except Exception:  # flat or degenerate points (qhull refuses them): every point, the reference
+            except QhullError:  # flat or degenerate points (qhull refuses them): every point, the reference
                 pass
         reach = float(np.linalg.norm(P, axis=1).max())
         t = (np.arange(_GRID + 1) / _GRID) * 2 - 1

@@ -267,6 +267,12 @@ def test_resume_adopts_a_renamed_but_unlogged_shard_and_refuses_other_parameters
     with pytest.raises(ds.OtherParametersError, match="other parameters.*repeats"):
         ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False,
                          **dict(TINY, repeats=3))
+    manifest = json.loads((out / "manifest.json").read_text())  # the same parameters, shards of another format
+    (out / "manifest.json").write_text(json.dumps(dict(manifest, format_version=manifest["format_version"] + 1,
+                                                       fingerprint="0" * 64)))
+    with pytest.raises(ds.OtherParametersError, match=r"\(format_version differ\)"):
+        ds.build_dataset(out, objects=specs[:1], seed=7, scheduler="synchronous", progress=False, **TINY)
+    (out / "manifest.json").write_text(json.dumps(manifest))
     # a build killed between renaming shard 1 into place and logging it: the file is adopted, not recomputed
     out2 = tmp_path / "killed"
     shutil.copytree(ref_out, out2)
@@ -440,7 +446,7 @@ def _unlogged(src, out, name):
 
 @pytest.mark.parametrize("damage, message", [
     ("truncated", "not a readable shard"), ("crc", "not a readable shard.*(CRC|Error)"),
-    ("other_shard", "not a shard of this dataset"), ("meta_not_json", "not a shard of this dataset")])
+    ("other_shard", "not a shard of this dataset.*names other"), ("meta_not_json", "not a shard of this dataset.*not a JSON")])
 def test_an_unlogged_shard_that_is_damaged_or_foreign_is_refused_by_name(reference, tmp_path, damage, message):
     """Resuming adopts an unlogged shard only when every member passes its CRC and its meta is this shard's."""
     shard = _unlogged(reference[0], tmp_path / "killed", "shard-00001.npz")
