@@ -612,7 +612,7 @@ def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int
     seed, resamples = as_count(seed, "seed"), as_count(resamples, "resamples", minimum=1)
     correct = (s >= as_probability(threshold, "threshold")) == y
     ids, inv = np.unique(g, return_inverse=True)
-    members = [np.flatnonzero(inv == i) for i in range(len(ids))]
+    members = metrics._members(inv, len(ids))
     rng = np.random.default_rng(seed)
     values = [correct[np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])].mean()
               for _ in range(resamples)]

@@ -1288,8 +1288,8 @@ def _resampled_aucs(s: np.ndarray, y: np.ndarray, strata, counts: np.ndarray) ->
         c, ym = counts[:, m], y[m]
         n = c[:, ym].sum(axis=1).astype(float) * c[:, ~ym].sum(axis=1)
         a = _weighted_aucs(s[m], ym, c)
-        wins = np.where(n > 0, wins + np.where(n > 0, a, 0.0) * n, wins)
-        pairs = np.where(n > 0, pairs + n, pairs)
+        wins = np.where(n > 0, wins + a * n, wins)  # a is nan where n == 0 (a class missing)
+        pairs = pairs + n
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(pairs > 0, wins / np.where(pairs > 0, pairs, 1.0), np.nan)
 
