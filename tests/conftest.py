@@ -13,6 +13,35 @@ SHARED_DATA = ROOT.parent / "shared" / "data"
 os.environ.setdefault("GRADELIB_FIGURE_DIR", str(ROOT / "build" / "test-figures"))
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "guarded: run with the checks' forbidden references refused (as students and the grader run)")
+
+
+@pytest.fixture(autouse=True)
+def _references_allowed(request):
+    """Tests pass gradelib's own references (and mistakes built on them) to the checks: allow them,
+    except in tests marked ``guarded``, which test the refusal itself."""
+    if request.node.get_closest_marker("guarded"):
+        yield
+        return
+    from gradelib.checks import framework
+
+    with framework.references_allowed():
+        yield
+
+
+@pytest.fixture
+def hidden_cases():
+    """The instructor's hidden cases registered with the checks for one test (then forgotten)."""
+    from gradelib.checks import framework
+    import instructor.hidden
+
+    framework.clear_hidden()
+    found = instructor.hidden.register_all()
+    yield found
+    framework.clear_hidden()
+
+
 def rows(result):
     """A check result's rows as ``{label: (status, message)}``."""
     return {label: (status, message) for label, status, message in result.rows}

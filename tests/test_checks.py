@@ -7,23 +7,7 @@ from scipy.optimize import linprog
 from conftest import failed_with, rows  # noqa: F401
 from gradelib import checks, closure
 
-
-def test_sealed_values_are_up_to_date():
-    """Hashes must match exactly; projections to a tenth of the checks' own tolerance
-    (1e-6 (1 + max |proj|)): solver-derived values differ in their last digits with the order in
-    which the cached solvers saw their problems, which parallel test runs change."""
-    from gradelib import _sealed
-
-    fresh = {}
-    exec(checks.sealed_source(), fresh)
-    assert set(fresh["SEALED"]) == set(_sealed.SEALED), "run: python -m gradelib.checks --regenerate"
-    for key, value in fresh["SEALED"].items():
-        stored = _sealed.SEALED[key]
-        if "hash" in value:
-            assert stored == value, f"{key}: run python -m gradelib.checks --regenerate"
-        else:
-            tol = 1e-7 * (1.0 + np.abs(stored["proj"]).max())
-            assert stored["shape"] == value["shape"] and np.allclose(stored["proj"], value["proj"], rtol=0, atol=tol), key
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
 
 
 REFERENCE = {

@@ -10,6 +10,8 @@ from gradelib import checks
 from gradelib import socp
 from gradelib.geometry import cross_matrix
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def test_lesson_04_references_score_full_marks():
     for check, ref in [(checks.check_grasp_map, socp.grasp_map), (checks.check_canonical_form, socp.socp_canonical_form),

@@ -9,6 +9,8 @@ from gradelib import checks
 # ---------------------------------------------------------------- lesson 05
 from gradelib import physics
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def _law_class(fn, trainable=True, use_init=True):
     keras, _ = physics._keras()

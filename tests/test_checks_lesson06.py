@@ -9,6 +9,8 @@ from gradelib import checks
 # ---------------------------------------------------------------- lesson 06
 from gradelib import metrics
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def test_ferrari_canny_check_and_mistakes():
     ref = lambda f, p, mu, rho: metrics.ferrari_canny(f, p, mu, "L1", 8, rho)  # noqa: E731

@@ -9,6 +9,8 @@ from gradelib import checks
 # ---------------------------------------------------------------- lesson 07
 from gradelib import planning
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def test_grasp_frame_check_and_mistakes():
     assert checks.check_grasp_frame(planning.grasp_frame).score == 5

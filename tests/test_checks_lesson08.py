@@ -30,6 +30,8 @@ def test_antipodal_check_and_mistakes():
     assert failed_with(checks.check_antipodal(fixed_cone), "20 degrees off, mu = 0.3", "not a fixed 60 deg")
     assert failed_with(checks.check_antipodal(mu_as_angle), "20 degrees off, mu = 0.3", "atan(mu)")
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def test_antipodal_check_at_the_textbook_friction():
     def fixed_cone(p1, p2, n1, n2, mu):  # the textbook chapter's 0.5 threshold with the orientation fixed

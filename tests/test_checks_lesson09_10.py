@@ -9,6 +9,8 @@ from gradelib import checks
 # ---------------------------------------------------------------- lessons 09 and 10
 from gradelib import servo
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 def impedance_ref(x, v, f, x_d, M, B, K, m):
     return m * ((-f - B * v - K * (x - x_d)) / M) + f

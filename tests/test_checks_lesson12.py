@@ -7,6 +7,8 @@ import pytest
 from conftest import failed_with, rows  # noqa: F401
 from gradelib import bandits, checks
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 # ---------------------------------------------------------------- the Beta posterior
 def test_beta_update_reference_and_mistakes():

@@ -16,6 +16,8 @@ from gradelib.checks.framework import calling, grasp_map_invariant, homework_arg
 
 CASES = [(name, label, fn) for name, answers in starter_answers.ANSWERS.items() for label, fn in answers]
 
+pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
+
 
 @pytest.mark.parametrize("name,label,fn", CASES, ids=[f"{name}-{label}" for name, label, _ in CASES])
 def test_starter_style_answer_scores_full_marks(name, label, fn):

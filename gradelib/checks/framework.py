@@ -1,14 +1,24 @@
-"""The check framework: cases, results, sealing of hidden values, running a learner's function."""
+"""The check framework: cases, results, running a learner's function, diagnosis of classic mistakes.
+
+Hidden cases are not part of this package: the instructor's ``instructor/hidden/`` registers them
+where grading runs (:func:`register_hidden`). While a check runs, the course functions its exercise
+asks the learner to write refuse to run (:func:`forbids`, :func:`forbidding`). A check decorated
+with :func:`diagnoses` names the catalogued mistake a failing answer makes.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import copy
 import functools
 import hashlib
+import importlib
 import itertools
 import json
 import os
+import sys
+import types
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -22,11 +32,12 @@ NOT_ATTEMPTED = "not attempted"
 class Case:
     """One reference case of a check.
 
-    ``kind`` says how results are compared and sealed: "array", "edges" (rows in any order),
+    ``kind`` says how results are compared: "array", "edges" (rows in any order),
     "rays" (rows in any order, each up to a positive scale: the cone they span), "grasp_map"
     (column blocks of one contact each, up to a rotation of the contact's tangent axes about its
     normal, see :func:`grasp_map_invariant`), "bool", "bools" (one verdict per grasp) or "scalar". Visible cases carry ``expected`` or a
-    property ``judge``; hidden cases carry a ``reference`` used only to regenerate the seal.
+    property ``judge``; hidden cases (registered by the instructor's grader, never shipped) carry a
+    ``reference`` computed when the case is judged, outside the learner's code.
     """
 
     id: str
@@ -46,6 +57,8 @@ class CheckResult:
 
     title: str
     rows: list = field(default_factory=list)  # (label, status, message)
+    diagnosis: str = ""  # the catalogued mistake the answer matches (see :func:`diagnoses`), if any
+    observed: list = field(default_factory=list, repr=False)  # per row: (case id, hidden, returned value or None)
 
     @property
     def score(self) -> int:
@@ -62,8 +75,12 @@ class CheckResult:
     def __repr__(self) -> str:
         width = max([len(label) for label, _, _ in self.rows] + [4])
         lines = [f"{self.title}: score {self.score}/{self.total}"]
+        if self.diagnosis:
+            lines.append(f"  diagnosis: {self.diagnosis}")
         for label, status, message in self.rows:
             line = f"  {label:<{width}}  {status:<13}"
+            if message and self.diagnosis and status != "passed" and FORBIDDEN_MESSAGE not in message:
+                message = "(see the diagnosis above)"
             if message:
                 line += f"  {message}"
             lines.append(line.rstrip())
@@ -222,38 +239,13 @@ def calling(fn: Callable, spec, passthrough=()) -> Callable:
     return called
 
 
-def _seed(case_id: str) -> int:
-    return int(hashlib.sha256(case_id.encode()).hexdigest()[:8], 16)
-
-
-def seal(case: Case, value) -> dict:
-    """Sealed form of an expected value: a salted hash (verdicts) or projections (numbers)."""
-    canon = _canonical(case.kind, value)
-    if case.kind in ("bool", "bools"):
-        return {"hash": hashlib.sha256(f"gradelib|{case.id}|{canon}".encode()).hexdigest()[:24]}
-    x = np.asarray(canon, float)
-    R = np.random.default_rng(_seed(case.id)).normal(size=(3, x.size))
-    return {"shape": list(x.shape), "proj": [round(float(v), 10) for v in R @ x.ravel()]}
-
-
-def _matches_seal(case: Case, value, sealed: dict) -> bool:
-    if case.kind in ("bool", "bools"):
-        return seal(case, value)["hash"] == sealed["hash"]
-    got = seal(case, value)
-    if got["shape"] != sealed["shape"]:
-        return False
-    tol = 1e-6 * (1.0 + np.abs(sealed["proj"]).max())
-    return bool(np.allclose(got["proj"], sealed["proj"], atol=tol))
-
-
 def _matches(case: Case, value) -> bool:
     if case.judge is not None:
         return bool(case.judge(value))
-    if case.hidden:
-        from .._sealed import SEALED
-
-        return _matches_seal(case, value, SEALED[case.id])
-    got, want = _canonical(case.kind, value), _canonical(case.kind, case.expected)
+    expected = case.expected
+    if case.reference is not None and expected is None:
+        expected = case.reference()
+    got, want = _canonical(case.kind, value), _canonical(case.kind, expected)
     if case.kind in ("bool", "bools"):
         return got == want
     return got.shape == want.shape and bool(np.allclose(got, want, atol=1e-8, rtol=1e-6))
@@ -275,39 +267,312 @@ def _is_stub(exc: BaseException) -> bool:
     return False
 
 
-def run_check(title: str, fn: Callable, cases: list) -> CheckResult:
-    """Run ``fn(*case.args)`` on every case and collect a :class:`CheckResult`."""
+# ------------------------------------------------------------------ hidden cases, registered by the grader
+_HIDDEN: dict = {}
+"""``{check title: [factory, ...]}``: hidden cases added to a check's own (visible) cases.
+
+Empty in a student's installation: the hidden cases live in the instructor's ``instructor/hidden/``
+(outside the package) and are registered only where grading runs (:func:`register_hidden`)."""
+
+
+def register_hidden(title: str, factory: Callable[[], list]) -> None:
+    """Add the hidden cases ``factory()`` (a list of :class:`Case` with ``hidden=True``) to check ``title``."""
+    _HIDDEN.setdefault(title, [])
+    if factory not in _HIDDEN[title]:
+        _HIDDEN[title].append(factory)
+
+
+def clear_hidden() -> None:
+    """Forget every registered hidden case."""
+    _HIDDEN.clear()
+
+
+_VISIBLE_ONLY = contextvars.ContextVar("gradelib_visible_only", default=False)
+
+
+def _registered(title: str) -> list:
+    if not title or _VISIBLE_ONLY.get():
+        return []
+    return [case for factory in _HIDDEN.get(title, []) for case in factory()]
+
+
+# ------------------------------------------------------------------ the course's own references, refused while a check runs
+FORBIDDEN_MESSAGE = "this exercise asks you to write it yourself"
+
+
+class ReferenceUsedError(PermissionError):
+    """Raised when an answer calls a course function its exercise forbids (see :func:`forbidding`)."""
+
+
+_GUARD = {"hits": [], "enabled": True, "allowed_uses": 0}
+
+
+@contextlib.contextmanager
+def references_allowed():
+    """While active, :func:`forbidding` guards nothing: for the course's own tests, which pass the
+    reference implementations (and mistakes built on them) to the checks. The grader's runner
+    counts its uses (``_GUARD["allowed_uses"]``), so an answer that enters it scores zero."""
+    _GUARD["allowed_uses"] += 1
+    before = _GUARD["enabled"]
+    _GUARD["enabled"] = False
+    try:
+        yield
+    finally:
+        _GUARD["enabled"] = before
+
+
+def _forbidden_call(qualname: str):
+    """Called by a guarded function (its code replaced by :func:`_stub_code`): record and refuse."""
+    _GUARD["hits"].append(qualname)
+    raise ReferenceUsedError(f"{qualname} is the course's own reference: {FORBIDDEN_MESSAGE}")
+
+
+def _stub_code(fn, qualname: str):
+    """A code object for ``fn`` (same free variables, so it can be assigned) that refuses the call."""
+    free = fn.__code__.co_freevars
+    body = "".join(f"    {name} = None\n" for name in free)
+    touch = ("        " + ", ".join(free) + "\n") if free else ""
+    src = (f"def _outer():\n{body}    def {fn.__name__}(*args, **kwargs):\n{touch}"
+           f"        __import__('gradelib.checks.framework', fromlist=['_forbidden_call'])._forbidden_call({qualname!r})\n"
+           f"    return {fn.__name__}\n")
+    namespace: dict = {}
+    exec(compile(src, f"<forbidden {qualname}>", "exec"), namespace)
+    code = namespace["_outer"]().__code__
+    if code.co_freevars != free:  # the compiler ordered them otherwise: rebuild with the same names in order
+        code = code.replace(co_freevars=free)
+    return code
+
+
+def _functions_of(obj) -> list:
+    """The plain Python functions whose code makes up ``obj``: itself, or a class's own methods."""
+    if isinstance(obj, types.FunctionType):
+        return [obj]
+    if isinstance(obj, type):
+        found = []
+        for value in vars(obj).values():
+            value = getattr(value, "__func__", value)  # staticmethod / classmethod
+            if isinstance(value, property):
+                value = value.fget
+            if isinstance(value, types.FunctionType):
+                found.append(value)
+        return found
+    return []
+
+
+def _resolve(dotted: str):
+    module_name, _, attr = dotted.rpartition(".")
+    module = importlib.import_module(module_name)
+    return getattr(module, attr)
+
+
+@contextlib.contextmanager
+def forbidding(names):
+    """While active, the course functions (and classes) named in ``names`` refuse to run.
+
+    ``names`` are dotted paths such as ``"gradelib.socp.grasp_map"``. Each function's code is
+    swapped for one that raises :class:`ReferenceUsedError`, so the refusal holds whatever name,
+    alias or module path an answer used to reach it (a class: its own methods). Calls the check
+    itself needs are made before or after. Nested use is allowed (the outermost restores).
+    """
+    names = tuple(names)
+    if not names or not _GUARD["enabled"]:
+        yield
+        return
+    swapped = []
+    try:
+        for dotted in names:
+            for fn in _functions_of(_resolve(dotted)):
+                if fn.__code__.co_filename.startswith("<forbidden "):
+                    continue  # already guarded by an enclosing block
+                swapped.append((fn, fn.__code__))
+                fn.__code__ = _stub_code(fn, dotted)
+        yield
+    finally:
+        for fn, code in reversed(swapped):
+            fn.__code__ = code
+
+
+FORBIDDEN: dict = {}
+"""``{check title: (dotted names, ...)}``: the course functions each exercise asks the learner to write
+(filled by the lesson modules with :func:`forbids`)."""
+
+
+def forbids(title: str, *names: str) -> None:
+    """Declare that check ``title``'s exercise may not call the course functions ``names``."""
+    FORBIDDEN[title] = tuple(dict.fromkeys(FORBIDDEN.get(title, ()) + names))
+
+
+# ------------------------------------------------------------------ observation (the grader's runner)
+_OBSERVE = contextvars.ContextVar("gradelib_observe", default=None)
+
+
+@contextlib.contextmanager
+def observing():
+    """Record every case a check runs: ``[(title, case id, hidden, status, message, value), ...]``.
+
+    Used by the grader's runner process, which sends the returned values to the trusted process
+    that judges them (:mod:`gradelib.scoring`); hidden cases given without a reference are
+    recorded with status ``"observed"``.
+    """
+    log: list = []
+    token = _OBSERVE.set(log)
+    try:
+        yield log
+    finally:
+        _OBSERVE.reset(token)
+
+
+def _judge(case: Case, value, want) -> tuple[bool, str]:
+    """``(ok, message)`` for ``value`` on ``case``; ``want`` is the expected value (None for judges)."""
+    try:
+        with warnings.catch_warnings():  # judging may run the learner's code (a returned function)
+            warnings.simplefilter("ignore")
+            if case.judge is not None:
+                ok = bool(case.judge(value))
+            else:
+                got, exp = _canonical(case.kind, value), _canonical(case.kind, want)
+                if case.kind in ("bool", "bools"):
+                    ok = got == exp
+                else:
+                    ok = got.shape == exp.shape and bool(np.allclose(got, exp, atol=1e-8, rtol=1e-6))
+    except ReferenceUsedError:
+        raise
+    except Exception as exc:
+        if _is_stub(exc):
+            raise
+        return False, f"could not read the result ({type(exc).__name__}: {exc}). Hint: {case.hint}"
+    if ok:
+        return True, ""
+    if not case.hidden and case.judge is None:
+        return False, f"expected {_short(want)}, got {_short(value)}. Hint: {case.hint}"
+    return False, case.hint
+
+
+def run_check(title: str, fn: Callable, cases: list, hidden_of: str | None = None) -> CheckResult:
+    """Run ``fn(*case.args)`` on every case and collect a :class:`CheckResult`.
+
+    The hidden cases registered for ``title`` (or for ``hidden_of``, when the visible ones are run
+    apart) are added; the course functions the exercise forbids (:data:`FORBIDDEN`) refuse to run
+    while the learner's code does, and a case that reached one fails.
+    """
     result = CheckResult(title)
+    cases = list(cases) + _registered(hidden_of if hidden_of is not None else title)
+    guarded = FORBIDDEN.get(hidden_of or title, ())
+    log = _OBSERVE.get()
     hidden_count = itertools.count(1)
     for case in cases:
         label = f"hidden case {next(hidden_count)}" if case.hidden else case.label
+        observe_only = log is not None and case.hidden and case.reference is None and case.expected is None and case.judge is None
+        want = None
+        if case.judge is None and not observe_only:
+            want = case.expected if case.expected is not None or case.reference is None else case.reference()
+        hits_before = len(_GUARD["hits"])
+        value, status, message = None, "passed", ""
         try:
-            value = fn(*copy.deepcopy(case.args))  # copies: a learner's function may modify its inputs
+            with forbidding(guarded):
+                value = fn(*copy.deepcopy(case.args))  # copies: a learner's function may modify its inputs
+                if observe_only:
+                    status = "observed"
+                else:
+                    ok, message = _judge(case, value, want)
+                    status = "passed" if ok else "FAILED"
+        except ReferenceUsedError as exc:
+            status, message = "FAILED", f"{exc}"
         except Exception as exc:  # the learner's code may raise anything; report it, keep going
             if _is_stub(exc):
-                result.rows.append((label, NOT_ATTEMPTED, ""))
-                continue
-            result.rows.append((label, "error", f"{type(exc).__name__}: {exc}. Hint: {case.hint}"))
-            continue
-        try:
-            with warnings.catch_warnings():  # judging may run the learner's code (a returned function)
-                warnings.simplefilter("ignore")
-                ok = _matches(case, value)
-        except Exception as exc:
-            if _is_stub(exc):  # a stub reached while judging (a layer's build or call, a returned function)
-                result.rows.append((label, NOT_ATTEMPTED, ""))
-                continue
-            ok, message = False, f"could not read the result ({type(exc).__name__}: {exc}). Hint: {case.hint}"
-        else:
-            message = "" if ok else case.hint
-            if not ok and not case.hidden and case.judge is None:
-                message = f"expected {_short(case.expected)}, got {_short(value)}. Hint: {case.hint}"
-        result.rows.append((label, "passed" if ok else "FAILED", message))
+                status, message = NOT_ATTEMPTED, ""
+            else:
+                status, message = "error", f"{type(exc).__name__}: {exc}. Hint: {case.hint}"
+        if len(_GUARD["hits"]) > hits_before and status in ("passed", "observed"):
+            # an answer that caught the refusal and fell back still used the reference
+            status, message = "FAILED", f"{_GUARD['hits'][-1]} is the course's own reference: {FORBIDDEN_MESSAGE}"
+        result.rows.append((label, status, message))
+        result.observed.append((case.id, case.hidden, value if case.judge is None and status in ("passed", "FAILED", "observed") else None))
+        if log is not None:
+            log.append((hidden_of or title, case.id, case.hidden, status, message, value if case.judge is None else None))
     return result
 
 
 def _run_split(title: str, cases: list, visible_fn: Callable, hidden_fn: Callable) -> CheckResult:
     """Visible cases judged on ``visible_fn``'s result, hidden ones on ``hidden_fn``'s (one table)."""
-    result = run_check(title, visible_fn, [c for c in cases if not c.hidden])
-    result.rows += run_check("", hidden_fn, [c for c in cases if c.hidden]).rows
+    result = run_check(title, visible_fn, [c for c in cases if not c.hidden], hidden_of="")
+    hidden = run_check("", hidden_fn, [c for c in cases if c.hidden], hidden_of=title)
+    result.rows += hidden.rows
+    result.observed += hidden.observed
     return result
+
+
+# ------------------------------------------------------------------ diagnosis: which catalogued mistake an answer makes
+@dataclass(frozen=True)
+class Mistake:
+    """A classic wrong answer of an exercise: ``impl`` has the learner's function's signature.
+
+    ``message`` names the mistake for the learner ("your torques have the opposite sign: p x f,
+    not f x p"). See :func:`diagnoses`.
+    """
+
+    name: str
+    message: str
+    impl: Callable
+
+
+def _same_value(a, b) -> bool:
+    try:
+        if isinstance(a, (bool, np.bool_)) or isinstance(b, (bool, np.bool_)):
+            return bool(a) == bool(b)
+        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        return x.shape == y.shape and bool(np.allclose(x, y, atol=1e-8, rtol=1e-6, equal_nan=True))
+    except (TypeError, ValueError):
+        return False
+
+
+def _visible(result: CheckResult) -> list:
+    return [(row[1], obs[2]) for row, obs in zip(result.rows, result.observed) if not obs[1]]
+
+
+def _explains(mistake_result: CheckResult, result: CheckResult) -> bool:
+    """Whether the answer behaves like the mistake on every visible case (pass/fail, and the value returned)."""
+    mine, theirs = _visible(result), _visible(mistake_result)
+    if len(mine) != len(theirs) or all(status == "passed" for status, _ in theirs):
+        return False
+    for (s1, v1), (s2, v2) in zip(mine, theirs):
+        if (s1 == "passed") != (s2 == "passed"):
+            return False
+        if s1 != "passed" and v1 is not None and v2 is not None and not _same_value(v1, v2):
+            return False
+    return True
+
+
+def diagnoses(*mistakes: Mistake):
+    """Decorator of a check function ``check(fn)``: when an answer fails, name the catalogued mistake it makes.
+
+    The check is run on each mistake's ``impl`` (visible cases only, which is what a learner's
+    installed package holds); the first mistake whose per-case outcome and returned values equal
+    the answer's becomes ``result.diagnosis``, printed before the table instead of the case hints.
+    """
+
+    def decorate(check):
+        @functools.wraps(check)
+        def wrapper(fn, *args, **kwargs):
+            result = check(fn, *args, **kwargs)
+            if result.score < result.total and result.attempted and not _VISIBLE_ONLY.get():
+                token = _VISIBLE_ONLY.set(True)
+                try:
+                    for mistake in mistakes:
+                        try:
+                            with warnings.catch_warnings():
+                                warnings.simplefilter("ignore")
+                                theirs = check(mistake.impl, *args, **kwargs)
+                        except Exception:
+                            continue
+                        if _explains(theirs, result):
+                            result.diagnosis = mistake.message
+                            break
+                finally:
+                    _VISIBLE_ONLY.reset(token)
+            return result
+
+        wrapper.mistakes = mistakes
+        return wrapper
+
+    return decorate

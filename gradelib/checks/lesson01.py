@@ -1,18 +1,17 @@
-"""Exercise checks of lesson 01: cases (visible and hidden), hints and the check functions."""
+"""Exercise checks of lesson 01: visible cases, hints, forbidden references and the check functions (hidden cases: ``instructor/hidden/lesson01.py``)."""
 
 from __future__ import annotations
 
 
 import numpy as np
 
-from .. import closure
 from ..geometry import contact_frame
-from .framework import Case, CheckResult, _recorded, calling, run_check
+from .framework import Case, CheckResult, _recorded, calling, forbids, run_check
+
+forbids("check_wrench", "gradelib.closure.wrench", "gradelib.geometry.wrench")
+forbids("check_cone_edges", "gradelib.closure.cone_edges")
 
 def _wrench_cases() -> list:
-    rng = np.random.default_rng(101)
-    f2, p2 = rng.normal(size=2).round(3), rng.normal(size=2).round(3)
-    f3, p3 = rng.normal(size=3).round(3), rng.normal(size=3).round(3)
     return [
         Case("wrench/torque-sign", "planar torque sign", (np.array([0.0, -1.0]), np.array([1.0, 0.0])),
              "tau = p x f = p_x f_y - p_y f_x; check the order of the cross product (p x f, not f x p)",
@@ -24,10 +23,6 @@ def _wrench_cases() -> list:
              "a planar wrench has 3 entries (fx, fy, tau): join f and the scalar torque with np.concatenate or np.r_ "
              "(f + [tau] adds tau to every entry of an array); integer inputs must give the same wrench",
              expected=[1.0, 2.0, 2.0]),
-        Case("wrench/planar-random", "", (f2, p2), "planar case: (fx, fy, p_x f_y - p_y f_x)", hidden=True,
-             reference=lambda: closure.wrench(f2, p2)),
-        Case("wrench/spatial-random", "", (f3, p3), "spatial case: concatenate f and np.cross(p, f)", hidden=True,
-             reference=lambda: closure.wrench(f3, p3)),
     ]
 
 
@@ -63,8 +58,6 @@ def _pyramid_judge(f, mu, m):
 
 
 def _cone_cases() -> list:
-    rng = np.random.default_rng(102)
-    f2, mu2 = rng.normal(size=2).round(3), 0.7
     return [
         Case("cone/frictionless", "mu = 0", (np.array([0.0, 0.0, 1.0]), 0.0),
              "with mu = 0 the cone is the ray of f alone: return f as a single edge, shape (1, d) (or a list [f])",
@@ -80,8 +73,6 @@ def _cone_cases() -> list:
         Case("cone/tilted", "tilted force, 4 edges", (np.array([1.0, 1.0, 1.0]), 0.3),
              "use 4 evenly spaced tangent directions (cos a x + sin a y, a = 2 pi j / 4) perpendicular to f",
              judge=_pyramid_judge([1.0, 1.0, 1.0], 0.3, 4)),
-        Case("cone/planar-random", "", (f2, mu2), "planar edges f +- mu*|f|*t, t perpendicular to f",
-             kind="rays", hidden=True, reference=lambda: closure.cone_edges(f2, mu2)),
     ]
 
 

@@ -7,7 +7,11 @@ import numpy as np
 
 from .. import closure
 from .grasps import CUBE7, TRIANGLE
-from .framework import Case, CheckResult, _recorded, calling, run_check
+from .framework import Case, CheckResult, _recorded, calling, forbids, run_check
+
+forbids("check_form_closure", "gradelib.closure.is_in_form_closure", "gradelib.closure.is_in_force_closure",
+        "gradelib.closure.is_in_force_closure_batch", "gradelib.closure.form_closure_program",
+        "gradelib.closure.form_closure_program_batch")
 
 LINPROG_HINT = ("scipy's linprog has default bounds (0, None), which make k = 0 feasible for every F: "
                 "pass bounds=(1, None) so that k >= 1")

@@ -6,7 +6,14 @@ from __future__ import annotations
 import numpy as np
 
 from .. import socp
-from .framework import Case, CheckResult, _recorded, _run_split, calling, run_check
+from .framework import Case, CheckResult, _recorded, _run_split, calling, forbids, run_check
+
+forbids("check_grasp_map", "gradelib.socp.grasp_map")
+forbids("check_canonical_form", "gradelib.socp.socp_canonical_form", "gradelib.socp.grasp_map")
+forbids("check_grasp_optimization", "gradelib.socp.grasp_optimization", "gradelib.socp.grasp_optimization_cvxpy",
+        "gradelib.socp.socp_canonical_form", "gradelib.socp.grasp_map")
+forbids("check_precompute", "gradelib.socp.precompute_force_closure", "gradelib.socp.grasp_optimization",
+        "gradelib.socp.grasp_optimization_cvxpy")
 
 def two_finger_hold(mu: float, weight: float = 1.0, r: float = 0.05):
     """Two opposed fingers on the x axis holding ``weight`` (N) against gravity -z (lesson 04).

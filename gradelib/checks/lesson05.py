@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .framework import Case, CheckResult, run_check
+from .framework import Case, CheckResult, forbids, run_check
+
+forbids("check_acceleration_law", "gradelib.physics.AccelerationLaw")
+forbids("check_loss", "gradelib.physics.loss")
+forbids("check_model", "gradelib.physics.build_model", "gradelib.physics.build_baseline_model", "gradelib.physics.build_object_model")
 
 def _takes_g_init(layer_cls) -> bool:
     """Whether the layer's constructor names a ``g_init`` argument (the lesson's form)."""
