@@ -555,8 +555,10 @@ def diagnoses(*mistakes: Mistake):
         @functools.wraps(check)
         def wrapper(fn, *args, **kwargs):
             result = check(fn, *args, **kwargs)
-            if result.score < result.total and result.attempted and not _VISIBLE_ONLY.get():
+            failed = any(status not in ("passed", "observed") for _, status, _ in result.rows)
+            if failed and result.attempted and not _VISIBLE_ONLY.get():
                 token = _VISIBLE_ONLY.set(True)
+                unobserved = _OBSERVE.set(None)  # the mistakes' runs are not the answer's
                 try:
                     for mistake in mistakes:
                         try:
@@ -569,6 +571,7 @@ def diagnoses(*mistakes: Mistake):
                             result.diagnosis = mistake.message
                             break
                 finally:
+                    _OBSERVE.reset(unobserved)
                     _VISIBLE_ONLY.reset(token)
             return result
 
