@@ -25,6 +25,18 @@ def test_starter_style_answer_scores_full_marks(name, label, fn):
     assert result.score == result.total >= 4, repr(result)
 
 
+GUARDED = [case for case in CASES if case[0] in {"check_wrench", "check_cone_edges", "check_form_closure", "check_force_closure",
+                                                  "check_min_friction_square"}]
+
+
+@pytest.mark.guarded
+@pytest.mark.parametrize("name,label,fn", GUARDED, ids=[f"{name}-{label}" for name, label, _ in GUARDED])
+def test_starter_style_answers_of_lessons_01_03_score_full_marks_guarded(name, label, fn):
+    """As a student's kernel runs them: the course's references refused, the hidden cases registered."""
+    result = getattr(checks, name)(fn)
+    assert result.score == result.total >= 4 and not result.diagnosis, repr(result)
+
+
 def test_every_homework_exercise_of_problems_1_and_2_has_starter_answers():
     homework = {"check_wrench", "check_cone_edges", "check_form_closure", "check_force_closure", "check_min_friction_square",
                 "check_grasp_map", "check_canonical_form", "check_grasp_optimization", "check_precompute"}
