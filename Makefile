@@ -52,14 +52,15 @@ lab: $(STAMP)
 refresh: $(STAMP)
 	$(PY) -m gradelib.course refresh
 
-## Student copies with nbgrader (generate_assignment on every lesson): build/nbgrader/release/, copied to build/student/.
+## Student copies with nbgrader (generate_assignment on every lesson, or LESSONS="02 04"): build/nbgrader/release/, copied to build/student/.
 student: $(STAMP)
-	$(PY) -m gradelib.assignments release
+	$(PY) -m gradelib.assignments release $(LESSONS)
 
-## Autograde SUBMISSIONS/<student>/<lesson>.ipynb with nbgrader: gradebook, export, feedback, per-exercise CSV.
+## Autograde SUBMISSIONS/<student>/<lesson>.ipynb (or an LMS download) with nbgrader, one submission per core:
+## gradebook, export, feedback, per-exercise CSV (and SUBMISSIONS/grades.problems.csv for files not graded).
 grade: $(STAMP)
-	@test -n "$(SUBMISSIONS)" || (echo "usage: make grade SUBMISSIONS=folder" && exit 2)
-	$(PY) -m gradelib.assignments grade $(SUBMISSIONS)
+	@test -n "$(SUBMISSIONS)" || (echo "usage: make grade SUBMISSIONS=folder [WORKERS=2]" && exit 2)
+	$(PY) -m gradelib.assignments grade $(SUBMISSIONS) $(if $(WORKERS),--workers $(WORKERS))
 
 ## Full benchmarks (minutes); results go to benchmarks/results/.
 bench: $(STAMP)

@@ -22,7 +22,7 @@ LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
 AID = LESSON.stem
 WRENCH = "01-check_wrench"
 CONES = "01-check_cone_edges"
-QUIZZES = ["01-quiz_01_1", "01-quiz_01_2"]
+QUIZZES = ["01-selfcheck-01_1", "01-selfcheck-01_2"]  # self-checks: locked, counted for no points
 
 
 def _with_answer(nb: dict, defines: str, source: str) -> dict:
@@ -75,7 +75,10 @@ def test_student_copy_has_stubs_and_locked_tests(graded):
     assert sum("raise NotImplementedError()" in s for s in sources) == 4
     assert not any("### BEGIN SOLUTION" in s for s in sources)
     tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade") and c["cell_type"] == "code"]
-    assert {c["metadata"]["nbgrader"]["grade_id"] for c in tests} == {WRENCH, CONES, *QUIZZES}
+    assert {c["metadata"]["nbgrader"]["grade_id"] for c in tests} == {WRENCH, CONES}
+    selfchecks = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade_id") in QUIZZES]
+    assert len(selfchecks) == 2 and not any(c["metadata"]["nbgrader"]["grade"] for c in selfchecks)
+    assert not any("HIDDEN TESTS" in "".join(c["source"]) for c in nb["cells"])  # removed from the release
     assert all(c["metadata"]["nbgrader"]["locked"] and "checksum" in c["metadata"]["nbgrader"] for c in tests)
     written = [c for c in nb["cells"] if c["cell_type"] == "markdown" and c["metadata"].get("nbgrader", {}).get("grade")]
     assert written and all(c["metadata"]["nbgrader"]["solution"] and "YOUR ANSWER HERE" in "".join(c["source"]) for c in written)
@@ -83,16 +86,22 @@ def test_student_copy_has_stubs_and_locked_tests(graded):
 
 def test_scores_per_exercise(graded):
     _, scores = graded
-    full_wrench, full_cones = len(checks.ALL_CASES["check_wrench"]()), len(checks.ALL_CASES["check_cone_edges"]())
-    for q in QUIZZES:
-        assert scores[("reference", q)] == (1, 1) and scores[("untouched", q)] == (0, 1)
-        assert scores[("broken", q)] == (1, 1) and scores[("mutant", q)] == (1, 1)  # the broken copy keeps its right quiz answers
+    full_wrench, full_cones = scores[("reference", WRENCH)][1], scores[("reference", CONES)][1]
+    assert full_wrench > len(checks.ALL_CASES["check_wrench"]()) and full_cones > len(checks.ALL_CASES["check_cone_edges"]())  # hidden cases count
+    assert not any(q in key for key in scores for q in QUIZZES)
     for who in ("reference", "starter"):
         assert scores[(who, WRENCH)] == (full_wrench, full_wrench) and scores[(who, CONES)] == (full_cones, full_cones), who
     assert scores[("untouched", WRENCH)] == (0, full_wrench) and scores[("untouched", CONES)] == (0, full_cones)
     assert scores[("broken", WRENCH)] == (0, full_wrench)  # crashed
     assert scores[("broken", CONES)] == (0, full_cones)  # hung, interrupted
-    own = checks.check_wrench(mutant_wrench).score  # the in-notebook check, an independent count
+    import instructor.hidden
+    from gradelib.checks import framework
+
+    instructor.hidden.register_all()
+    try:
+        own = checks.check_wrench(mutant_wrench).score  # the check with the hidden cases, in this process: an independent count
+    finally:
+        framework.clear_hidden()
     assert 0 < own < full_wrench and scores[("mutant", WRENCH)] == (own, full_wrench)
     assert scores[("mutant", CONES)] == (full_cones, full_cones)
 
@@ -101,17 +110,23 @@ def test_export_and_feedback_written(graded):
     root, _ = graded
     with open(root / "grades.csv") as fh:
         exported = {r["student_id"]: float(r["score"]) for r in csv.DictReader(fh)}
-    assert exported["reference"] > exported["mutant"] > exported["broken"] > exported["untouched"] == 0
+    assert exported["reference"] > exported["mutant"] > exported["broken"] == exported["untouched"] == 0  # self-checks count for nothing
     assert exported["starter"] == exported["reference"]
     for name in ("reference", "starter", "untouched", "broken", "mutant"):
         assert (root / "feedback" / name / AID / f"{AID}.html").is_file()
 
 
-def test_unknown_assignment_is_refused(tmp_path, graded):
+def test_unknown_assignment_is_reported_not_fatal(tmp_path, graded):
     root, _ = graded
     (tmp_path / "alice").mkdir()
+    (tmp_path / "bob").mkdir()
     shutil.copy(LESSON, tmp_path / "alice" / "99_nothing.ipynb")
-    with pytest.raises(ValueError, match="no released assignment"):
+    shutil.copy(LESSON, tmp_path / "bob" / "01_wrenches_and_friction_cones (2).ipynb")
+    found, problems = assignments.collect(tmp_path, root)
+    assert found == {AID: ["bob"]}
+    assert [(who, "no released lesson" in why) for who, _, why in problems] == [("alice", True)]
+    (tmp_path / "bob" / "01_wrenches_and_friction_cones (2).ipynb").unlink()
+    with pytest.raises(ValueError, match="no submissions"):
         assignments.collect(tmp_path, root)
 
 
