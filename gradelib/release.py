@@ -126,8 +126,10 @@ def nbgrader_markers(source: str) -> str:
 
 
 def is_instructor_only(cell) -> bool:
-    """Whether a cell (a notebook node or dict) is tagged ``instructor-only``."""
-    return INSTRUCTOR_ONLY in cell.get("metadata", {}).get("tags", [])
+    """Whether a cell (a notebook node or dict) answers an exercise: tagged ``answers:<exercise>`` (or the
+    older ``instructor-only``). Only such cells are left out of a student copy."""
+    tags = cell.get("metadata", {}).get("tags", [])
+    return INSTRUCTOR_ONLY in tags or any(str(t).startswith("answers:") for t in tags)
 
 
 def strip_solutions(source: str, where: str = "cell") -> str:
