@@ -1,18 +1,63 @@
-"""Exercise checks of lesson 12: full marks for the reference and for loop-style answers, the intended hint
-for realistic mistakes."""
+"""Exercise checks of lesson 12: full marks for the reference and for other valid answers (loops, numpy types);
+every catalogued mistake fails with its own diagnosis; every case is failed by some mistake."""
 
 import numpy as np
 import pytest
 
 from conftest import failed_with, rows  # noqa: F401
 from gradelib import bandits, checks
+from gradelib.checks import lesson12
 
 pytestmark = pytest.mark.usefixtures("hidden_cases")  # the instructor's hidden cases too
 
 
+CATALOGUE = [(checks.check_beta_update, m) for m in lesson12.BETA_MISTAKES] + \
+            [(checks.check_thompson_choice, m) for m in lesson12.THOMPSON_MISTAKES] + \
+            [(checks.check_crop_angle, m) for m in lesson12.CROP_MISTAKES]
+
+
+@pytest.mark.parametrize("check, mistake", CATALOGUE, ids=[f"{c.__name__}-{m.name}" for c, m in CATALOGUE])
+def test_each_mistake_fails_with_its_own_diagnosis(check, mistake):
+    result = check(mistake.impl)
+    assert result.score < result.total
+    assert result.diagnosis == mistake.message, (mistake.name, result.diagnosis)
+
+
+@pytest.mark.parametrize("check, mistakes", [(checks.check_beta_update, lesson12.BETA_MISTAKES),
+                                             (checks.check_thompson_choice, lesson12.THOMPSON_MISTAKES),
+                                             (checks.check_crop_angle, lesson12.CROP_MISTAKES)], ids=["beta", "thompson", "angle"])
+def test_every_case_is_failed_by_some_mistake(check, mistakes):
+    results = [check(m.impl) for m in mistakes]
+    for i, (label, _, _) in enumerate(results[0].rows):
+        assert any(r.rows[i][1] != "passed" for r in results), label
+
+
+@pytest.mark.guarded
+def test_diagnoses_hold_under_the_guard_and_the_references_are_refused():
+    from gradelib import gqcnn
+
+    assert checks.check_beta_update(bandits.beta_update).score == 0
+    assert checks.check_thompson_choice(lambda a, b, seed: bandits.thompson_choice(a, b, seed)).score == 0
+    assert checks.check_crop_angle(gqcnn.grasp_angle).score == 0
+    for check, mistake in CATALOGUE:
+        assert check(mistake.impl).diagnosis == mistake.message, mistake.name
+
+
+def test_the_variants_defaults_are_the_course_functions():
+    from gradelib import gqcnn
+
+    for case in checks.ALL_CASES["check_beta_update"]():
+        assert np.allclose(lesson12.beta_update_variant(*case.args), bandits.beta_update(*case.args))
+    for case in checks.ALL_CASES["check_thompson_choice"]():
+        a, b, seed = case.args
+        assert lesson12.thompson_variant(a, b, seed) == bandits.thompson_choice(a, b, np.random.default_rng(seed))
+    for case in checks.ALL_CASES["check_crop_angle"]():
+        assert lesson12.crop_angle_variant(*case.args) == pytest.approx(gqcnn.grasp_angle(*case.args), abs=1e-12)
+
+
 # ---------------------------------------------------------------- the Beta posterior
-def test_beta_update_reference_and_mistakes():
-    assert checks.check_beta_update(bandits.beta_update).score == 5
+def test_beta_update_reference_and_valid_forms():
+    assert checks.check_beta_update(bandits.beta_update).score == 6
 
     def loop(alpha, beta, outcomes):
         for x in outcomes:
@@ -22,6 +67,19 @@ def test_beta_update_reference_and_mistakes():
                 beta += 1
         return alpha, beta
 
+    def counts(alpha, beta, outcomes):  # list.count would miss numpy bools; np.count_nonzero does not
+        s = int(np.count_nonzero(outcomes))
+        return [alpha + s, beta + len(outcomes) - s]
+
+    def as_array(alpha, beta, outcomes):
+        x = np.asarray(outcomes, dtype=float)
+        return np.array([alpha + x.sum(), beta + (1 - x).sum()])
+
+    for answer in (loop, counts, as_array):
+        assert checks.check_beta_update(answer).score == 6, answer.__name__
+
+
+def test_beta_update_mistakes_as_written():
     def counts_tests(alpha, beta, outcomes):  # beta + n instead of beta + (n - s)
         return alpha + sum(outcomes), beta + len(outcomes)
 
@@ -31,33 +89,53 @@ def test_beta_update_reference_and_mistakes():
     def swapped(alpha, beta, outcomes):  # successes counted into beta
         return alpha + len(outcomes) - sum(outcomes), beta + sum(outcomes)
 
-    assert checks.check_beta_update(loop).score == 5
-    assert failed_with(checks.check_beta_update(counts_tests), "failures are n - s, not n", "n - s")
-    assert failed_with(checks.check_beta_update(forgets_prior), "an informative prior is kept", "do not restart")
-    assert failed_with(checks.check_beta_update(swapped), "uniform prior, 2 closures in 3 tests", "alpha counts the successes")
-    assert checks.check_beta_update(swapped).score <= 2
+    names = {m.name: m.message for m in lesson12.BETA_MISTAKES}
+    assert checks.check_beta_update(counts_tests).diagnosis == names["tests-not-failures"]
+    assert checks.check_beta_update(forgets_prior).diagnosis == names["prior-ignored"]
+    assert checks.check_beta_update(swapped).diagnosis == names["swapped"]
 
 
 # ---------------------------------------------------------------- Thompson sampling's choice
-def test_thompson_choice_reference_and_mistakes():
-    ref = lambda a, b, seed: bandits.thompson_choice(a, b, np.random.default_rng(seed))
-    assert checks.check_thompson_choice(ref).score == 4
+def test_thompson_choice_reference_and_valid_forms():
+    ref = lambda a, b, seed: bandits.thompson_choice(a, b, np.random.default_rng(seed))  # noqa: E731
+    assert checks.check_thompson_choice(ref).score == 7
 
     def loop(alpha, beta, seed):  # one draw per arm in a loop: the same stream as one vectorised call
         rng = np.random.default_rng(seed)
         draws = [rng.beta(a, b) for a, b in zip(alpha, beta)]
         return max(range(len(draws)), key=lambda k: draws[k])
 
+    def numpy_int(alpha, beta, seed):  # returns a numpy integer
+        return np.argmax(np.random.default_rng(seed).beta(alpha, beta))
+
+    for answer in (loop, numpy_int):
+        assert checks.check_thompson_choice(answer).score == 7, answer.__name__
+
+
+def test_thompson_mistakes_as_written():
     def greedy(alpha, beta, seed):  # the largest posterior mean: never explores
         a, b = np.asarray(alpha), np.asarray(beta)
         return int(np.argmax(a / (a + b)))
 
-    def swapped(alpha, beta, seed):
-        return int(np.argmax(np.random.default_rng(seed).beta(beta, alpha)))
+    def per_arm(alpha, beta, seed):  # a fresh generator for every arm
+        return int(np.argmax([np.random.default_rng(seed).beta(a, b) for a, b in zip(alpha, beta)]))
 
-    assert checks.check_thompson_choice(loop).score == 4
-    assert failed_with(checks.check_thompson_choice(greedy), "an uncertain arm whose draw wins", "not the largest posterior mean")
-    assert failed_with(checks.check_thompson_choice(swapped), "three arms", "(alpha, beta) in that order")
+    def legacy(alpha, beta, seed):
+        np.random.seed(seed)
+        return int(np.argmax(np.random.beta(alpha, beta)))
+
+    names = {m.name: m.message for m in lesson12.THOMPSON_MISTAKES}
+    assert checks.check_thompson_choice(greedy).diagnosis == names["greedy"]
+    assert checks.check_thompson_choice(per_arm).diagnosis == names["reseeded-per-arm"]
+    assert checks.check_thompson_choice(legacy).diagnosis == names["legacy"]
+
+
+def test_thompson_seeds_are_the_telling_ones():
+    cases = {c.id: c for c in checks.ALL_CASES["check_thompson_choice"]()}
+    for cid, mistake in [("ts/explore", "greedy"), ("ts/order", "swapped"), ("ts/one-generator", "reseeded-per-arm"),
+                         ("ts/seed", "seed-ignored"), ("ts/stream", "legacy")]:
+        a, b, seed = cases[cid].args
+        assert seed == lesson12.TELLING_SEEDS[mistake] == lesson12._telling_seed(a, b, mistake, lesson12.thompson_variant), cid
 
 
 def test_thompson_cases_are_not_vacuous():
@@ -76,20 +154,29 @@ def _projected(camera, center, axis):
     return uv[1] - uv[0]
 
 
-def test_crop_angle_reference_and_mistakes():
+def test_crop_angle_reference_and_valid_forms():
     from gradelib import gqcnn
 
-    assert checks.check_crop_angle(gqcnn.grasp_angle).score == 6
+    assert checks.check_crop_angle(gqcnn.grasp_angle).score == 7
 
     def two_points(camera, center, axis):  # the projection of a line is a line: any two of its points will do
         d = _projected(camera, center, axis)
         return np.arctan2(d[1], d[0]) + 2 * np.pi  # a full turn more is the same angle
 
+    def far_points(camera, center, axis):  # two points 5 cm either side of the centre
+        c, a = np.asarray(center, float), np.asarray(axis, float)
+        uv, _ = camera.project(np.stack([c - 0.05 * a, c + 0.05 * a]))
+        return float(np.arctan2(*(uv[1] - uv[0])[::-1]))
+
+    for answer in (two_points, far_points):
+        assert checks.check_crop_angle(answer).score == 7, answer.__name__
+
+
+def test_crop_angle_mistakes_as_written():
+    from gradelib import gqcnn
+
     def table_xy(camera, center, axis):  # the table's x, y instead of the image's u, v
         return np.arctan2(axis[1], axis[0])
-
-    def no_perspective(camera, center, axis):  # the camera's y flip, but the axis's (x, y) components only
-        return np.arctan2(-axis[1], axis[0])
 
     def folded(camera, center, axis):
         d = _projected(camera, center, axis)
@@ -98,12 +185,11 @@ def test_crop_angle_reference_and_mistakes():
     def degrees(camera, center, axis):
         return np.degrees(gqcnn.grasp_angle(camera, center, axis))
 
-    assert checks.check_crop_angle(two_points).score == 6
+    names = {m.name: m.message for m in lesson12.CROP_MISTAKES}
+    assert checks.check_crop_angle(table_xy).diagnosis == names["table-xy"]
+    assert checks.check_crop_angle(folded).diagnosis == names["atan"]
+    assert checks.check_crop_angle(degrees).diagnosis == names["degrees"]
     assert failed_with(checks.check_crop_angle(table_xy), "jaw axis along +y of the table", "points DOWN the image")
-    assert failed_with(checks.check_crop_angle(no_perspective), "a tilted axis off the optical axis, fx != fy", "project two points")
-    assert checks.check_crop_angle(no_perspective).score == 4
-    assert failed_with(checks.check_crop_angle(folded), "the axis reversed", "np.arctan(dv / du)")
-    assert failed_with(checks.check_crop_angle(degrees), "30 degrees in the table plane", "radians")
 
 
 def test_crop_angle_aligns_the_crop():
