@@ -211,6 +211,16 @@ def nbgrader_notebook(nb, lesson: str):
             # as a marker, so join the words with a no-break space, which renders the same
             cell.source = cell.source.replace("BEGIN SOLUTION", "BEGIN\u00a0SOLUTION").replace("END SOLUTION", "END\u00a0SOLUTION")
         cells.append(cell)
+    taken = {c.get("id") for c in cells}
+    for cell in cells:  # cells split off here get ids from their grade ids (nbformat's are random: the release must be deterministic)
+        if cell.get("id") and not cell.id.startswith("gl-") and cell.id in {c.id for c in nb.cells}:
+            continue
+        stable = "gl-" + re.sub(r"[^A-Za-z0-9_-]", "-", cell.metadata.get("nbgrader", {}).get("grade_id", "cell"))[:60]
+        while stable in taken - {cell.get("id")}:
+            stable += "x"
+        taken.discard(cell.get("id"))
+        cell.id = stable
+        taken.add(stable)
     out.cells = cells
     return out
 
@@ -344,8 +354,11 @@ def release(notebooks=None, root: Path = COURSE_DIR, student_dir: Path | None = 
         nb = root / "release" / aid / f"{aid}.ipynb"
         if student_dir is not None:
             Path(student_dir).mkdir(parents=True, exist_ok=True)
-            shutil.copy(nb, Path(student_dir) / nb.name)
-            nb = Path(student_dir) / nb.name
+            target = Path(student_dir) / nb.name
+            tmp = target.with_name(f".{target.name}.tmp")
+            shutil.copy(nb, tmp)
+            os.replace(tmp, target)  # a killed release never leaves half a notebook
+            nb = target
         written.append(nb)
     return written
 
@@ -640,22 +653,25 @@ def main(argv=None) -> int:
     rel = sub.add_parser("release", help="generate student versions with nbgrader")
     rel.add_argument("lessons", nargs="*", help="lesson notebooks or numbers (02 04; default: every lesson)")
     rel.add_argument("--student-dir", default=str(BUILD / "student"))
+    rel.add_argument("--root", default=str(COURSE_DIR), help="the nbgrader course directory (default: build/nbgrader)")
     gr = sub.add_parser("grade", help="autograde SUBMISSIONS/<student>/<lesson>.ipynb (or an LMS download) with nbgrader")
     gr.add_argument("submissions")
     gr.add_argument("--out", default=None)
+    gr.add_argument("--root", default=str(COURSE_DIR), help="the nbgrader course directory (default: build/nbgrader)")
     gr.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1), help="submissions scored at once (default: one per core)")
     gr.add_argument("--scheduler", default=None, help='a Dask scheduler address, or "local" for a LocalCluster of --workers processes')
     gr.add_argument("--due", action="append", default=[], metavar="LESSON=WHEN", help="due date, e.g. 02=2027-02-01T23:59:00")
     args = parser.parse_args(argv)
     if args.command == "release":
-        for path in release(_lesson_paths(args.lessons) or None, student_dir=Path(args.student_dir)):
+        for path in release(_lesson_paths(args.lessons) or None, root=Path(args.root), student_dir=Path(args.student_dir)):
             print(f"wrote {path}")
     else:
         due = dict(d.split("=", 1) for d in args.due)
         paths = {p.stem[:2]: p.stem for p in lessons()}
         due = {paths.get(k, k): v for k, v in due.items()}
-        print(f"per-exercise scores: {grade(Path(args.submissions), args.out, workers=args.workers, scheduler=args.scheduler, due=due)}; "
-              f"nbgrader's export: {COURSE_DIR / 'grades.csv'}; feedback: {COURSE_DIR / 'feedback'}")
+        root = Path(args.root)
+        out = grade(Path(args.submissions), args.out, root=root, workers=args.workers, scheduler=args.scheduler, due=due)
+        print(f"per-exercise scores: {out}; nbgrader's export: {root / 'grades.csv'}; feedback: {root / 'feedback'}")
     return 0
 
 

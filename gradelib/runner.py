@@ -186,6 +186,7 @@ class Runner:
         from gradelib.checks import framework
 
         self.shell = InteractiveShell.instance()
+        self.shell.enable_gui = lambda gui=None: None  # no event loop here: %matplotlib inline needs none
         self.shell.displayhook.write_output_prompt = lambda: None
         self.shell.displayhook.write_format_data = lambda format_dict, md_dict=None: None
         try:

@@ -165,3 +165,63 @@ def test_late_penalty_per_started_day(course, tmp_path):
         [row] = list(csv.DictReader(fh))
     auto = sum(float(r["score"]) for r in assignments.exercise_scores(root) if r["kind"] == "auto")
     assert auto >= 10 and float(row["late_submission_penalty"]) == pytest.approx(0.1 * auto)  # one started day late: 10%
+
+
+def _run(args, **kwargs):
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-m", "gradelib.assignments", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, **kwargs)
+
+
+def test_a_killed_grading_run_resumes_to_the_same_gradebook(course, tmp_path):
+    """make grade killed (SIGKILL) after its first submission, then rerun: the gradebook equals an
+    uninterrupted run's, and the manual grade given before is intact."""
+    import time
+
+    root, source, released = course
+    subs = {"ann": _answer(source, "my_wrench", RIGHT_WRENCH), "bob": _answer(source, "my_wrench", "def my_wrench(f, p):\n    return f"),
+            "cat": released}
+    scores, subs_dir = _grade(root, tmp_path, subs)
+    written = sorted(k[1] for k in scores if k[0] == "ann" and "written" in k[1])[0]
+    _set_manual(root, "ann", written, 1.0)
+    twin = tmp_path / "twin"
+    shutil.copytree(root, twin)
+    assignments.grade(subs_dir, out=tmp_path / "twin.csv", root=twin)  # uninterrupted
+    first = root / "autograded" / "ann" / AID / f"{AID}.ipynb"
+    before = first.stat().st_mtime
+    proc = _run(["grade", str(subs_dir), "--out", str(tmp_path / "killed.csv"), "--root", str(root), "--workers", "1"])
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and (not first.exists() or first.stat().st_mtime == before) and proc.poll() is None:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    assignments.grade(subs_dir, out=tmp_path / "rerun.csv", root=root)
+
+    def table(where):
+        return [(r["student"], r["exercise"], r["score"], r["kind"]) for r in assignments.exercise_scores(where)]
+
+    assert table(root) == table(twin)
+    assert dict(((r["student"], r["exercise"]), r["score"]) for r in assignments.exercise_scores(root))[("ann", written)] == 1.0
+
+
+def test_a_killed_release_leaves_no_half_notebook(tmp_path):
+    """make student killed at several moments, then rerun: every copy is whole and equals a clean run's."""
+    import time
+
+    import nbformat
+
+    clean = tmp_path / "clean"
+    assignments.release([LESSON], root=tmp_path / "c0", student_dir=clean)
+    copies = tmp_path / "copies"
+    for delay in (1.0, 2.5, 4.0):
+        proc = _run(["release", str(LESSON), "--root", str(tmp_path / "c1"), "--student-dir", str(copies)])
+        time.sleep(delay)
+        proc.kill()
+        proc.wait()
+        for nb in copies.glob("*.ipynb"):
+            nbformat.read(nb, as_version=4)  # never a truncated file
+    assignments.release([LESSON], root=tmp_path / "c1", student_dir=copies)
+    assert sorted(p.name for p in copies.iterdir()) == [f"{AID}.ipynb"]
+    assert (copies / f"{AID}.ipynb").read_text() == (clean / f"{AID}.ipynb").read_text()
