@@ -7,10 +7,10 @@ Two properties of every lesson's student copy:
   runs of seven words of its sentences, long distinctive words) appear nowhere in the executed student copy, sources and
   outputs. ``tests/test_release.py`` executes the student copies once and calls
   :func:`assert_no_written_answer` on them; the helpers are tested here on small notebooks.
-* **no student cell calls the function an exercise asks for**: exercise ``checks.check_x(my_f)``
-  asks the student to write ``my_f``; its ``gradelib`` counterpart (``f``, found in the
-  ``gradelib`` modules) must not be referenced by any code cell of the student copy (such cells
-  use the student's function or are tagged ``instructor-only``).
+* **a copy removes only what answers an exercise** (issue 26): a removed cell carries the tag
+  ``answers:<exercise>`` naming a check or a written answer of the lesson, and no markdown cell of
+  the copy names an identifier that only a removed cell defines. Demonstrations that call gradelib
+  stay: an exercise's check refuses the course's own implementation while it runs.
 
 Tokens a student is given anyway are not answers: those in the question (the text of the
 region's cell outside the region), in the student copy's code sources (the data of the lesson),
@@ -19,14 +19,11 @@ in the lesson's knowledge checks (questions and options, in gradelib and in the 
 """
 
 import ast
-import importlib
-import pkgutil
 import re
 
 import nbformat
 import pytest
 
-import gradelib
 from gradelib.checks import QUIZZES
 from gradelib.course import lessons
 from gradelib.release import is_instructor_only, solution_regions, strip_answers, student_notebook
@@ -181,43 +178,64 @@ def test_a_smoke_run_number_in_an_output_is_not_a_leak_but_in_prose_it_is():
     assert leaks(instructor, student, "02_demo.ipynb") == ["number 0.5"]
 
 
-# ------------------------------------------------------------------ the function an exercise asks for
-def _gradelib_names() -> set:
-    names = set()
-    for info in pkgutil.walk_packages(gradelib.__path__, "gradelib."):
-        if info.name.endswith("__main__"):
-            continue
-        module = importlib.import_module(info.name)
-        names |= {n for n, v in vars(module).items() if callable(v) and getattr(v, "__module__", "").startswith("gradelib")}
-    return names
-
-
-def exercise_functions(nb, names=None) -> dict:
-    """``{check: gradelib function name}`` for every ``checks.check_x(my_f)`` cell of a lesson.
-
-    The counterpart of ``my_f`` is the ``gradelib`` function ``f``, or the only one whose name
-    starts with ``f_`` (``my_two_contact`` -> ``two_contact_force_closure``); an exercise without
-    one (``my_min_friction``: the lesson has only a bisection helper) is left out.
-    """
-    names = _gradelib_names() if names is None else names
-    found = {}
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            for check, student_fn in re.findall(r"checks\.(check_\w+)\(\s*my_(\w+)", cell.source):
-                candidates = [student_fn] if student_fn in names else [n for n in names if n.startswith(student_fn + "_")]
-                if len(candidates) == 1:
-                    found[check] = candidates[0]
-    return found
-
-
-def references(source: str, name: str) -> bool:
-    """Whether Python ``source`` refers to ``name`` other than by importing it (a call, an argument)."""
+# ------------------------------------------------------------------ what a copy removes (issue 26)
+def _defined_names(source: str) -> set:
+    """Names a code cell binds at top level (``def``, ``class``, assignments, imports)."""
     try:
         tree = ast.parse(source)
     except SyntaxError:  # IPython magics
         tree = ast.parse("\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!"))))
-    return any((isinstance(node, ast.Name) and node.id == name) or (isinstance(node, ast.Attribute) and node.attr == name)
-               for node in ast.walk(tree))
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for target in targets:
+                names |= {n.id for n in ast.walk(target) if isinstance(n, ast.Name)}
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names |= {(a.asname or a.name).split(".")[0] for a in node.names}
+    return names
+
+
+def exercises_of(nb, lesson: str) -> set:
+    """The exercises of a lesson, as ``answers:`` tags name them: its checks and its written answers' grade ids."""
+    from gradelib.assignments import nbgrader_notebook
+
+    checks_called = set(re.findall(r"checks\.(check_\w+)\(", "\n".join(c.source for c in nb.cells if c.cell_type == "code")))
+    written = {c.metadata["nbgrader"]["grade_id"] for c in nbgrader_notebook(nb, lesson).cells
+               if c.metadata.get("nbgrader", {}).get("grade") and c.cell_type == "markdown"}
+    return checks_called | written
+
+
+LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
+def test_a_copy_removes_only_cells_that_answer_a_named_exercise(path):
+    from gradelib.assignments import ANSWERS_TAG, answers_of
+
+    nb = nbformat.read(path, as_version=4)
+    legacy = [i for i, c in enumerate(nb.cells) if "instructor-only" in c.metadata.get("tags", [])]
+    assert not legacy, f"cells {legacy} still carry the old 'instructor-only' tag: tag a cell that answers an exercise answers:<exercise>, keep the rest"
+    known = exercises_of(nb, path.stem[:2])
+    for i, cell in enumerate(nb.cells):
+        for exercise in answers_of(cell):
+            assert exercise in known, f"cell {i}: {ANSWERS_TAG}{exercise} names no exercise of the lesson (known: {sorted(known)})"
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
+def test_no_kept_markdown_names_what_only_a_removed_cell_defines(path):
+    from gradelib.assignments import answers_of
+
+    nb = nbformat.read(path, as_version=4)
+    removed = set().union(*[_defined_names(c.source) for c in nb.cells if c.cell_type == "code" and answers_of(c)] or [set()])
+    kept = set().union(*[_defined_names(c.source) for c in nb.cells if c.cell_type == "code" and not answers_of(c)] or [set()])
+    only_removed = {n for n in removed - kept if len(n) > 2}
+    student = student_notebook(nb, path.name)
+    named = [(i, n) for i, c in enumerate(student.cells) if c.cell_type == "markdown"
+             for n in re.findall(r"`([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?`", c.source) if n in only_removed]
+    assert not named, f"markdown of the student copy names what only removed cells define: {named}"
 
 
 MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure", "04_grasp_force_optimization",
@@ -225,41 +243,6 @@ MARKED = {"01_wrenches_and_friction_cones", "02_form_closure", "03_force_closure
           "08_antipodal_grasps_from_point_clouds", "09_force_and_impedance_control", "10_visual_servoing",
           "11_simulated_grasp_trials", "12_robust_grasp_planning_at_scale"}
 """Lessons whose written answers are marked (issue 14, section 1); the others are expected to fail until marked."""
-
-STILL_CALLED = {"05_learning_intuitive_physics": {"build_model": "sections 4-9 train and study the course's network before exercise 3 "
-                                                                 "asks for my_build_model (defined at the end, a stub in the copy); "
-                                                                 "the cells that print physics.loss and the non-negative variant are "
-                                                                 "instructor-only"}}
-"""Exercise counterparts a marked lesson's student copy still calls, with the reason (an open point of issue 14:
-the release has no student-only cells, so these cells cannot use the student's function and still run)."""
-
-LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
-
-
-@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
-def test_no_student_cell_uses_the_function_an_exercise_asks_for(path, request):
-    if path.stem not in MARKED:
-        request.applymarker(pytest.mark.xfail(reason="lesson not yet marked (issue 14, section 1)", strict=False))
-    nb = nbformat.read(path, as_version=4)
-    asked = exercise_functions(nb)
-    still = STILL_CALLED.get(path.stem, {})
-    assert set(still) <= set(asked.values()), f"STILL_CALLED names no exercise of {path.stem}: {set(still) - set(asked.values())}"
-    asked = {check: f for check, f in asked.items() if f not in still}
-    student = student_notebook(nb, path.name)
-    offending = [(index, f) for index, cell in enumerate(student.cells) if cell.cell_type == "code"
-                 for f in asked.values() if references(cell.source, f)]
-    assert not offending, f"student cells calling the gradelib answer: {offending}"
-
-
-def test_exercise_functions_are_derived():
-    nb = nbformat.read(next(p for p in lessons() if p.stem.startswith("02_")), as_version=4)
-    assert exercise_functions(nb) == {"check_form_closure": "is_in_form_closure"}
-    nb3 = nbformat.read(next(p for p in lessons() if p.stem.startswith("03_")), as_version=4)
-    assert exercise_functions(nb3) == {"check_force_closure": "is_in_force_closure"}  # two_contact_*: two candidates
-    assert references("print(is_in_form_closure(n, p))", "is_in_form_closure")
-    assert references("list(map(closure.is_in_form_closure, grasps))", "is_in_form_closure")
-    assert not references("from gradelib.closure import is_in_form_closure\nmy_is_in_form_closure(n, p)", "is_in_form_closure")
-
 
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
 def test_marked_lessons_have_written_answer_regions(path):
