@@ -24,7 +24,7 @@ All outputs and execution counts are cleared, and everything else is unchanged. 
 without its partner, or a marker in a raw cell, is a :class:`ReleaseError` naming the notebook
 and the cell.
 
-Lesson 00 describes the student workflow; ``gradelib.grade`` grades submitted copies.
+Lesson 00 describes the student workflow; ``gradelib.assignments`` grades submitted copies with nbgrader.
 """
 
 from __future__ import annotations

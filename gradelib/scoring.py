@@ -317,8 +317,6 @@ class TrustedExecute(NbGraderPreprocessor):
     timeout = Integer(60, help="seconds per cell (a check gets three times as long)").tag(config=True)
 
     def preprocess(self, nb, resources):
-        import nbformat
-
         path = _precomputed_path(resources)
         if path is not None:
             return _inject(nb, path), resources

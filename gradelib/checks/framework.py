@@ -12,12 +12,8 @@ import contextlib
 import contextvars
 import copy
 import functools
-import hashlib
 import importlib
 import itertools
-import json
-import os
-import sys
 import types
 import warnings
 from dataclasses import dataclass, field
@@ -90,21 +86,9 @@ class CheckResult:
 
 
 def _recorded(check):
-    """Append the score of every call to the JSON-lines file named by ``GRADELIB_SCORES``.
-
-    The grader (:mod:`gradelib.grade`) sets it for each submission; unset, nothing is written.
-    """
-
-    @functools.wraps(check)
-    def wrapper(fn):
-        result = check(fn)
-        target = os.environ.get("GRADELIB_SCORES")
-        if target:
-            with open(target, "a") as fh:
-                fh.write(json.dumps({"check": check.__name__, "score": result.score, "total": result.total}) + "\n")
-        return result
-
-    return wrapper
+    """Kept as a marker on the coded exercises' checks (the graded ones); scores are recorded by the
+    grader (:mod:`gradelib.scoring`), never by the check itself."""
+    return check
 
 
 def _canonical(kind: str, value) -> Any:

@@ -1,10 +1,12 @@
-"""Knowledge checks (multiple choice) of every lesson; answers stored as salted hashes."""
+"""Knowledge checks (multiple choice) of every lesson: self-checks, answers stored locally as salted hashes.
+
+They count for no points: the nbgrader release keeps them as locked self-check cells (a student can
+recover a hash's answer from the few options, which is fine for practice and why they are not graded).
+"""
 
 from __future__ import annotations
 
 import hashlib
-import json
-import os
 
 from .framework import NOT_ATTEMPTED, CheckResult
 
@@ -168,10 +170,6 @@ def quiz(qid: str, answer_fn) -> CheckResult:
         result.rows.append(("answer", "passed", f"right: {explanation}"))
     else:
         result.rows.append(("answer", "FAILED", f"not quite ({answer}) {options[answer]}. {explanation}"))
-    target = os.environ.get("GRADELIB_SCORES")
-    if target:
-        with open(target, "a") as fh:
-            fh.write(json.dumps({"check": f"quiz {qid}", "score": result.score, "total": 1}) + "\n")
     return result
 
 
