@@ -4,7 +4,7 @@ Against the catalogued mistakes of ``gradelib/checks/lesson03.py`` (``tests/test
 checks that every hidden case fails at least one): two hard fingers in 3-D (no rank test), random
 planar grasps with non-unit forces and per-contact friction (unscaled tangents, one coefficient for
 all), random planar and spatial pairs for the two-finger test (non-unit normals, per-contact
-friction), and four placements of f1 for the minimum friction, valued by bisection on the LP (not
+friction), and five placements of f1 for the minimum friction (one with c = a), valued by bisection on the LP (not
 by the closed form; ``tests/test_checks.py`` checks that the two agree).
 """
 
