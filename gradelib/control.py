@@ -22,10 +22,17 @@ and the steady contact force ``K_d k_e / (K_d + k_e) (x_d - x_e)``.
 The textbook chapter writes the law with errors ``x_d - x`` but the signs of a
 law written for ``x - x_d`` (so its stiffness pushes the robot away from ``x_d``), and integrates
 its own velocity inside the controller instead of using the measured one; lesson 09 shows both.
+
+Extreme magnitudes (issue 28). Finite arguments give finite answers or a ``ValueError`` saying
+which result overflows float64 and naming the arguments. The formulas are evaluated as written
+(the lessons' numbers, bit for bit); only where that gives inf or NaN (an intermediate over- or
+underflows, ``0 * inf`` in a selection) is the step recomputed with an unbounded exponent
+(:class:`_Wide`), which returns the representable answer or raises.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,6 +114,93 @@ def _n_steps(T, dt, name="T / dt", per_step: int = 1) -> int:
     return int(round(T / dt))
 
 
+_INF = float("inf")
+_TINY = float(np.finfo(float).tiny)  # the smallest normal float64
+
+
+class _Wide:
+    """A real number ``m 2^e`` with a float mantissa (``0.5 <= |m| < 1``, or 0) and an unbounded exponent.
+
+    The slow path of the formulas here: each operation rounds as the float64 one does, but no
+    intermediate over- or underflows; :meth:`value` rounds the result to float64 (``inf`` if it
+    does not fit) and :meth:`checked` raises a ``ValueError`` naming the arguments instead.
+    """
+
+    __slots__ = ("m", "e")
+
+    def __init__(self, x=0.0, e=0):
+        m, k = math.frexp(float(x))
+        self.m, self.e = m, e + k
+
+    @staticmethod
+    def of(x) -> "_Wide":
+        return x if isinstance(x, _Wide) else _Wide(x)
+
+    def __mul__(self, other):
+        other = _Wide.of(other)
+        return _Wide(self.m * other.m, self.e + other.e)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other):
+        other = _Wide.of(other)
+        if other.m == 0:
+            raise ZeroDivisionError("division by zero")
+        return _Wide(self.m / other.m, self.e - other.e)
+
+    def __rtruediv__(self, other):
+        return _Wide.of(other) / self
+
+    def __add__(self, other):
+        other = _Wide.of(other)
+        if other.m == 0:
+            return self
+        if self.m == 0:
+            return other
+        big, small = (self, other) if self.e >= other.e else (other, self)
+        return _Wide(big.m + math.ldexp(small.m, max(small.e - big.e, -1100)), big.e)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return _Wide(-self.m, self.e)
+
+    def __sub__(self, other):
+        return self + (-_Wide.of(other))
+
+    def __rsub__(self, other):
+        return _Wide.of(other) - self
+
+    def __abs__(self):
+        return _Wide(abs(self.m), self.e)
+
+    def sqrt(self) -> "_Wide":
+        m, e = (self.m * 2.0, self.e - 1) if self.e % 2 else (self.m, self.e)
+        return _Wide(math.sqrt(m), e // 2)
+
+    def sign(self) -> float:
+        return float(np.sign(self.m))
+
+    def value(self) -> float:
+        """The nearest float64 (``inf`` with the sign when it overflows, 0 or subnormal when it underflows)."""
+        try:
+            return math.ldexp(self.m, self.e)
+        except OverflowError:
+            return math.copysign(_INF, self.m)
+
+    def checked(self, what: str, names: str) -> float:
+        """:meth:`value`, or a ``ValueError`` (``what`` overflows float64, with ``names``) when it does not fit."""
+        out = self.value()
+        if not -_INF < out < _INF:
+            raise ValueError(f"{what} overflows float64 ({names}): use smaller magnitudes")
+        return out
+
+
+def _args(**values) -> str:
+    """``"name = value, ..."`` for the messages of results that overflow."""
+    return ", ".join(f"{k} = {v:g}" for k, v in values.items())
+
+
 @dataclass(frozen=True)
 class Wall:
     """A compliant wall at ``x_e`` with stiffness ``k_e`` (N/m) and damping ``b_e`` (N s/m)."""
@@ -149,7 +243,13 @@ class ImpedanceController:
             f_meas = float(np.mean(self._forces))
         F_ext = -f_meas
         a_ref = (F_ext - self.B_d * v - self.K_d * (x - x_d)) / self.M_d
-        return self.m * a_ref - F_ext
+        u = self.m * a_ref - F_ext
+        if -_INF < u < _INF:
+            return u
+        W = _Wide  # an intermediate overflowed: the command again, without over- or underflow
+        a_w = (-W(f_meas) - W(self.B_d) * W(v) - W(self.K_d) * (W(x) - W(x_d))) / W(self.M_d)
+        return (W(self.m) * a_w + W(f_meas)).checked(
+            "the impedance command u", _args(M_d=self.M_d, B_d=self.B_d, K_d=self.K_d, m=self.m))
 
 
 class AdmittanceController:
@@ -171,11 +271,24 @@ class AdmittanceController:
         x, v, f_meas, x_d = _real(x, "x"), _real(v, "v"), _real(f_meas, "f_meas"), _real(x_d, "x_d")
         if self.xr is None:
             self.xr = x
+        before = (self.xr, self.vr)
         F_ext = -f_meas
         ar = (F_ext - self.B_d * self.vr - self.K_d * (self.xr - x_d)) / self.M_d
         self.vr += ar * dt
         self.xr += self.vr * dt
-        return self.m * (self.kp * (self.xr - x) + self.kv * (self.vr - v)) - F_ext
+        u = self.m * (self.kp * (self.xr - x) + self.kv * (self.vr - v)) - F_ext
+        if -_INF < u < _INF and -_INF < self.xr < _INF and -_INF < self.vr < _INF:
+            return u
+        W = _Wide  # an intermediate overflowed: the step again from its state, without over- or underflow
+        names = _args(M_d=self.M_d, B_d=self.B_d, K_d=self.K_d, m=self.m, kp=self.kp, kv=self.kv, dt=dt)
+        xr, vr = W(before[0]), W(before[1])
+        ar = (-W(f_meas) - W(self.B_d) * vr - W(self.K_d) * (xr - W(x_d))) / W(self.M_d)
+        vr = vr + ar * W(dt)
+        xr = xr + vr * W(dt)
+        self.vr = vr.checked("the admittance's reference velocity", names)
+        self.xr = xr.checked("the admittance's reference position", names)
+        return (W(self.m) * (W(self.kp) * (xr - W(x)) + W(self.kv) * (vr - W(v))) + W(f_meas)).checked(
+            "the admittance command u", names)
 
 
 class PIDForceController:
@@ -184,7 +297,13 @@ class PIDForceController:
     * derivative on the measurement, low-pass filtered with time constant ``tau_d`` (no kick when
       ``f_d`` steps, and sensor noise is not differentiated raw);
     * anti-windup by back-calculation: the integrator also integrates ``(u_sat - u) / T_t``, so it
-      stops growing while the output is saturated (``anti_windup=False`` disables it).
+      stops growing while the output is saturated (``anti_windup=False`` disables it). A step ``dt``
+      longer than ``T_t`` tracks with ``T_t = dt``: the whole excess ``u - u_sat`` is removed in one
+      step (the explicit step would overshoot, and diverge for ``T_t < dt / 2``).
+
+    The default ``T_t`` is ``T_i = kp / ki``, or ``sqrt(T_i T_d) = sqrt(kd / ki)`` with a D term
+    (``T_d = kd / kp``), computed without over- or underflow. A command ``u``, filtered derivative
+    or integral that overflows float64 raises ``ValueError`` naming the gains.
     """
 
     def __init__(self, kp, ki, kd=0.0, u_max=np.inf, tau_d=0.005, T_t=None, anti_windup=True, bias=0.0):
@@ -195,6 +314,14 @@ class PIDForceController:
         # default tracking time constant: T_t = T_i = kp / ki (the PI rule; sqrt(T_i T_d) with a D term)
         T_i = kp / ki if ki > 0 and kp > 0 else 1.0
         self.T_t = _positive(T_t, "T_t") if T_t is not None else (np.sqrt(T_i * kd / kp) if kd > 0 and kp > 0 else T_i)
+        self._gain = None  # ki T_t when the product of the floats is not it (a default T_t that under- or overflows)
+        if T_t is None and not _TINY <= self.T_t < _INF:
+            if kd > 0 and kp > 0:
+                T_w = (_Wide(kd) / _Wide(ki if ki > 0 else kp)).sqrt()  # sqrt(kd / ki); T_i = 1 without I
+            else:
+                T_w = _Wide(kp) / _Wide(ki)  # T_i (kp, ki > 0: the other cases are 1.0)
+            self.T_t = min(T_w.value(), float(np.finfo(float).max))  # the nearest float (0 if it underflows)
+            self._gain = (_Wide(ki) * T_w).value() if ki > 0 else None  # kp, or sqrt(ki kd): finite and positive
         self.anti_windup = as_bool(anti_windup, "anti_windup")
         self.bias = as_real_scalar(bias, "bias")
         self.integral = 0.0
@@ -208,16 +335,44 @@ class PIDForceController:
         e = f_d - f_meas
         if self.prev_f is None:
             self.prev_f = f_meas
+        before = (self.prev_f, self.d_filtered, self.integral)
         raw_d = -(f_meas - self.prev_f) / dt
         alpha = dt / (self.tau_d + dt)
         self.d_filtered += alpha * (raw_d - self.d_filtered)
         self.prev_f = f_meas
         u = self.bias + self.kp * e + self.ki * self.integral + self.kd * self.d_filtered
         u_sat = float(np.clip(u, -self.u_max, self.u_max))
-        back = (u_sat - u) / (self.ki * self.T_t) if (self.anti_windup and self.ki > 0) else 0.0
+        back = 0.0
+        if self.anti_windup and self.ki > 0 and u_sat != u:
+            gain = self.ki * dt if self.T_t < dt else (self.ki * self.T_t if self._gain is None else self._gain)
+            back = (u_sat - u) / gain if gain > 0 else math.copysign(_INF, u_sat - u)
         self.integral += (e + back) * dt
+        if not (-_INF < self.integral < _INF and -_INF < u < _INF):
+            u, u_sat = self._wide_step(before, f_meas, f_d, dt)
         self.history.append((t, self.integral, u, u_sat))
         return u_sat
+
+    def _wide_step(self, before, f_meas, f_d, dt):
+        """The step of :meth:`__call__` again from its state ``before``, without over- or underflow."""
+        prev_f, d_before, integral = before
+        names = _args(kp=self.kp, ki=self.ki, kd=self.kd, bias=self.bias, dt=dt)
+        W = _Wide
+        e = W(f_d) - W(f_meas)
+        raw_d = -(W(f_meas) - W(prev_f)) / W(dt)
+        d = W(d_before) + W(dt) / (W(self.tau_d) + W(dt)) * (raw_d - W(d_before))
+        u_w = W(self.bias) + W(self.kp) * e + W(self.ki) * W(integral) + W(self.kd) * d
+        self.d_filtered = d.checked("the filtered force derivative", names)
+        u = u_w.checked("the PID command u", names)
+        u_sat = float(np.clip(u, -self.u_max, self.u_max))
+        step = e * W(dt)
+        if self.anti_windup and self.ki > 0 and u_sat != u:
+            excess = W(u_sat) - u_w
+            if self.T_t < dt:
+                step = step + excess / W(self.ki)
+            else:
+                step = step + excess * W(dt) / (W(self.ki) * W(self.T_t) if self._gain is None else W(self._gain))
+        self.integral = (W(integral) + step).checked("the integral of the force error", names)
+        return u, u_sat
 
 
 def moving_average_lag(n: int, dt: float) -> float:
@@ -274,6 +429,11 @@ def simulate_1d(controller, wall: Wall, target, T: float = 1.0, dt: float = 1e-4
 def second_order_metrics(M: float, B: float, K: float) -> dict:
     """Poles, natural frequency, damping ratio, overshoot and 2% settling time of ``M s^2 + B s + K``.
 
+    Any positive finite ``M``, ``K`` and non-negative ``B`` give finite values (``settling_2pct`` is
+    inf only for ``B = 0``), heavily overdamped systems included: there the slow pole is ``K / q``
+    with ``q = -(B + sqrt(B^2 - 4 M K)) / 2`` (no cancellation; ``np.roots`` gave 0 for
+    ``(0.01, 1e300, 0.09)``). A value that does not fit in float64 raises ``ValueError`` naming it.
+
     Examples
     --------
     >>> r = second_order_metrics(1.0, 2.0, 100.0)
@@ -282,18 +442,72 @@ def second_order_metrics(M: float, B: float, K: float) -> dict:
     """
     M, K = _positive(M, "M"), _positive(K, "K")
     B = _non_negative(B, "B")
-    poles = np.roots([M, B, K])
-    wn = np.sqrt(K / M)
-    zeta = B / (2 * np.sqrt(M * K))
-    overshoot = float(np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))) if zeta < 1 else 0.0
-    if zeta <= 0:
-        settling = np.inf
-    elif zeta < 1:
-        settling = 4.0 / (zeta * wn)  # the envelope exp(-zeta w_n t) falls to 2%
-    else:
-        settling = 4.0 / float(np.min(np.abs(poles.real)))  # overdamped: the slow real pole dominates
-    return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": settling,
-            "wd": wn * np.sqrt(max(0.0, 1 - zeta**2))}
+    out = _second_order_direct(M, B, K)
+    return out if out is not None else _second_order_wide(M, B, K)
+
+
+def _second_order_direct(M, B, K):
+    """The closed forms and ``np.roots`` as the lessons use them, or None where they are not to be trusted:
+    ``M K`` or ``K / M`` outside the normal float64 range, a non-finite value, or poles whose sum and
+    product are not ``-B / M`` and ``K / M`` (np.roots loses the slow pole of a heavily overdamped system)."""
+    MK, KM = M * K, K / M
+    if not (_TINY <= MK < _INF and _TINY <= KM < _INF):
+        return None
+    with np.errstate(all="ignore"):
+        try:
+            poles = np.roots([M, B, K])
+        except np.linalg.LinAlgError:  # the normalised coefficients overflow
+            return None
+        if poles.shape != (2,) or not np.all(np.isfinite(poles)):
+            return None
+        wn = np.sqrt(K / M)
+        zeta = B / (2 * np.sqrt(M * K))
+        overshoot = float(np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))) if zeta < 1 else 0.0
+        slow = float(np.min(np.abs(poles.real)))
+        if zeta <= 0:
+            settling = np.inf
+        elif zeta < 1:
+            settling = 4.0 / (zeta * wn)  # the envelope exp(-zeta w_n t) falls to 2%
+        elif slow > 0:
+            settling = 4.0 / slow  # overdamped: the slow real pole dominates
+        else:
+            return None
+        wd = wn * np.sqrt(max(0.0, 1 - zeta**2))
+        size = float(np.sum(np.abs(poles)))
+        sound = (abs(poles[0] * poles[1] - KM) <= 1e-9 * KM and abs(poles[0] + poles[1] + B / M) <= 1e-9 * size
+                 and all(np.isfinite(x) for x in (wn, zeta, overshoot, wd)) and (np.isfinite(settling) or B == 0))
+    if not sound:
+        return None
+    return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": settling, "wd": wd}
+
+
+def _second_order_wide(M, B, K):
+    """:func:`second_order_metrics` without over- or underflow: the poles from the stable forms (overdamped:
+    ``q = -(B + sqrt(B^2 - 4 M K)) / 2``, poles ``q / M`` and ``K / q``, no cancellation), each result
+    rounded to float64 once, a ``ValueError`` naming the arguments for one that does not fit."""
+    names = _args(M=M, B=B, K=K)
+    Mw, Bw, Kw = _Wide(M), _Wide(B), _Wide(K)
+    wn_w = (Kw / Mw).sqrt()
+    zeta_w = Bw / (2.0 * (Mw * Kw).sqrt())
+    wn = np.float64(wn_w.checked("the natural frequency sqrt(K / M)", names))
+    zeta = np.float64(zeta_w.checked("the damping ratio B / (2 sqrt(M K))", names))
+    if B == 0:  # undamped: never settles (documented inf); a zeta that underflows to 0 still settles
+        return {"poles": np.array([1j * wn, -1j * wn]), "wn": wn, "zeta": zeta, "overshoot": 1.0,
+                "settling_2pct": np.inf, "wd": wn}
+    if zeta < 1:
+        s = math.sqrt((1.0 - zeta) * (1.0 + zeta))
+        re = -(zeta_w * wn_w).checked("the poles' real part -B / (2 M)", names)
+        wd = np.float64((wn_w * s).checked("the damped frequency", names))
+        settling = (4.0 / (zeta_w * wn_w)).checked("the 2% settling time 8 M / B", names)
+        return {"poles": np.array([complex(re, wd), complex(re, -wd)]), "wn": wn, "zeta": zeta,
+                "overshoot": float(np.exp(-zeta * np.pi / s)), "settling_2pct": settling, "wd": wd}
+    r = 1.0 / float(zeta)
+    q = -(Bw * 0.5) * (1.0 + math.sqrt((1.0 - r) * (1.0 + r)))  # -(B + sqrt(B^2 - 4 M K)) / 2
+    fast = (q / Mw).checked("the fast pole q / M", names)
+    slow = (Kw / q).checked("the slow pole K / q", names)
+    settling = (4.0 * abs(q) / Kw).checked("the 2% settling time 4 / |K / q|", names)
+    return {"poles": np.array([fast, slow]), "wn": wn, "zeta": zeta, "overshoot": 0.0, "settling_2pct": settling,
+            "wd": np.float64(0.0)}
 
 
 def impedance_steady_state(K_d: float, k_e: float, x_d: float, x_e: float = 0.0) -> dict:
@@ -365,13 +579,39 @@ class HybridController:
     def __call__(self, t, p, v, f_meas, ref, dt):
         dt = _step(dt)
         x_d, v_d, f_d = ref
+        integral = self.integral
         u_pos = self.m * (self.kp * (np.asarray(x_d) - p) + self.kv * (np.asarray(v_d) - v))
         e_f = f_d - f_meas[1]  # normal force error (pressing is positive)
         self.integral += e_f * dt
         # press with f_d plus PI correction, and damp the normal velocity
         u_force = np.array([0.0, -(f_d + self.kf * e_f + self.ki * self.integral) - self.bv * v[1]])
         I = np.eye(2)
-        return self.S @ u_pos + (I - self.S) @ u_force
+        u = self.S @ u_pos + (I - self.S) @ u_force
+        if math.isfinite(u[0] + u[1] + self.integral):  # inf or NaN in any of them (or a harmless overflow of the sum)
+            return u
+        return self._wide(integral, p, v, f_meas, (x_d, v_d, f_d), dt)
+
+    def _wide(self, integral, p, v, f_meas, ref, dt):
+        """The command again from the integral ``integral`` before the step, without over- or underflow; an
+        axis whose selection weight is 0 contributes nothing (the float ``0 * inf`` was NaN)."""
+        W = _Wide
+        names = _args(m=self.m, kp=self.kp, kv=self.kv, kf=self.kf, ki=self.ki, bv=self.bv, dt=dt)
+        (x_d, v_d), f_d = (np.broadcast_to(np.asarray(r, float), (2,)) for r in ref[:2]), float(ref[2])
+        p, v, f_meas = (np.asarray(a, float) for a in (p, v, f_meas))
+        e_f = W(f_d) - W(f_meas[1])
+        integral = W(integral) + e_f * W(dt)
+        self.integral = integral.checked("the integral of the normal-force error", names)
+        u_force = (W(0.0), -(W(f_d) + W(self.kf) * e_f + W(self.ki) * integral) - W(self.bv) * W(v[1]))
+        out = np.empty(2)
+        for i in range(2):
+            s = float(self.S[i, i])
+            u_i = W(0.0)
+            if s != 0:
+                u_i = u_i + W(s) * (W(self.m) * (W(self.kp) * (W(x_d[i]) - W(p[i])) + W(self.kv) * (W(v_d[i]) - W(v[i]))))
+            if s != 1:
+                u_i = u_i + W(1.0 - s) * u_force[i]
+            out[i] = u_i.checked(f"the hybrid command u[{i}]", names)
+        return out
 
 
 def simulate_planar(controller, reference, T=2.0, dt=1e-4, m=1.0, y_e=0.0, k_e=2.0e4, b_e=20.0, mu_table=0.2,
@@ -398,15 +638,48 @@ def simulate_planar(controller, reference, T=2.0, dt=1e-4, m=1.0, y_e=0.0, k_e=2
     for k in range(n):
         t = k * dt
         pen = y_e - p[1]
-        fn = max(0.0, k_e * pen - b_e * v[1]) if pen > 0 else 0.0  # table pushes up
+        fn = max(k_e * pen - b_e * v[1], 0.0) if pen > 0 else 0.0  # table pushes up (NaN stays NaN)
         ft = -mu_table * fn * np.tanh(v[0] / 1e-3)  # regularised Coulomb friction
+        if not -_INF < fn + ft < _INF:
+            fn, ft = _table_forces(y_e, p, v, k_e, b_e, mu_table)
         F_ext = np.array([ft, fn])
         f_meas = np.array([-ft, fn]) + (rng.normal(0, noise, 2) if noise > 0 else 0.0)
         u = controller(t, p, v, f_meas, reference(t), dt)
-        v = v + (u + F_ext) / m * dt
-        p = p + v * dt
+        v_next = v + (u + F_ext) / m * dt
+        p_next = p + v_next * dt
+        if not math.isfinite(p_next[0] + p_next[1]):  # a non-finite v makes p non-finite too
+            v_next, p_next = _planar_step(u, F_ext, p, v, m, dt)
+        v, p = v_next, p_next
         out["t"][k], out["p"][k], out["v"][k], out["f_normal"][k], out["f_tangential"][k] = t, p, v, fn, ft
     return out
+
+
+def _table_forces(y_e, p, v, k_e, b_e, mu_table):
+    """:func:`simulate_planar`'s table forces ``(f_n, f_t)`` without over- or underflow (or a ValueError)."""
+    W = _Wide
+    names = _args(k_e=k_e, b_e=b_e, mu_table=mu_table, y_e=y_e)
+    pen = W(y_e) - W(p[1])
+    fn = W(0.0)
+    if pen.sign() > 0:
+        fn = W(k_e) * pen - W(b_e) * W(v[1])
+        fn = fn if fn.sign() > 0 else W(0.0)
+    ft = -(W(mu_table) * fn) * float(np.tanh(v[0] / 1e-3))
+    return fn.checked("the table's normal force", names), ft.checked("the table's friction force", names)
+
+
+def _planar_step(u, F_ext, p, v, m, dt):
+    """:func:`simulate_planar`'s ``v, p`` update without over- or underflow (or a ValueError)."""
+    u = np.asarray(u, float)
+    if u.shape != (2,) or not np.isfinite(u).all():
+        raise ValueError(f"controller must return a finite command u of shape (2,), got {u!r}")
+    W = _Wide
+    names = _args(m=m, dt=dt)
+    v_next, p_next = np.empty(2), np.empty(2)
+    for i in range(2):
+        v_i = W(v[i]) + (W(u[i]) + W(F_ext[i])) / W(m) * W(dt)
+        v_next[i] = v_i.checked(f"the velocity v[{i}]", names)
+        p_next[i] = (W(p[i]) + v_i * W(dt)).checked(f"the position p[{i}]", names)
+    return v_next, p_next
 
 
 # ----------------------------------------------------------------------------- tactile slip

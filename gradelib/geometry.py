@@ -14,6 +14,10 @@ Conventions (the course's conventions page, lesson 00)
   in 2-D the columns are the tangent ``t`` first and the normal ``n`` second, as in the homework.
   Both are right-handed rotations and depend only on ``n`` (deterministic).
 * SI units. Vectors are numpy arrays; lists are accepted.
+* Finite vectors give finite cross products and torques, or a ``ValueError`` that says the result
+  overflows float64 (issue 28). The products are computed as written; only an entry that comes
+  out inf or NaN is recomputed from the vectors scaled by powers of two (exact), which is finite
+  whenever the true value is representable (``(1e200, 1e200) x (1e200, 1e200)`` is 0, not NaN).
 """
 
 from __future__ import annotations
@@ -63,6 +67,8 @@ def cross2(a, b) -> np.ndarray:
     -------
     ndarray, shape (...)
 
+    Raises ``ValueError`` when an entry overflows float64 (the module docstring).
+
     Examples
     --------
     >>> float(cross2([0.0, 1.0], [1.0, 0.0]))
@@ -74,7 +80,27 @@ def cross2(a, b) -> np.ndarray:
         np.broadcast_shapes(a.shape, b.shape)
     except ValueError:
         raise ValueError(f"a and b must have broadcastable shapes, got {a.shape} and {b.shape}") from None
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    out = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    if np.isfinite(out).all():
+        return out
+    return _rescued(out, lambda a, b: a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], a, b, "a x b", "a and b")
+
+
+def _rescued(out, product, a, b, what, names):
+    """``out = product(a, b)`` (bilinear) with its inf and NaN entries recomputed from ``a`` and ``b`` scaled
+    by powers of two (so exactly) to a largest component in [0.5, 1); a ``ValueError`` if one still overflows."""
+    a, b = np.broadcast_arrays(a, b)
+    ea = np.frexp(np.max(np.abs(a), axis=-1, keepdims=True))[1]
+    eb = np.frexp(np.max(np.abs(b), axis=-1, keepdims=True))[1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        scaled = product(np.ldexp(a, -ea), np.ldexp(b, -eb))
+        exponent = (ea + eb)[..., 0] if np.ndim(out) == a.ndim - 1 else ea + eb
+        again = np.ldexp(scaled, exponent)
+    out = np.where(np.isfinite(out), out, again)
+    if not np.isfinite(out).all():
+        raise ValueError(f"{what} overflows float64: {names} are too large (largest components "
+                         f"{np.max(np.abs(a)):g} and {np.max(np.abs(b)):g})")
+    return out
 
 
 def wrench(f, p) -> np.ndarray:
@@ -89,7 +115,8 @@ def wrench(f, p) -> np.ndarray:
 
     Returns
     -------
-    ndarray, shape (..., 3) planar ``(fx, fy, tau_z)`` or (..., 6) spatial ``(f, p x f)``.
+    ndarray, shape (..., 3) planar ``(fx, fy, tau_z)`` or (..., 6) spatial ``(f, p x f)``; a torque
+    that overflows float64 raises ``ValueError`` (the module docstring).
 
     Examples
     --------
@@ -107,8 +134,13 @@ def wrench(f, p) -> np.ndarray:
     except ValueError:
         raise ValueError(f"f and p must have broadcastable shapes, got {f.shape} and {p.shape}") from None
     if f.shape[-1] == 2:
-        return np.concatenate([f, cross2(p, f)[..., None]], axis=-1)
-    return np.concatenate([f, np.cross(p, f)], axis=-1)
+        torque = p[..., 0] * f[..., 1] - p[..., 1] * f[..., 0]
+    else:
+        torque = np.cross(p, f)
+    if not np.isfinite(torque).all():
+        torque = _rescued(torque, (lambda p, f: p[..., 0] * f[..., 1] - p[..., 1] * f[..., 0]) if f.shape[-1] == 2 else np.cross,
+                          p, f, "the torque p x f", "p and f")
+    return np.concatenate([f, torque[..., None] if f.shape[-1] == 2 else torque], axis=-1)
 
 
 def flip_torque(wrenches) -> np.ndarray:

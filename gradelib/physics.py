@@ -117,6 +117,10 @@ def _layer_class():
             pixels/frame^2, so there ``g`` is learned from the data).
         static : bool
             True: ``g max(0, ...)``, an object held by static friction does not move.
+
+        The inputs ``[mu, theta]`` must have shapes of one rank that broadcast (a dimension of 1
+        or unknown, such as a symbolic batch, goes with any): mismatched static shapes raise a
+        ``ValueError`` naming both, where TensorFlow would raise its own "Incompatible shapes".
         """
 
         def __init__(self, g_init: float = 9.81, static: bool = True, **kwargs):
@@ -125,11 +129,17 @@ def _layer_class():
             self.g_init = g_init
             self.static = static
 
+        def __call__(self, inputs, *args, **kwargs):
+            if isinstance(inputs, (list, tuple)) and len(inputs) == 2:
+                _check_law_shapes(*inputs)  # before Keras wraps the error in its own report
+            return super().__call__(inputs, *args, **kwargs)
+
         def build(self, input_shape):
             self.g = self.add_weight(name="g", shape=(), initializer=keras.initializers.Constant(self.g_init), trainable=True)
 
         def call(self, inputs):
             mu, theta = inputs
+            _check_law_shapes(mu, theta)
             a = self.g * (ops.sin(theta) - mu * ops.cos(theta))
             return ops.relu(a) if self.static else a
 
@@ -137,6 +147,29 @@ def _layer_class():
             return {**super().get_config(), "g_init": self.g_init, "static": self.static}
 
     return AccelerationLaw
+
+
+def _static_shape(x):
+    """The static shape of a tensor, KerasTensor or array as a tuple (None for unknown sizes), or None (unknown rank)."""
+    shape = getattr(x, "shape", None)
+    if shape is None:
+        return None
+    try:
+        return tuple(None if d is None else int(d) for d in shape)
+    except (TypeError, ValueError):  # a TensorShape of unknown rank
+        return None
+
+
+def _check_law_shapes(mu, theta) -> None:
+    """``AccelerationLaw``'s inputs: one rank (or a scalar) and sizes that broadcast where both are known."""
+    a, b = _static_shape(mu), _static_shape(theta)
+    if a is None or b is None:
+        return
+    same_rank = len(a) == len(b) or not a or not b
+    if not same_rank or any(m is not None and t is not None and m != t and 1 not in (m, t) for m, t in zip(a, b)):
+        show = lambda s: "(" + ", ".join("None" if d is None else str(d) for d in s) + ("," if len(s) == 1 else "") + ")"  # noqa: E731
+        raise ValueError(f"AccelerationLaw inputs [mu, theta] must have shapes of one rank that broadcast "
+                         f"(one value of mu per angle), got mu {show(a)} and theta {show(b)}")
 
 
 def __getattr__(name):

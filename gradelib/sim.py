@@ -255,7 +255,38 @@ def _check_mesh(mesh, name="mesh", closed: bool = True):
         raise ValueError(f"{name} must enclose a positive volume (check the face orientation), got {mesh.volume:g} m^3")
 
 
-def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
+DECOMPOSE_TIMEOUT = 30.0
+"""Seconds :func:`convex_parts` (and so :func:`sim_object`) lets CoACD run on a mesh whose parts are
+neither committed nor cached before stopping it with a ``ValueError``. Closed meshes of the course's
+size take 1-3 s (the pawn's 864 faces 2.4 s); an open mesh is first remeshed into a closed one, and
+a box with two faces missing took 66 s (13 parts) on the course machine."""
+
+# CoACD in a child process, so that it can be stopped: its C++ loop does not return to Python.
+_COACD_CHILD = """\
+import sys
+import numpy as np
+import coacd
+with np.load(sys.argv[1]) as z:
+    v, f, threshold, seed = z["v"], z["f"], float(z["threshold"]), int(z["seed"])
+coacd.set_log_level("error")
+raw = coacd.run_coacd(coacd.Mesh(v, f), threshold=threshold, seed=seed)
+out = {}
+for i, (pv, pf) in enumerate(raw):
+    out[f"v{i}"], out[f"f{i}"] = np.asarray(pv, float), np.asarray(pf, np.int64)
+np.savez(sys.argv[2], **out)
+"""
+
+
+def _timeout(timeout) -> float:
+    """``timeout`` of :func:`convex_parts`: None (:data:`DECOMPOSE_TIMEOUT`), positive seconds, or ``inf`` (no bound)."""
+    if timeout is None:
+        return float(DECOMPOSE_TIMEOUT)
+    if isinstance(timeout, (float, np.floating)) and timeout == np.inf:
+        return float("inf")
+    return as_positive(timeout, "timeout")
+
+
+def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None, timeout=None):
     """Convex decomposition of a watertight mesh: a list of ``(V, F)`` parts (CoACD).
 
     A closed mesh whose volume is within 0.1% of its hull's is returned as its hull. Otherwise
@@ -263,11 +294,17 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     and a fixed ``seed``. The parts are cached in ``cache_dir`` (default ``$GRADELIB_CACHE`` or
     ``~/.cache/gradelib``) under the mesh's digest, so a user mesh is decomposed once; the course
     objects' parts are committed in ``data/convex_parts.npz`` (see :func:`sim_object`).
+
+    A decomposition prints one line to stderr (what it decomposes, and its bound). CoACD runs in a
+    child process stopped after ``timeout`` seconds (default None: :data:`DECOMPOSE_TIMEOUT`), and a
+    stopped run raises ``ValueError`` (nothing is cached); ``timeout=np.inf`` runs it in this
+    process without a bound (the same parts).
     """
     _check_mesh(mesh, closed=False)  # CoACD's preprocessing repairs meshes with holes
     threshold, seed = as_positive(threshold, "threshold", maximum=1.0), as_count(seed, "seed")
     if cache_dir is not None and not isinstance(cache_dir, (str, os.PathLike)):
         raise ArgumentTypeError(f"cache_dir must be a folder path or None, got {type(cache_dir).__name__}")
+    timeout = _timeout(timeout)
     if _is_convex(mesh):
         return [_hull(mesh)]
     committed = _committed_parts(mesh) if (threshold, seed) == (0.05, 0) else None
@@ -279,7 +316,12 @@ def convex_parts(mesh, threshold: float = 0.05, seed: int = 0, cache_dir=None):
     if path.is_file():
         with np.load(path) as z:
             return _unpack(z, "")
-    parts = _decompose(mesh, threshold, seed)
+    import sys
+
+    bound = "no time limit" if timeout == np.inf else f"stopped after {timeout:g} s"
+    print(f"gradelib.sim: decomposing a {len(mesh.faces)}-face mesh into convex parts with CoACD ({bound}; cached "
+          "once done); sim_object(..., decompose=False) collides its convex hull instead", file=sys.stderr, flush=True)
+    parts = _decompose(mesh, threshold, seed, timeout)
     cache.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".npz", dir=cache)
     with os.fdopen(fd, "wb") as fh:
@@ -297,15 +339,40 @@ def _is_convex(mesh) -> bool:
     return bool(mesh.is_watertight and mesh.volume >= 0.999 * mesh.convex_hull.volume)
 
 
-def _decompose(mesh, threshold, seed):
+def _decompose(mesh, threshold, seed, timeout=float("inf")):
+    """CoACD's parts of ``mesh``: in this process when ``timeout`` is inf, else in a child stopped after ``timeout`` s."""
     if _is_convex(mesh):
         return [_hull(mesh)]
+    if timeout != np.inf:
+        return _decompose_bounded(mesh, threshold, seed, timeout)
     import coacd
 
     coacd.set_log_level("error")
     raw = coacd.run_coacd(coacd.Mesh(np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)),
                           threshold=threshold, seed=seed)
     return [(np.asarray(v, float), np.asarray(f, np.int64)) for v, f in raw]
+
+
+def _decompose_bounded(mesh, threshold, seed, timeout):
+    import subprocess
+    import sys
+
+    way_out = ("pass decompose=False to sim_object to collide the object as its convex hull, or decompose it once "
+               "without a bound, convex_parts(mesh, timeout=np.inf) (the parts are cached)")
+    with tempfile.TemporaryDirectory(prefix="gradelib-coacd-") as tmp:
+        src, dst = Path(tmp) / "mesh.npz", Path(tmp) / "parts.npz"
+        np.savez(src, v=np.asarray(mesh.vertices, float), f=np.asarray(mesh.faces, np.int64), threshold=threshold, seed=seed)
+        try:
+            done = subprocess.run([sys.executable, "-c", _COACD_CHILD, str(src), str(dst)], capture_output=True,
+                                  text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            raise ValueError(f"CoACD did not decompose the {len(mesh.faces)}-face mesh within {timeout:g} s "
+                             f"(timeout; default sim.DECOMPOSE_TIMEOUT) and was stopped: {way_out}") from None
+        if done.returncode != 0 or not dst.is_file():
+            lines = done.stderr.strip().splitlines() or [f"exit status {done.returncode}"]
+            raise ValueError(f"CoACD failed on the {len(mesh.faces)}-face mesh ({lines[-1]}): {way_out}")
+        with np.load(dst) as z:
+            return _unpack(z, "")
 
 
 def _pack(parts, prefix):
@@ -433,6 +500,9 @@ def sim_object(obj, mass=None, decompose: bool = True, name=None) -> SimObject:
         ``mass``; its centre of mass and inertia then come from its convex hull, an approximation.
     decompose : bool
         False collides the object as one convex hull, which is what MuJoCo does with a raw mesh.
+        True decomposes a user mesh whose parts are not cached, printing a line to stderr; CoACD is
+        stopped after :data:`DECOMPOSE_TIMEOUT` seconds with a ``ValueError`` that names this way
+        out (an open mesh, which CoACD remeshes first, can take over a minute).
     """
     from .planning import course_objects
 

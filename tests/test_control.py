@@ -353,3 +353,147 @@ def test_step_metrics_closed_form_on_a_sampled_second_order_step():
 def test_constructors_and_helpers_name_the_bad_argument(call, exc, match):
     with pytest.raises(exc, match=match):
         call()
+
+
+# ----------------------------------------------------------------------------- extreme magnitudes (issue 28)
+def _old_second_order_metrics(M, B, K):
+    """second_order_metrics as it was before issue 28 (the lessons' numbers)."""
+    poles = np.roots([M, B, K])
+    wn = np.sqrt(K / M)
+    zeta = B / (2 * np.sqrt(M * K))
+    overshoot = float(np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))) if zeta < 1 else 0.0
+    if zeta <= 0:
+        settling = np.inf
+    elif zeta < 1:
+        settling = 4.0 / (zeta * wn)
+    else:
+        settling = 4.0 / float(np.min(np.abs(poles.real)))
+    return {"poles": poles, "wn": wn, "zeta": zeta, "overshoot": overshoot, "settling_2pct": settling,
+            "wd": wn * np.sqrt(max(0.0, 1 - zeta**2))}
+
+
+@pytest.mark.parametrize("M, B, K", [(1.0, 60.0, 1500.0), (1.0, 60.0, 5500.0), (1.0, 60.0, 20500.0), (1.0, 2.0, 100.0),
+                                     (1.0, 0.0, 4.0), (2.0, 9.0, 1.0), (1.0, 2.0, 1.0), (1.0, 1e8, 1.0)])
+def test_second_order_metrics_of_ordinary_systems_are_the_old_formulas_bit_for_bit(M, B, K):
+    new, old = second_order_metrics(M, B, K), _old_second_order_metrics(M, B, K)
+    for key in old:
+        assert np.array_equal(new[key], old[key]) and type(new[key]) is type(old[key]), key
+
+
+def test_second_order_metrics_heavily_overdamped():
+    """(0.01, 1e300, 0.09) was a ZeroDivisionError: np.roots gave the slow pole -K/B = -9e-302 as 0."""
+    r = second_order_metrics(M=0.01, B=1e300, K=0.09)
+    # B^2 >> 4 M K: the poles are -B/M and -K/B to within M K / B^2 = 9e-604 (relative)
+    assert r["poles"][0] == pytest.approx(-1e302, rel=1e-15) and r["poles"][1] == pytest.approx(-9e-302, rel=1e-15)
+    assert r["settling_2pct"] == pytest.approx(4 / 9e-302, rel=1e-15)
+    assert r["zeta"] == pytest.approx(1e300 / 0.06, rel=1e-15) and r["wn"] == 3.0 and r["wd"] == 0.0 and r["overshoot"] == 0.0
+    # underdamped with K / M out of range (np.roots raised LinAlgError): every value scales exactly
+    r, ref = second_order_metrics(1e-300, 1.0, 1e300), second_order_metrics(1.0, 1.0, 1.0)
+    assert r["wn"] == pytest.approx(1e300) and r["zeta"] == pytest.approx(ref["zeta"]) and r["overshoot"] == pytest.approx(ref["overshoot"])
+    assert r["settling_2pct"] == pytest.approx(ref["settling_2pct"] * 1e-300) and np.allclose(r["poles"] / 1e300, ref["poles"])
+    # M K overflowed to inf, so zeta was 0 (wrong, and finite)
+    assert second_order_metrics(1e200, 1e200, 1e200)["zeta"] == pytest.approx(0.5)
+
+
+def test_second_order_metrics_stable_forms_agree_with_np_roots():
+    """The overflow-free path against np.roots and the closed forms, where both are valid."""
+    from gradelib.control import _second_order_wide
+
+    rng = np.random.default_rng(0)
+    for M, B, K in 10 ** rng.uniform(-6, 6, (300, 3)):
+        wide, ref = _second_order_wide(M, B, K), _old_second_order_metrics(M, B, K)
+        assert np.allclose(np.sort_complex(wide["poles"]), np.sort_complex(np.roots([M, B, K])), rtol=1e-9, atol=0)
+        for key in ("wn", "zeta", "settling_2pct"):
+            assert wide[key] == pytest.approx(ref[key], rel=1e-9), key
+
+
+@pytest.mark.parametrize("M, B, K, what", [(1e-10, 1e300, 1.0, "fast pole"), (1e300, 1e-300, 1e-300, "settling"),
+                                           (5e-324, 1.0, 5e-324, "damping ratio"), (5e-324, 0.0, 1e300, "natural frequency")])
+def test_second_order_metrics_that_overflow_say_so(M, B, K, what):
+    with pytest.raises(ValueError, match=rf"{what}.* overflows float64 \(M = .*, B = .*, K = .*\)"):
+        second_order_metrics(M, B, K)
+
+
+def test_pid_with_tiny_gains_is_finite_and_has_no_windup():
+    """kp = kd = 5e-324 gave [5e-324, nan]: the default T_t = sqrt(T_i kd / kp) underflowed to 0 (T_i kd = 0),
+    and the back-calculation divided 0 by ki T_t = 0. Now T_t = sqrt(kd / ki) = 2.2e-162 < dt, so it tracks in one step."""
+    tiny = PIDForceController(kp=5e-324, ki=1.0, kd=5e-324, u_max=0.5)
+    assert tiny.T_t == pytest.approx(np.sqrt(5e-324), rel=1e-15)
+    f_d = np.r_[np.ones(700), -np.ones(700)]
+    u = np.array([tiny(k * 1e-3, 0.0, 0.0, 0.0, f_d[k], 1e-3) for k in range(1400)])
+    assert np.isfinite(u).all() and u[0] == 5e-324 and u[1] == pytest.approx(1e-3)
+    # the pure integrator ki * sum(e) dt until it saturates at 0.5 (step 500), held there, and no windup:
+    # the output falls the step the error turns negative
+    pure = np.minimum(np.cumsum(np.r_[0.0, f_d[:-1]]) * 1e-3, 0.5)
+    assert np.allclose(u[:700], pure[:700], atol=1e-12)
+    assert u[700] == pytest.approx(0.5) and u[701] == pytest.approx(0.499) and u[-1] == pytest.approx(-0.199)
+    wound = PIDForceController(kp=5e-324, ki=1.0, kd=5e-324, u_max=0.5, anti_windup=False)
+    w = np.array([wound(k * 1e-3, 0.0, 0.0, 0.0, f_d[k], 1e-3) for k in range(1400)])
+    assert np.isfinite(w).all() and w[850] == 0.5 and u[850] == pytest.approx(0.35)  # without: the integral (0.7 at
+    # step 700) keeps the output saturated for 200 steps after the error turned
+
+
+def test_pid_tracking_time_constant_shorter_than_the_step_does_not_diverge():
+    """The explicit back-calculation step overshoots for T_t < dt and diverged (to inf, then NaN) for T_t < dt / 2."""
+    pid = PIDForceController(kp=0.0, ki=10.0, u_max=1.0, T_t=1e-6)
+    u = [pid(k * 1e-3, 0.0, 0.0, 0.0, 1.0, 1e-3) for k in range(300)]
+    assert np.isfinite(u).all() and max(u) == 1.0 and pid.integral == pytest.approx(0.1 + 1e-3)
+
+
+def test_pid_command_that_overflows_says_so():
+    pid = PIDForceController(kp=1e300, ki=0.0, kd=1e300, tau_d=1e-3)
+    pid(0.0, 0.0, 0.0, 0.0, 1.0, 1e-3)
+    with pytest.raises(ValueError, match=r"PID command u overflows float64 \(kp = 1e\+300"):
+        pid(1e-3, 0.0, 0.0, -1e10, 1.0, 1e-3)
+
+
+def _exact(x):
+    from fractions import Fraction
+
+    return Fraction(float(x))
+
+
+def test_admittance_with_huge_mass_overflows_clearly_and_a_representable_command_is_exact():
+    """K_d = 1e12 and m = 1e300 returned inf: u = m (kp (xr - x) + kv (vr - v)) = 1e300 x 4.4e9 does not fit."""
+    with pytest.raises(ValueError, match=r"admittance command u overflows float64 \(M_d = 1, .*m = 1e\+300"):
+        AdmittanceController(1.0, 1.0, 1e12, 1e300)(0.0, 0.0, 0.0, 1.0, 0.01, 1e-3)
+    # kv (vr - v) = 1e303 x 1e7 overflowed, m = 1e-300 brings u back to about 1e10: now the exact value
+    ctrl = AdmittanceController(1.0, 0.0, 1e12, 1e-300, kp=1e300, kv=1e303)
+    u = ctrl(0.0, 0.0, 0.0, 1.0, 0.01, 1e-3)
+    F = _exact
+    ar = (-F(1.0) - F(1e12) * (F(0.0) - F(0.01))) / F(1.0)
+    vr = F(float(ar * F(1e-3)))  # the state is stored as floats
+    xr = F(float(vr * F(1e-3)))
+    assert ctrl.vr == float(vr) and ctrl.xr == float(xr)
+    assert u == pytest.approx(float(F(1e-300) * (F(1e300) * xr + F(1e303) * vr) + 1), rel=1e-14)
+
+
+def test_impedance_command_recomputed_when_an_intermediate_overflows():
+    ctrl = ImpedanceController(1e-300, 0.0, 1e10, 1e-300)  # a_ref = K_d (x_d - x) / M_d = 1e308 (x 10): inf
+    F = _exact
+    assert ctrl(0.0, 0.0, 0.0, 0.0, 10.0, 1e-3) == pytest.approx(float(F(1e-300) * F(1e10) * 10 / F(1e-300)), rel=1e-14)
+    with pytest.raises(ValueError, match="impedance command u overflows float64"):
+        ImpedanceController(1.0, 0.0, 1e300, 1e300)(0.0, 0.0, 0.0, 0.0, 1.0, 1e-3)
+
+
+def test_hybrid_controller_ignores_the_unselected_axis_that_overflows():
+    """S = (1, 0) with m = 1e300 and a fast normal velocity: S @ u_pos computed 0 * inf = NaN for the force axis."""
+    ref = (np.array([0.01, 0.0]), np.zeros(2), 1.0)
+    ctrl = HybridController(1e300)
+    u = ctrl(0.0, np.zeros(2), np.array([0.0, 1e10]), np.array([0.0, 1.0]), ref, 1e-3)
+    assert u[0] == pytest.approx(1e300 * 400.0 * 0.01, rel=1e-15)
+    assert u[1] == pytest.approx(-(1.0 + 0.5 * 0.0 + 20.0 * 0.0) - 40.0 * 1e10, rel=1e-15)
+    with pytest.raises(ValueError, match=r"hybrid command u\[0\] overflows float64 \(m = 1e\+300, kp = 1e\+300"):
+        HybridController(1e300, kp=1e300)(0.0, np.zeros(2), np.zeros(2), np.zeros(2), ref, 1e-3)
+
+
+def test_simulate_planar_with_huge_masses_is_finite_or_says_what_overflows():
+    ref = lambda t: (np.array([0.01, 0.0]), np.zeros(2), 1.0)  # noqa: E731
+    heavy = simulate_planar(HybridController(1e300), ref, T=0.01, dt=1e-3, m=1e300, mu_table=0.0)
+    light = simulate_planar(HybridController(1.0), ref, T=0.01, dt=1e-3, m=1.0, mu_table=0.0)
+    assert all(np.isfinite(v).all() for v in heavy.values())
+    assert np.allclose(heavy["p"][:, 0], light["p"][:, 0], rtol=1e-12)  # m cancels along x: u_pos = m (...)
+    with pytest.raises(ValueError, match=r"table's normal force overflows float64 \(k_e = 1e\+308"):
+        simulate_planar(HybridController(1.0), ref, T=0.01, dt=1e-3, k_e=1e308, p0=(0.0, -1e10))
+    with pytest.raises(ValueError, match="controller must return a finite command"):
+        simulate_planar(lambda *a: np.array([np.nan, 0.0]), ref, T=0.01, dt=1e-3)

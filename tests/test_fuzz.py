@@ -12,6 +12,11 @@ A spec knows how to draw a VALID value and which BAD values to try. Three tests 
 * ``test_random_valid_input``: hypothesis draws valid arguments; the result must be finite (every
   number in it) and, where the row says so, of the documented shape.
 
+Extreme magnitudes (issue 28) are rows of their own, tagged ``+huge`` (``+pid``, ``+open``): every argument drawn
+from about -1e300..1e300 (or tiny to huge), valid values only, and the answer must be finite or the documented
+``ValueError`` whose message matches the row's ``answer_text`` ("overflows float64"); the row's ``examples`` (the
+reported defects) are tried first, every run.
+
 Adding a function is one row. ``test_every_public_name_is_fuzzed_or_skipped`` (strict) fails when a module's
 ``__all__`` gains a callable that is neither a row nor listed in ``SKIP`` with its reason (exception classes and
 constants are exempt: nothing to call). ``test_dataset_malformed_files`` damages a copy of a tiny dataset (built once,
@@ -237,6 +242,21 @@ def value(v):
     return Fixed(lambda: v)
 
 
+@dataclass
+class Built:
+    """A valid object drawn by a hypothesis strategy (``strategy()``, built lazily: a controller with drawn gains).
+    Not fuzzed: bad objects are the business of the row with ``Obj``."""
+
+    strategy: object
+    fuzz: bool = False
+
+    def valid(self):
+        return st.deferred(self.strategy)
+
+    def factory(self):
+        raise TypeError("a Built argument has no fixed default: rows of Built arguments have nothing to corrupt")
+
+
 # ============================================================================ the table
 @dataclass
 class Case:
@@ -253,10 +273,13 @@ class Case:
     call_args: dict = None
     names: dict = field(default_factory=dict)  # argument -> the name its messages use (default: itself)
     guard: object = None  # a context-manager class entered around every call (dataset: no cluster may start)
+    answer_text: str = None  # a regex the message of an ``answers`` exception must match (e.g. "overflows float64")
+    examples: tuple = ()  # callables returning kwargs, tried before the random draws in test_random_valid_input
+    tag: str = ""  # tells apart rows of one callable (``+huge``)
 
     @property
     def id(self):
-        return f"{self.module}.{self.name}" + (f".{self.method}" if self.method else "")
+        return f"{self.module}.{self.name}" + (f".{self.method}" if self.method else "") + (f"+{self.tag}" if self.tag else "")
 
 
 def _tmp() -> Path:
@@ -1000,13 +1023,14 @@ CASES += [
     Case("sim", "Trial", {"success": value(True), "reason": Obj(lambda: "lifted", None, "flew", 3, "collision"), "slip": Num(0, 0.01, "nonneg"),
                           "rotation": Num(0, 0.1, "nonneg"), "rise": Num(0, 0.1), "contacts": Int(0, 4), "friction": Num(0, 1, "nonneg")}),
     Case("sim", "convex_parts", {"mesh": Obj(lambda: _box_mesh(), None, "box", 3), "threshold": Num(0.01, 1.0, "positive"), "seed": Int(0, 3),
-                                 "cache_dir": Obj(lambda: str(_tmp() / "parts-cache"), 3, b"dir")},
+                                 "cache_dir": Obj(lambda: str(_tmp() / "parts-cache"), 3, b"dir"),
+                                 "timeout": Obj(lambda: None, 0.0, -1.0, np.nan, -np.inf, "10", True)},
          shape=lambda r, kw: len(r) >= 1 and all(np.shape(v)[1:] == (3,) for v, f in r)),
     Case("sim", "parts_cover", {"mesh": Obj(lambda: _box_mesh(), None, "box", 3, _open_mesh()),
                                 "parts": Obj(lambda: [(np.asarray(_box_mesh().vertices), np.asarray(_box_mesh().faces))], None, [], "parts",
                                              [(np.zeros((3, 2)), np.zeros((1, 3), int))], [(np.zeros((4, 3)), np.array([[0, 1, 9]]))]),
                                 "samples": Int(0, 200), "seed": Int(0, 3)}, finite=False),  # covered is nan with samples=0 (documented)
-    # (an open mesh WITH a mass is valid and goes to CoACD: 238 s wall under load on a 10-face box, reported, not a row)
+    # (an open mesh WITH a mass is valid and goes to CoACD, 40-70 s and 238 s under load: row sim.sim_object+open, with a 1 s bound)
     Case("sim", "sim_object", {"obj": Obj(lambda: "box", *_BAD_OBJ), "mass": Num(0.05, 2, "positive", optional=True),
                                "decompose": Bool(), "name": Obj(lambda: None, 3, b"n")}),
     Case("sim", "bar", {"mass": Num(0.05, 2, "positive"), "size": Obj(lambda: (0.2, 0.03, 0.03), None, (0.2, 0.0, 0.03), (0.2, 0.03), (2.0, 0.03, 0.03),
@@ -1222,6 +1246,108 @@ CASES += [
     Case("gqcnn", "heldout_scores", {"scores": Obj(lambda: {"a": np.linspace(0, 1, 8)}, None, "s", {"a": np.zeros(7)}, {"a": np.full(8, np.nan)}, [np.zeros(8)]),
                                      "labels": Obj(lambda: _Y8, None, np.zeros(7), np.full(8, 2)), "object_id": Obj(lambda: np.repeat(np.arange(4), 2), None, np.zeros(7), "ids"),
                                      "resamples": Int(1, 30), "seed": Int(0, 3)}, finite=False),  # nan interval when no resample has both classes
+]
+
+
+# ============================================================================ extreme magnitudes (issue 28)
+# Valid values only (the bad ones are tried by the rows above): finite answers, or a ValueError saying what overflows.
+HUGE = Num(-1e300, 1e300, fuzz=False)
+HUGE_POS = Num(1e-300, 1e300, fuzz=False)
+HUGE_NONNEG = Num(0.0, 1e300, fuzz=False)
+HUGE_2, HUGE_P2, HUGE_P3 = Arr((2,), -1e300, 1e300, fuzz=False), Arr(("n", 2), -1e300, 1e300, fuzz=False), Arr(("n", 3), -1e300, 1e300, fuzz=False)
+OVERFLOW = "overflows float64"
+_GAIN = st.one_of(st.sampled_from([0.0, 5e-324, 1e-300, 1.0, 1e300]), st.floats(0.0, 1e300))
+_MASS = st.one_of(st.sampled_from([5e-324, 1e-300, 1.0, 1e300]), st.floats(1e-300, 1e300))
+
+
+def _control(name, **kwargs):
+    return getattr(importlib.import_module("gradelib.control"), name)(**kwargs)
+
+
+def _pid_strategy():
+    from gradelib.control import PIDForceController
+
+    return st.builds(PIDForceController, kp=_GAIN, ki=_GAIN, kd=_GAIN, u_max=st.floats(0.1, 100.0),
+                     T_t=st.none() | st.floats(1e-9, 10.0), anti_windup=st.booleans())
+
+
+def _hybrid_strategy():
+    from gradelib.control import HybridController
+
+    return st.builds(HybridController, m=_MASS, kp=_GAIN, kv=_GAIN, kf=_GAIN, ki=_GAIN, bv=_GAIN,
+                     S=st.sampled_from([(1.0, 0.0), (0.0, 1.0), (0.5, 0.5), (1.0, 1.0)]))
+
+
+def _law_inputs(rows_mu, rows_theta, mu_shape=None):
+    return [np.full(mu_shape or (rows_mu, 1), 0.2, "float32"), np.full((rows_theta, 1), 0.35, "float32")]
+
+
+class _QuickDecompose:
+    """Guard of the open-mesh row: CoACD is stopped after 1 s (sim.DECOMPOSE_TIMEOUT), with a cache of its own."""
+
+    def __enter__(self):
+        sim = importlib.import_module("gradelib.sim")
+        self.saved = sim.DECOMPOSE_TIMEOUT, os.environ.get("GRADELIB_CACHE")
+        sim.DECOMPOSE_TIMEOUT = 1.0
+        os.environ["GRADELIB_CACHE"] = str(_tmp() / "open-mesh-cache")
+        return self
+
+    def __exit__(self, *exc):
+        importlib.import_module("gradelib.sim").DECOMPOSE_TIMEOUT = self.saved[0]
+        if self.saved[1] is None:
+            os.environ.pop("GRADELIB_CACHE", None)
+        else:
+            os.environ["GRADELIB_CACHE"] = self.saved[1]
+        return False
+
+
+_STEP_ARGS = {"t": value(0.0), "x": HUGE, "v": HUGE, "f_meas": HUGE, "x_d": HUGE, "dt": value(1e-3)}
+_STEP_AT_REST = {"t": 0.0, "x": 0.0, "v": 0.0, "dt": 1e-3}
+_HUGE = {"answers": (ValueError,), "answer_text": OVERFLOW}
+
+CASES += [
+    Case("geometry", "cross2", {"a": HUGE_P2, "b": HUGE_P2}, {"n": (1, 4)}, shape=("n",), tag="huge", **_HUGE,
+         examples=(lambda: {"a": np.array([[1e200, 1e200]]), "b": np.array([[1e200, 1e200]])},  # was NaN (inf - inf), is 0
+                   lambda: {"a": np.array([[1e300, 1e300]]), "b": np.array([[1e300, -1e300]])})),  # was -inf
+    Case("geometry", "wrench", {"f": HUGE_P2, "p": HUGE_P2}, {"n": (1, 4)}, shape=("n", 3), tag="huge2d", **_HUGE,
+         examples=(lambda: {"f": np.array([[1e200, 1e200]]), "p": np.array([[1e200, 1e200]])},)),
+    Case("geometry", "wrench", {"f": HUGE_P3, "p": HUGE_P3}, {"n": (1, 4)}, shape=("n", 6), tag="huge", **_HUGE,
+         examples=(lambda: {"f": np.array([[1e300, 0.0, 0.0]]), "p": np.array([[0.0, 1e300, 0.0]])},)),  # was -inf
+    Case("control", "second_order_metrics", {"M": HUGE_POS, "B": HUGE_POS, "K": HUGE_POS}, tag="huge", **_HUGE,
+         examples=(lambda: {"M": 0.01, "B": 1e300, "K": 0.09},  # was a ZeroDivisionError
+                   lambda: {"M": 1e-300, "B": 1.0, "K": 1e300})),  # was numpy's LinAlgError
+    Case("control", "simulate_1d", {"controller": Built(_pid_strategy), "wall": Obj(lambda: _wall()), "target": Num(-2, 2, fuzz=False),
+                                    "T": value(0.05), "dt": value(1e-3), "m": Num(0.1, 10, fuzz=False)}, tag="pid", **_HUGE,
+         examples=(lambda: {"controller": _control("PIDForceController", kp=5e-324, ki=1.0, kd=5e-324, u_max=0.5), "wall": _wall(),
+                            "target": 1.0, "T": 0.05, "dt": 1e-3, "m": 1.0},)),  # was [5e-324, nan, ...]
+    Case("control", "AdmittanceController", {"M_d": HUGE_POS, "B_d": HUGE_NONNEG, "K_d": HUGE_NONNEG, "m": HUGE_POS, "kp": HUGE_POS,
+                                             "kv": HUGE_POS}, method="__call__", call_args=_STEP_ARGS, tag="huge", **_HUGE,
+         examples=(lambda: {"M_d": 1.0, "B_d": 1.0, "K_d": 1e12, "m": 1e300, "kp": 4e4, "kv": 400.0, "f_meas": 1.0, "x_d": 0.01,
+                            **_STEP_AT_REST},  # was inf
+                   lambda: {"M_d": 1.0, "B_d": 0.0, "K_d": 1e12, "m": 1e-300, "kp": 1e300, "kv": 1e303, "f_meas": 1.0, "x_d": 0.01,
+                            **_STEP_AT_REST})),  # was inf, is 1e10
+    Case("control", "ImpedanceController", {"M_d": HUGE_POS, "B_d": HUGE_NONNEG, "K_d": HUGE_NONNEG, "m": HUGE_POS},
+         method="__call__", call_args=_STEP_ARGS, tag="huge", **_HUGE,
+         examples=(lambda: {"M_d": 1e-300, "B_d": 0.0, "K_d": 1e10, "m": 1e-300, "f_meas": 0.0, "x_d": 10.0, **_STEP_AT_REST},)),
+    Case("control", "HybridController", {"m": HUGE_POS, "kp": HUGE_NONNEG, "kv": HUGE_NONNEG, "kf": HUGE_NONNEG, "ki": HUGE_NONNEG,
+                                         "bv": HUGE_NONNEG, "S": Arr((2,), 0.0, 1.0, fuzz=False)}, method="__call__",
+         call_args={"t": value(0.0), "p": HUGE_2, "v": HUGE_2, "f_meas": HUGE_2, "ref": Obj(lambda: _ref(0.0)), "dt": value(1e-3)},
+         shape=(2,), tag="huge", **_HUGE,
+         examples=(lambda: {"m": 1e300, "kp": 400.0, "kv": 40.0, "kf": 0.5, "ki": 20.0, "bv": 40.0, "S": (1.0, 0.0), "t": 0.0,
+                            "p": np.zeros(2), "v": np.array([0.0, 1e10]), "f_meas": np.array([0.0, 1.0]),
+                            "ref": (np.array([0.01, 0.0]), np.zeros(2), 1.0), "dt": 1e-3},)),  # was [4e300, nan]
+    Case("control", "simulate_planar", {"controller": Built(_hybrid_strategy), "reference": Obj(lambda: _ref), "T": value(0.01),
+                                        "dt": value(1e-3), "m": HUGE_POS, "k_e": HUGE_NONNEG, "b_e": HUGE_NONNEG, "mu_table": HUGE_NONNEG,
+                                        "p0": HUGE_2}, tag="huge", **_HUGE,
+         examples=(lambda: {"controller": _control("HybridController", m=1e300, kp=1e300), "reference": _ref, "T": 0.01, "dt": 1e-3,
+                            "m": 1e300, "k_e": 2e4, "b_e": 20.0, "mu_table": 0.2, "p0": np.zeros(2)},  # was nan
+                   lambda: {"controller": _control("HybridController", m=1e300), "reference": _ref, "T": 0.01, "dt": 1e-3,
+                            "m": 1e300, "k_e": 2e4, "b_e": 20.0, "mu_table": 0.2, "p0": np.zeros(2)})),
+    Case("physics", "AccelerationLaw", {"g_init": value(9.81), "static": Bool(fuzz=False)}, method="__call__",
+         call_args={"inputs": Obj(lambda: _law_inputs(3, 3), _law_inputs(3, 2), _law_inputs(3, 3, mu_shape=(3,)))},  # was InvalidArgumentError
+         shape=lambda r, kw: tuple(r.shape) == (3, 1) and bool(np.isfinite(np.asarray(r)).all()), weight=0.3),
+    Case("sim", "sim_object", {"obj": Obj(lambda: _open_mesh()), "mass": Num(0.05, 2, "positive", fuzz=False), "decompose": value(True)},
+         guard=_QuickDecompose, weight=0.02, tag="open", answers=(ValueError,), answer_text=r"decompose=False"),  # CoACD ran 40-70 s
 ]
 
 
@@ -1457,26 +1583,35 @@ VALID = [pytest.param(c, id=c.id, marks=[pytest.mark.xfail(strict=True, reason=r
          for c in CASES if c.weight > 0]
 
 
+def _judge_valid(case, kwargs, sizes):
+    """A valid call: finite, of the documented shape, within the time limit, or one of the row's documented answers."""
+    result, error, seconds = _call(case, kwargs)
+    COUNT["valid"] += 1
+    shown = _shown(kwargs)
+    assert seconds <= TIME_LIMIT and not isinstance(error, CallTimeout), f"{case.id}({shown}) took {seconds:.1f} s"
+    if error is not None:
+        assert isinstance(error, case.answers), f"{case.id}({shown}) raised {type(error).__name__}: {error}"
+        assert case.answer_text is None or re.search(case.answer_text, str(error)), \
+            f"{case.id}({shown}) raised {type(error).__name__} without {case.answer_text!r}: {error}"
+        return
+    if case.finite:
+        assert _finite(result), f"{case.id}({shown}) returned non-finite values"
+    assert _shape_ok(case, result, kwargs, sizes), f"{case.id}({shown}) returned shape {np.shape(result)}"
+
+
 @pytest.mark.parametrize("case", VALID)
 def test_random_valid_input(case):
-    """Hypothesis: valid arguments give a finite result of the documented shape, within the time limit."""
+    """Hypothesis: valid arguments give a finite result of the documented shape, within the time limit.
+    The row's ``examples`` (reported defects) are tried first."""
     _module_or_skip(case.module)
+    for example in case.examples:
+        _judge_valid(case, example(), _default_sizes(case))
 
     @settings(BASE, max_examples=_examples(case))
     @given(st.data())
     def run(data):
         sizes = _draw_sizes(data, case)
-        kwargs = _draw_valid(data, case, sizes)
-        result, error, seconds = _call(case, kwargs)
-        COUNT["valid"] += 1
-        shown = _shown(kwargs)
-        assert seconds <= TIME_LIMIT and not isinstance(error, CallTimeout), f"{case.id}({shown}) took {seconds:.1f} s"
-        if error is not None:
-            assert isinstance(error, case.answers), f"{case.id}({shown}) raised {type(error).__name__}: {error}"
-            return
-        if case.finite:
-            assert _finite(result), f"{case.id}({shown}) returned non-finite values"
-        assert _shape_ok(case, result, kwargs, sizes), f"{case.id}({shown}) returned shape {np.shape(result)}"
+        _judge_valid(case, _draw_valid(data, case, sizes), sizes)
 
     run()
 

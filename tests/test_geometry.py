@@ -136,3 +136,66 @@ def test_rotation_2d_accepts_numpy_scalars_and_composes():
     a, b = np.float32(0.25), np.float64(1.1)
     np.testing.assert_allclose(rotation_2d(a) @ rotation_2d(b), rotation_2d(float(a) + float(b)), atol=1e-7)
     np.testing.assert_array_equal(rotation_2d(np.int64(0)), np.eye(2))
+
+
+# ----------------------------------------------------------------------------- extreme magnitudes (issue 28)
+def _exact_cross2(a, b):
+    from fractions import Fraction as F
+
+    return float(F(float(a[0])) * F(float(b[1])) - F(float(a[1])) * F(float(b[0])))
+
+
+def test_cross2_and_planar_wrench_are_exact_where_the_products_overflow():
+    """cross2((1e200, 1e200), (1e200, 1e200)) was NaN (inf - inf); the true value is representable."""
+    big, k = 1e200, 2.0**520
+    cases = [([big, big], [big, big]), ([3 * k, k], [3 * k, k * (1 + 2**-50)]), ([k, -3 * k], [k, -3 * k * (1 - 2**-40)])]
+    for a, b in cases:
+        with np.errstate(over="ignore", invalid="ignore"):
+            assert not np.isfinite(np.float64(a[0]) * b[1] - np.float64(a[1]) * b[0])  # the formula as written
+        assert cross2(a, b) == _exact_cross2(a, b)  # these products are exact once scaled
+        assert wrench(b, a)[2] == cross2(a, b)  # torque p x f with p = a, f = b
+    assert cross2([big, big], [big, big]) == 0.0 and cross2(*cases[1]) == 3 * 2.0**990
+    # rows that are fine keep their ordinary value
+    out = cross2([[1.0, 2.0], [big, big]], [[3.0, -4.0], [big, big]])
+    assert out[0] == 1.0 * -4.0 - 2.0 * 3.0 and out[1] == 0.0
+
+
+def test_cross2_rescue_is_the_scaled_down_formula():
+    """Scaling by a power of two is exact: the rescued value is the formula on a / 2^600 and b / 2^600, times 2^1200."""
+    rng = np.random.default_rng(0)
+    b = rng.normal(size=(200, 2)) * 10.0 ** rng.uniform(154, 160, (200, 1))
+    a = b * (1 + 1e-10 * rng.normal(size=(200, 2)))  # nearly parallel: a x b is much smaller than the products
+    sa, sb = np.ldexp(a, -600), np.ldexp(b, -600)
+    down = np.ldexp(sa[:, 0] * sb[:, 1] - sa[:, 1] * sb[:, 0], 1200)
+    ok = np.isfinite(down)
+    with np.errstate(over="ignore", invalid="ignore"):
+        rescued = ok & ~np.isfinite(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    assert rescued.sum() > 20 and not ok.all()
+    np.testing.assert_array_equal(cross2(a[ok], b[ok]), down[ok])
+    with pytest.raises(ValueError, match="overflows float64"):
+        cross2(a, b)
+
+
+def test_spatial_wrench_torque_is_exact_where_the_products_overflow():
+    k = 2.0**520
+    p, f = np.array([3 * k, k, 0.0]), np.array([3 * k, k * (1 + 2**-50), 1.0])
+    w = wrench(f, p)
+    assert w[5] == 3 * 2.0**990
+    from fractions import Fraction as F
+
+    P, Fv = [F(float(x)) for x in p], [F(float(x)) for x in f]
+    exact = [P[1] * Fv[2] - P[2] * Fv[1], P[2] * Fv[0] - P[0] * Fv[2], P[0] * Fv[1] - P[1] * Fv[0]]
+    np.testing.assert_array_equal(w[3:], [float(x) for x in exact])
+    np.testing.assert_array_equal(w[:3], f)
+
+
+@pytest.mark.parametrize("call, names", [
+    (lambda: cross2([1e300, 1e300], [1e300, -1e300]), "a and b"),
+    (lambda: cross2([[1.0, 0.0], [1e300, 1e-300]], [[0.0, 1.0], [1e-300, 1e300]]), "a and b"),
+    (lambda: wrench([1e300, 0.0, 0.0], [0.0, 1e300, 0.0]), "p and f"),
+    (lambda: wrench([1e300, 1e300], [-1e300, 1e300]), "p and f"),
+])
+def test_cross_products_that_overflow_say_so(call, names):
+    """These returned inf or -inf silently."""
+    with pytest.raises(ValueError, match=rf"overflows float64: {names} are too large"):
+        call()

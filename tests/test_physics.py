@@ -21,6 +21,23 @@ def test_static_friction_and_homework_formula():
     assert raw == pytest.approx(9.81 * (np.sin(np.deg2rad(20)) - 0.5 * np.cos(np.deg2rad(20))), rel=1e-5) and raw < 0
 
 
+def test_law_refuses_mismatched_inputs_naming_both_shapes():
+    """mu of 3 rows and theta of 2 was TensorFlow's InvalidArgumentError (Incompatible shapes [3,1] vs [2,1])."""
+    law = physics.AccelerationLaw()
+    th = np.deg2rad([[20.0], [10.0]]).astype("float32")
+    with pytest.raises(ValueError, match=r"inputs \[mu, theta\] must have shapes .* got mu \(3, 1\) and theta \(2, 1\)$"):
+        physics.evaluate_layer(law, np.full((3, 1), 0.2, "float32"), th)
+    with pytest.raises(ValueError, match=r"got mu \(2,\) and theta \(2, 1\)"):  # would broadcast to (2, 2)
+        physics.evaluate_layer(law, np.full(2, 0.2, "float32"), th)
+    one_mu = physics.evaluate_layer(law, [[0.2]], th)  # a size-1 dimension still broadcasts
+    np.testing.assert_allclose(one_mu.ravel(), 9.81 * np.maximum(0, np.sin(th) - 0.2 * np.cos(th)).ravel(), rtol=1e-6)
+    keras, _ = physics._keras()
+    a = physics.AccelerationLaw()([keras.Input(shape=(1,)), keras.Input(shape=(1,))])  # symbolic batch: None goes with any
+    assert tuple(a.shape) == (None, 1)
+    with pytest.raises(ValueError, match=r"got mu \(None, 3\) and theta \(None, 2\)"):
+        physics.AccelerationLaw()([keras.Input(shape=(3,)), keras.Input(shape=(2,))])
+
+
 def test_loss_is_the_norm_not_l2_loss():
     y, yh = np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 0.0])
     assert physics.evaluate_loss(physics.loss, y, yh) == pytest.approx(np.sqrt(14), rel=1e-5)

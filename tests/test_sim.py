@@ -1,6 +1,7 @@
 """gradelib.sim: determinism, hand calculations, convex parts, clear errors."""
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
@@ -199,6 +200,38 @@ def test_convex_parts_are_cached(tmp_path, monkeypatch):
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(first, second))
     box = trimesh.creation.box((0.1, 0.1, 0.1))
     assert len(sim.convex_parts(box, cache_dir=tmp_path)) == 1  # convex: its hull, nothing cached
+
+
+def _open_box():
+    box = trimesh.creation.box((0.1, 0.1, 0.1))
+    return trimesh.Trimesh(box.vertices, box.faces[2:], process=False)  # two faces missing: CoACD remeshes it first
+
+
+def test_decomposing_an_open_mesh_is_bounded_and_says_what_it_does(tmp_path, monkeypatch, capsys):
+    """sim_object on an open mesh ran CoACD for 40-70 s (a 10-face box: 66 s) without a word or a bound."""
+    monkeypatch.setenv("GRADELIB_CACHE", str(tmp_path))
+    monkeypatch.setattr(sim, "DECOMPOSE_TIMEOUT", 0.5)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"within 0.5 s .* stopped: pass decompose=False to sim_object"):
+        sim.sim_object(_open_box(), mass=0.5)
+    assert time.perf_counter() - start < 10
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "decomposing a 10-face mesh" in err[0] and "stopped after 0.5 s" in err[0] and "decompose=False" in err[0]
+    assert not list(tmp_path.rglob("*.npz"))  # nothing cached
+    assert len(sim.sim_object(_open_box(), mass=0.5, decompose=False).parts) == 1  # the way out: its hull, at once
+    with pytest.raises(ValueError, match="within 0.5 s"):
+        sim.convex_parts(_open_box(), cache_dir=tmp_path, timeout=0.5)
+    for bad, kind in ((0.0, ValueError), (-1.0, ValueError), (np.nan, ValueError), ("10", TypeError)):
+        with pytest.raises(kind, match="timeout"):
+            sim.convex_parts(_open_box(), cache_dir=tmp_path, timeout=bad)
+
+
+def test_bounded_decomposition_gives_the_parts_of_the_unbounded_one():
+    """CoACD in the child process (stoppable) and in this process: the same parts, bit for bit."""
+    mesh = course_objects()["nozzle"]
+    inside, child = sim._decompose(mesh, 0.05, 0), sim._decompose(mesh, 0.05, 0, 60.0)
+    assert len(inside) == len(child) > 1
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(inside, child))
 
 
 def test_object_mass_properties():
