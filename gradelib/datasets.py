@@ -2,7 +2,9 @@
 
 Every file the course reads is inside the repository's ``data/`` folder (see ``data/README.md``
 for provenance), or in the folder named by the environment variable ``GRADELIB_DATA`` when it is
-set (an installed ``gradelib``, e.g. on a JupyterHub image, points it at a copy of ``data/``).
+set (an installed ``gradelib``, e.g. on a JupyterHub image, points it at a copy of ``data/``), or,
+when neither is there, in the installed package's own ``gradelib/_data/`` (the student wheel of
+``python -m gradelib.bundle`` carries a copy of ``data/`` there, so it needs no variable).
 Nothing here reads outside that folder, and nothing downloads.
 
 The lab data (Berkeley EECS 206B grasping lab, redistributed for teaching with attribution):
@@ -39,6 +41,8 @@ DATA_ENV = "GRADELIB_DATA"
 """Environment variable naming the data folder (default: the repository's ``data/``)."""
 
 _REPO_DATA = Path(__file__).resolve().parents[1] / "data"
+_PACKAGE_DATA = Path(__file__).resolve().parent / "_data"
+"""The copy of ``data/`` an installed student wheel carries (absent in the repository)."""
 
 LAB_OBJECTS = ("pawn", "nozzle")
 """The two objects of the lab report, in the order lessons and benchmarks list them."""
@@ -48,9 +52,15 @@ _LAB_PARAMETERS = ("mu", "gamma", "mass", "min_opening", "max_opening")
 
 
 def data_dir() -> Path:
-    """The folder the course reads its data from: ``$GRADELIB_DATA`` if set, else ``data/``."""
+    """The folder the course reads its data from: ``$GRADELIB_DATA`` if set, else the repository's
+    ``data/``, else the installed package's ``_data/`` when it has one (the student wheel); when
+    none exists, ``data/`` (so a missing file's message names it and the variable)."""
     env = os.environ.get(DATA_ENV)
-    return Path(env).expanduser().resolve() if env else _REPO_DATA
+    if env:
+        return Path(env).expanduser().resolve()
+    if not _REPO_DATA.is_dir() and _PACKAGE_DATA.is_dir():
+        return _PACKAGE_DATA
+    return _REPO_DATA
 
 
 def data_file(name: str) -> Path:

@@ -3,7 +3,8 @@
 The wheel is built from this checkout with no network (``pip wheel --no-deps --no-build-isolation``)
 and unpacked into a temporary folder that comes first on ``sys.path``; the course environment
 provides the dependencies. A fresh interpreter, started in another folder, imports that copy and
-must find the data through ``GRADELIB_DATA``, or fail saying how to set it.
+must find the data through ``GRADELIB_DATA``, or fail saying how to set it. (This wheel carries no
+data; the student wheel of ``python -m gradelib.bundle``, which does, is tested in ``test_bundle.py``.)
 """
 
 import os
@@ -40,7 +41,8 @@ def wheel_site(tmp_path_factory):
     assert done.returncode == 0, done.stderr[-2000:]
     wheel = next(out.glob("gradelib-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
-    assert "gradelib/checks/lesson04.py" in names and "gradelib/_sealed.py" in names and "gradelib/datasets.py" in names
+    assert "gradelib/checks/lesson04.py" in names and "gradelib/datasets.py" in names
+    assert not [n for n in names if n.split("/")[0] in ("instructor", "notebooks", "tests") or "_data/" in n]  # hidden cases, answers
     site = out / "site"
     zipfile.ZipFile(wheel).extractall(site)
     return site
