@@ -52,9 +52,11 @@ lab: $(STAMP)
 refresh: $(STAMP)
 	$(PY) -m gradelib.course refresh
 
-## Student copies with nbgrader (generate_assignment on every lesson, or LESSONS="02 04"): build/nbgrader/release/, copied to build/student/.
+## Student copies with nbgrader (generate_assignment on every lesson, or LESSONS="02 04"): build/nbgrader/release/, copied to build/student/;
+## then what students install: build/student-bundle/ (the copies, a gradelib wheel without course tooling, with the data).
 student: $(STAMP)
 	$(PY) -m gradelib.assignments release $(LESSONS)
+	$(PY) -m gradelib.bundle
 
 ## Autograde SUBMISSIONS/<student>/<lesson>.ipynb (or an LMS download) with nbgrader, one submission per core:
 ## gradebook, export, feedback, per-exercise CSV (and SUBMISSIONS/grades.problems.csv for files not graded).
