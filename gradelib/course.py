@@ -15,6 +15,12 @@ site, so pages need no network. The site is the
 instructor's edition: worked answers are shown (students get ``make student`` copies).
 
 All of it runs in the current Python environment (``make course`` / ``make refresh`` use ``.venv``).
+
+Killed and rerun, a build leaves nothing half-written: every notebook is written to a temporary
+file in its folder, fsynced and renamed into place (:func:`write_notebook`), as
+:func:`gradelib.plotting.save_figure` writes every figure; the rerun removes the temporaries a
+killed run left (:func:`remove_stale_temporaries`), executes every lesson again and renders the
+site afresh (its folders are rebuilt from scratch).
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
@@ -33,7 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 BUILD = ROOT / "build"
 
-__all__ = ["lessons", "notebook_problems", "execute", "lesson_summary", "write_site_source", "build_site", "build", "refresh"]
+__all__ = ["lessons", "notebook_problems", "execute", "write_notebook", "remove_stale_temporaries", "lesson_summary",
+           "write_site_source", "build_site", "build", "refresh"]
 
 
 def lessons(folder: Path = NOTEBOOKS) -> list[Path]:
@@ -76,6 +84,53 @@ def execute(path: Path, timeout: int = 1800):
         cell.metadata.pop("execution", None)
     nb.metadata.pop("widgets", None)
     return nb
+
+
+def write_notebook(nb, path) -> Path:
+    """Write notebook ``nb`` to ``path`` atomically (the bytes of ``nbformat.write``): to a temporary
+    file ``.<name>.tmp-<pid>-<thread>`` in the same folder, fsynced, then renamed over ``path``, so a
+    reader or a killed and rerun build sees the old file or the whole new one, never a part."""
+    import nbformat
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{threading.get_ident()}")
+    try:
+        with open(tmp, "w", encoding="utf8") as fh:
+            nbformat.write(nb, fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def remove_stale_temporaries(folder) -> list[Path]:
+    """Delete the temporaries ``.<name>.tmp-<pid>[-<thread>]`` of :func:`write_notebook` and
+    :func:`gradelib.plotting.save_figure` in ``folder`` whose process is gone (a killed build's);
+    a live process's are left alone. Returns the deleted paths."""
+    removed = []
+    folder = Path(folder)
+    if not folder.is_dir():
+        return removed
+    for tmp in folder.glob(".*.tmp-*"):
+        found = re.fullmatch(r"\..+\.tmp-(\d+)(-\d+)?", tmp.name)
+        if not found:
+            continue
+        pid = int(found.group(1))
+        try:
+            os.kill(pid, 0)
+            alive = pid != os.getpid() or found.group(2) is None or \
+                int(found.group(2)[1:]) in {t.ident for t in threading.enumerate()}
+        except ProcessLookupError:
+            alive = False
+        except PermissionError:  # another user's live process
+            alive = True
+        if not alive:
+            tmp.unlink(missing_ok=True)
+            removed.append(tmp)
+    return removed
 
 
 def lesson_summary(nb) -> dict:
@@ -193,10 +248,8 @@ def build_site(notebook_dir: Path = NOTEBOOKS, out: Path = BUILD / "html") -> Pa
 
 
 def _execute_into(path: Path, folder: Path):
-    import nbformat
-
     start = time.perf_counter()
-    nbformat.write(execute(path), folder / path.name)
+    write_notebook(execute(path), folder / path.name)
     return path.name, time.perf_counter() - start
 
 
@@ -206,8 +259,12 @@ SLOWEST_FIRST = ("05", "11", "12", "07", "06")
 
 def build(workers: int | None = None) -> None:
     """Execute every lesson into build/notebooks (one kernel per core), then render the site."""
+    from .plotting import figure_dir
+
     folder = BUILD / "notebooks"
     folder.mkdir(parents=True, exist_ok=True)
+    for stale in remove_stale_temporaries(folder) + remove_stale_temporaries(figure_dir()):  # a killed build's
+        print(f"removed {stale.name}, left half-written by a killed build", flush=True)
     paths = lessons()
     workers = workers or max(1, os.cpu_count() or 1)
     start = time.perf_counter()
@@ -227,12 +284,10 @@ def build(workers: int | None = None) -> None:
 
 
 def refresh(paths=None) -> None:
-    """Re-execute committed notebooks in place (all lessons, or the given paths)."""
-    import nbformat
-
+    """Re-execute committed notebooks in place (all lessons, or the given paths), each written atomically."""
     for path in [Path(p) for p in paths] if paths else lessons():
         start = time.perf_counter()
-        nbformat.write(execute(path), path)
+        write_notebook(execute(path), path)
         print(f"{path.name}: refreshed in {time.perf_counter() - start:.1f} s", flush=True)
 
 

@@ -34,14 +34,36 @@ point can differ in the last bits across CPUs with other vector units, and a sim
 near a threshold can then flip.
 
 Layout of ``out_dir``: ``shard-NNNNN.npz`` (the columns of :data:`COLUMNS` for that shard's
-objects, their convex parts and a small JSON ``meta``), ``manifest.json`` (the parameters, the
-object specs, the shard plan with each finished shard's sha256, rows and compute seconds, the
-gradelib version) and ``log.jsonl`` (one line per shard written, per run). The client writes every
-file (workers only compute and return bytes), so workers need no shared file system. A shard is
-written to a temporary file and renamed into place (atomic), and a rerun verifies the finished
-shards' hashes and computes only the missing ones: kill a build at any moment and rerun it.
-Run one build per ``out_dir`` at a time (two concurrent builds of one directory are not locked
-against each other).
+objects, their convex parts and a small JSON ``meta``), ``manifest.json`` (the parameters and
+their ``fingerprint``, the ``software`` fingerprint, the object specs, the shard plan with each
+finished shard's sha256, rows and compute seconds, the gradelib version) and ``log.jsonl`` (one
+line per shard written, per run). The client writes every file (workers only compute and return
+bytes), so workers need no shared file system. Shards and the manifest are written to a
+temporary file in ``out_dir``, fsynced and renamed into place (atomic); a log line is appended
+and fsynced after its shard is in place. Two builds of the same dataset, killed and rerun or not,
+differ only in what is defined to vary: the compute seconds and run numbers of the manifest and
+the log (a shard adopted after a kill has no seconds; the log marks adopted and restored entries);
+the shards and everything else are byte-identical.
+
+Kill a build at any moment and rerun it: the rerun removes the killed run's temporaries, verifies
+the finished shards (sha256, every member's CRC, the meta) and computes only the missing ones. It
+also repairs damage, saying so on stderr, one line per repair: a shard that is missing or
+damaged is dropped from the manifest and the log and computed again; a damaged log is rewritten
+without its damaged lines; a damaged or lost manifest is rebuilt from the build's parameters, the
+log and the shard files (a damaged one is kept as ``manifest.json.damaged``). :func:`load_dataset`
+refuses a damaged dataset, naming the files. Run one build per ``out_dir`` at a time (two
+concurrent builds of one directory are not locked against each other).
+
+Software fingerprint: the manifest's ``software`` holds the sha256 of the source of every gradelib
+module a shard's computation imports (``dataset``, ``sim``, ``metrics``, ``planning``,
+``closure``, ``geometry``, ``socp``, ``datasets``, ``validation``: found from the imports, so a
+new one counts), of the data files it reads (the lab scans and their convex parts), the versions
+of numpy, scipy, MuJoCo, trimesh, CoACD, shapely and mapbox_earcut, Python's, zlib's and the
+machine's architecture, and a ``digest`` of all of it. Resuming under another fingerprint raises
+:class:`OtherSoftwareError` naming what changed, unless ``allow_other_fingerprint=True``
+(``--allow-other-fingerprint``): then ``other_software`` records each other fingerprint, the
+runs and the shards it built, and those shards' records carry its digest. Dask workers whose
+fingerprint differs from the client's are refused.
 
 Running it::
 
@@ -61,15 +83,18 @@ In Python: ``build_dataset(out_dir, objects=200, grasps_per_object=20, repeats=5
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import io
 import json
 import logging
 import numbers
 import os
+import platform
 import sys
 import time
 import zipfile
+import zlib
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -79,8 +104,8 @@ import numpy as np
 from .validation import ArgumentTypeError, as_bool, as_choice, as_count, as_nonnegative, as_positive
 
 __all__ = ["KINDS", "PROCEDURAL_KINDS", "LAB_KINDS", "DENSITY", "LAB_MASS", "ObjectSpec", "make_objects", "object_seed",
-           "sim_object", "COLUMNS", "METRIC_COLUMNS", "DEFAULTS", "CorruptShardError", "OtherParametersError", "build_dataset", "load_dataset",
-           "load_parts", "dataset_costs", "main"]
+           "sim_object", "COLUMNS", "METRIC_COLUMNS", "DEFAULTS", "CorruptShardError", "OtherParametersError",
+           "OtherSoftwareError", "build_dataset", "load_dataset", "load_parts", "dataset_costs", "main"]
 
 PROCEDURAL_KINDS = ("box", "cylinder", "pawn", "nozzle", "gear", "bar")
 """Procedural object kinds (randomised dimensions)."""
@@ -432,6 +457,7 @@ def _object_columns(spec: ObjectSpec, p: dict):
     C, N, X = cand["contacts"], cand["normals"], cand["poses"]
     K, R = len(X), p["repeats"]
     cpu["candidates"] = time.process_time() - t
+    _kill_point("compute")  # the test hook (KILL_ENV): a shard half computed
     cols = _empty_columns(R)
     if K:
         t = time.process_time()
@@ -497,11 +523,59 @@ def _compute_shard(index: int, specs: list, p: dict, fingerprint: str):
 
 # ----------------------------------------------------------------------------- files
 class CorruptShardError(ValueError):
-    """A shard's bytes do not match the sha256 its manifest records (or it cannot be read)."""
+    """A shard is missing, cannot be read, or its bytes do not match the sha256 its manifest records.
+
+    :func:`load_dataset` refuses such a dataset; a rerun of :func:`build_dataset` repairs it (the
+    shard is dropped from the manifest and the log and computed again)."""
 
 
 class OtherParametersError(ValueError):
     """:func:`build_dataset` was asked to resume a dataset that was built with other parameters or objects."""
+
+
+class OtherSoftwareError(OtherParametersError):
+    """:func:`build_dataset` was asked to resume a dataset built under another software fingerprint (the
+    gradelib modules that compute shards, the data files they read, the numerical libraries' versions;
+    the manifest's ``software``), or one whose manifest predates the fingerprint.
+
+    ``changes`` lists what differs, e.g. ``["module gradelib/sim.py changed", "numpy 2.1.0 -> 2.2.0"]``.
+    ``allow_other_fingerprint=True`` resumes anyway and records the mix in the manifest."""
+
+    def __init__(self, message: str, changes=()):
+        super().__init__(message)
+        self.changes = list(changes)
+
+
+class _DamagedFileError(ValueError):
+    """A manifest or log that cannot be read as one (``what``: the problem, without advice)."""
+
+    def __init__(self, what: str, advice: str):
+        super().__init__(f"{what}; {advice}")
+        self.what = what
+
+
+_REPAIR = "rerun build_dataset with the same parameters: it repairs the dataset"
+KILL_ENV = "GRADELIB_DATASET_KILL_AT"
+"""Test hook: ``"point:k"`` makes the process SIGKILL itself the k-th time it reaches ``point``
+(``compute``: mid-shard, after an object's candidates; ``shard-write``: half a shard's temporary file
+written; ``shard-renamed``: a shard renamed into place, not logged; ``log-append``: half a log line
+written; ``logged``: a shard logged, the manifest not updated; ``manifest-write``: half the
+manifest's temporary file written; ``log-write``: half of a repaired log's temporary file written).
+Unset, it costs one dictionary lookup."""
+_KILL_COUNTS: dict = {}
+
+
+def _kill_point(point: str):
+    spec = os.environ.get(KILL_ENV)
+    if not spec or spec.partition(":")[0] != point:
+        return
+    _KILL_COUNTS[point] = _KILL_COUNTS.get(point, 0) + 1
+    if _KILL_COUNTS[point] == int(spec.partition(":")[2] or 1):
+        import signal
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 def _sha256(path) -> str:
@@ -512,20 +586,56 @@ def _shard_name(index: int) -> str:
     return f"shard-{index:05d}.npz"
 
 
-def _write_atomic(path: Path, data: bytes):
+def _fsync_dir(folder: Path):
+    """Make a rename or a new file in ``folder`` durable (a no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+_TEMPORARIES = (".shard-*.npz.tmp-*", f".{MANIFEST}.tmp-*", f".{LOG}.tmp-*")
+
+
+def _write_atomic(path: Path, data: bytes, point: str | None = None):
+    """Write ``data`` to a temporary file in the same folder, fsync it, rename it over ``path`` and fsync
+    the folder: a reader (or a rerun after a kill) sees the old file or the whole new one, never a part."""
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     with open(tmp, "wb") as fh:
-        fh.write(data)
+        if point:
+            fh.write(data[:len(data) // 2])
+            fh.flush()
+            _kill_point(point)
+            fh.write(data[len(data) // 2:])
+        else:
+            fh.write(data)
         fh.flush()
         os.fsync(fh.fileno())
-    os.replace(tmp, path)  # atomic: a reader sees the old file or the whole new one, never a part
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+def _log_problem(entry) -> str | None:
+    """Why a parsed log line is not a log entry the readers accept (None: it is one)."""
+    if not isinstance(entry, dict):
+        return f"holds a JSON {type(entry).__name__}, not a log entry (an object)"
+    if "shard" in entry and (not isinstance(entry["shard"], str) or not _is_done_record(entry)):
+        return f"the entry of shard {entry['shard']!r} must have a sha256 string and a rows count, got {entry!r:.60}"
+    return None
 
 
 def _read_log(out: Path) -> list:
     """Complete lines of ``log.jsonl`` (a line cut short by a kill is ignored).
 
     The writer writes ASCII JSON objects, one a line: bytes that are not UTF-8 (another encoding,
-    garbage) or a line holding JSON that is not an object raise ``ValueError`` naming the file and line.
+    garbage) or a line holding JSON that is not an object raise ``ValueError`` naming the file and
+    line (:func:`build_dataset` repairs such a log: :func:`_repair_log`).
     """
     path = out / LOG
     if not path.is_file():
@@ -535,57 +645,136 @@ def _read_log(out: Path) -> list:
         try:
             line = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
-            raise ValueError(f"{path} line {number} is not UTF-8 text ({exc.reason} at byte {exc.start}): "
-                             "not a dataset log; delete it and rerun build_dataset") from None
+            raise _DamagedFileError(f"{path} line {number} is not UTF-8 text ({exc.reason} at byte {exc.start}): "
+                                    "not a dataset log", _REPAIR + " (it rewrites the log without the damaged lines)") from None
         try:
             entry = json.loads(line)
         except json.JSONDecodeError:
             continue
         if not isinstance(entry, dict):
-            raise ValueError(f"{path} line {number} holds a JSON {type(entry).__name__}, not a log entry (an object)")
+            raise _DamagedFileError(f"{path} line {number} holds a JSON {type(entry).__name__}, not a log entry (an object)",
+                                    _REPAIR + " (it rewrites the log without the damaged lines)")
         entries.append(entry)
     return entries
 
 
+def _repair_log(out: Path) -> list:
+    """Rewrite a damaged ``log.jsonl`` (atomically) without its damaged lines: a last line cut short by a
+    kill, lines that are not UTF-8 JSON objects, shard entries without a sha256 and a rows count.
+    Returns the console lines saying what was dropped (none for an intact log). The shards only a
+    dropped line recorded are then unlogged files: :func:`build_dataset` verifies and adopts them,
+    or computes them again."""
+    path = out / LOG
+    if not path.is_file():
+        return []
+    raw = path.read_bytes()
+    lines = raw.split(b"\n")
+    cut = lines.pop()  # b"" when the log ends with a newline (always, unless a kill cut the last line)
+    keep, problems = [], []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        try:
+            problem = _log_problem(json.loads(line.decode("utf-8")))
+        except UnicodeDecodeError:
+            problem = "is not UTF-8 text"
+        except json.JSONDecodeError:
+            problem = "is not JSON"
+        if problem:
+            problems.append(f"line {number} {problem}")
+        else:
+            keep.append(line + b"\n")
+    if cut:
+        problems.append(f"line {len(lines) + 1} is incomplete (cut short by a kill)")
+    if not problems and not cut and len(keep) == len(lines):
+        return []
+    _write_atomic(path, b"".join(keep), point="log-write")
+    shown = "; ".join(problems[:3]) + (f"; and {len(problems) - 3} more" if len(problems) > 3 else "")
+    return [f"{path}: dropped {len(problems)} damaged line(s) ({shown}); the shards they recorded are checked "
+            "against their files"] if problems else []
+
+
+def _drop_from_log(out: Path, names):
+    """Rewrite ``log.jsonl`` (atomically) without the entries of the shards ``names``."""
+    path = out / LOG
+    if not path.is_file():
+        return
+    names = set(names)
+    lines = path.read_bytes().splitlines(keepends=True)
+
+    def shard(line):
+        try:
+            return json.loads(line).get("shard")
+        except (ValueError, AttributeError):  # _repair_log ran first: every line is an entry
+            return None
+
+    keep = [line for line in lines if shard(line) not in names]
+    if len(keep) != len(lines):
+        _write_atomic(path, b"".join(keep), point="log-write")
+
+
 def _append_log(out: Path, entry: dict):
-    with open(out / LOG, "a") as fh:
-        fh.write(json.dumps(entry, sort_keys=True) + "\n")
+    line = (json.dumps(entry, sort_keys=True) + "\n").encode()
+    new = not (out / LOG).exists()
+    with open(out / LOG, "ab") as fh:
+        fh.write(line[:len(line) // 2])
+        fh.flush()
+        _kill_point("log-append")
+        fh.write(line[len(line) // 2:])
         fh.flush()
         os.fsync(fh.fileno())
+    if new:
+        _fsync_dir(out)
 
 
 def _read_manifest(out: Path) -> dict:
     path = out / MANIFEST
+    advice = _REPAIR + " (it sets the damaged manifest aside and rebuilds it from the log and the shards)"
     try:
         manifest = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path} is not a readable dataset manifest: {exc}") from None
+        raise _DamagedFileError(f"{path} is not a readable dataset manifest: {exc}", advice) from None
+    if isinstance(manifest, dict) and isinstance(manifest.get("format"), str) and manifest["format"] != FORMAT:
+        raise ValueError(f"{path} is not a {FORMAT} manifest (its format is {manifest['format']!r:.40}): "
+                         "not a grasp dataset; use another folder")
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
-        raise ValueError(f"{path} is not a {FORMAT} manifest")
-    _check_manifest(path, manifest)
-    done = manifest.setdefault("done", {})
-    for entry in _read_log(out):  # shards written after the manifest was last saved
-        if entry.get("fingerprint") == manifest["fingerprint"] and entry.get("shard") not in (None, *done):
-            record = {k: entry[k] for k in ("sha256", "rows", "seconds", "run") if k in entry}
-            if not _is_done_record(record):  # the manifest's records are checked above, the log's here
-                raise ValueError(f"{out / LOG}: the entry of shard {entry['shard']!r} must have a sha256 string and a rows "
-                                 f"count, got {entry!r:.60}; not a dataset log: delete it and rerun build_dataset")
-            done[entry["shard"]] = record
+        raise _DamagedFileError(f"{path} is not a {FORMAT} manifest (no format entry)", advice)
+    _check_manifest(path, manifest, advice)
+    manifest.setdefault("done", {})
+    _catch_up(out, manifest)
     return manifest
+
+
+def _catch_up(out: Path, manifest: dict):
+    """Add to ``manifest["done"]`` the shards the log records and the manifest does not (the shards
+    written after the manifest was last saved); only entries of the manifest's parameter fingerprint."""
+    done = manifest["done"]
+    base = (manifest.get("software") or {}).get("digest")
+    for entry in _read_log(out):
+        if entry.get("fingerprint") == manifest["fingerprint"] and entry.get("shard") not in (None, *done):
+            problem = _log_problem(entry)
+            if problem:  # the manifest's records are checked by _check_manifest, the log's here
+                raise _DamagedFileError(f"{out / LOG}: {problem}; not a dataset log",
+                                        _REPAIR + " (it rewrites the log without the damaged lines)")
+            record = {k: entry[k] for k in ("sha256", "rows", "seconds", "run") if k in entry}
+            if "software" in entry and entry["software"] != base:
+                record["software"] = entry["software"]
+            done[entry["shard"]] = record
 
 
 def _is_done_record(r) -> bool:
     """A shard's record in the manifest's ``done`` (or its log entry): a sha256 string and a rows count."""
-    return isinstance(r, dict) and isinstance(r.get("sha256"), str) and isinstance(r.get("rows"), int)
+    return isinstance(r, dict) and isinstance(r.get("sha256"), str) and isinstance(r.get("rows"), int) \
+        and not isinstance(r.get("rows"), bool)
 
 
 _MANIFEST_TYPES = {"fingerprint": str, "parameters": dict, "objects": list, "shards": list}
 
 
-def _check_manifest(path: Path, manifest: dict):
+def _check_manifest(path: Path, manifest: dict, advice: str = _REPAIR):
     """Raise ``ValueError`` naming ``path`` when a key the readers use is missing or of the wrong type."""
     def bad(what):
-        raise ValueError(f"{path} is a damaged dataset manifest: {what}; rebuild the dataset (build_dataset)")
+        raise _DamagedFileError(f"{path} is a damaged dataset manifest: {what}", advice)
 
     for key, kind in _MANIFEST_TYPES.items():
         if key not in manifest:
@@ -606,65 +795,210 @@ def _check_manifest(path: Path, manifest: dict):
     R = manifest["parameters"].get("repeats")
     if isinstance(R, bool) or not isinstance(R, int) or R < 1:
         bad(f"parameters.repeats must be a positive count, got {R!r:.60}")
+    software = manifest.get("software", {})
+    if not isinstance(software, dict) or not isinstance(software.get("digest", ""), (str, type(None))):
+        bad(f"'software' must be a dict with a digest, got {software!r:.60}")
+    other = manifest.get("other_software", [])
+    if not isinstance(other, list) or not all(isinstance(e, dict) and isinstance(e.get("digest"), (str, type(None)))
+                                              and isinstance(e.get("runs", []), list) for e in other):
+        bad(f"'other_software' must be a list of records with a digest, got {other!r:.60}")
 
 
-def _shard_arrays(path: Path, keys=None, prefix: str = "", crc: bool = False) -> dict:
+_SHARD_ADVICE = "rerun build_dataset with the same parameters: it drops the shard and computes it again"
+
+
+def _corrupt(path: Path, reason: str) -> CorruptShardError:
+    """A :class:`CorruptShardError` naming the shard, with ``reason`` (what is wrong, no advice) as an attribute."""
+    exc = CorruptShardError(f"{path.name} in {path.parent} {reason}; {_SHARD_ADVICE}")
+    exc.reason = reason
+    return exc
+
+
+def _shard_arrays(path: Path, keys=None, prefix: str = "") -> dict:
     """Arrays ``keys`` (default: every member starting with ``prefix``) of a shard; any reading problem
-    (not a zip, truncated, a member missing or unreadable; with ``crc``, any member failing its CRC,
-    not only the members read) raises :class:`CorruptShardError` naming the shard."""
+    (not a zip, truncated, a member missing or unreadable) raises :class:`CorruptShardError` naming the shard."""
     try:
-        if crc:
-            with zipfile.ZipFile(path) as zf:
-                bad = zf.testzip()
-            if bad is not None:
-                raise ValueError(f"member {bad} fails its CRC")
         with np.load(path, allow_pickle=False) as z:
             files = z.files
             wanted = [k for k in files if k.startswith(prefix)] if keys is None else list(keys)
             missing = [k for k in wanted if k not in files]
             if missing:
-                raise CorruptShardError(f"{path.name} in {path.parent} lacks the array(s) {missing[:5]}; "
-                                        "delete it and rerun build_dataset")
+                raise _corrupt(path, f"lacks the array(s) {missing[:5]}")
             return {k: z[k] for k in wanted}
     except CorruptShardError:
         raise
     except Exception as exc:  # BadZipFile, zlib.error, EOFError, numpy's format errors, an .npy instead of an .npz
-        raise CorruptShardError(f"{path.name} in {path.parent} is not a readable shard ({type(exc).__name__}: {exc}); "
-                                "delete it and rerun build_dataset") from None
+        raise _corrupt(path, f"is not a readable shard ({type(exc).__name__}: {exc})") from None
+
+
+def _shard_problem(path: Path, record: dict) -> str | None:
+    """Why the shard at ``path`` is not the one ``record`` describes (None: it is), by its sha256."""
+    if not path.is_file():
+        return "is missing (the manifest records it as written)"
+    digest = _sha256(path)
+    if digest != record["sha256"]:
+        return f"is corrupted: sha256 {digest[:12]}... does not match the manifest's {record['sha256'][:12]}..."
+    return None
 
 
 def _check_shard(path: Path, record: dict):
     """Raise :class:`CorruptShardError` naming the shard when its bytes do not match ``record``."""
-    if not path.is_file():
-        raise CorruptShardError(f"{path.name} is missing from {path.parent} (the manifest records it as written); "
-                                "rerun build_dataset to compute it again")
-    digest = _sha256(path)
-    if digest != record["sha256"]:
-        raise CorruptShardError(f"{path.name} in {path.parent} is corrupted: sha256 {digest[:12]}... does not match "
-                                f"the manifest's {record['sha256'][:12]}...; delete the file and rerun build_dataset")
+    problem = _shard_problem(path, record)
+    if problem:
+        raise _corrupt(path, problem)
 
 
-def _adopt(path: Path, index: int, fingerprint: str):
-    """Record of a shard file that was renamed into place but never logged (the build was killed
-    between the two): accepted when it is a readable shard of this dataset, else an error."""
-    meta = _shard_arrays(path, ["meta"], crc=True)["meta"]  # every member's CRC
+class _ForeignShardError(CorruptShardError):
+    """A readable shard file that is not shard ``index`` of this dataset (a build never deletes one it did
+    not record); ``other_parameters``: it is that shard of a dataset with other parameters."""
+
+    other_parameters = False
+
+
+def _verify_shard(path: Path, index: int, fingerprint: str) -> dict:
+    """The meta of the shard file at ``path`` after checking all of it: a zip whose every member passes its
+    CRC, every column and both arrays of every convex part present, and a meta naming shard ``index``
+    of the dataset with parameter fingerprint ``fingerprint`` (else :class:`_ForeignShardError`).
+    Anything else raises :class:`CorruptShardError` with the ``reason``."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            bad = zf.testzip()  # reads and CRC-checks every member
+            names = set(zf.namelist())
+    except Exception as exc:  # BadZipFile, zlib.error, EOFError, OSError
+        raise _corrupt(path, f"is not a readable shard ({type(exc).__name__}: {exc})") from None
+    if bad is not None:
+        raise _corrupt(path, f"is not a readable shard (member {bad} fails its CRC)")
+    missing = [c for c in (*COLUMNS, "meta") if f"{c}.npy" not in names]
+    if missing:
+        raise _corrupt(path, f"lacks the array(s) {missing[:5]}")
+    meta = _shard_arrays(path, ["meta"])["meta"]
     try:
         meta = json.loads(str(meta))
     except ValueError:
         meta = None
     if not isinstance(meta, dict):
-        raise CorruptShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta is not a JSON "
-                                "record); use another out_dir or delete it")
+        raise _ForeignShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta is not a JSON "
+                                 "record); use another out_dir or delete it")
     if meta.get("fingerprint") != fingerprint or meta.get("shard") != index \
             or isinstance(meta.get("rows"), bool) or not isinstance(meta.get("rows"), int):
-        raise CorruptShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta names other "
-                                "parameters or another shard); use another out_dir or delete it")
+        exc = _ForeignShardError(f"{path.name} in {path.parent} is not a shard of this dataset (its meta names other "
+                                 "parameters or another shard); use another out_dir or delete it")
+        exc.other_parameters = meta.get("shard") == index and meta.get("fingerprint") != fingerprint
+        raise exc
+    objects = meta.get("objects") if isinstance(meta.get("objects"), list) else []
+    for oid in objects:
+        v = {n for n in names if n.startswith(f"parts/{oid}/v")}
+        f = {n for n in names if n.startswith(f"parts/{oid}/f")}
+        if not v or {n.replace("/v", "/f", 1) for n in v} != f:
+            raise _corrupt(path, f"lacks convex parts of object {oid}")
+    return meta
+
+
+def _adopt(path: Path, index: int, fingerprint: str, rebuilt: bool = False):
+    """Record of a shard file that was renamed into place but never logged (the build was killed
+    between the two): accepted when it is a whole shard of this dataset (:func:`_verify_shard`).
+    A damaged file raises :class:`CorruptShardError` (the build computes it again); a readable file
+    of another dataset or shard is refused (``OtherParametersError`` when the manifest was rebuilt,
+    so the parameters the shards were built with are known from nowhere else)."""
+    try:
+        meta = _verify_shard(path, index, fingerprint)
+    except _ForeignShardError as exc:
+        if rebuilt and exc.other_parameters:
+            raise OtherParametersError(f"{path.name} in {path.parent} was built with other parameters than this build's, "
+                                       f"and the dataset's {MANIFEST} is damaged: rerun with the parameters the shards "
+                                       "were built with, or use another out_dir") from None
+        raise
     return {"sha256": _sha256(path), "rows": meta["rows"], "seconds": None, "run": None}
 
 
 def _save_manifest(out: Path, manifest: dict):
     manifest = dict(manifest, complete=len(manifest["done"]) == len(manifest["shards"]))
-    _write_atomic(out / MANIFEST, (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode())
+    if manifest.get("other_software"):  # which shards each other fingerprint built (the rest: 'software')
+        manifest["other_software"] = [dict(e, shards=sorted(n for n, r in manifest["done"].items()
+                                                            if r.get("software") == e["digest"]))
+                                      for e in manifest["other_software"]]
+    _write_atomic(out / MANIFEST, (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode(), point="manifest-write")
+
+
+# ----------------------------------------------------------------------------- software fingerprint
+SOFTWARE_DISTRIBUTIONS = ("numpy", "scipy", "mujoco", "trimesh", "coacd", "shapely", "mapbox_earcut")
+"""The installed distributions whose versions enter the software fingerprint: the numerical code a shard
+runs (arrays and linear algebra, Qhull and the LPs, the simulator, meshes and their triangulation, the
+convex decomposition)."""
+SOFTWARE_DATA = ("convex_parts.npz", "lab/nozzle.ply", "lab/pawn.ply")
+"""The data files (:func:`gradelib.datasets.data_dir`) a shard reads: the lab scans and their committed parts."""
+
+
+def _shard_modules() -> list:
+    """Names of the gradelib modules a shard's computation can import: the closure of this module's
+    imports (module level and inside functions) over gradelib's source files. ``gradelib/__init__.py``
+    (the docstring and a version string) is not one."""
+    package = Path(__file__).resolve().parent
+    seen, todo = set(), [Path(__file__).stem]
+    while todo:
+        name = todo.pop()
+        path = package / f"{name}.py"
+        if name in seen or not path.is_file():
+            continue
+        seen.add(name)
+        for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                todo += [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("gradelib."):
+                todo.append(node.module.split(".")[1])
+            elif isinstance(node, ast.Import):
+                todo += [a.name.split(".")[1] for a in node.names if a.name.startswith("gradelib.")]
+    return sorted(seen)
+
+
+def _software() -> dict:
+    """The software fingerprint of a build: ``{"digest", "modules", "data", "versions"}``: the sha256 of
+    each gradelib module a shard's computation imports (:func:`_shard_modules`, their source files'
+    bytes, as ``"gradelib/sim.py"``), of each data file it reads (:data:`SOFTWARE_DATA`, None when
+    absent), the versions of :data:`SOFTWARE_DISTRIBUTIONS` (None when not installed), Python's, the
+    zlib that compresses the shards and the machine's architecture; ``digest`` hashes all of it."""
+    from importlib import metadata
+
+    from .datasets import data_dir
+
+    package = Path(__file__).resolve().parent
+    modules = {f"gradelib/{m}.py": hashlib.sha256((package / f"{m}.py").read_bytes()).hexdigest() for m in _shard_modules()}
+    data = {}
+    for name in SOFTWARE_DATA:
+        path = data_dir() / name
+        data[name] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+    versions = {}
+    for dist in SOFTWARE_DISTRIBUTIONS:
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = None
+    versions.update(python=platform.python_version(), zlib=zlib.ZLIB_RUNTIME_VERSION, machine=platform.machine())
+    body = {"modules": modules, "data": data, "versions": versions}
+    return {"digest": hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest(), **body}
+
+
+def _software_changes(old: dict, new: dict) -> list:
+    """What differs from fingerprint ``old`` to ``new``, one phrase per entry (``"module gradelib/sim.py
+    changed"``, ``"numpy 2.1.0 -> 2.2.0"``)."""
+    if not old.get("digest"):
+        return ["the software of the shards already written is unknown (a manifest written before gradelib "
+                "recorded a build's software fingerprint)"]
+    if not all(isinstance(old.get(k), dict) for k in ("modules", "data", "versions")):
+        return [f"software fingerprint {old['digest'][:12]}... (its details are not recorded) -> {new['digest'][:12]}..."]
+    changes = []
+    for section, label in (("modules", "module"), ("data", "data file")):
+        a, b = old[section], new[section]
+        for k in sorted(set(a) | set(b)):
+            if k not in a:
+                changes.append(f"{label} {k} added")
+            elif k not in b:
+                changes.append(f"{label} {k} no longer used")
+            elif a[k] != b[k]:
+                changes.append(f"{label} {k} " + ("changed" if a[k] and b[k] else "missing" if a[k] else "now present"))
+    a, b = old["versions"], new["versions"]
+    changes += [f"{k} {a.get(k) or 'absent'} -> {b.get(k) or 'absent'}" for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    return changes or [f"software fingerprint {old['digest'][:12]}... -> {new['digest'][:12]}..."]
 
 
 # ----------------------------------------------------------------------------- build
@@ -767,15 +1101,21 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
                   progress: bool = True, friction: float = DEFAULTS["friction"], grip_force: float = DEFAULTS["grip_force"],
                   noise_position: float = DEFAULTS["noise_position"], noise_rotation: float = DEFAULTS["noise_rotation"],
                   noise_friction: float = DEFAULTS["noise_friction"], robust_samples: int = DEFAULTS["robust_samples"],
-                  approach: float = DEFAULTS["approach"], shard_size: int = DEFAULTS["shard_size"]) -> dict:
-    """Build (or finish) a grasp dataset in ``out_dir`` (see the module docstring for the layout).
+                  approach: float = DEFAULTS["approach"], shard_size: int = DEFAULTS["shard_size"],
+                  allow_other_fingerprint: bool = False) -> dict:
+    """Build (or finish, or repair) a grasp dataset in ``out_dir`` (see the module docstring for the layout).
 
     Parameters
     ----------
     out_dir : path
         Created if missing. A rerun with the same parameters computes only the shards not yet
         written and never rewrites a finished one; other parameters (or objects, or a dataset of
-        another format version) raise :class:`OtherParametersError`, a ``ValueError``.
+        another format version) raise :class:`OtherParametersError`, a ``ValueError``. A rerun
+        repairs what a kill or damage left: a shard that is missing or whose bytes do not match
+        its record is dropped from the manifest and the log and computed again, a damaged log is
+        rewritten without its damaged lines, a damaged manifest is set aside
+        (``manifest.json.damaged``) and rebuilt from the log and the shard files; each repair is
+        one line on stderr (and in the summary's ``repaired``).
     objects : int or list of ObjectSpec
         A count (:func:`make_objects` with ``seed``) or the specs themselves (distinct ids).
     grasps_per_object, repeats : int
@@ -791,27 +1131,38 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
     workers : int
         Worker processes of the local cluster (ignored with a scheduler).
     progress : bool
-        A tqdm bar of finished shards on stderr (nothing is printed otherwise; Dask's logs are
-        silenced at ERROR in any case).
+        A tqdm bar of finished shards on stderr (nothing else is printed, but repairs; Dask's logs
+        are silenced at ERROR in any case).
     friction, grip_force, noise_position, noise_rotation, noise_friction, robust_samples, approach
         Trial and metric settings (defaults :data:`DEFAULTS`, lesson 11's study): finger friction,
         N per finger, pose noise (m per axis, rad), friction noise (log-normal sigma), Monte Carlo
         samples of robust force closure, approach distance (m, 0: none; :func:`gradelib.sim.run_trial`).
     shard_size : int
         Objects per shard (one Dask task each).
+    allow_other_fingerprint : bool
+        Resume a dataset recorded under another software fingerprint (the manifest's ``software``:
+        the gradelib modules that compute shards, the data files they read, the libraries'
+        versions), or one whose manifest predates the fingerprint. Without it that raises
+        :class:`OtherSoftwareError` naming what changed. With it the manifest lists each other
+        fingerprint in ``other_software`` (its details, what changed, the runs and the shards it
+        built) and marks those shards' records with its digest; the flag is needed on every
+        resume of a dataset that mixes fingerprints. Dask workers whose software differs from
+        this process's are refused in any case.
 
     Returns
     -------
     dict: ``path``, ``shards`` (planned), ``computed`` and ``kept`` (shard file names of this run),
     ``rows`` (grasps in the dataset), ``run`` (this run's number), ``seconds`` (wall time of the
     computation, cluster start excluded), ``cpu`` (summed worker CPU seconds per phase of the
-    shards computed in this run) and ``task_seconds`` (their summed wall time inside the workers:
-    ``task_seconds / (workers * seconds)`` is how busy the workers were).
+    shards computed in this run), ``task_seconds`` (their summed wall time inside the workers:
+    ``task_seconds / (workers * seconds)`` is how busy the workers were), ``software`` (this
+    build's fingerprint digest) and ``repaired`` (the repair lines printed, empty for an intact dataset).
     """
     p, specs = _parameters(objects, grasps_per_object, repeats, seed, friction, grip_force, noise_position,
                            noise_rotation, noise_friction, robust_samples, approach, shard_size)
     workers = as_count(workers, "workers", minimum=1, maximum=1024)
     progress = as_bool(progress, "progress")
+    allow_other_fingerprint = as_bool(allow_other_fingerprint, "allow_other_fingerprint")
     scheduler = _check_scheduler(scheduler)
     if isinstance(out_dir, bool) or not isinstance(out_dir, (str, os.PathLike)):
         raise ArgumentTypeError(f"out_dir must be a path, got {type(out_dir).__name__}")
@@ -820,10 +1171,27 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
         raise ValueError(f"out_dir {out} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     fingerprint = _fingerprint(p, specs)
+    software = _software()
     S = p["shard_size"]
     plan = [[s.object_id for s in specs[i:i + S]] for i in range(0, len(specs), S)]
+    repaired = []
+
+    def say(line):
+        repaired.append(line)
+        print(line, file=sys.stderr, flush=True)
+
+    for pattern in _TEMPORARIES:  # half-written temporaries of a killed run
+        for stale in out.glob(pattern):
+            stale.unlink()
+    for line in _repair_log(out):
+        say(line)
+    damaged = None
     if (out / MANIFEST).is_file():
-        manifest = _read_manifest(out)
+        try:
+            manifest = _read_manifest(out)
+        except _DamagedFileError as exc:
+            damaged = exc.what
+    if (out / MANIFEST).is_file() and damaged is None:
         if manifest["fingerprint"] != fingerprint:
             old = manifest.get("parameters", {})
             diff = sorted(k for k in set(old) | set(p) if old.get(k) != p.get(k))
@@ -836,28 +1204,81 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
         from .sim import TUNED, Gripper
 
         manifest = {"format": FORMAT, "format_version": FORMAT_VERSION, "gradelib_version": __version__,
-                    "fingerprint": fingerprint, "parameters": p, "columns": COLUMNS,
+                    "fingerprint": fingerprint, "software": software, "parameters": p, "columns": COLUMNS,
                     "gripper": asdict(Gripper()), "settings": asdict(TUNED),
                     "objects": [s.to_dict() for s in specs],
                     "shards": [{"file": _shard_name(i), "objects": ids} for i, ids in enumerate(plan)], "done": {},
                     "runs": 0}
-    for stale in out.glob(".shard-*.npz.tmp-*"):  # half-written temporaries of a killed run
-        stale.unlink()
+        _catch_up(out, manifest)  # a manifest lost or damaged: the log still has every shard written
+        if damaged is None and (out / LOG).is_file():  # the log is written after the first manifest: this one was lost
+            say(f"{out / MANIFEST} is missing: rebuilt from this build's parameters, the log and the shard files")
+        manifest["runs"] = max([int(r["run"]) for r in manifest["done"].values() if isinstance(r.get("run"), int)],
+                               default=0)
+    other = _check_software(out, manifest, software, allow_other_fingerprint, damaged is not None)
     run = int(manifest.get("runs", 0)) + 1
+    previous = next((e["digest"] for e in manifest.get("other_software", []) if run - 1 in e.get("runs", [])),
+                    manifest["software"].get("digest"))  # the software of the run that wrote unlogged shards
     manifest["runs"] = run
-    todo, kept = [], []
+    if other is not None:
+        other["runs"] = sorted(set(other.get("runs", [])) | {run})
+    todo, kept, drops = [], [], []
     for i in range(len(plan)):
         name, path = _shard_name(i), out / _shard_name(i)
         if name in manifest["done"]:
-            _check_shard(path, manifest["done"][name])
-            kept.append(name)
+            record = manifest["done"][name]
+            problem = _shard_problem(path, record)
+            if problem is None:  # its bytes are the recorded ones: check the record names a whole shard of this dataset
+                try:
+                    if _verify_shard(path, i, fingerprint)["rows"] != record["rows"]:
+                        problem = f"has other rows than the manifest's {record['rows']}"
+                except CorruptShardError as exc:
+                    problem = getattr(exc, "reason", None) or "is not a shard of this dataset (its meta names other " \
+                                                               "parameters or another shard)"
+            if problem:
+                drops.append((name, problem))
+                todo.append(i)
+            else:
+                kept.append(name)
         elif path.is_file():
-            manifest["done"][name] = _adopt(path, i, fingerprint)
+            try:
+                record = _adopt(path, i, fingerprint, rebuilt=damaged is not None)
+            except _ForeignShardError:
+                raise
+            except CorruptShardError as exc:  # renamed into place whole, so damaged since: computed again
+                drops.append((name, exc.reason + " (an unlogged file)"))
+                todo.append(i)
+                continue
+            if previous != manifest["software"].get("digest"):
+                record["software"] = previous
+            manifest["done"][name] = record
             _append_log(out, {"shard": name, "fingerprint": fingerprint, "run": run, "adopted": True,
-                              **{k: manifest["done"][name][k] for k in ("sha256", "rows")}})
+                              "software": previous, **{k: record[k] for k in ("sha256", "rows")}})
             kept.append(name)
         else:
             todo.append(i)
+    if drops:
+        for name, _ in drops:
+            if (out / name).is_file():
+                (out / name).unlink()
+        _drop_from_log(out, [name for name, _ in drops])
+        for name, problem in drops:
+            manifest["done"].pop(name, None)
+            say(f"{out / name} {problem}: " + ("deleted" if problem.endswith("(an unlogged file)") else
+                                               "dropped from the manifest and the log") + ", computed again in this run")
+    logged = {e.get("shard") for e in _read_log(out) if e.get("fingerprint") == fingerprint}
+    lost = sorted(n for n in manifest["done"] if n not in logged)
+    if lost:  # the log lost lines (damaged, deleted): restore them from the manifest
+        base = manifest["software"].get("digest")
+        lines = [json.dumps({"shard": n, "fingerprint": fingerprint, "software": r.get("software", base), "restored": True,
+                             **{k: r[k] for k in ("sha256", "rows", "seconds", "run") if k in r}}, sort_keys=True) + "\n"
+                 for n, r in sorted(manifest["done"].items()) if n in lost]
+        old = (out / LOG).read_bytes() if (out / LOG).is_file() else b""
+        _write_atomic(out / LOG, old + "".join(lines).encode(), point="log-write")
+        say(f"{out / LOG}: restored the entries of {len(lost)} shard(s) from the manifest ({', '.join(lost[:3])}"
+            f"{' ...' if len(lost) > 3 else ''})")
+    if damaged is not None and (out / MANIFEST).is_file():
+        os.replace(out / MANIFEST, out / f"{MANIFEST}.damaged")
+        say(f"{damaged}: set aside as {MANIFEST}.damaged, rebuilt from this build's parameters, the log and the shard files")
     _save_manifest(out, manifest)
     by_id = {s.object_id: s for s in specs}
     cpu = {"candidates": 0.0, "metrics": 0.0, "sims": 0.0}
@@ -866,9 +1287,13 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
     def finish(i, result):
         data, rows, seconds = result
         name = _shard_name(i)
-        _write_atomic(out / name, data)
+        _write_atomic(out / name, data, point="shard-write")
+        _kill_point("shard-renamed")
         record = {"sha256": hashlib.sha256(data).hexdigest(), "rows": rows, "seconds": seconds, "run": run}
-        _append_log(out, {"shard": name, "fingerprint": fingerprint, **record})
+        _append_log(out, {"shard": name, "fingerprint": fingerprint, "software": software["digest"], **record})
+        _kill_point("logged")
+        if other is not None:
+            record["software"] = software["digest"]
         manifest["done"][name] = record
         computed.append(name)
         task_seconds.append(seconds["wall"])
@@ -888,13 +1313,59 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
                     bar.update()
                 seconds = time.perf_counter() - start
             else:
-                seconds = _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest)
+                seconds = _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest,
+                                       software)
         finally:
             bar.close()
             _save_manifest(out, manifest)
     return {"path": str(out), "shards": len(plan), "computed": sorted(computed), "kept": kept,
             "rows": int(sum(r["rows"] for r in manifest["done"].values())), "run": run, "seconds": seconds, "cpu": cpu,
-            "task_seconds": float(sum(task_seconds))}
+            "task_seconds": float(sum(task_seconds)), "software": software["digest"], "repaired": repaired}
+
+
+def _check_software(out: Path, manifest: dict, software: dict, allow: bool, rebuilt: bool):
+    """Refuse (:class:`OtherSoftwareError`) to resume a dataset recorded under another software fingerprint
+    than ``software``, unless ``allow``; then record the mix and return the ``other_software`` entry of
+    ``software`` (None when ``software`` is the dataset's own fingerprint and nothing is mixed)."""
+    if "software" not in manifest:  # written before the fingerprint was recorded
+        if not allow:
+            raise OtherSoftwareError(
+                f"out_dir {out} holds a dataset whose {MANIFEST} was written before gradelib recorded a build's software "
+                "fingerprint: the software its shards were built with is unknown, so resuming could mix shards of two "
+                "versions. Use another out_dir, or pass allow_other_fingerprint=True (--allow-other-fingerprint) to "
+                "resume it anyway (the manifest records the mix)", _software_changes({}, software))
+        manifest["software"] = {"digest": None, "note": "unknown: this dataset was started before gradelib recorded "
+                                                        "a build's software fingerprint"}
+    base = manifest["software"]
+    entries = manifest.setdefault("other_software", [])
+    known = {e["digest"] for e in entries}
+    for name, record in manifest["done"].items():  # digests known only from the log (a rebuilt manifest)
+        d = record.get("software")
+        if "software" in record and d not in known and d != base.get("digest"):
+            entries.append({"digest": d, "changes": ["its details were recorded only in a damaged manifest" if rebuilt
+                                                     else "its details are not recorded"], "runs": []})
+            known.add(d)
+    recorded = {base.get("digest")} | known
+    if not entries:
+        manifest.pop("other_software")
+    if recorded == {software["digest"]}:
+        return None
+    changes = _software_changes(base, software)
+    if not allow:
+        extra = f" (and {len(recorded) - 2} other fingerprints)" if len(recorded) > 2 else ""
+        mixed = " It already mixes fingerprints: see 'other_software' in its manifest." if entries else ""
+        raise OtherSoftwareError(
+            f"out_dir {out} holds a dataset built under another software fingerprint{extra}: {'; '.join(changes)}. "
+            f"Its shards may not be byte-identical to the ones this software computes.{mixed} Use another out_dir, or "
+            "pass allow_other_fingerprint=True (--allow-other-fingerprint) to resume it anyway (the manifest records "
+            "which shards each fingerprint built)", changes)
+    if software["digest"] == base.get("digest"):
+        return None  # the dataset's own fingerprint: its shards are the unmarked ones
+    entry = next((e for e in entries if e["digest"] == software["digest"]), None)
+    if entry is None:
+        entry = {**software, "changes": changes, "runs": []}
+        manifest.setdefault("other_software", entries).append(entry)
+    return entry
 
 
 def _warm():
@@ -909,10 +1380,16 @@ def _warm():
     sim.run_trial(bar, sim.approach_frame([0, -0.015, 0], [0, 0.015, 0]))
 
 
-def _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest) -> float:
+def _run_on_dask(scheduler, workers, todo, plan, by_id, p, fingerprint, finish, bar, out, manifest, software) -> float:
     from dask.distributed import as_completed
 
     with _quiet_dask(), _client(scheduler, workers) as client:
+        for address, theirs in sorted(client.run(_software).items()):  # a worker of another environment: refused
+            if theirs["digest"] != software["digest"]:
+                changes = _software_changes(software, theirs)
+                raise OtherSoftwareError(f"Dask worker {address} runs other software than this process "
+                                         f"({'; '.join(changes)}): its shards would differ from this build's; give every "
+                                         "worker this environment and this checkout", changes)
         client.run(_warm)  # imports on every worker before the clock starts
         start = time.perf_counter()
         # the lab scans (thousands of faces, dozens of parts) are the longest tasks: first, so no worker idles at the end
@@ -945,6 +1422,9 @@ def _dataset_dir(path) -> Path:
         raise ArgumentTypeError(f"path must be a dataset directory, got {type(path).__name__}")
     out = Path(path)
     if not (out / MANIFEST).is_file():
+        if (out / LOG).is_file():
+            raise ValueError(f"path {out} holds a dataset log but no {MANIFEST} (lost): rerun build_dataset with the same "
+                             "parameters: it rebuilds the manifest from the log and the shard files")
         raise ValueError(f"path {out} holds no {MANIFEST}: not a grasp dataset (build_dataset writes one)")
     return out
 
@@ -952,9 +1432,11 @@ def _dataset_dir(path) -> Path:
 def load_dataset(path, allow_partial: bool = False):
     """Columns and object specs of a dataset: ``(dict name -> array, list[ObjectSpec])``.
 
-    Every shard's sha256 is checked against the manifest (:class:`CorruptShardError` names the
-    shard); the columns (:data:`COLUMNS`) are concatenated in shard order (object ids ascending
-    within the plan). An unfinished dataset raises ``ValueError`` naming the missing shards, unless
+    Every shard's sha256 is checked against the manifest first: missing or corrupted shards raise
+    :class:`CorruptShardError` naming them all (a rerun of :func:`build_dataset` with the same
+    parameters repairs them); a damaged manifest or log raises ``ValueError`` naming the file. The
+    columns (:data:`COLUMNS`) are concatenated in shard order (object ids ascending within the
+    plan). An unfinished dataset raises ``ValueError`` naming the missing shards, unless
     ``allow_partial`` (then only the finished shards are read).
     """
     out = _dataset_dir(path)
@@ -966,17 +1448,24 @@ def load_dataset(path, allow_partial: bool = False):
         shown = ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
         raise ValueError(f"dataset {out} is unfinished: {len(missing)} of {len(names)} shards not written ({shown}); "
                          "rerun build_dataset with the same parameters to finish it, or pass allow_partial=True")
+    damaged = [(n, _shard_problem(out / n, manifest["done"][n])) for n in names if n in manifest["done"]]
+    damaged = [(n, problem) for n, problem in damaged if problem]
+    if len(damaged) == 1:
+        raise _corrupt(out / damaged[0][0], damaged[0][1])
+    if damaged:
+        shown = "; ".join(f"{n} {problem}" for n, problem in damaged[:5]) + (" ..." if len(damaged) > 5 else "")
+        raise CorruptShardError(f"dataset {out} has {len(damaged)} damaged shards ({shown}); rerun build_dataset with "
+                                "the same parameters: it drops them and computes them again")
     parts = {name: [] for name in COLUMNS}
     for name in names:
         if name not in manifest["done"]:
             continue
         record = manifest["done"][name]
-        _check_shard(out / name, record)
         z = _shard_arrays(out / name, COLUMNS)
         for col in COLUMNS:
             parts[col].append(z[col])
         if len(z["object_id"]) != record["rows"]:
-            raise CorruptShardError(f"{name} in {out} has {len(z['object_id'])} rows, the manifest {record['rows']}")
+            raise _corrupt(out / name, f"has {len(z['object_id'])} rows, the manifest {record['rows']}")
     empty = _empty_columns(manifest["parameters"]["repeats"])  # a positive count (_check_manifest)
     columns = {c: (np.concatenate(v) if v else empty[c]) for c, v in parts.items()}
     try:
@@ -1001,7 +1490,7 @@ def load_parts(path, object_id: int) -> list:
     n = sum(1 for k in z if k.startswith(f"parts/{object_id}/v"))
     missing = [k for i in range(n) for k in (f"parts/{object_id}/v{i}", f"parts/{object_id}/f{i}") if k not in z]
     if missing:
-        raise CorruptShardError(f"{shard} in {out} lacks the array(s) {missing[:5]}; delete it and rerun build_dataset")
+        raise _corrupt(out / shard, f"lacks the array(s) {missing[:5]}")
     return [(z[f"parts/{object_id}/v{i}"], z[f"parts/{object_id}/f{i}"]) for i in range(n)]
 
 
@@ -1051,12 +1540,15 @@ def main(argv=None) -> int:
     b.add_argument("--approach", type=float, default=DEFAULTS["approach"], help="approach distance (m), 0: none")
     b.add_argument("--shard-size", type=int, default=DEFAULTS["shard_size"], help="objects per shard")
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    b.add_argument("--allow-other-fingerprint", action="store_true",
+                   help="resume a dataset built under another software fingerprint (the manifest records the mix)")
     args = parser.parse_args(argv)
     try:
         summary = build_dataset(args.out, objects=args.objects, grasps_per_object=args.grasps, repeats=args.repeats,
                                 seed=args.seed, scheduler=args.scheduler, workers=args.workers,
                                 progress=not args.no_progress, robust_samples=args.robust_samples,
-                                approach=args.approach, shard_size=args.shard_size)
+                                approach=args.approach, shard_size=args.shard_size,
+                                allow_other_fingerprint=args.allow_other_fingerprint)
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
     print(f"{summary['path']}: {summary['rows']} grasps in {summary['shards']} shards; computed "

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import re
+import threading
 from pathlib import Path
 
 from .validation import as_count, as_positive
@@ -89,5 +90,16 @@ def save_figure(fig, name: str) -> Path:
     if not isinstance(name, str) or not re.fullmatch(r"[a-z0-9_\-]+", name):
         raise ValueError(f"name must be a file stem of lower-case letters, digits, '_' or '-', got {name!r}")
     path = figure_dir() / f"{name}.png"
-    fig.savefig(path, dpi=120, metadata={"Software": None})  # fixed size: no tight bbox
+    # atomic: a temporary file in the same folder, fsynced, renamed over the figure, so a killed lesson or build
+    # leaves the old figure or the whole new one, never a truncated PNG (gradelib.course removes stale temporaries)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{threading.get_ident()}")
+    try:
+        with open(tmp, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=120, metadata={"Software": None})  # fixed size: no tight bbox
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path

@@ -237,23 +237,48 @@ def test_a_dask_client_can_be_passed_and_stays_open(cluster, tmp_path):
 
 
 # ----------------------------------------------------------------------------- verification
-def test_a_corrupted_shard_is_caught_by_name(reference, tmp_path):
+def test_a_corrupted_or_missing_shard_is_named_by_load_and_recomputed_by_the_next_build(reference, tmp_path, capfd):
+    """Issue 28's report: overwrite a shard, rerun; delete it, rerun. Each rerun drops it from the manifest and the log
+    and computes it again, saying so in one line; load_dataset refuses the damaged dataset, naming the file."""
     import shutil
 
     ref_out, _ = reference
     out = tmp_path / "copy"
     shutil.copytree(ref_out, out)
+    build = dict(objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
     path = out / "shard-00003.npz"
     data = bytearray(path.read_bytes())
     data[len(data) // 2] ^= 0xFF
     path.write_bytes(bytes(data))
-    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz"):
+    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz.*corrupted.*rerun build_dataset"):
         ds.load_dataset(out)
-    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz"):  # a rerun refuses too: it never overwrites
-        ds.build_dataset(out, objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
+    capfd.readouterr()
+    summary = ds.build_dataset(out, **build)
+    err = capfd.readouterr().err
+    assert summary["computed"] == ["shard-00003.npz"] and len(summary["repaired"]) == 1
+    assert err.splitlines() == summary["repaired"] and re.search(r"shard-00003.npz is corrupted.*dropped from the "
+                                                                 r"manifest and the log, computed again", err)
+    assert _hashes(out) == _hashes(ref_out) and path.read_bytes() == (ref_out / path.name).read_bytes()
     path.unlink()
-    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz.*missing"):
+    with pytest.raises(ds.CorruptShardError, match="shard-00003.npz.*missing.*rerun build_dataset"):
         ds.load_dataset(out)
+    summary = ds.build_dataset(out, **build)
+    assert summary["computed"] == ["shard-00003.npz"] and "shard-00003.npz is missing" in summary["repaired"][0]
+    again = ds.build_dataset(out, **build)  # repaired for good: the next rerun has nothing to do
+    assert again["computed"] == [] and again["repaired"] == [] and capfd.readouterr().err.count("\n") == 1
+    assert _hashes(out) == _hashes(ref_out)
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    assert [e["sha256"] for e in log if e["shard"] == path.name] == [_hashes(ref_out)[path.name]]  # the bad ones dropped
+    # two shards at once: load names both, the rebuild recomputes both, one line each
+    (out / "shard-00001.npz").write_bytes(b"not a shard")
+    (out / "shard-00004.npz").unlink()
+    with pytest.raises(ds.CorruptShardError, match="2 damaged shards.*shard-00001.npz is corrupted.*shard-00004.npz is "
+                                                   "missing.*rerun build_dataset"):
+        ds.load_dataset(out)
+    summary = ds.build_dataset(out, **build)
+    assert summary["computed"] == ["shard-00001.npz", "shard-00004.npz"] and len(summary["repaired"]) == 2
+    cols, _ = ds.load_dataset(out)
+    assert _hashes(out) == _hashes(ref_out)
 
 
 def test_resume_adopts_a_renamed_but_unlogged_shard_and_refuses_other_parameters(reference, tmp_path):
@@ -445,10 +470,12 @@ def _unlogged(src, out, name):
 
 
 @pytest.mark.parametrize("damage, message", [
-    ("truncated", "not a readable shard"), ("crc", "not a readable shard.*(CRC|Error)"),
+    ("truncated", "not a readable shard"), ("crc", "not a readable shard.*CRC"),
     ("other_shard", "not a shard of this dataset.*names other"), ("meta_not_json", "not a shard of this dataset.*not a JSON")])
-def test_an_unlogged_shard_that_is_damaged_or_foreign_is_refused_by_name(reference, tmp_path, damage, message):
-    """Resuming adopts an unlogged shard only when every member passes its CRC and its meta is this shard's."""
+def test_an_unlogged_shard_that_is_damaged_is_recomputed_and_a_foreign_one_refused(reference, tmp_path, damage, message):
+    """Resuming adopts an unlogged shard only when every member passes its CRC and its meta is this shard's; a damaged
+    one (it was renamed into place whole) is deleted and computed again; a whole shard of something else is never
+    deleted: the build refuses, naming it."""
     shard = _unlogged(reference[0], tmp_path / "killed", "shard-00001.npz")
     data = shard.read_bytes()
     if damage == "truncated":
@@ -468,5 +495,312 @@ def test_an_unlogged_shard_that_is_damaged_or_foreign_is_refused_by_name(referen
         arrays["meta"] = np.array("{not json")
         with open(shard, "wb") as fh:
             np.savez(fh, **arrays)
+    build = dict(objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
+    if damage in ("truncated", "crc"):
+        summary = ds.build_dataset(shard.parent, **build)
+        assert summary["computed"] == ["shard-00001.npz"] and re.search(f"shard-00001.npz .*{message}.*deleted, computed again",
+                                                                                     summary["repaired"][0])
+        assert _hashes(shard.parent) == _hashes(reference[0])
+        return
+    before = shard.read_bytes()
     with pytest.raises(ds.CorruptShardError, match=f"shard-00001.npz.*{message}"):
-        ds.build_dataset(shard.parent, objects=_tiny_specs(), seed=7, scheduler="synchronous", progress=False, **TINY)
+        ds.build_dataset(shard.parent, **build)
+    assert shard.read_bytes() == before
+
+
+# ----------------------------------------------------------------------------- kills, damage and repair (issue 28)
+SMALL = ["--objects", "3", "--grasps", "2", "--repeats", "2", "--robust-samples", "40", "--seed", "7"]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """The build of ``SMALL`` (3 objects), uninterrupted, in this process: the reference of the kill tests."""
+    out = tmp_path_factory.mktemp("small")
+    ds.build_dataset(out, objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    return out
+
+
+def _small_cli(out, *extra, scheduler="synchronous"):
+    return [sys.executable, "-m", "gradelib.dataset", "build", str(out), *SMALL, "--scheduler", scheduler,
+            "--no-progress", *extra]
+
+
+def _run(cmd, kill_at=None, timeout=120):
+    """Run ``cmd`` in its own session, with the kill hook at ``kill_at``; (returncode, stdout, stderr)."""
+    env = {k: v for k, v in os.environ.items() if k != ds.KILL_ENV}
+    if kill_at:
+        env[ds.KILL_ENV] = kill_at
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, start_new_session=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    finally:
+        try:  # anything the killed process left in its session
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    return proc.returncode, out, err
+
+
+def _normal(out):
+    """What a build wrote, minus what is defined to vary between runs (the compute seconds and run numbers of the
+    manifest and the log, which entries are marked adopted or restored): the file names, every shard's bytes, the
+    manifest, and the log as {shard: sha256} (asserting one complete line per shard)."""
+    out = Path(out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest.pop("runs")
+    manifest["done"] = {n: {k: v for k, v in r.items() if k not in ("seconds", "run")} for n, r in manifest["done"].items()}
+    raw = (out / "log.jsonl").read_bytes()
+    assert raw.endswith(b"\n"), "the log ends with a cut line"
+    entries = [json.loads(line) for line in raw.decode().splitlines()]
+    log = {e["shard"]: e["sha256"] for e in entries}
+    assert len(log) == len(entries), f"a shard logged twice: {sorted(e['shard'] for e in entries)}"
+    return (sorted(p.name for p in out.iterdir()), {p.name: p.read_bytes() for p in out.glob("shard-*.npz")}, manifest,
+            log)
+
+
+# where each kill lands: (shard files left, complete log lines, a manifest, temporaries left)
+KILLS = {
+    "compute:2": ({"shard-00000.npz"}, 1, True, 0),  # the second shard half computed (its candidates drawn)
+    "shard-write:2": ({"shard-00000.npz"}, 1, True, 1),  # half the second shard's temporary file written
+    "shard-renamed:2": ({"shard-00000.npz", "shard-00001.npz"}, 1, True, 0),  # renamed into place, not logged
+    "log-append:2": ({"shard-00000.npz", "shard-00001.npz"}, 1, True, 0),  # half its log line written
+    "logged:2": ({"shard-00000.npz", "shard-00001.npz"}, 2, True, 0),  # logged, the manifest not updated
+    "manifest-write:1": (set(), 0, False, 1),  # the first manifest half written
+    "manifest-write:2": ({"shard-00000.npz", "shard-00001.npz", "shard-00002.npz"}, 3, True, 1),  # the last one
+}
+
+
+@pytest.mark.parametrize("kill_at", list(KILLS) + ["logged:2-dask", "log-write:1-repair"])
+def test_a_build_killed_anywhere_then_rerun_is_byte_identical_to_an_uninterrupted_one(small, cluster, tmp_path, kill_at):
+    """A real SIGKILL (the process sends it to itself at a deterministic point, ds.KILL_ENV) of
+    ``python -m gradelib.dataset build``, then a rerun: the same bytes as the uninterrupted build."""
+    import shutil
+
+    out = tmp_path / "killed"
+    scheduler = cluster if kill_at.endswith("-dask") else "synchronous"
+    point = kill_at.split("-dask")[0].split("-repair")[0]
+    if kill_at.endswith("-repair"):  # killed while rewriting the log to drop a damaged shard
+        shutil.copytree(small, out)
+        (out / "shard-00001.npz").write_bytes(b"overwritten")
+    rc, _, err = _run(_small_cli(out, scheduler=scheduler), kill_at=point)
+    assert rc == -signal.SIGKILL, f"not killed at {point} (rc {rc}): {err[-1500:]}"
+    shards = {p.name for p in out.glob("shard-*.npz")}
+    log = (out / "log.jsonl").read_bytes() if (out / "log.jsonl").exists() else b""
+    temporaries = [p.name for p in out.iterdir() if p.name.startswith(".")]
+    if kill_at.endswith("-repair"):
+        assert shards == {"shard-00000.npz", "shard-00002.npz"} and log == (small / "log.jsonl").read_bytes()
+        assert len(temporaries) == 1
+    else:
+        files, lines, manifest, temps = KILLS[point]
+        assert shards == files and log.count(b"\n") == lines and len(temporaries) == temps, (shards, log, temporaries)
+        assert (out / "manifest.json").exists() == manifest
+        if point == "log-append:2":
+            assert not log.endswith(b"\n")  # a line cut short
+        if point in ("logged:2", "manifest-write:2"):
+            assert json.loads((out / "manifest.json").read_text())["done"] == {}  # only the log knows the shards
+    rc, stdout, err = _run(_small_cli(out, scheduler=scheduler))
+    assert rc == 0, err[-2000:]
+    kept = 0 if kill_at.endswith("-repair") else len(shards)
+    computed = 1 if kill_at.endswith("-repair") else 3 - len(shards)
+    assert re.search(rf"computed {computed}, kept {3 - computed}\b", stdout), stdout
+    assert kept <= 3
+    assert _normal(out) == _normal(small)
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+    a, _ = ds.load_dataset(out)
+    b, _ = ds.load_dataset(small)
+    assert all(np.array_equal(a[k], b[k]) for k in ds.COLUMNS)
+
+
+def _damage_file(out, damage):
+    """Damage a copy of a finished dataset; returns the file load_dataset must name (None: load reads it right)."""
+    manifest, log = out / "manifest.json", out / "log.jsonl"
+    if damage == "manifest_garbage":
+        manifest.write_bytes(b"\x00\xffgarbage")
+    elif damage == "manifest_truncated":
+        manifest.write_bytes(manifest.read_bytes()[:500])
+    elif damage == "manifest_without_shards":
+        m = json.loads(manifest.read_text())
+        del m["shards"]
+        manifest.write_text(json.dumps(m))
+    elif damage == "manifest_deleted":
+        manifest.unlink()
+        return "manifest.json"
+    elif damage == "log_utf16":
+        log.write_text(log.read_text(), encoding="utf-16")
+        return "log.jsonl"
+    elif damage == "log_garbage_line":
+        lines = log.read_text().splitlines(keepends=True)
+        log.write_text(lines[0] + "{not json\n" + "".join(lines[1:]))
+        return None
+    elif damage == "log_cut_short":
+        log.write_bytes(log.read_bytes()[:-40])
+        return None
+    elif damage == "log_deleted":
+        log.unlink()
+        return None
+    elif damage == "log_entry_without_sha256":  # the manifest not yet updated: the log's entry is the only record
+        m = json.loads(manifest.read_text())
+        del m["done"]["shard-00002.npz"]
+        manifest.write_text(json.dumps(m))
+        entries = [json.loads(line) for line in log.read_text().splitlines()]
+        entries[-1].pop("sha256")
+        log.write_text("".join(json.dumps(e) + "\n" for e in entries))
+        return "log.jsonl"
+    else:
+        raise AssertionError(damage)
+    return "manifest.json"
+
+
+@pytest.mark.parametrize("damage", ["manifest_garbage", "manifest_truncated", "manifest_without_shards", "manifest_deleted",
+                                    "log_utf16", "log_garbage_line", "log_cut_short", "log_deleted",
+                                    "log_entry_without_sha256"])
+def test_a_damaged_manifest_or_log_is_named_by_load_and_repaired_by_the_next_build(small, tmp_path, damage):
+    import shutil
+
+    out = tmp_path / "damaged"
+    shutil.copytree(small, out)
+    name = _damage_file(out, damage)
+    if name:
+        with pytest.raises(ValueError, match=rf"{name}.*rerun build_dataset"):
+            ds.load_dataset(out)
+    else:  # the manifest has every record: the damaged log is not needed to read the dataset
+        assert ds.load_dataset(out)[0]["object_id"].tolist() == ds.load_dataset(small)[0]["object_id"].tolist()
+    summary = ds.build_dataset(out, objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    target = "log.jsonl" if damage.startswith("log") else "manifest.json"
+    assert summary["computed"] == [] and summary["repaired"] and any(target in line for line in summary["repaired"])
+    names, shards, manifest, log = _normal(out)
+    ref = _normal(small)
+    if damage in ("manifest_garbage", "manifest_truncated", "manifest_without_shards"):  # kept for inspection
+        assert "manifest.json.damaged" in names and "set aside as manifest.json.damaged" in summary["repaired"][-1]
+        names.remove("manifest.json.damaged")
+    assert (names, shards, manifest, log) == ref
+    again = ds.build_dataset(out, objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    assert again["computed"] == [] and again["repaired"] == []
+    ds.load_dataset(out)
+
+
+def test_a_lost_manifest_with_shards_of_other_parameters_is_refused_without_deleting_anything(small, tmp_path):
+    import shutil
+
+    out = tmp_path / "lost"
+    shutil.copytree(small, out)
+    (out / "manifest.json").write_text("{")
+    (out / "log.jsonl").unlink()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    with pytest.raises(ds.OtherParametersError, match="shard-00000.npz.*other parameters.*manifest.json is damaged"):
+        ds.build_dataset(out, objects=3, seed=7, scheduler="synchronous", progress=False, **dict(TINY, repeats=3))
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    summary = ds.build_dataset(out, objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    assert summary["computed"] == [] and sorted(summary["kept"]) == [f"shard-{i:05d}.npz" for i in range(3)]
+
+
+# ----------------------------------------------------------------------------- software fingerprint (issue 28)
+def _other_software(out, drop=False):
+    """Pretend the dataset in ``out`` was built by other software: gradelib/sim.py and numpy differ."""
+    m = json.loads((out / "manifest.json").read_text())
+    if drop:
+        del m["software"]
+    else:
+        m["software"]["modules"]["gradelib/sim.py"] = "0" * 64
+        m["software"]["versions"]["numpy"] = "2.1.0"
+        m["software"]["digest"] = "f" * 64
+    (out / "manifest.json").write_text(json.dumps(m, indent=1, sort_keys=True) + "\n")
+
+
+def test_the_manifest_records_the_software_fingerprint(small):
+    m = json.loads((small / "manifest.json").read_text())
+    software = m["software"]
+    assert set(software) == {"digest", "modules", "data", "versions"}
+    assert set(software["modules"]) == {f"gradelib/{n}.py" for n in ("closure", "dataset", "datasets", "geometry", "metrics",
+                                                                   "planning", "sim", "socp", "validation")}
+    assert software["modules"]["gradelib/sim.py"] == ds._sha256(ROOT / "gradelib" / "sim.py")
+    assert software["data"]["lab/pawn.ply"] == ds._sha256(ROOT / "data" / "lab" / "pawn.ply")
+    assert software["versions"]["numpy"] == np.__version__ and software["versions"]["mujoco"]
+    assert {"scipy", "trimesh", "coacd", "python", "zlib"} <= set(software["versions"])
+    assert software == ds._software() and "other_software" not in m
+    assert all("software" not in r for r in m["done"].values())
+
+
+def test_the_fingerprint_covers_every_gradelib_module_a_shard_imports(tmp_path):
+    """Compute shards in a fresh process (a gear: the procedural meshing; the lab nozzle: the scans, their committed
+    parts, the lazily imported modules): each gradelib module it imported is fingerprinted."""
+    code = ("import sys, json; from gradelib import dataset as ds\n"
+            "p, _ = ds._parameters(1, 1, 1, 0, 0.5, 10.0, 0.002, 0.05, 0.2, 5, 0.0, 1)\n"
+            "specs = ds.make_objects(2, kinds=('gear', 'lab_nozzle'))\n"
+            "[ds._compute_shard(i, [s], p, 'x') for i, s in enumerate(specs)]\n"
+            "print(json.dumps(sorted(m for m in sys.modules if m.startswith('gradelib.'))))")
+    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    imported = {m.split(".")[1] for m in json.loads(run.stdout)}
+    assert imported and imported <= set(ds._shard_modules()), imported - set(ds._shard_modules())
+
+
+def test_resuming_under_another_fingerprint_is_refused_naming_the_changes_or_allowed_and_recorded(small, tmp_path):
+    import shutil
+
+    out = tmp_path / "other"
+    shutil.copytree(small, out)
+    _other_software(out)
+    (out / "shard-00001.npz").unlink()  # to be computed again: under this software
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    build = dict(objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    with pytest.raises(ds.OtherSoftwareError, match="another software fingerprint") as info:
+        ds.build_dataset(out, **build)
+    assert isinstance(info.value, ds.OtherParametersError)  # benchmarks/gqcnn.py rebuilds its cache on it
+    assert info.value.changes == ["module gradelib/sim.py changed", f"numpy 2.1.0 -> {np.__version__}"]
+    assert "module gradelib/sim.py changed; numpy 2.1.0 -> " in str(info.value) and "allow_other_fingerprint" in str(info.value)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written
+    summary = ds.build_dataset(out, allow_other_fingerprint=True, **build)
+    assert summary["computed"] == ["shard-00001.npz"]
+    m = json.loads((out / "manifest.json").read_text())
+    (entry,) = m["other_software"]
+    assert entry["digest"] == ds._software()["digest"] == summary["software"] and entry["runs"] == [2]
+    assert entry["shards"] == ["shard-00001.npz"] and entry["changes"] == info.value.changes
+    assert entry["modules"] == ds._software()["modules"] and m["software"]["digest"] == "f" * 64
+    assert m["done"]["shard-00001.npz"]["software"] == entry["digest"] and "software" not in m["done"]["shard-00000.npz"]
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    assert [e["software"] for e in log if e["shard"] == "shard-00001.npz"] == [entry["digest"]]
+    with pytest.raises(ds.OtherSoftwareError, match="already mixes fingerprints"):  # the flag on every resume of a mix
+        ds.build_dataset(out, **build)
+    again = ds.build_dataset(out, allow_other_fingerprint=True, **build)
+    assert again["computed"] == [] and json.loads((out / "manifest.json").read_text())["other_software"][0]["runs"] == [2, 3]
+    ds.load_dataset(out)
+
+
+def test_a_manifest_written_before_the_fingerprint_gets_a_clear_message(small, tmp_path):
+    import shutil
+
+    out = tmp_path / "old"
+    shutil.copytree(small, out)
+    _other_software(out, drop=True)
+    build = dict(objects=3, seed=7, scheduler="synchronous", progress=False, **TINY)
+    with pytest.raises(ds.OtherSoftwareError, match="written before gradelib recorded a build's software fingerprint.*"
+                                                    "allow_other_fingerprint=True"):
+        ds.build_dataset(out, **build)
+    ds.load_dataset(out)  # reading needs no fingerprint
+    assert ds.build_dataset(out, allow_other_fingerprint=True, **build)["computed"] == []
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["software"]["digest"] is None and m["other_software"][0]["digest"] == ds._software()["digest"]
+
+
+def test_the_cli_refuses_another_fingerprint_and_allows_it_with_the_flag(small, tmp_path):
+    import shutil
+
+    out = tmp_path / "cli"
+    shutil.copytree(small, out)
+    _other_software(out)
+    rc, stdout, err = _run(_small_cli(out))
+    assert rc == 2 and stdout == "" and "error: " in err and "module gradelib/sim.py changed" in err
+    assert "--allow-other-fingerprint" in err
+    rc, stdout, err = _run(_small_cli(out, "--allow-other-fingerprint"))
+    assert rc == 0 and "computed 0, kept 3" in stdout, err[-2000:]
+
+
+def test_dask_workers_of_other_software_are_refused(cluster, tmp_path, monkeypatch):
+    """This process fingerprints one more distribution than the workers do: they run 'other software'."""
+    monkeypatch.setattr(ds, "SOFTWARE_DISTRIBUTIONS", ds.SOFTWARE_DISTRIBUTIONS + ("pytest",))
+    with pytest.raises(ds.OtherSoftwareError, match=r"Dask worker tcp://\S+ runs other software than this process "
+                                                    r"\(pytest [\d.]+ -> absent\)"):
+        ds.build_dataset(tmp_path / "w", objects=1, seed=7, scheduler=cluster, progress=False, **TINY)
+    assert not list((tmp_path / "w").glob("shard-*"))

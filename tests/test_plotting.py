@@ -51,3 +51,71 @@ def test_save_figure_refuses_what_is_not_a_figure(tmp_path, monkeypatch):
     assert tuple(fig.get_size_inches()) == pytest.approx((3.0, plotting.FIGSIZE[1]))
     with pytest.raises(ValueError, match="name must be a file stem"):
         plotting.save_figure(fig, "../escape")
+
+
+# ---------------------------------------------------------------- issue 28: a kill mid-save leaves no truncated figure
+_SAVE_LOOP = """
+import numpy as np
+from gradelib import plotting
+fig, ax = plotting.new_figure(width=8.0, height=6.0)
+ax.imshow(np.random.default_rng(0).random((300, 300)))
+while True:
+    plotting.save_figure(fig, "kill_demo")
+    print("saved", flush=True)
+"""
+
+
+def test_a_process_killed_while_saving_figures_leaves_whole_figures_and_a_rerun_succeeds(tmp_path):
+    """A real SIGKILL of a process saving one figure in a loop, three times at different moments: the figure on disk
+    is always the whole PNG (the bytes of a finished save); what a kill cuts short is only a dot-temporary, which
+    gradelib.course's rerun removes."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from PIL import Image
+
+    from gradelib import course
+
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, GRADELIB_FIGURE_DIR=str(tmp_path), MPLBACKEND="Agg")
+    path, whole, cut = tmp_path / "kill_demo.png", None, 0
+    for delay in (0.0, 0.07, 0.19):
+        proc = subprocess.Popen([sys.executable, "-c", _SAVE_LOOP], cwd=root, env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            assert proc.stdout.readline() == "saved\n", proc.stderr.read()[-2000:]
+            proc.stdout.readline()  # (a figure's first save differs from the next ones: constrained layout settles)
+            whole = whole or path.read_bytes()  # a finished second save (the loop renames whole files only)
+            time.sleep(delay)
+        finally:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        assert path.read_bytes() == whole  # never truncated, never a mix
+        with Image.open(path) as im:
+            im.verify()
+        left = [p.name for p in tmp_path.iterdir() if p != path]
+        assert all(n.startswith(".kill_demo.png.tmp-") for n in left), left
+        cut += len(left)
+        course.remove_stale_temporaries(tmp_path)
+        assert [p.name for p in tmp_path.iterdir()] == ["kill_demo.png"]
+    assert cut >= 1, "no kill landed inside a save: the test did not test the atomic write"
+    # the rerun: a whole figure again, the same bytes
+    done = subprocess.run([sys.executable, "-c", _SAVE_LOOP.replace("while True:", "for _ in range(2):")], cwd=root,
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and path.read_bytes() == whole, done.stderr[-2000:]
+    assert [p.name for p in tmp_path.iterdir()] == ["kill_demo.png"]
+
+
+def test_save_figure_writes_the_bytes_savefig_writes_and_leaves_no_temporary(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRADELIB_FIGURE_DIR", str(tmp_path / "figs"))
+    figures = [plotting.new_figure(width=3.0, height=2.0) for _ in range(2)]
+    for _, ax in figures:
+        ax.plot([0, 1], [1, 0])
+    path = plotting.save_figure(figures[0][0], "same_bytes")  # each figure's first save
+    figures[1][0].savefig(tmp_path / "direct.png", dpi=120, metadata={"Software": None})
+    assert path.read_bytes() == (tmp_path / "direct.png").read_bytes()
+    assert [p.name for p in path.parent.iterdir()] == ["same_bytes.png"]
