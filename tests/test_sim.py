@@ -525,6 +525,12 @@ PINNED = [
 ]
 
 
+CPU_SENSITIVE = {"gear": ("ejected", "dropped")}
+"""Pinned trials whose outcome is chaotic at its margin: the noisy gear grasp was ejected on the machine
+that pinned it and is dropped on an AMD EPYC (MuJoCo rounds its last digits by the CPU's instructions,
+and this trial amplifies them). Native and reference stepping still agree bit for bit on each CPU."""
+
+
 @pytest.fixture(scope="module")
 def pinned_objects(bar):
     return {"bar": bar, "gear": sim.sim_object("gear", mass=0.25)}
@@ -539,6 +545,9 @@ def test_native_and_reference_stepping_give_the_same_trials(pinned_objects):
         fast = sim.run_trial(pinned_objects[name], pose, **kwargs)
         ref = sim.run_trial(pinned_objects[name], pose, method="step", **kwargs)
         assert fast == ref, (name, kwargs, fast, ref)
+        if name in CPU_SENSITIVE:  # only the two paths' agreement is portable
+            assert fast.reason in CPU_SENSITIVE[name], (name, fast.reason)
+            continue
         assert fast.reason == reason and fast.success == (reason == "lifted"), (name, kwargs, fast.reason)
         assert fast.slip == pytest.approx(slip, rel=1e-9, abs=1e-15) and fast.seconds == pytest.approx(seconds, rel=1e-12)
         assert fast.push == pytest.approx(push, rel=1e-9, abs=1e-15)
@@ -689,11 +698,13 @@ def test_fast_trials_have_the_reference_outcomes(pinned_objects):
     for name, pose, kwargs, reason, slip, seconds, push in PINNED:
         fast = sim.run_trial(pinned_objects[name], pose, method="fast", **kwargs)
         ref = sim.run_trial(pinned_objects[name], pose, method="step", **kwargs)
-        assert (fast.success, fast.reason) == (ref.success, ref.reason) == (reason == "lifted", reason), (name, kwargs)
+        assert (fast.success, fast.reason) == (ref.success, ref.reason), (name, kwargs)
+        if name not in CPU_SENSITIVE:
+            assert (fast.success, fast.reason) == (reason == "lifted", reason), (name, kwargs)
         if fast != ref:
             assert fast.reason == "dropped" and fast.seconds < ref.seconds - 0.5, (fast, ref)
             assert (fast.points, fast.penetration, fast.push, fast.turn) == (ref.points, ref.penetration, ref.push, ref.turn)
-            early += 1
+            early += name not in CPU_SENSITIVE
     assert early == 1  # the bar at friction 0.248
 
 
