@@ -745,18 +745,22 @@ def _precompute_cases() -> list:
              judge=admissible_on(topped, topped_queries)),
         Case("pre/axes", "exact on the axes (frictionless finger on top)", topped,
              "on an axis, w = a e_j (here a = 2), the heuristic returns a f_j^+, the optimum: the unit-wrench solutions "
-             "must be the min-max optima, each friction_coeffs[i] at its contact, f_n >= 0 (the value is the largest "
-             "force for +-2 e_1, ..., +-2 e_6)", kind="array",
-             expected=np.array([2.0 * _optimum((*topped, u)) for u in socp.unit_wrenches(3)])),
+             "must be the min-max optima, each friction_coeffs[i] at its contact, f_n >= 0 (the value is your largest "
+             "force over the optimum's for +2 e_1, -2 e_1, ..., -2 e_6: 1 on every axis)", kind="array", expected=np.ones(12)),
         Case("pre/planar", "a planar grasp", tri,
              "planar grasps have 3 wrench components, so 6 unit wrenches +-e_1, +-e_2, +-e_3 (from the shape of the "
              "normals, not a fixed 6)", judge=admissible_on(tri, tri_queries)),
     ]
 
 
-def _on_axes(fc) -> np.ndarray:
-    """The largest force of ``fc(2 u)`` for every signed spatial unit wrench ``u`` (case "exact on the axes")."""
-    return np.array([_largest(_answer(fc(2.0 * u), "forces")) for u in socp.unit_wrenches(3)])
+def _axis_optima(grasp) -> np.ndarray:
+    """The optimum's largest force for ``2 u``, every signed spatial unit wrench ``u`` (case "exact on the axes")."""
+    return np.array([_optimum((*grasp, 2.0 * u)) for u in socp.unit_wrenches(3)])
+
+
+def _on_axes(fc, optima) -> np.ndarray:
+    """The largest force of ``fc(2 u)`` over the optimum's, for every signed spatial unit wrench ``u``."""
+    return np.array([_largest(_answer(fc(2.0 * u), "forces")) for u in socp.unit_wrenches(3)]) / optima
 
 
 def _pre_mistake(units_of, combine=None):
@@ -860,7 +864,9 @@ def check_precompute(fn) -> CheckResult:
             built[key] = fc
         return built[key]
 
+    optima = _axis_optima(topped_ring())  # computed here, outside the check's guard
+
     def fn_for(case):
-        return (lambda *args: _on_axes(run(*args))) if case.id == "pre/axes" else run
+        return (lambda *args: _on_axes(run(*args), optima)) if case.id == "pre/axes" else run
 
     return _run_cases("check_precompute", cases, fn_for, run)
