@@ -114,7 +114,9 @@ def test_loops_crashes_and_lms_names_stop_nobody(course, tmp_path):
     subs = {"loop_fn": _answer(source, "my_wrench", looping_function), "loop_cell": _answer(source, "my_wrench", looping_cell),
             "stubborn": _answer(source, "my_wrench", stubborn), "crash": _answer(source, "my_wrench", crash),
             f"lms/{AID}-1.ipynb": _answer(source, "my_wrench", RIGHT_WRENCH), "stray/99_nothing.ipynb": released}
+    figures = {p.name: p.stat().st_mtime_ns for p in (ROOT / "figures").iterdir()}
     scores, subs_dir = _grade(root, tmp_path, subs)
+    assert {p.name: p.stat().st_mtime_ns for p in (ROOT / "figures").iterdir()} == figures  # grading writes nothing tracked
     full, cones = scores[("max", WRENCH)], scores[("max", CONES)]
     assert scores[("loop_fn", WRENCH)] == 0 and scores[("loop_fn", CONES)] == cones
     assert scores[("loop_cell", WRENCH)] == full and scores[("loop_cell", CONES)] == cones  # the cell is interrupted, its function kept
@@ -124,7 +126,6 @@ def test_loops_crashes_and_lms_names_stop_nobody(course, tmp_path):
     with open(subs_dir.parent / "scores.problems.csv") as fh:
         problems = list(csv.DictReader(fh))
     assert [(p["student"], "no released lesson" in p["reason"]) for p in problems] == [("stray", True)]
-    assert not any(p.name != ".gitkeep" for p in (ROOT / "figures").glob("*.tmp"))
 
 
 def _set_manual(root, student, cell, score):
@@ -225,3 +226,33 @@ def test_a_killed_release_leaves_no_half_notebook(tmp_path):
     assignments.release([LESSON], root=tmp_path / "c1", student_dir=copies)
     assert sorted(p.name for p in copies.iterdir()) == [f"{AID}.ipynb"]
     assert (copies / f"{AID}.ipynb").read_text() == (clean / f"{AID}.ipynb").read_text()
+
+
+def test_lesson_05_grades_within_its_cell_limits_and_keras_warnings_cost_nothing(tmp_path):
+    """Lesson 05 (TensorFlow) graded as a class would be: a worked submission, and one whose model also
+    builds a layer with ``input_shape`` (Keras writes a UserWarning to stderr): both full marks, and no
+    cell of either hits the 60 s limit (under grading, untested long work runs shrunk: GRADELIB_SMOKE)."""
+    lesson = ROOT / "notebooks" / "05_learning_intuitive_physics.ipynb"
+    aid = lesson.stem
+    root = tmp_path / "course"
+    assignments.release([lesson], root=root, student_dir=tmp_path / "copies")
+    source = json.loads((root / "source" / aid / f"{aid}.ipynb").read_text())
+    model_cell = next(c for c in source["cells"] if "def my_build_model(" in "".join(c["source"]))
+    warned = json.loads(json.dumps(source))
+    for cell in warned["cells"]:
+        if cell.get("id") == model_cell.get("id"):
+            cell["source"] = "".join(cell["source"]).replace(
+                "def my_build_model():", "def my_build_model():\n    keras.layers.Dense(1, input_shape=(3,))  # Keras warns: do not pass an input_shape", 1)
+    subs = tmp_path / "subs"
+    for who, nb in {"worked": source, "warned": warned}.items():
+        (subs / who).mkdir(parents=True)
+        (subs / who / f"{aid}.ipynb").write_text(json.dumps(nb))
+    out = assignments.grade(subs, out=tmp_path / "scores.csv", root=root, workers=2)
+    with open(out) as fh:
+        rows = [r for r in csv.DictReader(fh) if r["kind"] == "auto"]
+    assert {r["exercise"] for r in rows} == {"05-check_acceleration_law", "05-check_loss", "05-check_model"}
+    assert all(float(r["score"]) == float(r["max_score"]) > 0 for r in rows), rows
+    for who in ("worked", "warned"):
+        nb = json.loads((root / "autograded" / who / aid / f"{aid}.ipynb").read_text())
+        errors = [o.get("ename") for c in nb["cells"] if c["cell_type"] == "code" for o in c.get("outputs", []) if o["output_type"] == "error"]
+        assert "CellTimeoutError" not in errors and "NotRun" not in errors, (who, errors)
