@@ -155,10 +155,13 @@ def nbgrader_notebook(nb, lesson: str):
     >>> out = nbgrader_notebook(nb, "01")
     >>> [(c.metadata.nbgrader["grade_id"], c.metadata.nbgrader["solution"], c.metadata.nbgrader["grade"]) for c in out.cells]
     [('01-answer-1', True, False), ('01-check_wrench', False, True)]
-    >>> print(out.cells[1].source)
+    >>> print("\n".join(out.cells[1].source.splitlines()[:4]))
     result = checks.check_wrench(my_wrench)
     print(result)
-    float(result.score)  # nbgrader reads this value as the points earned
+    float(result.score)  # the grader records the score it computes outside the kernel
+    ### BEGIN HIDDEN TESTS
+    >>> out.cells[1].source.splitlines()[-2:]
+    ["HIDDEN_CASES = HIDDEN['check_wrench']", '### END HIDDEN TESTS']
     """
     import nbformat
 

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "bandits", "checks.quizzes"]  # dataset, gqcnn: their own test files run their doctests
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "release", "course", "datasets", "assignments", "scoring", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim", "bandits", "checks.quizzes"]  # dataset, gqcnn: their own test files run their doctests
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -14,3 +14,11 @@ def test_docstring_examples(name):
     result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0
     assert result.attempted > 0
+
+
+def test_instructor_hidden_examples():
+    """The instructor's hidden-case registry (outside the package) documents itself the same way."""
+    import instructor.hidden
+
+    result = doctest.testmod(instructor.hidden, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted > 0
