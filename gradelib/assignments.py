@@ -155,7 +155,8 @@ def nbgrader_notebook(nb, lesson: str):
     >>> out = nbgrader_notebook(nb, "01")
     >>> [(c.metadata.nbgrader["grade_id"], c.metadata.nbgrader["solution"], c.metadata.nbgrader["grade"]) for c in out.cells]
     [('01-answer-1', True, False), ('01-check_wrench', False, True)]
-    >>> print("\n".join(out.cells[1].source.splitlines()[:4]))
+    >>> for line in out.cells[1].source.splitlines()[:4]:
+    ...     print(line)
     result = checks.check_wrench(my_wrench)
     print(result)
     float(result.score)  # the grader records the score it computes outside the kernel
