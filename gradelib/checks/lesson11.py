@@ -13,12 +13,16 @@ forbids("check_roc_auc", "gradelib.metrics.roc_auc", "gradelib.metrics.bootstrap
         "gradelib.sim.metric_aucs", "gradelib.sim.per_object_aucs")
 
 
+def _wins(pos, neg, tie: float = 0.5) -> float:
+    """Pairs in which the success ``pos`` scores above the failure ``neg``, a tie counted ``tie``."""
+    return float((pos[:, None] > neg[None, :]).sum() + tie * (pos[:, None] == neg[None, :]).sum())
+
+
 def auc_pairs(scores, labels, tie: float = 0.5) -> float:
     """The Mann-Whitney AUC over (success, failure) pairs, a tie counted ``tie`` (numpy only)."""
     s, y = np.asarray(scores, dtype=float), np.asarray(labels).astype(bool)
     pos, neg = s[y], s[~y]
-    wins = (pos[:, None] > neg[None, :]).sum() + tie * (pos[:, None] == neg[None, :]).sum()
-    return float(wins / (len(pos) * len(neg)))
+    return _wins(pos, neg, tie) / (len(pos) * len(neg))
 
 
 def _ordinal_ranks(scores, labels, descending=False):
@@ -37,8 +41,7 @@ def _labels_as_indices(scores, labels):
     s = np.asarray(scores, dtype=float)
     y = np.asarray(labels)
     pos, neg = s[y], s[~y]  # with 0/1 integers these index the scores instead of selecting them
-    wins = (pos[:, None] > neg[None, :]).sum() + 0.5 * (pos[:, None] == neg[None, :]).sum()
-    return float(wins / (len(pos) * len(neg)))
+    return _wins(pos, neg) / (len(pos) * len(neg))
 
 
 def _sorted_scores_alone(scores, labels):
@@ -47,9 +50,7 @@ def _sorted_scores_alone(scores, labels):
 
 def _all_pairs(scores, labels):  # divided by every ordered pair of samples, not by (successes x failures)
     s, y = np.asarray(scores, dtype=float), np.asarray(labels).astype(bool)
-    pos, neg = s[y], s[~y]
-    wins = (pos[:, None] > neg[None, :]).sum() + 0.5 * (pos[:, None] == neg[None, :]).sum()
-    return float(wins / len(s) ** 2)
+    return _wins(s[y], s[~y]) / len(s) ** 2
 
 
 def _accuracy(scores, labels):  # a threshold at the median instead of a ranking
