@@ -1,7 +1,8 @@
 """Grouped bootstrap of the ROC AUC: resamples scored from copy counts vs one at a time (issue 17).
 
-Baseline: ``metrics.bootstrap_auc(method="loop")``, which builds every resample (the drawn groups'
-trials concatenated) and scores it with the rank-sum AUC, as lessons 06 and 11 did before.
+Baseline: ``stats.bootstrap_auc(method="loop")`` (``gradelib.stats``; ``metrics.bootstrap_auc`` before
+issue 27), which builds every resample (the drawn groups' trials concatenated) and scores it with the
+rank-sum AUC, as lessons 06 and 11 did before.
 ``method="counts"`` scores a chunk of resamples at once from how often each trial is drawn;
 both must give the same interval and standard error bit for bit. Sizes are the lessons': lesson 11
 bootstraps each object's 20 grasps x 5 repeats and all 500 trials within objects (5 strata);
@@ -22,9 +23,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from common import write_results  # noqa: E402
 
-from gradelib.metrics import bootstrap_auc  # noqa: E402
+from gradelib.stats import bootstrap_auc  # noqa: E402
 
-BASELINE = "metrics.bootstrap_auc(method='loop'): every resample built and scored by its rank sum"
+BASELINE = "stats.bootstrap_auc(method='loop'): every resample built and scored by its rank sum"
 
 
 def case(rng, grasps: int, repeats: int, objects: int):

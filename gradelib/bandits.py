@@ -33,12 +33,19 @@ candidate ``i`` fixed by ``(s, i, k)`` (:func:`pull_table`): every method sees t
 the same candidate's ``k``-th pull (common random numbers), pulls are exactly Bernoulli with the
 pool's mean, and many seeds cost no new force-closure tests. The pool's mean is the candidate's
 true probability in these experiments: a large Monte Carlo (``draws`` samples, its Wilson interval
-from :func:`gradelib.metrics.wilson_interval`).
+from :func:`gradelib.stats.wilson_interval`).
 
 A run's *recommendation* after each pull is the candidate with the largest posterior mean (the
 correlated posterior for the correlated method). :func:`samples_to_within` counts the pulls after
 which the recommendation stays within ``tolerance`` (relative, 3% as in Laskey et al.) of the best
-candidate's true probability.
+candidate's true probability. A run that does not get there within its budget is censored
+(:func:`samples_to_within` records ``budget + 1``): compare methods paired over the shared seeds
+with :func:`gradelib.stats.paired_comparison` and its ``budget`` (sign test, ratio and its bound),
+and report totals with :func:`gradelib.stats.censored_total`.
+
+``median_interval`` and ``ratio_interval`` moved to :mod:`gradelib.stats` (``median_interval`` and
+``paired_ratio``) and are kept here as imports of it (lesson 12 calls ``bandits.median_interval``
+and ``bandits.ratio_interval``).
 
 Examples
 --------
@@ -56,6 +63,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .stats import median_interval  # noqa: F401 -- moved to gradelib.stats
+from .stats import paired_ratio as ratio_interval  # noqa: F401 -- moved to gradelib.stats.paired_ratio
 from .validation import (
     ArgumentTypeError,
     as_choice,
@@ -81,8 +90,6 @@ __all__ = [
     "Run",
     "samples_to_within",
     "compare_methods",
-    "median_interval",
-    "ratio_interval",
 ]
 
 METHODS = ("uniform", "pruning", "thompson", "correlated")
@@ -478,49 +485,3 @@ def compare_methods(pool, budget: int, seeds: int, kernel=None, tolerance: float
             regret[s] = 1.0 - true_p[run.recommended[cp - 1]] / true_p.max()
         out[method] = {"samples": samples, "regret": regret}
     return out
-
-
-def median_interval(samples, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> dict:
-    """Median of per-seed ``samples`` (pulls needed) with a percentile-bootstrap interval over seeds.
-
-    Returns ``{"median", "ci": (low, high)}``. Seeds are the unit: each run is one independent
-    replication (its own pulls and random choices).
-
-    Examples
-    --------
-    >>> median_interval([10, 20, 30, 40, 50])["median"]
-    30.0
-    """
-    x = as_float_array(samples, "samples", allow_empty=False)
-    if x.ndim != 1:
-        raise ValueError(f"samples must be one-dimensional (one value per seed), got shape {x.shape}")
-    resamples = as_count(resamples, "resamples", minimum=1)
-    check_work(resamples * x.size, "resamples * len(samples)")
-    level = as_probability(level, "level")
-    idx = np.random.default_rng(as_count(seed, "seed")).integers(0, x.size, size=(resamples, x.size))
-    boot = np.median(x[idx], axis=1)
-    q = 100 * (1 - level) / 2
-    return {"median": float(np.median(x)), "ci": (float(np.percentile(boot, q)), float(np.percentile(boot, 100 - q)))}
-
-
-def ratio_interval(baseline, new, resamples: int = 2000, seed: int = 0, level: float = 0.95) -> dict:
-    """``median(baseline) / median(new)`` with a paired bootstrap over seeds (the same seeds for both).
-
-    ``baseline`` and ``new`` are per-seed pulls needed by two methods run with the same seeds (the
-    same pulls: :func:`pull_table`), so seed ``s`` is resampled for both at once. A run that never
-    got there counts as ``budget + 1`` (:func:`samples_to_within`): when the baseline fails often the
-    ratio is a lower bound. Returns ``{"ratio", "ci": (low, high)}``.
-    """
-    b = as_float_array(baseline, "baseline", allow_empty=False)
-    v = as_float_array(new, "new", allow_empty=False)
-    if b.ndim != 1 or v.ndim != 1 or b.size != v.size:
-        raise ValueError(f"baseline and new must have one value per seed each, got {b.size} and {v.size}")
-    if np.any(v <= 0) or np.any(b <= 0):
-        raise ValueError("baseline and new must be positive pull counts")
-    resamples = as_count(resamples, "resamples", minimum=1)
-    check_work(resamples * b.size, "resamples * len(baseline)")
-    level = as_probability(level, "level")
-    idx = np.random.default_rng(as_count(seed, "seed")).integers(0, b.size, size=(resamples, b.size))
-    boot = np.median(b[idx], axis=1) / np.median(v[idx], axis=1)
-    q = 100 * (1 - level) / 2
-    return {"ratio": float(np.median(b) / np.median(v)), "ci": (float(np.percentile(boot, q)), float(np.percentile(boot, 100 - q)))}

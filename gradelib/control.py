@@ -997,14 +997,15 @@ def _detector(detector, name="detector", methods=("first_alarm",)):
 
 
 def evaluate_slip_detector(detector, episodes: dict) -> dict:
-    """Warning and false-alarm rates of a detector on :func:`slip_benchmark_episodes`, with Wilson 95% intervals.
+    """Warning and false-alarm rates of a detector on :func:`slip_benchmark_episodes`, with Wilson 95% intervals
+    (:func:`gradelib.stats.wilson_interval`).
 
     A slipping episode counts as *warned* when the first alarm comes before gross slip; a
     non-slipping episode raises a *false alarm* if it alarms at all. Also returns the lead times
     (s, slipping episodes with an alarm), and the load at the first alarm as a fraction of
     ``mu N0`` (``alarm_load``, every episode with an alarm).
     """
-    from .metrics import wilson_interval
+    from .stats import wilson_interval
 
     _detector(detector)
     if not isinstance(episodes, dict):

@@ -23,6 +23,10 @@ Frames and units (SI, metres):
 
 TensorFlow is imported only inside :func:`build_gqcnn`, :func:`train_gqcnn` and
 :func:`score_grasps`; rendering and crops need only numpy, scipy and trimesh.
+
+Statistics (moved to :mod:`gradelib.stats`): :func:`accuracy` is :func:`gradelib.stats.bootstrap_mean`
+of the correct predictions, resampling objects; :func:`heldout_scores` is
+:func:`gradelib.stats.bootstrap_auc` per score, resampling objects.
 """
 
 from __future__ import annotations
@@ -599,40 +603,36 @@ def score_grasps(model, crops, depths) -> np.ndarray:
 def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int = 2000, seed: int = 0) -> dict:
     """Classification accuracy of ``scores >= threshold`` with a 95% bootstrap interval over ``groups``.
 
-    Resample whole groups (objects: grasps on one object are not independent). Also returns the
+    Resample whole groups (objects: grasps on one object are not independent):
+    :func:`gradelib.stats.bootstrap_mean` of the correct predictions. Also returns the
     majority-class accuracy on the same rows (what a constant guess scores). Returns
     ``{"accuracy", "ci": (low, high), "majority"}``.
     """
-    from . import metrics
+    from . import stats
 
     s = as_float_array(scores, "scores").ravel()
     check_same_length(scores=s, labels=np.asarray(labels).ravel())
     y = _binary(labels, "labels", len(s))
-    g = np.arange(len(s)) if groups is None else metrics._ids(groups, "groups", s.shape)
+    g = np.arange(len(s)) if groups is None else stats._ids(groups, "groups", s.shape)
     seed, resamples = as_count(seed, "seed"), as_count(resamples, "resamples", minimum=1)
     correct = (s >= as_probability(threshold, "threshold")) == y
-    ids, inv = np.unique(g, return_inverse=True)
-    members = metrics._members(inv, len(ids))
-    rng = np.random.default_rng(seed)
-    values = [correct[np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])].mean()
-              for _ in range(resamples)]
-    return {"accuracy": float(correct.mean()), "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),
-            "majority": float(max(y.mean(), 1 - y.mean()))}
+    boot = stats.bootstrap_mean(correct.astype(float), g, resamples, seed)
+    return {"accuracy": float(correct.mean()), "ci": boot["ci"], "majority": float(max(y.mean(), 1 - y.mean()))}
 
 
 def heldout_scores(scores: dict, labels, object_id, resamples: int = 2000, seed: int = 0) -> dict:
     """ROC AUC with a 95% bootstrap interval over OBJECTS for each named score on the same rows.
 
     ``scores``: ``{name: (G,) values, higher = better}`` (negate lower-is-better metrics first);
-    returns ``{name: metrics.bootstrap_auc(...)}``, each resampling whole objects.
+    returns ``{name: stats.bootstrap_auc(...)}`` (:func:`gradelib.stats.bootstrap_auc`), each resampling whole objects.
     """
-    from . import metrics
+    from . import stats
 
     if not isinstance(scores, dict) or not scores:
         raise ArgumentTypeError(f"scores must be a non-empty dict {{name: (G,) values}}, got {type(scores).__name__}")
     values = {name: as_float_array(v, f"scores[{name!r}]").ravel() for name, v in scores.items()}
     out = {}
     for name, v in values.items():
-        ids = metrics._ids(object_id, "object_id", v.shape)  # checked here so that the error names object_id, not groups
-        out[name] = metrics.bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed)
+        ids = stats._ids(object_id, "object_id", v.shape)  # checked here so that the error names object_id, not groups
+        out[name] = stats.bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed)
     return out

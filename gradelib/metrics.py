@@ -28,6 +28,11 @@ Definitions used here (each is one of several in the literature; the lesson comp
   (:func:`pad_gamma`). That box-shaped set treats slip and spin as independent ("decoupled"); a
   patch that slides and spins at once uses the same friction for both, which the elliptic model
   ``||(f_x/mu, f_y/mu, tau/gamma)|| <= f_z`` (MuJoCo's elliptic cone with ``condim=4``) captures.
+
+The statistics moved to :mod:`gradelib.stats`: ``wilson_interval``, ``roc_auc``, ``bootstrap_auc``
+and ``grasp_separation`` are kept here as imports of it (lessons 06, 07, 08 and 12 and the lesson-11
+check import them from here; they will switch to ``stats``). :func:`separation_table` and
+:func:`gamma_sensitivity` stay: they turn the lab's rows into scores and call ``stats``.
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ from scipy.spatial import ConvexHull, QhullError
 from .closure import _two_contact_verdicts, is_in_force_closure, is_in_force_closure_batch, two_contact_force_closure
 from .geometry import contact_frame, cross_matrix, wrench
 from .socp import grasp_map
+# moved to gradelib.stats; kept importable here (the lessons and the lesson-11 check's forbidden list name them)
+from .stats import _auc, _labels, _resampled_aucs, _weighted_aucs, bootstrap_auc, grasp_separation, roc_auc, wilson_interval  # noqa: F401
 from .validation import (
     ArgumentTypeError,
     as_choice,
@@ -70,10 +77,7 @@ __all__ = [
     "two_contact_soft",
     "robust_force_closure",
     "ROBUST_MAX_CONTACT_SAMPLES",
-    "wilson_interval",
     "two_finger_metrics",
-    "roc_auc",
-    "bootstrap_auc",
     "PAD_PATCH_RADIUS",
     "PAD_GAMMA",
     "pad_gamma",
@@ -84,7 +88,6 @@ __all__ = [
     "LAB_METRICS",
     "LOWER_IS_BETTER",
     "lab_trial_rows",
-    "grasp_separation",
     "separation_table",
     "gamma_sensitivity",
 ]
@@ -761,31 +764,6 @@ def two_contact_soft(points, normals, friction_coeffs, gamma) -> np.ndarray:
     return two_contact_force_closure(points, normals, friction_coeffs) & (gamma > 0)
 
 
-def wilson_interval(successes: int, n: int, z: float = 1.96):
-    """Wilson score interval of a binomial proportion (default 95%).
-
-    Parameters
-    ----------
-    successes : int, 0 <= successes <= n. n : int >= 1, the trials. z : positive normal quantile.
-
-    Returns ``(low, high)`` within [0, 1]. Taught in lesson 06 (how wide it is at 10 samples).
-
-    Examples
-    --------
-    >>> tuple(round(v, 3) for v in wilson_interval(5, 10))
-    (0.237, 0.763)
-    """
-    n = as_count(n, "n", minimum=1)
-    successes = as_count(successes, "successes")
-    if successes > n:
-        raise ValueError(f"successes must be at most n = {n}, got {successes}")
-    z = as_positive(z, "z")
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
-
-
 ROBUST_MAX_CONTACT_SAMPLES = 10_000_000
 """Size limit of :func:`robust_force_closure`: ``samples`` times the number of contacts (the noisy
 contacts drawn and held in memory at once; 10 million is about a gigabyte of arrays)."""
@@ -870,7 +848,8 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
         about 2 s to load once per process, then the fastest; for Dex-Net-scale runs) or
         ``"simplex"``. All three give the same verdicts.
 
-    Returns ``{"p": estimate, "ci": (low, high), "samples": n}``. Taught in lessons 06 and 07.
+    Returns ``{"p": estimate, "ci": (low, high), "samples": n}``, ``ci`` the 95% Wilson interval
+    (:func:`gradelib.stats.wilson_interval`). Taught in lessons 06 and 07.
     """
     points = as_vectors(points, "points", ndim=2)
     normals = as_unit_vectors(normals, "normals", ndim=2)
@@ -1043,90 +1022,8 @@ def _ranking_score(values, name: str) -> np.ndarray:
     return sign * np.where(np.isinf(v), np.sign(v) * 1e6, v)
 
 
-def _batch_auc_spearman(S: np.ndarray, C: np.ndarray, R: int):
-    """Row-wise ROC AUC over lifts and Spearman of scores vs success counts: S, C (B, K) -> (B,), (B,).
-
-    Each of the K grasps contributes ``C`` positive and ``R - C`` negative lifts sharing its score, so
-    the AUC is ``sum_ij C_i (R - C_j) [S_i > S_j] + 1/2 [S_i = S_j]`` over the positive-negative pairs
-    (equal to :func:`roc_auc` on the repeated scores; tested).
-    """
-    from scipy.stats import rankdata
-
-    F = R - C
-    cmp = (S[:, :, None] > S[:, None, :]) + 0.5 * (S[:, :, None] == S[:, None, :])
-    wins = np.einsum("bi,bij,bj->b", C, cmp, F)
-    pairs = C.sum(axis=1) * F.sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        auc = np.where(pairs > 0, wins / np.where(pairs > 0, pairs, 1), np.nan)
-        rs, rc = rankdata(S, axis=1), rankdata(C, axis=1)
-        rs, rc = rs - rs.mean(axis=1, keepdims=True), rc - rc.mean(axis=1, keepdims=True)
-        den = np.sqrt((rs * rs).sum(axis=1) * (rc * rc).sum(axis=1))
-        rho = np.where(den > 0, (rs * rc).sum(axis=1) / np.where(den > 0, den, 1), np.nan)
-    return auc, rho
-
-
-def grasp_separation(scores, outcomes, resamples: int = 2000, permutations: int = 5000, seed: int = 0) -> dict:
-    """How well per-grasp ``scores`` separate real outcomes, with intervals over GRASPS.
-
-    Parameters
-    ----------
-    scores : (K,) one value per grasp, higher = predicted success.
-    outcomes : (K, R) 0/1, the R repeated lifts of each grasp (1 = success).
-    resamples : bootstrap size: each resample draws K grasps with replacement, each with all its
-        lifts (repeats of one grasp share its score and are not independent samples).
-    permutations : random permutations of the scores over the grasps (the null "the metric says
-        nothing about the outcome"), for two-sided p-values.
-
-    Returns
-    -------
-    dict with ``auc`` (ROC AUC over the K R lifts, :func:`roc_auc`), ``auc_ci`` (95% percentile
-    bootstrap), ``auc_p`` (permutation p-value of ``|AUC - 1/2|``), ``spearman`` (rank correlation
-    of the scores with the success counts), ``spearman_ci``, ``spearman_p``, and ``excludes_chance``
-    (both intervals exclude chance and both p-values are below 0.05). A constant score gives AUC
-    1/2, nan correlations and p = 1. Taught in lesson 06.
-    """
-    if np.ndim(as_float_array(scores, "scores")) != 1:
-        raise ValueError(f"scores must have shape (K,), one value per grasp, got shape {np.shape(scores)}")
-    s = _scores(scores)
-    y = as_float_array(outcomes, "outcomes")
-    if y.ndim != 2 or y.shape[0] != s.shape[0] or y.shape[1] == 0:
-        raise ValueError(f"outcomes must have shape (K, R) with K = {s.shape[0]} grasps and R >= 1 lifts, got {y.shape}")
-    y = _labels(y, y.shape, "outcomes")
-    resamples = as_count(resamples, "resamples", minimum=1)
-    permutations = as_count(permutations, "permutations", minimum=1)
-    check_work((resamples + permutations) * s.size ** 2, "(resamples + permutations) * len(scores)^2")
-    seed = as_count(seed, "seed")
-    K, R = y.shape
-    counts = y.sum(axis=1).astype(float)
-    rng = np.random.default_rng(seed)
-    boot_idx = rng.integers(0, K, (int(resamples), K))
-    perm_idx = np.array([rng.permutation(K) for _ in range(int(permutations))])
-    auc_b, rho_b = _batch_auc_spearman(s[boot_idx], counts[boot_idx], R)
-    auc_q, rho_q = _batch_auc_spearman(s[perm_idx], np.broadcast_to(counts, perm_idx.shape), R)
-    auc_0, rho_0 = _batch_auc_spearman(s[None], counts[None], R)
-    auc, rho = float(auc_0[0]), float(rho_0[0])
-    boot = np.stack([auc_b, rho_b], axis=1)
-    perm = np.stack([auc_q, rho_q], axis=1)
-
-    def interval(v):
-        v = v[np.isfinite(v)]
-        return (float(np.percentile(v, 2.5)), float(np.percentile(v, 97.5))) if len(v) else (float("nan"), float("nan"))
-
-    def p_value(observed, null, values):
-        if not np.isfinite(observed):
-            return 1.0
-        d = np.abs(np.nan_to_num(values, nan=null) - null)
-        return float((1 + np.sum(d >= abs(observed - null) - 1e-12)) / (1 + len(values)))
-
-    auc_ci, rho_ci = interval(boot[:, 0]), interval(boot[:, 1])
-    auc_p, rho_p = p_value(auc, 0.5, perm[:, 0]), p_value(rho, 0.0, perm[:, 1])
-    excludes = bool((auc_ci[0] > 0.5 or auc_ci[1] < 0.5) and (rho_ci[0] > 0 or rho_ci[1] < 0) and auc_p < 0.05 and rho_p < 0.05)
-    return {"auc": auc, "auc_ci": auc_ci, "auc_p": auc_p, "spearman": rho, "spearman_ci": rho_ci, "spearman_p": rho_p,
-            "excludes_chance": excludes}
-
-
 def separation_table(rows, names=LAB_METRICS, resamples: int = 2000, permutations: int = 5000, seed: int = 0) -> dict:
-    """:func:`grasp_separation` of every metric in ``names`` over the rows of :func:`lab_trial_rows`.
+    """:func:`gradelib.stats.grasp_separation` of every metric in ``names`` over the rows of :func:`lab_trial_rows`.
 
     Metrics in :data:`LOWER_IS_BETTER` are negated (``inf``, an impossible hold, ranks last).
     ``names`` is a list or tuple of keys present in every row (a bare string is refused: pass
@@ -1161,7 +1058,7 @@ def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass:
     """How the gamma-dependent metrics of the real grasps and their separation move with ``gamma``.
 
     For each ``gamma`` (m): Ferrari-Canny L1 and gravity resistance (soft fingers, as in
-    :func:`two_finger_metrics`) of every grasp, and their :func:`grasp_separation`. Force closure,
+    :func:`two_finger_metrics`) of every grasp, and their :func:`gradelib.stats.grasp_separation`. Force closure,
     robust force closure (two soft contacts: any ``gamma > 0``), the singular value and the lever arm
     do not depend on ``gamma``. Returns ``{gamma: {"ferrari_canny_L1": {..., "values"}, "gravity_resistance_N": ...}}``.
     Taught in lesson 06.
@@ -1186,205 +1083,3 @@ def gamma_sensitivity(grasps: dict, meshes: dict, gammas, mu: float = 0.5, mass:
         out[gamma] = {k: {**grasp_separation(_ranking_score(v, k), outcomes, resamples, permutations, seed), "values": v}
                       for k, v in values.items()}
     return out
-
-
-def _scores(scores) -> np.ndarray:
-    s = as_float_array(scores, "scores").ravel()
-    if s.size == 0:
-        raise ValueError("scores must hold at least one value, got an empty array")
-    return s
-
-
-def _labels(labels, shape, name: str = "labels", ravel: bool = False) -> np.ndarray:
-    """Outcomes as bools: bools or the numbers 0 and 1 (NaN, strings, 0.5 refused)."""
-    if labels is None or isinstance(labels, (str, bytes)):
-        raise ArgumentTypeError(f"{name} must be booleans or 0/1, got {type(labels).__name__}")
-    try:
-        y = np.asarray(labels)
-    except ValueError as exc:
-        raise ValueError(f"{name} must be a rectangular array of booleans or 0/1 (got a ragged sequence)") from exc
-    y = y.ravel() if ravel else y
-    if y.dtype.kind not in "biuf":
-        raise ArgumentTypeError(f"{name} must be booleans or 0/1 (1 = success), got an array of dtype {y.dtype}")
-    if shape is not None and y.shape != shape:
-        raise ValueError(f"{name} must have the shape of scores {shape}, got {y.shape}")
-    if y.dtype != bool and not np.isin(y, (0, 1)).all():
-        raise ValueError(f"{name} must be booleans or 0/1 (1 = success)")
-    return y.astype(bool)
-
-
-def _ids(ids, name: str, shape) -> np.ndarray:
-    """One id (number or string) per sample, for groups and strata."""
-    if ids is None or isinstance(ids, (str, bytes)):
-        raise ArgumentTypeError(f"{name} must be an array of ids, one per score, got {type(ids).__name__}")
-    g = np.asarray(ids)
-    if g.dtype == object or g.dtype.kind == "c":
-        raise ArgumentTypeError(f"{name} must be numbers or strings (one id per score), got dtype {g.dtype}")
-    g = g.ravel()
-    if g.shape != shape:
-        raise ValueError(f"{name} must have the shape of scores {shape}, got {np.asarray(ids).shape}")
-    if g.dtype.kind == "f" and not np.all(np.isfinite(g)):
-        raise ValueError(f"{name} must be finite ids (no NaN)")
-    return g
-
-
-def _auc(s: np.ndarray, y: np.ndarray, strata) -> float:
-    """:func:`roc_auc` on checked arrays (no validation: the bootstrap calls it thousands of times)."""
-    from scipy.stats import rankdata
-
-    if strata is None:
-        npos = int(y.sum())
-        nneg = len(y) - npos
-        if npos == 0 or nneg == 0:
-            return float("nan")
-        r = rankdata(s)
-        return float((r[y].sum() - npos * (npos + 1) / 2) / (npos * nneg))
-    wins = pairs = 0.0
-    for k in np.unique(strata):
-        m = strata == k
-        n = float(y[m].sum() * (~y[m]).sum())
-        if n:
-            wins += _auc(s[m], y[m], None) * n
-            pairs += n
-    return float(wins / pairs) if pairs else float("nan")
-
-
-def _weighted_aucs(s: np.ndarray, y: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """:func:`_auc` (no strata) of R resamples at once: ``counts`` (R, N) copies of each sample.
-
-    With the samples sorted by score and the copies summed per distinct score (positives ``P``,
-    negatives ``Q``), the Mann-Whitney count is ``U = sum_v P_v (Q_{<v} + Q_v / 2)``: every pair
-    of a positive above a negative counts 1, a tie 1/2. Every term is a multiple of 1/2, so the sums
-    are exact in floating point in any order (as the rank sum is), and each value equals
-    :func:`_auc` of the resampled arrays bit for bit (``tests/test_metrics.py``).
-    """
-    order = np.argsort(s, kind="stable")
-    ss, ys = s[order], y[order]
-    starts = np.flatnonzero(np.r_[True, ss[1:] != ss[:-1]])  # first sample of each distinct score
-    c = counts[:, order].astype(float)
-    P = np.add.reduceat(np.where(ys, c, 0.0), starts, axis=1)
-    Q = np.add.reduceat(np.where(ys, 0.0, c), starts, axis=1)
-    u = np.sum(P * (np.cumsum(Q, axis=1) - Q + 0.5 * Q), axis=1)
-    npairs = P.sum(axis=1) * Q.sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(npairs > 0, u / np.where(npairs > 0, npairs, 1.0), np.nan)
-
-
-def _members(inv: np.ndarray, count: int) -> list:
-    """Indices of the samples of each id ``0 .. count - 1`` (``inv`` from ``np.unique``), ascending."""
-    order = np.argsort(inv, kind="stable")
-    return np.split(order, np.cumsum(np.bincount(inv, minlength=count))[:-1])
-
-
-def _resampled_aucs(s: np.ndarray, y: np.ndarray, strata, counts: np.ndarray) -> np.ndarray:
-    """:func:`_auc` of R resamples at once (``counts`` as in :func:`_weighted_aucs`); ``strata`` is
-    None or the sample indices of each stratum (:func:`_members`, in ``np.unique`` order), pooled
-    with the same operations in the same order as :func:`_auc`: bit-identical values."""
-    if strata is None:
-        return _weighted_aucs(s, y, counts)
-    wins = np.zeros(len(counts))
-    pairs = np.zeros(len(counts))
-    for m in strata:
-        c, ym = counts[:, m], y[m]
-        n = c[:, ym].sum(axis=1).astype(float) * c[:, ~ym].sum(axis=1)
-        a = _weighted_aucs(s[m], ym, c)
-        wins = np.where(n > 0, wins + a * n, wins)  # a is nan where n == 0 (a class missing)
-        pairs = pairs + n
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(pairs > 0, wins / np.where(pairs > 0, pairs, 1.0), np.nan)
-
-
-def _bootstrap_values(s, y, st, g, resamples: int, seed: int, vectorised: bool = True) -> np.ndarray:
-    """The AUC of every resample (nan where one class is missing), in the order they are drawn.
-
-    Resample r draws ``len(groups)`` groups with replacement (``rng.integers``, one call per
-    resample) and holds every sample of each drawn group once per draw. ``vectorised`` scores
-    chunks of resamples from their copy counts (:func:`_resampled_aucs`); otherwise each resample
-    is built and scored by :func:`_auc`, the reference. Both give the same values bit for bit
-    while every resample holds fewer than about 9e7 samples: then every sum of halves they form is
-    below 2^53 and exact. (Groups of equal size keep a resample at the input's size, which
-    ``check_work`` bounds by 5e7; very unequal groups can draw larger resamples.)
-    """
-    ids, inv = np.unique(g, return_inverse=True)
-    rng = np.random.default_rng(seed)
-    if not vectorised:
-        members = _members(inv, len(ids))
-        out = []
-        for _ in range(resamples):
-            pick = np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])
-            out.append(_auc(s[pick], y[pick], None if st is None else st[pick]))
-        return np.array(out, dtype=float)
-    strata = None
-    if st is not None:
-        labels, sinv = np.unique(st, return_inverse=True)
-        strata = _members(sinv, len(labels))
-    chunk = max(1, 1_000_000 // max(len(s), 1))  # resamples per chunk: about 1e6 copy counts
-    out = []
-    for start in range(0, resamples, chunk):
-        rows = min(chunk, resamples - start)
-        # one call draws what `rows` calls of size len(ids) draw, in the same order (tested)
-        draws = rng.integers(0, len(ids), (rows, len(ids))) + len(ids) * np.arange(rows)[:, None]
-        picks = np.bincount(draws.ravel(), minlength=rows * len(ids)).reshape(rows, len(ids))
-        out.append(_resampled_aucs(s, y, strata, picks[:, inv]))  # copies of each sample: its group's draws
-    return np.concatenate(out)
-
-
-def roc_auc(scores, labels, strata=None) -> float:
-    """ROC AUC of ``scores`` (higher = predicted success) against boolean ``labels``.
-
-    The Mann-Whitney statistic: the probability that a random positive scores above a random
-    negative, ties counted 1/2; nan when one class is empty. With ``strata`` (one id per sample,
-    for example the object), only pairs within a stratum are compared: a metric then gets no
-    credit for ranking whole objects (easy ones above hard ones), only for ranking grasps on the
-    same object.
-
-    Parameters
-    ----------
-    scores : (N,) finite numbers, N >= 1. labels : (N,) bools or 0/1 (1 = success).
-    strata : optional (N,) ids (numbers or strings).
-
-    Taught in lessons 06 and 11.
-
-    Examples
-    --------
-    >>> roc_auc([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1])
-    0.75
-    """
-    s = _scores(scores)
-    y = _labels(labels, s.shape, ravel=True)
-    return _auc(s, y, None if strata is None else _ids(strata, "strata", s.shape))
-
-
-def bootstrap_auc(scores, labels, groups=None, resamples: int = 2000, seed: int = 0, strata=None,
-                  method: str = "counts") -> dict:
-    """ROC AUC with a 95% percentile bootstrap interval, resampling whole ``groups``.
-
-    Repeats of one grasp share its metric value and are not independent; resampling grasps
-    (``groups``: one id per trial) rather than trials keeps the interval honest. ``strata`` as in
-    :func:`roc_auc`. ``resamples`` (int >= 1, times the number of scores at most
-    :data:`gradelib.validation.MAX_STEPS`) and ``seed`` (int >= 0) fix the bootstrap.
-    ``method``: ``"counts"`` (default) scores chunks of resamples at once from how often each trial
-    is drawn; ``"loop"`` builds each resample and scores it, the reference. Both give the same
-    values bit for bit (``benchmarks/results/bootstrap.md`` for the speed).
-    Returns ``{"auc", "ci": (low, high), "se"}`` (nan interval when no resample has both classes).
-    Taught in lessons 06 and 11.
-
-    >>> r = bootstrap_auc([0.1, 0.4, 0.35, 0.8, 0.7, 0.2], [0, 0, 1, 1, 1, 0], resamples=200)
-    >>> r["auc"], r["ci"][0] < r["auc"] <= r["ci"][1]
-    (0.8888888888888888, True)
-    """
-    s = _scores(scores)
-    y = _labels(labels, s.shape, ravel=True)
-    g = np.arange(len(s)) if groups is None else _ids(groups, "groups", s.shape)
-    st = None if strata is None else _ids(strata, "strata", s.shape)
-    resamples = as_count(resamples, "resamples", minimum=1)
-    check_work(resamples * s.size, "resamples * len(scores)")
-    seed = as_count(seed, "seed")
-    method = as_choice(method, "method", ("counts", "loop"))
-    aucs = _bootstrap_values(s, y, st, g, resamples, seed, method == "counts")
-    values = aucs[np.isfinite(aucs)]
-    auc = _auc(s, y, st)
-    if values.size == 0:
-        return {"auc": auc, "ci": (float("nan"), float("nan")), "se": float("nan")}
-    return {"auc": auc, "ci": (float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))),
-            "se": float(np.std(values))}

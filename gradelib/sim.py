@@ -95,6 +95,10 @@ in the grip during the 2.2 s of lift and hold):
   default in older versions), stated explicitly so the model does not depend on the version.
 * ``integrator="implicitfast"``, ``timestep=0.002``: damping integrated implicitly (MuJoCo's
   recommendation for stiff servos); no difference measured on the bar at this step.
+
+Statistics: :func:`metric_aucs` and :func:`per_object_aucs` turn the study's rows into scores and
+call :func:`gradelib.stats.bootstrap_auc`; ``rank_agreement`` moved to :mod:`gradelib.stats` and is
+kept here as an import of it (lesson 11 and ``benchmarks/sim.py`` call ``sim.rank_agreement``).
 """
 
 from __future__ import annotations
@@ -110,13 +114,14 @@ import numpy as np
 
 from .datasets import data_dir
 from .metrics import PAD_PATCH_RADIUS, pad_gamma
+from .stats import bootstrap_auc, rank_agreement  # noqa: F401 -- rank_agreement moved to gradelib.stats
 from .validation import (ArgumentTypeError, as_bool, as_choice, as_count, as_float_array, as_nonnegative, as_positive,
                          as_real_scalar, as_shape, check_work)
 
 __all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial",
            "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides",
            "run_trial", "APPROACH_SPEED", "APPROACH_PUSH", "APPROACH_TURN", "APPROACH_FORCE", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs",
-           "per_object_aucs", "rank_agreement", "METRICS", "OBJECT_BASELINE"]
+           "per_object_aucs", "METRICS", "OBJECT_BASELINE"]
 
 DATA = data_dir()
 """The course data folder (:func:`gradelib.datasets.data_dir`: ``data/``, or ``$GRADELIB_DATA``)."""
@@ -1972,12 +1977,11 @@ def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, withi
 
     Every trial is one sample with its grasp's metric value (lower-is-better metrics negated,
     infinities ranked last). ``within_object=True`` compares only trials on the same object
-    (:func:`gradelib.metrics.roc_auc` with strata): pooled over objects, a metric also gets credit
+    (:func:`gradelib.stats.roc_auc` with strata): pooled over objects, a metric also gets credit
     for ranking easy objects above hard ones, which :data:`OBJECT_BASELINE` (the object's own
-    success rate, an oracle) measures. Returns ``{name: {"auc", "ci", "se"}}``.
+    success rate, an oracle) measures. Returns ``{name: {"auc", "ci", "se"}}``
+    (:func:`gradelib.stats.bootstrap_auc`, resampling grasps).
     """
-    from .metrics import bootstrap_auc
-
     rows, names = _check_scored(rows, names)
     resamples, seed = as_count(resamples, "resamples", 1, 1_000_000), as_count(seed, "seed")
     within_object = as_bool(within_object, "within_object")
@@ -1991,14 +1995,13 @@ def metric_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, withi
 def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -> dict:
     """``{name: {object: {"auc", "ci", "se"}}}``: each metric's ROC AUC over one object's trials.
 
-    The interval is :func:`gradelib.metrics.bootstrap_auc`'s, resampling that object's grasps (its
+    The interval is :func:`gradelib.stats.bootstrap_auc`'s, resampling that object's grasps (its
     repeats share one metric value); ``auc`` and ``ci`` are nan where an object has one outcome
     only. With 16-20 grasps per object the intervals are wide: claim a metric ranks an object's
-    grasps better than a coin only where ``ci[0] > 0.5``, and one metric better than another only
-    where their intervals are apart (lesson 11).
+    grasps better than a coin only where ``ci[0] > 0.5``. Two metrics scored on the same grasps
+    are compared paired (:func:`gradelib.stats.paired_auc_difference`, one bootstrap of the
+    difference), not by whether their intervals overlap (lesson 11).
     """
-    from .metrics import bootstrap_auc
-
     rows, names = _check_scored(rows, names)
     resamples, seed = as_count(resamples, "resamples", 1, 1_000_000), as_count(seed, "seed")
     out = {}
@@ -2010,79 +2013,6 @@ def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0) -
             out[name][o] = bootstrap_auc(_scores(mine, name)[groups], np.concatenate([r["outcomes"] for r in mine]).astype(bool),
                                          groups, resamples=resamples, seed=seed)
     return out
-
-
-def _centred_ranks(A):
-    """Average ranks along the last axis less their mean (multiples of 1/2)."""
-    from scipy.stats import rankdata
-
-    return rankdata(A, axis=-1) - (np.shape(A)[-1] + 1) / 2
-
-
-def _pearson_of_centred(rx, ry):
-    """Pearson correlation of centred ranks along the last axis (broadcast; nan where either is constant).
-    The products of multiples of 1/2 are multiples of 1/4: every sum is exact, in any order or shape."""
-    den = np.sqrt(np.sum(rx * rx, axis=-1) * np.sum(ry * ry, axis=-1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, np.sum(rx * ry, axis=-1) / np.where(den > 0, den, 1.0), np.nan)
-
-
-def _spearman_rows(x, Y):
-    """Spearman correlation of ``x`` (n,) with each row of ``Y`` (k, n): Pearson of average ranks (nan if constant)."""
-    return _pearson_of_centred(_centred_ranks(x), _centred_ranks(Y))
-
-
-def _bootstrap_spearman(x, y, picks):
-    """Spearman correlation of ``x[pick]`` with ``y[pick]`` for each row ``pick`` of ``picks`` (R, n),
-    all rows at once: :func:`_spearman_rows`'s formula per resample (the same values bit for bit; a test compares)."""
-    return _pearson_of_centred(_centred_ranks(x[picks]), _centred_ranks(y[picks]))
-
-
-def rank_agreement(real, simulated, resamples: int = 2000, permutations: int = 20000, seed: int = 0):
-    """Spearman rank correlation of simulated with real success counts, with its uncertainty.
-
-    Parameters
-    ----------
-    real : (K,) real success counts of K grasps.
-    simulated : (K,) simulated success counts of the same grasps, or (V, K): V model variants.
-    resamples : bootstrap resamples of the **grasps** (a grasp's real and simulated counts stay
-        together); resamples in which either side is constant have no correlation and are skipped.
-    permutations : random permutations of the grasps' simulated counts against their real ones.
-
-    Returns, per variant (a dict for a 1-D ``simulated``, a list of V dicts for 2-D):
-    ``spearman``; ``ci`` (low, high), the 95% percentile bootstrap interval; ``p``, the two-sided
-    permutation p-value ``(1 + #{|rho_perm| >= |rho|}) / (1 + permutations)``: how often counts
-    that carry no information about which grasp is which correlate this strongly; ``p_family``,
-    the same against the largest ``|rho_perm|`` over all V variants under one shared permutation
-    (max-statistic correction: trying V variants and reporting the best is accounted for);
-    ``resamples``, how many bootstrap resamples had a correlation. Taught in lesson 11.
-    """
-    x = as_float_array(real, "real").ravel()
-    Y = as_float_array(simulated, "simulated")
-    single = Y.ndim == 1
-    Y = Y[None] if single else Y
-    if Y.ndim != 2 or Y.shape[1] != x.size or x.size < 3:
-        raise ValueError(f"simulated must have shape (K,) or (V, K) with K = len(real) >= 3, got {Y.shape} and K = {x.size}")
-    resamples = as_count(resamples, "resamples", 1, 1_000_000)
-    permutations = as_count(permutations, "permutations", 1, 10_000_000)
-    seed = as_count(seed, "seed")
-    rng = np.random.default_rng(seed)
-    rho = _spearman_rows(x, Y)
-    perm = np.argsort(rng.random((int(permutations), x.size)), axis=1)
-    null = np.abs(np.stack([_spearman_rows(x, y[perm]) for y in Y]))  # (V, permutations); one permutation shared
-    top = np.nanmax(np.where(np.isfinite(null), null, -1.0), axis=0)
-    picks = rng.integers(0, x.size, (int(resamples), x.size))
-    out = []
-    for v, y in enumerate(Y):
-        boot = _bootstrap_spearman(x, y, picks)
-        boot = boot[np.isfinite(boot)]
-        finite = np.isfinite(rho[v])
-        out.append({"spearman": float(rho[v]),
-                    "ci": (float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))) if boot.size else (float("nan"),) * 2,
-                    "p": float((1 + np.sum(null[v] >= abs(rho[v]) - 1e-12)) / (1 + int(permutations))) if finite else float("nan"),
-                    "p_family": float((1 + np.sum(top >= abs(rho[v]) - 1e-12)) / (1 + int(permutations))) if finite else float("nan"),
-                    "resamples": int(boot.size)})
-    return out[0] if single else out
 
 
 if __name__ == "__main__":

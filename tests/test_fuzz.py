@@ -487,10 +487,6 @@ CASES = [
     Case("metrics", "ferrari_canny", {"forces": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2)),
                                       "friction_coeffs": MU, "norm": Choice(("L1", "Linf")), "num_edges": Int(3, 8),
                                       "torque_scale": Num(0.5, 2, "positive", optional=True)}, weight=0.5),
-    Case("metrics", "wilson_interval", {"successes": Obj(lambda: 3, -1, 6, 2.5, True, None), "n": Obj(lambda: 5, 0, 2.5, True, None, 2),
-                                        "z": POS}),
-    Case("metrics", "roc_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.array([0, 1, 2, 0, 1, 0]),
-                                                                     np.zeros(5, int), None)}),
     Case("metrics", "pad_gamma", {"mu": MU, "radius": Num(0, 0.01, "nonneg"), "pressure": Choice(("uniform", "hertz"))}),
     Case("metrics", "hertz_contact_radius", {"force": Num(1e-3, 2, "positive", vector_ok=True), "curvature_radius": Num(1e-3, 2, "positive", vector_ok=True),
                                              "youngs_modulus": Num(1e3, 1e9, "positive", vector_ok=True),
@@ -502,8 +498,6 @@ CASES = [
     Case("bandits", "beta_update", {"alpha": Num(1, 3, "positive"), "beta": Num(1, 3, "positive"),
                                     "outcomes": Obj(lambda: [1, 0, 1], None, "x", [2, 0], [0.5], [[1, 0]])}),
     Case("bandits", "beta_mean", {"alpha": Arr(("k",), 0.5, 3, nonneg=True), "beta": Arr(("k",), 0.5, 3, nonneg=True)}, {"k": (1, 3)}, shape=("k",)),
-    Case("bandits", "median_interval", {"samples": Arr(("n",), 0, 5), "resamples": Int(1, 50), "seed": Int(0, 3),
-                                        "level": Num(0.5, 0.99, "prob")}, {"n": (1, 6)}),
     Case("gqcnn", "robust_label", {"robust_fc": Arr(("n",), 0, 1, any_shape=True, empty_ok=True), "threshold": Num(0, 1, "prob")}, {"n": (1, 5)}, shape=("n",)),
     Case("gqcnn", "split_by_object", {"object_id": Obj(lambda: np.array([0, 0, 1, 1, 2, 2, 3, 3]), None, "ids", np.array([0.5, 1.5])),
                                       "fraction": Num(0.1, 0.5, "prob"), "seed": Int(0, 5)}),
@@ -761,9 +755,6 @@ CASES += [
                                            "gamma": Num(0, 0.01, "nonneg"), "mass": POS, "com": Arr((3,), -0.01, 0.01),
                                            "mesh": Obj(lambda: None, "box", 3), "sigma_position": Num(0, 0.005, "nonneg"),
                                            "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 20), "seed": Int(0, 5)}, finite=False, weight=0.3),
-    Case("metrics", "bootstrap_auc", {"scores": Arr((6,)), "labels": Obj(lambda: np.array([0, 1, 0, 1, 1, 0]), np.array([0, 1, 2, 0, 1, 0]), np.zeros(5, int), None),
-                                      "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)), "resamples": Int(1, 50), "seed": Int(0, 5),
-                                      "strata": Obj(lambda: None, np.zeros((6, 2)), np.zeros(4), "s")}, finite=False),  # nan interval: documented
     Case("metrics", "soft_hold_force", {"mass": POS, "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "offset": Num(-0.05, 0.05),  # signed: either side of the jaw axis
                                         "torsion": Choice(("decoupled", "elliptic"))}, finite=False),  # inf when no force suffices (documented)
     Case("metrics", "lab_report_qp", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), np.zeros((2, 2)), None), "points": Obj(lambda: _pair3()[0], None, np.full((2, 3), np.inf)),
@@ -773,8 +764,6 @@ CASES += [
     Case("metrics", "lab_trial_rows", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
                                        "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "mass": POS, "sigma_position": Num(0, 0.005, "nonneg"),
                                        "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 3)}, weight=0.0),  # bad input only: a real run takes seconds
-    Case("metrics", "grasp_separation", {"scores": Arr(("k",)), "outcomes": Obj(lambda: np.array([[1, 0], [0, 0], [1, 1], [0, 1]]), None, np.zeros((3, 2)), np.zeros(4), "o", np.full((4, 2), np.nan)),
-                                         "resamples": Int(1, 50), "permutations": Int(1, 50), "seed": Int(0, 5)}, {"k": (4, 4)}, finite=False),
     Case("metrics", "separation_table", {"rows": Obj(lambda: _lab_rows(), None, [], "rows", [{"trials": [1]}]),
                                          "names": Obj(lambda: ("force_closure", "lever_arm_m"), None, "force_closure", ("no_such_metric",), 3),
                                          "resamples": Int(1, 30), "permutations": Int(1, 30), "seed": Int(0, 5)}, finite=False),
@@ -815,8 +804,6 @@ CASES += [
                                         "kernel": value(None), "tolerance": Num(0, 0.5, "prob"),
                                         "methods": Obj(lambda: ("uniform", "thompson"), None, ("nope",), "uniform", ()),
                                         "checkpoints": Obj(lambda: None, [0], [100], "c", [1.5])}, weight=0.3),
-    Case("bandits", "ratio_interval", {"baseline": Arr(("n",), 1, 50, nonneg=True), "new": Arr(("n",), 1, 50, nonneg=True),
-                                       "resamples": Int(1, 50), "seed": Int(0, 5), "level": Num(0.5, 0.99, "prob")}, {"n": (1, 5)}),
 ]
 
 
@@ -1079,8 +1066,6 @@ CASES += [
                                 "resamples": Int(1, 30), "seed": Int(0, 3), "within_object": Bool()}, finite=False),  # nan with one outcome class
     Case("sim", "per_object_aucs", {"rows": Obj(lambda: _study_rows(), *_BAD_ROWS), "names": Obj(lambda: ("force_closure",), None, "force_closure", ("nope",)),
                                     "resamples": Int(1, 30), "seed": Int(0, 3)}, finite=False),
-    Case("sim", "rank_agreement", {"real": Arr(("k",), 0, 5), "simulated": Arr(("k",), 0, 5), "resamples": Int(1, 30), "permutations": Int(1, 30),
-                                   "seed": Int(0, 3)}, {"k": (3, 6)}, finite=False),  # nan correlation when a side is constant (documented)
 ]
 
 
@@ -1348,6 +1333,52 @@ CASES += [
          shape=lambda r, kw: tuple(r.shape) == (3, 1) and bool(np.isfinite(np.asarray(r)).all()), weight=0.3),
     Case("sim", "sim_object", {"obj": Obj(lambda: _open_mesh()), "mass": Num(0.05, 2, "positive", fuzz=False), "decompose": value(True)},
          guard=_QuickDecompose, weight=0.02, tag="open", answers=(ValueError,), answer_text=r"decompose=False"),  # CoACD ran 40-70 s
+]
+
+
+# ---------------------------------------------------------------------------- stats (the course's statistics)
+_LAB6 = np.array([0, 1, 0, 1, 1, 0])
+_LABELS6 = Obj(lambda: _LAB6, np.array([0, 1, 2, 0, 1, 0]), np.zeros(5, int), None)
+_BUDGET = Num(0, 100, "nonneg", optional=True)  # None: no run censored
+_ALTERNATIVES = Choice(("two-sided", "new_better", "baseline_better"))
+CASES += [
+    Case("stats", "wilson_interval", {"successes": Obj(lambda: 3, -1, 6, 2.5, True, None), "n": Obj(lambda: 5, 0, 2.5, True, None, 2),
+                                      "level": Num(0.5, 0.99, "prob")}),
+    Case("stats", "roc_auc", {"scores": Arr((6,)), "labels": _LABELS6, "strata": Obj(lambda: None, np.zeros(4), "s", np.full(6, np.nan))}),
+    Case("stats", "stratified_auc", {"scores": Arr((6,)), "labels": _LABELS6,
+                                     "strata": Obj(lambda: np.array([0, 0, 0, 1, 1, 1]), None, np.zeros(4), "s", np.full(6, np.nan))}),
+    Case("stats", "bootstrap_auc", {"scores": Arr((6,)), "labels": _LABELS6,
+                                    "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)), "resamples": Int(1, 50), "seed": Int(0, 5),
+                                    "strata": Obj(lambda: None, np.zeros((6, 2)), np.zeros(4), "s"), "method": Choice(("counts", "loop"))},
+         finite=False),  # nan interval: documented
+    Case("stats", "paired_auc_difference", {"scores": Arr((6,)), "other": Arr((6,)), "labels": _LABELS6,
+                                            "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)),
+                                            "strata": Obj(lambda: None, np.zeros(4), "s"), "resamples": Int(1, 30), "seed": Int(0, 3)},
+         finite=False),  # nan interval when no resample has both classes (documented)
+    Case("stats", "permutation_auc", {"scores": Arr((6,)), "labels": _LABELS6, "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)),
+                                      "strata": Obj(lambda: None, np.zeros(4), "s", np.full(6, np.nan)), "permutations": Int(1, 50),
+                                      "seed": Int(0, 3)}, finite=False),  # nan p without pairs (documented)
+    Case("stats", "grasp_separation", {"scores": Arr(("k",)), "outcomes": Obj(lambda: np.array([[1, 0], [0, 0], [1, 1], [0, 1]]), None, np.zeros((3, 2)), np.zeros(4), "o", np.full((4, 2), np.nan)),
+                                       "resamples": Int(1, 50), "permutations": Int(1, 50), "seed": Int(0, 5)}, {"k": (4, 4)}, finite=False),
+    Case("stats", "rank_agreement", {"real": Arr(("k",), 0, 5), "simulated": Arr(("k",), 0, 5), "resamples": Int(1, 30), "permutations": Int(1, 30),
+                                     "seed": Int(0, 3)}, {"k": (3, 6)}, finite=False),  # nan correlation when a side is constant (documented)
+    Case("stats", "bootstrap_mean", {"values": Arr((6,), 0, 1, any_shape=True), "groups": Obj(lambda: None, np.zeros(5), "g", np.full(6, np.nan)),
+                                     "resamples": Int(1, 30), "seed": Int(0, 3)}),
+    Case("stats", "median_interval", {"samples": Arr(("n",), 0, 5), "resamples": Int(1, 50), "seed": Int(0, 3),
+                                      "level": Num(0.5, 0.99, "prob")}, {"n": (1, 6)}),
+    Case("stats", "paired_ratio", {"baseline": Arr(("n",), 1, 50, nonneg=True), "new": Arr(("n",), 1, 50, nonneg=True),
+                                   "resamples": Int(1, 50), "seed": Int(0, 5), "level": Num(0.5, 0.99, "prob"),
+                                   "statistic": Choice(("median", "total", "geomean")), "budget": _BUDGET}, {"n": (1, 5)}),
+    Case("stats", "sign_test", {"baseline": Arr(("n",), 0, 50), "new": Arr(("n",), 0, 50), "lower_is_better": Obj(lambda: True, None, 1, "yes"),
+                                "budget": _BUDGET, "alternative": _ALTERNATIVES}, {"n": (1, 5)}, finite=False),  # nan p: no decided unit
+    Case("stats", "sign_test", {"baseline": Arr(("n",), 0, 1), "new": Arr(("n",), 0, 1), "lower_is_better": value(False),
+                                "alternative": _ALTERNATIVES}, {"n": (1, 5)}, finite=False, tag="scores"),  # scores: no budget
+    Case("stats", "wilcoxon_test", {"baseline": Arr(("n",), 0, 50), "new": Arr(("n",), 0, 50), "lower_is_better": Bool(),
+                                    "budget": _BUDGET, "alternative": _ALTERNATIVES}, {"n": (1, 5)}, finite=False),  # nan: censored or no difference
+    Case("stats", "paired_comparison", {"baseline": Arr(("n",), 1, 50, nonneg=True), "new": Arr(("n",), 1, 50, nonneg=True), "budget": _BUDGET,
+                                        "statistic": Choice(("median", "total", "geomean")), "resamples": Int(1, 30), "seed": Int(0, 3),
+                                        "level": Num(0.5, 0.99, "prob")}, {"n": (1, 5)}, finite=False),
+    Case("stats", "censored_total", {"values": Arr(("n",), 0, 50), "budget": Num(0, 100, "nonneg")}, {"n": (1, 5)}),
 ]
 
 
@@ -1713,7 +1744,7 @@ def test_dataset_malformed_files(reader, kind, tmp_path):
 
 
 MODULES = ["geometry", "validation", "closure", "planar", "socp", "metrics", "planning", "control", "servo", "phys101",
-           "physics", "datasets", "sim", "plotting", "widgets", "bandits", "dataset", "gqcnn"]
+           "physics", "datasets", "sim", "plotting", "widgets", "bandits", "dataset", "gqcnn", "stats"]
 
 
 @pytest.mark.parametrize("module", MODULES)

@@ -123,11 +123,6 @@ def test_robust_force_closure_on_a_mesh_and_friction_noise():
         robust_force_closure(p, n, 0.5, sigma_mu=-1.0)
 
 
-def test_wilson_interval():
-    lo, hi = wilson_interval(50, 100)
-    assert lo < 0.5 < hi and hi - lo == pytest.approx(0.192, abs=0.002)
-    assert wilson_interval(0, 10)[0] == 0.0
-
 
 def test_edge_wrench_scaling_and_bad_input():
     W = edge_wrenches([[1, 0]], [[0, 2]], 0.5, torque_scale=4.0)
@@ -161,66 +156,7 @@ def test_metrics_invariant_under_rigid_motion_of_the_whole_grasp():
     assert g0 == pytest.approx(g1, rel=1e-6)
 
 
-def test_roc_auc_equals_pairwise_count_with_ties():
-    from gradelib.metrics import roc_auc
 
-    rng = np.random.default_rng(3)
-    s = rng.integers(0, 5, 60).astype(float)
-    y = rng.random(60) < 0.4
-    pairs = [(a > b) + 0.5 * (a == b) for a in s[y] for b in s[~y]]
-    assert roc_auc(s, y) == pytest.approx(np.mean(pairs), abs=1e-12)
-    assert roc_auc([1, 2, 3], [False, False, True]) == 1.0 and roc_auc([3, 2, 1], [False, False, True]) == 0.0
-    assert np.isnan(roc_auc([1, 2], [True, True]))
-    with pytest.raises(ValueError, match="labels must have the shape"):
-        roc_auc([1, 2], [True])
-
-
-def test_bootstrap_auc_resamples_whole_groups():
-    from gradelib.metrics import bootstrap_auc
-
-    rng = np.random.default_rng(0)
-    score = rng.normal(size=40)
-    groups = np.repeat(np.arange(40), 5)  # 5 repeats per grasp
-    latent = 3 * score + 2 * rng.normal(size=40)  # what the metric misses is shared by a grasp's repeats
-    labels = rng.random(200) < 1 / (1 + np.exp(-latent[groups]))
-    grouped = bootstrap_auc(score[groups], labels, groups, resamples=400)
-    naive = bootstrap_auc(score[groups], labels, resamples=400)
-    assert grouped["ci"][0] < grouped["auc"] < grouped["ci"][1]
-    assert 0.55 < grouped["auc"] < 0.95
-    assert grouped["se"] > 1.3 * naive["se"]  # repeats are not independent: the honest interval is wider
-
-
-def test_bootstrap_resamples_scored_at_once_equal_the_resampled_arrays_bit_for_bit():
-    """The copy-count AUCs (a chunk of resamples at once) against the reference: each resample built
-    by concatenating its drawn groups and scored with ``roc_auc``'s rank sum, strata pooled."""
-    from gradelib import metrics
-
-    rng = np.random.default_rng(1)
-    for case in range(150):
-        n = int(rng.integers(2, 50))
-        s = rng.integers(0, 5, n).astype(float) if case % 2 else rng.normal(size=n)  # ties, or none
-        y = rng.random(n) < rng.uniform(0.05, 0.95)
-        g = rng.integers(0, int(rng.integers(1, n + 1)), n)
-        st = rng.integers(0, 3, n) if case % 3 == 0 else None
-        fast = metrics._bootstrap_values(s, y, st, g, 41, case, vectorised=True)
-        ref = metrics._bootstrap_values(s, y, st, g, 41, case, vectorised=False)
-        assert np.array_equal(fast, ref, equal_nan=True), case
-    # the reference itself, rebuilt here from the draws: resample 0 of seed 0
-    s, y, g = np.array([0.3, 0.1, 0.1, 0.7, 0.2]), np.array([1, 0, 1, 1, 0], bool), np.array([0, 0, 1, 2, 2])
-    draw = np.random.default_rng(0).integers(0, 3, 3)
-    pick = np.concatenate([np.flatnonzero(g == i) for i in draw])
-    expected = metrics.roc_auc(s[pick], y[pick])
-    assert metrics._bootstrap_values(s, y, None, g, 1, 0)[0] == pytest.approx(expected, abs=0, nan_ok=True)
-    # the public switch, string ids and string strata
-    ids, st = np.array(list("aabbccddee")), np.array(list("xxxxxyyyyy"))
-    sc, lab = np.array([0.1, 0.5, 0.2, 0.2, 0.9, 0.4, 0.3, 0.3, 0.8, 0.6]), np.array([0, 1, 0, 1, 1, 0, 0, 1, 1, 0])
-    assert metrics.bootstrap_auc(sc, lab, ids, 300, 5, st, method="counts") == metrics.bootstrap_auc(sc, lab, ids, 300, 5, st, method="loop")
-    with pytest.raises(ValueError, match="method must be one of"):
-        metrics.bootstrap_auc(sc, lab, method="fast")
-    # 1,200 samples: 833 resamples per chunk, so 1,700 resamples take three chunks; the draws run on
-    s, y, g = rng.normal(size=1200), rng.random(1200) < 0.4, np.repeat(np.arange(240), 5)
-    assert np.array_equal(metrics._bootstrap_values(s, y, None, g, 1700, 3, vectorised=True),
-                          metrics._bootstrap_values(s, y, None, g, 1700, 3, vectorised=False))
 
 
 def test_two_finger_metrics_lever_arm_and_values():
@@ -237,30 +173,6 @@ def test_two_finger_metrics_lever_arm_and_values():
     assert m["gravity_resistance_N"] > above["gravity_resistance_N"]
 
 
-def test_roc_auc_within_strata_ignores_between_object_ranking():
-    from gradelib.metrics import bootstrap_auc, roc_auc
-
-    # object A: all low scores, half succeed; object B: all high scores, all but one succeed
-    s = np.array([1.0, 2.0, 3.0, 4.0, 10.0, 11.0, 12.0, 13.0])
-    y = np.array([0, 1, 0, 1, 1, 1, 0, 1], bool)
-    strata = np.array(list("AAAABBBB"))
-    pooled, within = roc_auc(s, y), roc_auc(s, y, strata)
-    pairs_a = [(a > b) + 0.5 * (a == b) for a in s[:4][y[:4]] for b in s[:4][~y[:4]]]
-    pairs_b = [(a > b) + 0.5 * (a == b) for a in s[4:][y[4:]] for b in s[4:][~y[4:]]]
-    assert within == pytest.approx(np.mean(pairs_a + pairs_b))
-    assert pooled > within  # ranking B above A earns pooled credit
-    assert bootstrap_auc(s, y, strata=strata, resamples=50)["auc"] == pytest.approx(within)
-
-
-def test_roc_auc_rejects_labels_that_are_not_outcomes():
-    from gradelib.metrics import bootstrap_auc, roc_auc
-
-    with pytest.raises(ValueError, match="labels must be booleans or 0/1"):
-        roc_auc([0.1, 0.2], [0.3, 0.9])
-    with pytest.raises(ValueError, match="resamples must be at least 1"):
-        bootstrap_auc([0.1, 0.2], [0, 1], resamples=0)
-    with pytest.raises(ValueError, match="strata must have the shape"):
-        roc_auc([0.1, 0.2], [0, 1], strata=[0])
 
 
 # ---------------------------------------------------------------- issue 13: lesson 06 corrections
@@ -378,18 +290,6 @@ def test_more_edges_can_lower_epsilon_unless_the_pyramids_are_nested():
             assert ferrari_canny(N, P, 0.7, "L1", 2 * m) >= ferrari_canny(N, P, 0.7, "L1", m) - 1e-12
 
 
-def test_wilson_interval_width_at_ten_samples():
-    from scipy.stats import binom
-
-    p = (2 * norm.cdf(np.arctan(0.4) / 0.3) - 1) ** 2
-    k = np.arange(11)
-    widths = np.array([np.subtract(*wilson_interval(int(i), 10)[::-1]) for i in k])
-    cdf = np.cumsum(binom.pmf(k, 10, p))
-    median = widths[np.searchsorted(cdf, 0.5)]
-    assert 0.49 < median < 0.53  # the typical width at 10 samples, not 0.28
-    lo, hi = wilson_interval(10, 10)
-    assert hi - lo == pytest.approx(0.278, abs=0.001) and not lo <= p <= hi  # the 10/10 draw misses p
-
 
 def test_lab_report_qp_as_written_and_corrected():
     from gradelib.metrics import PAD_GAMMA, REPORT_A0, lab_report_qp
@@ -417,29 +317,6 @@ def test_lab_report_qp_as_written_and_corrected():
         t = [abs(f[0]), abs(f[1]), abs(f[3]), 0]
         assert bool(np.all(A @ np.array(f + t) <= 1e-12)) == ok
 
-
-def test_batch_auc_and_spearman_equal_the_one_at_a_time_versions():
-    from scipy.stats import spearmanr
-
-    from gradelib.metrics import _batch_auc_spearman, grasp_separation, roc_auc
-
-    rng = np.random.default_rng(4)
-    S = rng.integers(0, 4, (30, 10)).astype(float)
-    C = rng.integers(0, 6, (30, 10)).astype(float)
-    auc, rho = _batch_auc_spearman(S, C, 5)
-    for b in range(30):
-        labels = np.concatenate([[1] * int(c) + [0] * (5 - int(c)) for c in C[b]])
-        assert auc[b] == pytest.approx(roc_auc(np.repeat(S[b], 5), labels), abs=1e-12)
-        assert rho[b] == pytest.approx(spearmanr(S[b], C[b]).statistic, abs=1e-12)
-    outcomes = np.array([[1] * k + [0] * (5 - k) for k in (0, 0, 1, 2, 3, 3, 4, 5, 5, 5)])
-    perfect = grasp_separation(np.arange(10.0), outcomes, resamples=500, permutations=2000)
-    assert perfect["auc"] > 0.9 and perfect["auc_p"] < 0.01 and perfect["excludes_chance"]
-    const = grasp_separation(np.ones(10), outcomes, resamples=100, permutations=100)
-    assert const["auc"] == 0.5 and const["auc_p"] == 1.0 and not const["excludes_chance"]
-    noise = grasp_separation(rng.normal(size=10), outcomes, resamples=500, permutations=1000, seed=2)
-    assert noise["auc_ci"][0] < 0.5 < noise["auc_ci"][1] or noise["auc_p"] < 0.05  # a random metric rarely "wins"
-    with pytest.raises(ValueError, match="outcomes must have shape"):
-        grasp_separation(np.ones(10), outcomes[:5])
 
 
 def test_lab_tables_match_two_finger_metrics_and_benchmark_parameters():
@@ -654,30 +531,12 @@ def test_issue18_examples_in_metrics():
         assert "grasp_normals" not in str(err.value) and ("normals" in str(err.value) or "points" in str(err.value))
 
 
-def test_statistics_helpers_refuse_empty_and_malformed_input():
-    from gradelib.metrics import bootstrap_auc, grasp_separation, roc_auc, separation_table
+def test_separation_table_refuses_empty_rows():
+    """The statistics' own refusals are tested in tests/test_stats.py (they moved to gradelib.stats)."""
+    from gradelib.metrics import separation_table
 
-    for fn in (lambda: roc_auc([], []), lambda: bootstrap_auc([], [], resamples=5),
-               lambda: grasp_separation([], np.zeros((0, 5)), resamples=5, permutations=5)):
-        with pytest.raises(ValueError, match="scores must hold at least one value"):
-            fn()
     with pytest.raises(ValueError, match="rows must be the non-empty list"):
         separation_table([])
-    with pytest.raises(ValueError, match="labels must be booleans or 0/1"):
-        roc_auc([0.1, 0.2], [np.nan, 1])
-    with pytest.raises(TypeError, match="labels must be booleans or 0/1"):
-        roc_auc([0.1, 0.2], ["yes", "no"])
-    with pytest.raises(TypeError, match="groups must be an array of ids"):
-        bootstrap_auc([0.1, 0.2], [0, 1], groups="ab")
-    with pytest.raises(ValueError, match="outcomes must have shape"):
-        grasp_separation([0.1, 0.2], [[1], [0], [1]])
-    with pytest.raises(TypeError, match="permutations must be an integer"):
-        grasp_separation([0.1, 0.2], [[1], [0]], permutations=10.0)
-    with pytest.raises(ValueError, match="n must be at least 1"):
-        wilson_interval(0, 0)
-    with pytest.raises(TypeError, match="successes must be an integer"):
-        wilson_interval(1.5, 3)
-    assert wilson_interval(np.int64(3), np.int64(10)) == wilson_interval(3, 10)
 
 
 @pytest.mark.parametrize("call, name", [
@@ -689,7 +548,6 @@ def test_statistics_helpers_refuse_empty_and_malformed_input():
     (lambda v: robust_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.5, samples=v), "samples"),
     (lambda v: robust_force_closure([[-1, 0], [1, 0]], [[1, 0], [-1, 0]], 0.5, samples=5, seed=v), "seed"),
     (lambda v: gravity_resistance([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, v, [0, 0, 0]), "mass"),
-    (lambda v: wilson_interval(3, 10, z=v), "z"),
     (lambda v: grasp_matrix_measures([[1, 0], [-1, 0]], [[-1, 0], [1, 0]], torque_scale=v), "torque_scale"),
 ])
 @pytest.mark.parametrize("value", [None, "0.5", 1 + 2j, np.nan, np.inf, -1.0, True])
@@ -747,15 +605,6 @@ def test_lab_helpers_name_the_malformed_entry_of_grasps_or_meshes():
         gamma_sensitivity({}, meshes, [0.001], resamples=1, permutations=1)
     assert lab_trial_rows({}, meshes) == []  # no objects: no rows (documented: one row per grasp)
 
-
-def test_grasp_separation_blames_scores_of_the_wrong_shape():
-    from gradelib.metrics import grasp_separation
-
-    outcomes = np.array([[1, 0], [0, 0], [1, 1], [0, 1]])
-    with pytest.raises(ValueError, match=r"scores must have shape \(K,\).*\(4, 2\)"):
-        grasp_separation(np.zeros((4, 2)), outcomes, resamples=5, permutations=5)
-    ok = grasp_separation(np.arange(4.0), outcomes, resamples=5, permutations=5)
-    assert ok["auc"] == pytest.approx(grasp_separation(list(range(4)), outcomes, resamples=5, permutations=5)["auc"])
 
 
 def test_separation_table_names_its_names_argument():

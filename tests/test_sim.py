@@ -344,8 +344,9 @@ def test_lab_trials_on_a_fixture_folder(tmp_path):
 
 def test_metric_aucs_pooled_within_and_per_object_on_known_rows():
     """Rows built by hand: the metric ranks grasps perfectly inside each object, but object B
-    (mostly successes) has lower values than object A, so pooling penalises it."""
-    from gradelib.metrics import roc_auc
+    (mostly successes) has lower values than object A, so pooling penalises it. (rank_agreement and the
+    bootstraps themselves are tested in tests/test_stats.py.)"""
+    from gradelib.stats import bootstrap_auc, roc_auc
 
     rows = []
     for obj, values, outcomes in (("A", [5.0, 6.0, 7.0], [[0, 0], [0, 1], [1, 1]]), ("B", [1.0, 2.0, 3.0], [[0, 1], [1, 1], [1, 1]])):
@@ -357,8 +358,6 @@ def test_metric_aucs_pooled_within_and_per_object_on_known_rows():
     labels = np.concatenate([r["outcomes"] for r in rows])
     scores = np.repeat([r["force_closure"] for r in rows], 2)
     assert per["force_closure"]["A"]["auc"] == pytest.approx(roc_auc(scores[:6], labels[:6]))
-    from gradelib.metrics import bootstrap_auc
-
     assert per["force_closure"]["B"] == bootstrap_auc(scores[6:], labels[6:], np.repeat([0, 1, 2], 2), resamples=200)
     lo, hi = per["force_closure"]["A"]["ci"]
     assert lo <= per["force_closure"]["A"]["auc"] <= hi and hi == 1.0 and lo < 1.0  # grasps resampled: not a point
@@ -378,30 +377,6 @@ def test_convex_hull_invents_contacts_that_the_parts_do_not():
     assert np.all(on_parts[np.isfinite(on_parts)] < 5e-4) and np.isfinite(on_parts).sum() >= 4
     assert np.mean(on_hull[np.isfinite(on_hull)] > 1e-3) >= 0.5
 
-
-def test_rank_agreement_against_scipy_and_exact_enumeration():
-    """Spearman against scipy.stats.spearmanr; the permutation p-value against all 7! orderings."""
-    import itertools
-
-    from scipy.stats import spearmanr
-
-    real = np.array([5, 0, 4, 1, 4, 5, 0])
-    simulated = np.array([3, 1, 5, 0, 2, 4, 0])
-    a = sim.rank_agreement(real, simulated, resamples=500, permutations=20000)
-    rho = spearmanr(real, simulated).statistic
-    assert a["spearman"] == pytest.approx(rho)
-    exact = np.mean([abs(spearmanr(real, simulated[list(q)]).statistic) >= abs(rho) - 1e-12
-                     for q in itertools.permutations(range(7))])
-    assert a["p"] == pytest.approx(exact, abs=0.01) and a["p_family"] == a["p"]  # one variant: no correction
-    assert a["ci"][0] < rho < a["ci"][1] <= 1.0 and a["resamples"] > 400
-    both = sim.rank_agreement(real, np.stack([simulated, real[::-1]]), resamples=100, permutations=5000)
-    assert both[0]["spearman"] == pytest.approx(rho) and both[0]["p_family"] > both[0]["p"]  # two tries: a larger p
-    perfect = sim.rank_agreement(np.arange(8), np.arange(8) * 2, resamples=200, permutations=5000)
-    assert perfect["spearman"] == pytest.approx(1) and perfect["ci"] == pytest.approx((1, 1)) and perfect["p"] < 0.002
-    with pytest.raises(ValueError, match="simulated must have shape"):
-        sim.rank_agreement([1, 2, 3], [1, 2])
-    with pytest.raises(ValueError, match="permutations must be at least 1"):
-        sim.rank_agreement([1, 2, 3], [1, 2, 3], permutations=0)
 
 
 # ----------------------------------------------------------------------------- the approach (issue 15)
@@ -762,20 +737,6 @@ def test_object_reach_grid_bounds_every_orientation(bar):
         near = down <= depth + slack
         assert height <= up[near].max() + slack + 1e-12
 
-
-def test_bootstrap_spearman_is_the_per_resample_loop():
-    """The vectorised bootstrap of rank_agreement gives, bit for bit, what one _spearman_rows call per
-    resample gives (ties, constant resamples as nan), and matches scipy's spearmanr."""
-    from scipy.stats import spearmanr
-
-    rng = np.random.default_rng(4)
-    x, y = np.array([0, 0, 0, 0, 0, 0, 0, 1, 2, 3.0]), rng.integers(0, 6, 10).astype(float)  # x often constant in a resample
-    picks = rng.integers(0, 10, (500, 10))
-    loop = np.array([sim._spearman_rows(x[p], y[p][None])[0] for p in picks])
-    fast = sim._bootstrap_spearman(x, y, picks)
-    assert np.array_equal(fast, loop, equal_nan=True) and np.isnan(loop).any() and np.isfinite(loop).sum() > 400
-    ok = np.flatnonzero(np.isfinite(loop))[:20]
-    assert all(fast[i] == pytest.approx(spearmanr(x[picks[i]], y[picks[i]]).statistic) for i in ok)
 
 
 def test_object_reach_over_the_hull_vertices_is_over_every_vertex():
