@@ -755,3 +755,116 @@ def precompute_force_closure(grasp_normals, points, friction_coeffs):
     force_closure.unresisted = tuple(unresisted)
     force_closure.solutions = stack
     return force_closure
+
+
+@dataclass(frozen=True)
+class WorstRatio:
+    """The worst ratio of the precomputed heuristic to the optimum, bracketed (:func:`heuristic_worst_ratio`)."""
+
+    attained: float  # heuristic / optimum at ``direction`` (a lower bound on the worst)
+    bound: float  # no wrench direction has a larger ratio (an upper bound on the worst)
+    direction: np.ndarray  # the unit wrench where ``attained`` is reached
+
+
+def heuristic_worst_ratio(grasp_normals, points, friction_coeffs, iterations: int = 50) -> WorstRatio:
+    """Bracket ``max_w H(w) / opt(w)``: the precomputed heuristic's largest force over the optimum's.
+
+    ``H(w)`` is the largest force of :func:`precompute_force_closure`'s answer, ``opt(w)`` the
+    optimum of :func:`grasp_optimization`; both are positively homogeneous, so the worst ratio is
+    the largest ``H`` on the set ``K = {w : opt(w) <= 1}`` (convex: ``-Phi f`` over admissible
+    ``f`` with every ``||f_i|| <= 1``). In the orthant of sign pattern ``s`` the answer at contact
+    ``i`` is linear, ``f_i(w) = sum_j |w_j| g_j`` (``g_j`` contact ``i``'s force for ``s_j e_j``), so:
+
+    * **bound**: ``||f_i(w)|| <= sum_j |w_j| ||g_j||``, a linear function on the orthant, whose
+      maximum over ``K`` is one SOCP; the largest over orthants and contacts bounds the worst ratio;
+    * **attained**: ``||f_i(w)||`` is convex, and the ascent ``v = f_i(w) / ||f_i(w)||``, then
+      ``w = argmax v . f_i(w)`` over ``K`` in the orthant (one SOCP) never decreases it. Started at
+      each orthant's and contact's bound maximiser, the best end point's ratio, evaluated with
+      :func:`grasp_optimization`, is a ratio that some direction reaches.
+
+    The worst ratio lies in ``[attained, bound]``. Cost: ``2^n M`` bound SOCPs (n = 3 or 6 wrench
+    components) and a few ascent steps each, solved with Clarabel.
+
+    Parameters
+    ----------
+    grasp_normals, points : array_like, shape (M, d)
+        Inward normals and contact points (d = 2 or 3).
+    friction_coeffs : float or array_like, shape (M,)
+    iterations : int
+        Largest number of ascent steps per orthant and contact.
+
+    Returns
+    -------
+    WorstRatio
+        ``attained <= max_w H(w) / opt(w) <= bound``, and the unit wrench ``direction`` of
+        ``attained``.
+
+    Raises
+    ------
+    InfeasibleGraspError
+        When the grasp cannot resist some unit wrench (the heuristic is then undefined there).
+
+    Examples
+    --------
+    Two opposed fingers in the plane: the heuristic is exact along the axes and at most twice
+    the optimum anywhere.
+
+    >>> r = heuristic_worst_ratio([[1.0, 0.0], [-1.0, 0.0]], [[-1.0, 0.0], [1.0, 0.0]], 1.0)
+    >>> 1.0 <= round(r.attained, 4) <= round(r.bound, 4) <= 2.0
+    True
+    """
+    import clarabel
+    import itertools
+
+    normals, points, mus = _grasp_inputs(grasp_normals, points, friction_coeffs)
+    iterations = as_count(iterations, "iterations", minimum=1)
+    M, d = normals.shape
+    force_closure = precompute_force_closure(normals, points, mus)
+    if force_closure.unresisted:
+        raise InfeasibleGraspError("the grasp cannot resist every unit wrench", "unresisted unit wrench")
+    n = len(unit_wrenches(d)) // 2
+    Phi = grasp_map(normals, points)  # local-frame forces x (M d) -> wrench; w = -Phi x
+    eye = np.eye(M * d)
+    rows, rhs = [], []
+    for i in range(M):  # f_n >= 0, friction cone (mu f_n, f_t), ball (1, f)
+        rows += [-eye[i * d + d - 1], -mus[i] * eye[i * d + d - 1], *(-eye[i * d:i * d + d - 1])]
+        rows += [np.zeros(M * d), *(-eye[i * d:(i + 1) * d])]
+        rhs += [0.0] * (1 + d) + [1.0] + [0.0] * d
+    cones = [clarabel.NonnegativeConeT(n)] + [c for _ in range(M) for c in
+             (clarabel.NonnegativeConeT(1), clarabel.SecondOrderConeT(d), clarabel.SecondOrderConeT(d + 1))]
+    b = np.concatenate([np.zeros(n), rhs])
+    zero = sparse.csc_matrix((M * d, M * d))
+    best, best_w, bound = 0.0, None, 0.0
+    for signs in itertools.product([1.0, -1.0], repeat=n):
+        s = np.array(signs)
+        A = sparse.csc_matrix(np.vstack([s[:, None] * Phi, np.array(rows)]))  # s * w >= 0: w in the orthant
+        solver = clarabel.DefaultSolver(zero, np.zeros(M * d), A, b, cones, _settings())
+
+        def argmax(a):  # the w in K and the orthant with the largest a . w
+            solver.update(q=Phi.T @ a)
+            solution = solver.solve()
+            if _status_name(solution) not in ("Solved", "AlmostSolved"):
+                raise InfeasibleGraspError("the bound's SOCP did not converge", _status_name(solution))
+            return -Phi @ np.asarray(solution.x)
+
+        G = np.where(s[:, None, None] > 0, force_closure.solutions[0::2], force_closure.solutions[1::2])  # (n, M, d)
+        for i in range(M):
+            g = G[:, i, :] * s[:, None]  # f_i(w) = g' w on the orthant
+            w = argmax(s * np.linalg.norm(G[:, i, :], axis=1))
+            bound = max(bound, float(s * np.linalg.norm(G[:, i, :], axis=1) @ w))
+            value = float(np.linalg.norm(g.T @ w))
+            for _ in range(iterations):
+                if value == 0.0:
+                    break
+                w_next = argmax(g @ (g.T @ w) / value)
+                value_next = float(np.linalg.norm(g.T @ w_next))
+                if value_next <= value * (1 + 1e-12):
+                    break
+                w, value = w_next, value_next
+            if value > 0.0:
+                u = w / np.linalg.norm(w)
+                ratio = np.linalg.norm(force_closure(u), axis=1).max() / np.linalg.norm(grasp_optimization(normals, points, mus, u), axis=1).max()
+                if ratio > best:
+                    best, best_w = float(ratio), u
+    return WorstRatio(attained=best, bound=max(bound, best), direction=best_w)
+

@@ -13,6 +13,7 @@ from gradelib.socp import (
     grasp_map,
     grasp_optimization,
     grasp_optimization_cvxpy,
+    heuristic_worst_ratio,
     is_admissible,
     precompute_force_closure,
     socp_canonical_form,
@@ -488,6 +489,48 @@ def test_precomputed_heuristic_is_exact_on_the_axes_and_below_the_weighted_l1_bo
             assert opt * (1 - 1e-6) <= h <= bound * (1 + 1e-9)
             strictly_between += h > opt * 1.01
         assert strictly_between >= 20  # off the axes it is in general above the optimum
+
+
+def _heuristic_ratio(n, p, mu):
+    fc = precompute_force_closure(n, p, mu)
+    return lambda u: np.linalg.norm(fc(u), axis=1).max() / np.linalg.norm(grasp_optimization(n, p, mu, u), axis=1).max()
+
+
+@pytest.mark.parametrize("case", ["planar", "planar, one frictionless", "ring"])
+def test_heuristic_worst_ratio_brackets_an_independent_search(case):
+    """heuristic_worst_ratio (lesson 04, section 7) against scipy's Nelder-Mead over wrench directions and random
+    samples: no search exceeds the bound, Nelder-Mead from the 3 largest of 1,000 samples reaches the attained ratio
+    (to 1e-4), and the attained ratio is the ratio at its direction with cvxpy's optimum."""
+    from scipy.optimize import minimize
+
+    from gradelib.checks import ring_grasp
+
+    a = np.deg2rad([90, 200, 340])
+    P = np.stack([np.cos(a), np.sin(a)], axis=1)
+    N = -P + np.array([[0.1, 0.0], [0.0, 0.2], [0.1, -0.1]])
+    n, p, mu = {"planar": (N, P, 0.5), "planar, one frictionless": (N, P, [0.3, 0.8, 0.0]), "ring": (*ring_grasp(), 0.6)}[case]
+    worst = heuristic_worst_ratio(n, p, mu)
+    ratio = _heuristic_ratio(n, p, mu)
+    U = np.random.default_rng(0).normal(size=(1000, 3 if n.shape[1] == 2 else 6))
+    if n.shape[1] == 3:
+        U *= [1, 1, 1, 0.04, 0.04, 0.04]  # the ring's torques in N m (4 cm)
+    sampled = np.array([ratio(u) for u in U])
+    searched = max(-minimize(lambda u: -ratio(u), U[k], method="Nelder-Mead", options={"maxiter": 400}).fun
+                   for k in np.argsort(sampled)[-3:])
+    assert 1.0 <= sampled.max() <= worst.attained * (1 + 1e-9)
+    assert worst.attained == pytest.approx(searched, abs=1e-4)
+    assert searched <= worst.bound * (1 + 1e-9) and worst.attained <= worst.bound
+    fc = precompute_force_closure(n, p, mu)
+    cvxpy_opt = np.linalg.norm(grasp_optimization_cvxpy(n, p, mu, worst.direction), axis=1).max()
+    assert np.linalg.norm(fc(worst.direction), axis=1).max() / cvxpy_opt == pytest.approx(worst.attained, rel=1e-4)
+    assert np.linalg.norm(worst.direction) == pytest.approx(1.0)
+
+
+def test_heuristic_worst_ratio_refuses_a_grasp_that_cannot_resist_every_unit_wrench():
+    n = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    p = np.array([[-0.05, 0.0, 0.0], [0.05, 0.0, 0.0]])
+    with pytest.raises(InfeasibleGraspError, match="every unit wrench"):
+        heuristic_worst_ratio(n, p, 0.5)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
