@@ -95,9 +95,6 @@ def test_every_case_is_failed_by_some_mistake():
         assert any(r.rows[i][1] != "passed" for r in results), label
 
 
-@pytest.mark.xfail(strict=True, reason="framework._explains compares values only where both returned one: an answer that "
-                   "raises on every visible case matches any mistake that fails them all (here: labels swapped), and "
-                   "its exception is then hidden behind '(see the diagnosis above)'; an error should match only an error")
 def test_an_answer_that_raises_gets_no_diagnosis():
     def crashes(scores, labels):
         return scores.mean()  # lists have no .mean

@@ -311,20 +311,52 @@ def _forbidden_call(qualname: str):
     raise ReferenceUsedError(f"{qualname} is the course's own reference: {FORBIDDEN_MESSAGE}")
 
 
+def _parameters(fn) -> str:
+    """``fn``'s parameter list as source, defaults as ``None`` (the code object carries no defaults; the
+    function keeps its own): frameworks that read a method's signature (Keras reads ``call``'s) still see
+    the original's, so the refusal is what the learner reads."""
+    import inspect
+
+    try:
+        sig = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return "*args, **kwargs"
+    parts, star = [], False
+    for p in sig.parameters.values():
+        if p.kind is p.VAR_POSITIONAL:
+            parts.append(f"*{p.name}")
+            star = True
+        elif p.kind is p.VAR_KEYWORD:
+            parts.append(f"**{p.name}")
+        else:
+            if p.kind is p.KEYWORD_ONLY and not star:
+                parts.append("*")
+                star = True
+            parts.append(p.name if p.default is p.empty else f"{p.name}=None")
+            if p.kind is p.POSITIONAL_ONLY and not any(q.kind is q.POSITIONAL_ONLY for q in list(sig.parameters.values())[len(parts):]):
+                parts.append("/")
+    return ", ".join(parts)
+
+
 def _stub_code(fn, qualname: str):
-    """A code object for ``fn`` (same free variables, so it can be assigned) that refuses the call."""
+    """A code object for ``fn`` (same parameters and free variables, so it can be assigned) that refuses the call."""
     free = fn.__code__.co_freevars
     body = "".join(f"    {name} = None\n" for name in free)
     touch = ("        " + ", ".join(free) + "\n") if free else ""
-    src = (f"def _outer():\n{body}    def {fn.__name__}(*args, **kwargs):\n{touch}"
-           f"        __import__('gradelib.checks.framework', fromlist=['_forbidden_call'])._forbidden_call({qualname!r})\n"
-           f"    return {fn.__name__}\n")
-    namespace: dict = {}
-    exec(compile(src, f"<forbidden {qualname}>", "exec"), namespace)
-    code = namespace["_outer"]().__code__
-    if code.co_freevars != free:  # the compiler ordered them otherwise: rebuild with the same names in order
-        code = code.replace(co_freevars=free)
-    return code
+    for params in (_parameters(fn), "*args, **kwargs"):
+        src = (f"def _outer():\n{body}    def {fn.__name__}({params}):\n{touch}"
+               f"        __import__('gradelib.checks.framework', fromlist=['_forbidden_call'])._forbidden_call({qualname!r})\n"
+               f"    return {fn.__name__}\n")
+        namespace: dict = {}
+        try:
+            exec(compile(src, f"<forbidden {qualname}>", "exec"), namespace)
+        except SyntaxError:  # an unusual signature: the plain one
+            continue
+        code = namespace["_outer"]().__code__
+        if code.co_freevars != free:  # the compiler ordered them otherwise: rebuild with the same names in order
+            code = code.replace(co_freevars=free)
+        return code
+    raise RuntimeError(f"cannot guard {qualname}")
 
 
 def _functions_of(obj) -> list:
@@ -520,8 +552,8 @@ def _explains(mistake_result: CheckResult, result: CheckResult) -> bool:
     if len(mine) != len(theirs) or all(status == "passed" for status, _ in theirs):
         return False
     for (s1, v1), (s2, v2) in zip(mine, theirs):
-        if (s1 == "passed") != (s2 == "passed"):
-            return False
+        if (s1 == "passed") != (s2 == "passed") or (s1 == "error") != (s2 == "error"):
+            return False  # an answer that raises matches only a mistake that raises there too
         if s1 != "passed" and v1 is not None and v2 is not None and not _same_value(v1, v2):
             return False
     return True
