@@ -552,8 +552,10 @@ def _explains(mistake_result: CheckResult, result: CheckResult) -> bool:
     if len(mine) != len(theirs) or all(status == "passed" for status, _ in theirs):
         return False
     for (s1, v1), (s2, v2) in zip(mine, theirs):
-        if (s1 == "passed") != (s2 == "passed") or (s1 == "error") != (s2 == "error"):
-            return False  # an answer that raises matches only a mistake that raises there too
+        if (s1 == "passed") != (s2 == "passed"):
+            return False
+        if (s1 == "error" and not (s2 == "error" or v2 is None)) or (s2 == "error" and not (s1 == "error" or v1 is None)):
+            return False  # an answer that raises matches only a mistake that raises (or returns nothing) there
         if s1 != "passed" and v1 is not None and v2 is not None and not _same_value(v1, v2):
             return False
     return True
