@@ -14,6 +14,7 @@ module                 concept                                      lesson
 ``phys101``            ramp data: real layout, synthetic scenes      05
 ``physics``            physics net and baseline (TensorFlow, lazy)   05
 ``metrics``            Ferrari-Canny, grasp matrix, gravity, robust  06
+``stats``              intervals, AUCs, bootstraps, paired tests     06-12
 ``planning``           objects, mesh and point-cloud candidates      07-08
 ``control``            impedance/admittance/force/hybrid, slip       09
 ``servo``              interaction matrix, IBVS, PBVS                10
@@ -24,8 +25,12 @@ module                 concept                                      lesson
 ``plotting``           course style, ``save_figure`` to figures/     all
 ``widgets``            interactive views (ipywidgets)                03-05
 ``checks``             exercise checks (one module per lesson)       01-12
-``release``            student copies (solutions replaced by stubs)  00
-``grade``              grade a folder of submitted notebooks         00
+``release``            solution regions and stubs (home-made copies) 00
+``assignments``        nbgrader course: release, collect, grade      00
+``scoring``            trusted scores outside the student's kernel   00
+``runner``             the process that runs one submission          00
+``gradebook``          exports (Canvas CSV), feedback, formgrader    00
+``bundle``             what students install (wheel, copies, data)   00
 ``course``             execute the lessons, build the website        --
 =====================  ===========================================  =========
 
