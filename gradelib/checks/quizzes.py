@@ -67,7 +67,7 @@ QUIZZES = {
               "b": "it sets how force responds to position error, so contact forces stay bounded when the environment is not where the model says",
               "c": "it needs no force sensor ever"},
              "A stiff position loop turns a 1 mm error against a stiff wall into a huge force; impedance control chooses the stiffness K_d."),
-    "09.2": ("Impedance control with K_d = 500 N/m presses 10 mm into a wall of stiffness 5000 N/m. The steady force is about",
+    "09.2": ("Impedance control with K_d = 500 N/m has its set point 10 mm inside a wall of stiffness 5000 N/m. The steady force is about",
              {"a": "5 N", "b": "4.5 N", "c": "50 N"},
              "Springs in series: 500 * 5000 / 5500 * 0.01 = 4.55 N."),
     "10.1": ("What does the image Jacobian (interaction matrix) relate?",
