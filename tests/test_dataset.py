@@ -713,7 +713,7 @@ def test_the_manifest_records_the_software_fingerprint(small):
     software = m["software"]
     assert set(software) == {"digest", "modules", "data", "versions"}
     assert set(software["modules"]) == {f"gradelib/{n}.py" for n in ("closure", "dataset", "datasets", "geometry", "metrics",
-                                                                   "planning", "sim", "socp", "validation")}
+                                                                   "planning", "sim", "socp", "stats", "validation")}  # stats: metrics and sim compute their statistics there
     assert software["modules"]["gradelib/sim.py"] == ds._sha256(ROOT / "gradelib" / "sim.py")
     assert software["data"]["lab/pawn.ply"] == ds._sha256(ROOT / "data" / "lab" / "pawn.ply")
     assert software["versions"]["numpy"] == np.__version__ and software["versions"]["mujoco"]
