@@ -70,16 +70,28 @@ def notebook_problems(path: Path) -> list[str]:
     return problems
 
 
-def execute(path: Path, timeout: int = 1800):
-    """Execute a notebook top to bottom in its own folder and return the executed node."""
-    import nbformat
-    from nbclient import NotebookClient
+def execute(path: Path, timeout: int = 1800, nb=None):
+    """Execute a notebook top to bottom in its own folder and return the executed node.
 
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(Path(path).parent)}})
+    ``nb``: a notebook node to run in ``path``'s folder instead of the file (a student copy). The
+    client is :func:`gradelib.widgets.notebook_client` (issue 28: nbclient's own can sleep through a
+    widget cell's reply until ``timeout``): a widget cell fails after ``WIDGET_CELL_TIMEOUT`` (120)
+    seconds, any other cell after ``timeout``.
+    """
+    import nbformat
+    from nbclient.exceptions import CellTimeoutError
+
+    from .widgets import WIDGET_CELL_TIMEOUT, notebook_client
+
+    nb = nbformat.read(path, as_version=4) if nb is None else nb
+    client = notebook_client(nb, path, timeout=timeout)
     # the kernel process's own log (not cell output, which arrives over its channels) holds only the
     # "running over TCP without encryption" warning of every local kernel: keep it off the console
-    client.execute(stderr=subprocess.DEVNULL)
+    try:
+        client.execute(stderr=subprocess.DEVNULL)
+    except CellTimeoutError as err:
+        err.add_note(f"while executing {path} (a widget cell may take {min(timeout, WIDGET_CELL_TIMEOUT)} s, any other {timeout} s)")
+        raise
     for cell in nb.cells:  # keep stored notebooks free of per-run noise
         cell.metadata.pop("execution", None)
     nb.metadata.pop("widgets", None)

@@ -4,10 +4,9 @@ import json
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 from test_student_copies import assert_no_written_answer
 
-from gradelib.course import lessons
+from gradelib.course import execute, lessons
 from gradelib.release import (ReleaseError, is_instructor_only, nbgrader_markers, release, solution_regions, strip_answers,
                               strip_solutions, student_notebook)
 
@@ -100,7 +99,9 @@ def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path, mo
     monkeypatch.setenv("GRADELIB_FAST", "1")
     monkeypatch.setenv("GRADELIB_SMOKE", "1")  # outputs are not compared here: lesson 05 trains 2 epochs
     # (monkeypatch restores the environment: nbval kernels started later must not inherit SMOKE)
-    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
+    # the course's client (gradelib.widgets.notebook_client): nbclient's own once slept 600 s through lesson 04's
+    # widget cell's reply (issue 28); widget cells fail after 120 s, other cells after 600 s
+    nb = execute(path, timeout=600, nb=nb)
     # the same run proves that no written answer leaked (helpers in tests/test_student_copies.py)
     assert_no_written_answer(nbformat.read(path, as_version=4), nb, path.name)
     check_outputs = []

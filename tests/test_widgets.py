@@ -52,6 +52,28 @@ def test_widgets_build_and_react():
     plt.close("all")
 
 
+def _figure(out):
+    """The one PNG an Output widget holds as its state."""
+    assert len(out.outputs) == 1 and out.outputs[0]["output_type"] == "display_data"
+    png = out.outputs[0]["data"]["image/png"]
+    assert png.startswith("iVBORw0KGgo")  # base64 of the PNG signature
+    return png
+
+
+def test_builders_set_their_figure_as_output_state():
+    """Issue 28: no figure through ``with out:`` capture (a headless front end would echo it back to the kernel)."""
+    plt.close("all")
+    w = widgets.closure_widget(mu=0.0)
+    before = _figure(w.children[2])
+    assert plt.get_fignums() == []  # closed: the inline backend does not show it again below the widget
+    w.children[0].children[1].value = 0.6
+    assert _figure(w.children[2]) != before and plt.get_fignums() == []
+    g = widgets.grasp_force_widget()
+    before = _figure(g.children[1])
+    g.children[0].children[0].value = 0.0
+    assert _figure(g.children[1]) != before and plt.get_fignums() == []
+
+
 def test_physics_view_reports_the_model():
     from gradelib import phys101, physics
 
@@ -62,6 +84,10 @@ def test_physics_view_reports_the_model():
     assert info["prediction"] == pytest.approx(float(physics.predict(model, data.subset([5]))[0]), rel=1e-5)
     assert len(info["top_classes"]) == 3
     plt.close(fig)
+    browser = widgets.physics_browser(model, data)
+    before = _figure(browser.children[1])
+    browser.children[0].value = 5
+    assert _figure(browser.children[1]) != before and plt.get_fignums() == []
 
 
 # ---------------------------------------------------------------- issue 18: bad input
