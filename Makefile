@@ -67,14 +67,14 @@ refresh: $(STAMP)
 ## Student copies with nbgrader (generate_assignment on every lesson, or LESSONS="02 04"): build/nbgrader/release/, copied to build/student/;
 ## then what students install: build/student-bundle/ (the copies, a gradelib wheel without course tooling, with the data).
 student: $(STAMP)
-	$(PY) -m gradelib.assignments release $(LESSONS)
-	$(PY) -m gradelib.bundle
+	$(PY) -m gradelib.course.assignments release $(LESSONS)
+	$(PY) -m gradelib.course.bundle
 
 ## Autograde SUBMISSIONS/<student>/<lesson>.ipynb (or an LMS download) with nbgrader, one submission per core:
 ## gradebook, export, feedback, per-exercise CSV (and SUBMISSIONS/grades.problems.csv for files not graded).
 grade: $(STAMP)
 	@test -n "$(SUBMISSIONS)" || (echo "usage: make grade SUBMISSIONS=folder [WORKERS=2]" && exit 2)
-	$(PY) -m gradelib.assignments grade $(SUBMISSIONS) $(if $(WORKERS),--workers $(WORKERS))
+	$(PY) -m gradelib.course.assignments grade $(SUBMISSIONS) $(if $(WORKERS),--workers $(WORKERS))
 
 ## Full benchmarks (minutes); results go to benchmarks/results/.
 bench: $(STAMP)

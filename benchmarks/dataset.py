@@ -1,4 +1,4 @@
-"""Grasp dataset on Dask (gradelib.dataset): throughput with 1 and 2 worker processes, and the cost
+"""Grasp dataset on Dask (gradelib.grasp_dataset): throughput with 1 and 2 worker processes, and the cost
 model of a 10,000-object dataset from the measured rates.
 
 Baseline: the same dataset (same objects, seed and parameters) built by a local Dask cluster of ONE
@@ -35,7 +35,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import RESULTS, write_results  # noqa: E402
 
-from gradelib import dataset as ds  # noqa: E402
+from gradelib import grasp_dataset as ds  # noqa: E402
 
 BASELINE = "the same dataset built by a local Dask cluster of one worker process (same objects, seed, parameters)"
 TARGET_OBJECTS = 10_000
@@ -124,7 +124,7 @@ def render(res: dict) -> str:
     params, load, runs, model, costs = res["parameters"], res["load_average"], res["runs"], res["cost_model"], res["measured_costs"]
     best, ratio = res["best_grasps_per_s"], res["speedup_2_over_1"]
     lines = [
-        "# Grasp dataset on Dask (gradelib.dataset)", "",
+        "# Grasp dataset on Dask (gradelib.grasp_dataset)", "",
         f"Baseline: {BASELINE}. {res['objects']} objects of `make_objects` (seed {params['seed']}), "
         f"{params['grasps_per_object']} candidates asked per object, {params['repeats']} simulated lifts per grasp, "
         f"{params['robust_samples']} robust-force-closure samples; one object per shard.", "",

@@ -1,7 +1,7 @@
 """A GQ-CNN-style network on the course's grasp dataset (issue 19, part 3): held-out AUCs, accuracy
 and grasps scored per second, beside the analytic metrics on the same held-out grasps.
 
-Pipeline: a dataset from ``gradelib.dataset`` (procedural objects with randomised dimensions plus
+Pipeline: a dataset from ``gradelib.grasp_dataset`` (procedural objects with randomised dimensions plus
 the lab meshes; candidates, metrics, robust force closure, simulated lifts), one overhead depth
 image per object (``gqcnn.render_depth``), one aligned crop per grasp (``gqcnn.dataset_features``),
 a split by OBJECT (``gqcnn.split_by_object``), and two networks trained on the same training
@@ -57,7 +57,7 @@ SEED = 0
 def build(params, smoke, rebuild=False):
     """Build (or resume) the dataset under build/benchmarks/ and load it (a cache of this script's own:
     a rerun on the same code reuses it; one whose parameters or code version differ is rebuilt)."""
-    from gradelib import dataset
+    from gradelib import grasp_dataset
 
     out = ROOT / "build" / "benchmarks" / (f"gqcnn-dataset-{params['objects']}x{params['grasps']}x{params['repeats']}"
                                            f"-rs{params['robust_samples']}" + ("-smoke" if smoke else ""))
@@ -69,12 +69,12 @@ def build(params, smoke, rebuild=False):
                   robust_samples=params["robust_samples"], workers=2, progress=False,
                   scheduler="synchronous" if smoke else None)
     try:
-        dataset.build_dataset(out, **kwargs)
-    except dataset.OtherParametersError:  # a cache from another version of the dataset code: this script's own, rebuild it
+        grasp_dataset.build_dataset(out, **kwargs)
+    except grasp_dataset.OtherParametersError:  # a cache from another version of the dataset code: this script's own, rebuild it
         shutil.rmtree(out)
-        dataset.build_dataset(out, **kwargs)
+        grasp_dataset.build_dataset(out, **kwargs)
     seconds = time.perf_counter() - start
-    columns, specs = dataset.load_dataset(out)
+    columns, specs = grasp_dataset.load_dataset(out)
     manifest = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").exists() else {}
     return columns, specs, seconds, manifest
 
@@ -107,7 +107,7 @@ def analytic_scores(columns, rows):
     largest finite value (it ranks last; ROC AUC depends only on the order).
     """
     out = {}
-    for name in metrics.LAB_METRICS:
+    for name in metrics.METRICS:
         if name not in columns:
             continue
         v = np.asarray(columns[name], float)[rows].copy()

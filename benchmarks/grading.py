@@ -1,6 +1,6 @@
 """Grading a class with nbgrader: seconds per submission on 1 and 2 workers, the speed-up, projections, Dask.
 
-Baseline: one worker (``gradelib.assignments.grade(..., workers=1)``: every submission autograded in turn
+Baseline: one worker (``gradelib.course.assignments.grade(..., workers=1)``: every submission autograded in turn
 in this process). Compared in the same run: two workers (``workers=2``: submissions scored two at a
 time in a process pool, then the gradebook written from this process) and a Dask ``LocalCluster`` of
 two one-thread workers (``scheduler="local"``, a demonstration of scale-out, not a speed target). The
@@ -21,7 +21,7 @@ own on one worker, so that the projections for lessons 02-05 and for all 13 less
 costs (their two-worker time: their one-worker time over the speed-up measured on 02, 04 and 05).
 
 Where each lesson's time goes is timed inside the one-worker run (wrappers around the grader's own
-functions, in this process): the grader's runner start (a fresh ``gradelib.runner`` process), the
+functions, in this process): the grader's runner start (a fresh ``gradelib.course.runner`` process), the
 first code cell (the lesson's imports), the other cells, the checks (run in the runner, judged here),
 nbgrader's own autograde steps (copying, restoring locked cells, the gradebook writes: autograde
 minus the scoring), feedback HTML and the rest of ``grade`` (collect, export, per-exercise CSV).
@@ -54,10 +54,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
-from gradelib import assignments, scoring  # noqa: E402
-from gradelib.course import lessons  # noqa: E402
+from gradelib.course import assignments, scoring  # noqa: E402
+from gradelib.course.build import lessons  # noqa: E402
 
-BASELINE = "one worker (gradelib.assignments.grade, workers=1: each submission autograded in turn)"
+BASELINE = "one worker (gradelib.course.assignments.grade, workers=1: each submission autograded in turn)"
 MAIN = ("02", "04", "05")
 CLASS_SIZE = 200
 GOAL_SPEEDUP, GOAL_MINUTES = 1.8, 90.0

@@ -82,7 +82,7 @@ def robust_rows(grasps, samples, repeats):
 
 
 def soft_pair(samples, repeats, smoke):
-    from gradelib.datasets import lab_grasps
+    from gradelib.shipped_data import lab_grasps
     from gradelib.planning import lab_mesh
 
     c = np.array([[-0.03, 0.0, 0.0], [0.03, 0.0, 0.0]])

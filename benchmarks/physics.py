@@ -50,7 +50,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
 from gradelib import phys101, physics  # noqa: E402
-from gradelib.datasets import data_file  # noqa: E402
+from gradelib.shipped_data import data_file  # noqa: E402
 
 BASELINE = ("build_baseline_model (same trunk and inputs, theta through a 32-unit hidden layer, direct acceleration "
             "output), trained without gradient clipping, its better setting (the physics net clips at norm 1)")

@@ -7,12 +7,12 @@ mass 0.25 kg; the torsional friction length is the course's pad value ``gradelib
 table over gamma shows what moves with it. Mesh normals point outward and are flipped by
 ``gradelib.metrics.two_finger_metrics`` (gradelib's normals point into the object).
 
-Metrics per grasp (``gradelib.metrics.lab_trial_rows``, the same computation as lesson 06):
+Metrics per grasp (``gradelib.lab_report.lab_trial_rows``, the same computation as lesson 06):
 soft-finger two-contact force closure, Ferrari-Canny (L1, soft fingers), gravity resistance
 (smallest largest normal force holding the weight, soft fingers; inf when impossible), robust force
 closure (Monte Carlo on the mesh: 2 mm position noise, friction multiplied by exp(N(0, 0.2^2))), the
 soft grasp map's minimum singular value (torques over the object's radius), and the lever arm of
-gravity about the jaw axis. Separation (``gradelib.metrics.separation_table``): ROC AUC over the 50
+gravity about the jaw axis. Separation (``gradelib.lab_report.separation_table``): ROC AUC over the 50
 lifts and Spearman rank correlation with the success counts, each with a 95% bootstrap interval over
 GRASPS (the five lifts of a grasp share its metric value: they are not independent) and a
 permutation p-value (scores permuted over the ten grasps); gravity resistance and lever arm are
@@ -33,8 +33,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
-from gradelib.datasets import LAB_OBJECTS, lab_grasps  # noqa: E402
-from gradelib.metrics import LAB_METRICS, PAD_GAMMA, gamma_sensitivity, lab_trial_rows, separation_table  # noqa: E402
+from gradelib.shipped_data import LAB_OBJECTS, lab_grasps  # noqa: E402
+from gradelib.metrics import METRICS, PAD_GAMMA
+from gradelib.lab_report import gamma_sensitivity, lab_trial_rows, separation_table  # noqa: E402
 from gradelib.planning import grasp_frame, lab_mesh, rotation_angle  # noqa: E402
 
 MU, GAMMA, MASS = 0.5, PAD_GAMMA, 0.25
@@ -56,7 +57,7 @@ def main(argv=None):
     grasps = {name: lab_grasps(name) for name in LAB_OBJECTS}
     meshes = {name: lab_mesh(name) for name in LAB_OBJECTS}
     rows = lab_trial_rows(grasps, meshes, MU, GAMMA, MASS, sigma_position=0.002, sigma_mu=0.2, samples=samples)
-    separation = separation_table(rows, LAB_METRICS, resamples, permutations)
+    separation = separation_table(rows, METRICS, resamples, permutations)
     sensitivity = gamma_sensitivity(grasps, meshes, GAMMAS, MU, MASS, resamples, permutations)
     frames = []
     for name in LAB_OBJECTS:
@@ -73,7 +74,7 @@ def main(argv=None):
              f"mu {MU}, gamma {1000 * GAMMA:.2f} mm (metrics.PAD_GAMMA), mass {MASS} kg; intervals: 95% bootstrap over the "
              f"10 grasps ({resamples} resamples), p: permutation over grasps ({permutations}).", "",
              "| metric | ROC AUC (50 lifts), 95% CI, p | Spearman vs successes, 95% CI, p | excludes chance |", "|---|---|---|---|"]
-    for n in LAB_METRICS:
+    for n in METRICS:
         v = separation[n]
         lines.append(f"| {n} | {_fmt(v, 'auc')} | {_fmt(v, 'spearman')} | {'yes' if v['excludes_chance'] else 'no'} |")
     lines += ["", "| object | grasp | successes | FC | eps L1 | gravity N | robust FC | sigma_min | lever arm mm |",

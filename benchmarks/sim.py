@@ -85,7 +85,7 @@ def phase_times(rows, approach):
     for r in rows:
         if r["object"] not in objects:
             objects[r["object"]] = sim.sim_object(r["object"], mass=0.25)
-            sim._MODELS.clear()
+            sim.scene._MODELS.clear()
             start = time.perf_counter()
             model = sim.build_scene(objects[r["object"]])  # compiles the XML (then cached per object and settings)
             compile_s.append(time.perf_counter() - start)
@@ -95,7 +95,7 @@ def phase_times(rows, approach):
             copies.append((time.perf_counter() - start) / 20)
         obj = objects[r["object"]]
         start = time.perf_counter()
-        plan = sim._prepare(obj, r["pose"], approach=approach)
+        plan = sim.engine._prepare(obj, r["pose"], approach=approach)
         placed = time.perf_counter() - start
         if isinstance(plan, sim.Trial):
             continue
@@ -111,19 +111,19 @@ def phase_times(rows, approach):
             ref[phase]["mujoco"] += mj - clock["mj"]
             clock["t"], clock["mj"] = now, mj
 
-        trial = sim._stepped(plan, mark)
+        trial = sim.engine._stepped(plan, mark)
         ref["read back"]["wall"] += time.perf_counter() - clock["t"]
         start = time.perf_counter()
-        plan = sim._prepare(obj, r["pose"], approach=approach)
+        plan = sim.engine._prepare(obj, r["pose"], approach=approach)
         native["placement"] += time.perf_counter() - start
         start = time.perf_counter()
-        sim._controls(plan)
+        sim.engine._controls(plan)
         native["controls"] += time.perf_counter() - start
         start = time.perf_counter()
-        init, states, sensors = sim._native([plan], 1)  # computes the controls again, then steps
+        init, states, sensors = sim.engine._native([plan], 1)  # computes the controls again, then steps
         native["rollout"] += time.perf_counter() - start
         start = time.perf_counter()
-        again = sim._finish(plan, init[0], states[0], sensors[0])
+        again = sim.engine._finish(plan, init[0], states[0], sensors[0])
         native["read back"] += time.perf_counter() - start
         assert again is None or again == trial, "the native path must return the reference's trial"
     native["rollout"] -= native["controls"]
@@ -185,7 +185,7 @@ def _hull_table(xml, obj):
     if len(obj.parts) < 2:
         return xml
     hull = trimesh.convex.convex_hull(np.concatenate([v for v, _ in obj.parts]))
-    fmt = sim._fmt
+    fmt = sim.scene._fmt
     xml = xml.replace("</asset>", f'<mesh name="support" vertex="{fmt(hull.vertices)}" face="{fmt(hull.faces)}"/></asset>')
     xml = xml.replace('group="1" mass="0"/>', 'group="1" mass="0" contype="1" conaffinity="1"/>')
     first = '<geom name="obj0"'
@@ -202,19 +202,19 @@ def physics_levers(rows, repeats, base):
     """Each lever that changes the model, on all of the study's trials (no approach, native stepping):
     how many outcome kinds it changes against the study's, and its speed against the tuned model
     (``base``: seconds of the same trials natively stepped on the tuned model, measured by the caller)."""
-    original = sim._scene_xml
+    original = sim.scene._scene_xml
     out = {}
     reference = [x for r in rows for x in r["reasons"]]
     for label, change in LEVERS.items():
-        sim._MODELS.clear()
-        sim._scene_xml = lambda obj, gripper, settings, tf, change=change: change(original(obj, gripper, settings, tf), obj)
+        sim.scene._MODELS.clear()
+        sim.scene._scene_xml = lambda obj, gripper, settings, tf, change=change: change(original(obj, gripper, settings, tf), obj)
         try:
             start = time.perf_counter()
             _, why = sim.rerun(rows, repeats=repeats, method="rollout", reasons=True)
             seconds = time.perf_counter() - start
         finally:
-            sim._scene_xml = original
-            sim._MODELS.clear()
+            sim.scene._scene_xml = original
+            sim.scene._MODELS.clear()
         after = [x for w in why for x in w]
         out[label] = {"trials": len(after), "outcome_kind_changed": sum(a != b for a, b in zip(reference, after)),
                       "success_changed": sum((a == "lifted") != (b == "lifted") for a, b in zip(reference, after)),
@@ -237,7 +237,7 @@ def ablation(mus=ABLATION_MUS, fields=("cone", "impratio", "condim", "multiccd",
         variants[f"tuned + default {field}"] = dataclasses.replace(T, **{field: getattr(D, field)})
     out = {}
     for label, settings in variants.items():
-        trials = sim._run_jobs(bar, [(centre, dict(friction=mu, settings=settings)) for mu in mus], WORKERS, "rollout")
+        trials = sim.engine._run_jobs(bar, [(centre, dict(friction=mu, settings=settings)) for mu in mus], WORKERS, "rollout")
         lifted = [t.success for t in trials]
         out[label] = {"lowest_lifting_mu": next((mu for mu, ok in zip(mus, lifted) if ok), None),
                       "drops_above_it": sum(1 for i, ok in enumerate(lifted) if not ok and any(lifted[:i])),

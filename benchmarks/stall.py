@@ -2,7 +2,7 @@
 
 Baseline: nbclient's own ``NotebookClient`` (what ``jupyter nbconvert --execute`` uses, and what the
 course build and ``tests/test_release.py`` used before issue 28). Compared with the course's client,
-``gradelib.widgets.notebook_client`` (what ``gradelib.course.execute`` uses now).
+``gradelib.widgets.notebook_client`` (what ``gradelib.course.build.execute`` uses now).
 
 Micro loops (one kernel each, many cells, a short per-cell timeout ``T``; a cell "stalls" when it
 returns only at its timeout, which nbclient does without an error when the reply was there all along):
@@ -14,7 +14,7 @@ returns only at its timeout, which nbclient does without an error when the reply
   under the same lag, with the baseline client.
 * ``displays``: 100 ``display()`` calls captured by an Output widget per cell, no injected lag.
 
-Then the experiment of the issue: student copies (``gradelib.release.student_notebook``) of lessons
+Then the experiment of the issue: student copies (``gradelib.course.assignments.student_notebook``, nbgrader's copy in memory) of lessons
 04 and 03 (100 runs each) and 05 (20 runs) executed end to end with the course's client under
 ``GRADELIB_SMOKE=1 GRADELIB_FAST=1`` (as ``tests/test_release.py``), one fresh kernel per run: wall
 time per run (with the 1-minute load average after it), each cell's time against that cell's median over
@@ -42,8 +42,8 @@ from nbclient import NotebookClient  # noqa: E402
 from nbclient import output_widget  # noqa: E402
 
 from gradelib import widgets  # noqa: E402
-from gradelib.course import NOTEBOOKS  # noqa: E402
-from gradelib.release import student_notebook  # noqa: E402
+from gradelib.course.build import NOTEBOOKS  # noqa: E402
+from gradelib.course.assignments import student_notebook  # noqa: E402
 
 BASELINE = "nbclient.NotebookClient (nbclient 0.11, as jupyter nbconvert --execute)"
 LAG = 0.05
@@ -101,13 +101,13 @@ class lagging_client:
 def student_run(lesson):
     """One end-to-end run of a lesson's student copy: wall time and each code cell's time (s)."""
     path = NOTEBOOKS / LESSONS[lesson]
-    nb = student_notebook(nbformat.read(path, as_version=4), path.name)
+    nb = student_notebook(nbformat.read(path, as_version=4), path.stem[:2], path.name)
     starts, cell_times = {}, {}
     hooks = {"on_cell_execute": lambda cell, cell_index: starts.__setitem__(cell_index, time.monotonic()),
              "on_cell_executed": lambda cell, cell_index, execute_reply: cell_times.__setitem__(
                  cell_index, time.monotonic() - starts[cell_index])}
     start = time.monotonic()
-    widgets.notebook_client(nb, path, timeout=600, **hooks).execute()  # as gradelib.course.execute, plus timing hooks
+    widgets.notebook_client(nb, path, timeout=600, **hooks).execute()  # as gradelib.course.build.execute, plus timing hooks
     total = time.monotonic() - start
     assert not any(o.get("output_type") == "error" for c in nb.cells if c.cell_type == "code" for o in c.outputs)
     widget = [i for i in cell_times if widgets.is_widget_cell(nb.cells[i].source)]

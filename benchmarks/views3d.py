@@ -96,7 +96,7 @@ def _median_seconds(fn, repeats):
 def _render_times(pages):
     from playwright.sync_api import sync_playwright
 
-    from gradelib.course import build_site
+    from gradelib.course.build import build_site
 
     out = {}
     with tempfile.TemporaryDirectory() as tmp:

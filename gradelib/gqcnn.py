@@ -14,7 +14,7 @@ Frames and units (SI, metres):
 
 * **World / table frame** ``W``: the table is the plane ``z = 0``, ``+z`` up. An object stands on
   it at ``object_pose`` (``X_WO``, 4x4, default identity: the mesh is already in the table frame,
-  as ``gradelib.dataset.ObjectSpec.mesh()`` gives it; :func:`resting_pose` stands a course object
+  as ``gradelib.grasp_dataset.ObjectSpec.mesh()`` gives it; :func:`resting_pose` stands a course object
   on its lowest point). Grasp centres and jaw axes are given in the object frame.
 * **Camera frame** ``C`` (OpenCV's): ``x`` right, ``y`` down in the image, ``z`` along the optical
   axis (away from the camera). ``Camera.pose`` is ``X_WC``; :meth:`Camera.overhead` looks straight
@@ -353,7 +353,7 @@ def object_features(mesh, centers, axes, camera: Camera | None = None, object_po
 
 def dataset_features(columns: dict, specs, camera: Camera | None = None, size: int = CROP_SIZE,
                      scale: float = CROP_SCALE) -> dict:
-    """Crops and grasp depths for every row of a grasp dataset (``gradelib.dataset.load_dataset``).
+    """Crops and grasp depths for every row of a grasp dataset (``gradelib.grasp_dataset.load_dataset``).
 
     ``columns`` needs ``object_id`` (G,), ``center`` (G, 3) and ``axis`` (G, 3) (object frame);
     ``specs`` are the dataset's ``ObjectSpec`` objects, whose ``mesh()`` stands on the table.
@@ -361,13 +361,13 @@ def dataset_features(columns: dict, specs, camera: Camera | None = None, size: i
     """
     if not isinstance(columns, dict) or not {"object_id", "center", "axis"} <= set(columns):
         raise ArgumentTypeError("columns must be a dict with 'object_id' (G,), 'center' (G, 3) and 'axis' (G, 3), as "
-                                f"gradelib.dataset.load_dataset returns it; got {type(columns).__name__}"
+                                f"gradelib.grasp_dataset.load_dataset returns it; got {type(columns).__name__}"
                                 + (f" with keys {sorted(map(str, columns))[:8]}" if isinstance(columns, dict) else ""))
     ids = _ids(columns["object_id"], "columns['object_id']")
     C = as_shape(columns["center"], "columns['center']", (len(ids), 3))
     A = as_shape(columns["axis"], "columns['axis']", (len(ids), 3))
     if isinstance(specs, (str, bytes, dict)) or not hasattr(specs, "__iter__"):
-        raise ArgumentTypeError(f"specs must be a list of ObjectSpec (gradelib.dataset.load_dataset), got {type(specs).__name__}")
+        raise ArgumentTypeError(f"specs must be a list of ObjectSpec (gradelib.grasp_dataset.load_dataset), got {type(specs).__name__}")
     specs = list(specs)
     if not all(hasattr(s, "object_id") and callable(getattr(s, "mesh", None)) for s in specs):
         raise ArgumentTypeError("specs must be a list of ObjectSpec (each with object_id and mesh()), got "
@@ -447,7 +447,7 @@ def kind_family(kind: str) -> str:
 def split_by_kind(object_id, specs, held_out):
     """Row indices ``(train, test)`` with whole object KINDS held out: a stricter test than :func:`split_by_object`.
 
-    The course's datasets (:func:`gradelib.dataset.make_objects`) cycle through six procedural kinds
+    The course's datasets (:func:`gradelib.grasp_dataset.make_objects`) cycle through six procedural kinds
     with randomised dimensions, so a held-out object of :func:`split_by_object` is a rescaled copy
     of kinds the network trained on. Here every object whose family (:func:`kind_family`: a lab scan
     counts as the kind it scans) is in ``held_out`` is tested, every other one trains.
@@ -473,7 +473,7 @@ def split_by_kind(object_id, specs, held_out):
     if ids.size == 0:
         raise ValueError("object_id must not be empty")
     if isinstance(specs, (str, bytes, dict)) or not hasattr(specs, "__iter__"):
-        raise ArgumentTypeError(f"specs must be a list of ObjectSpec (gradelib.dataset.load_dataset), got {type(specs).__name__}")
+        raise ArgumentTypeError(f"specs must be a list of ObjectSpec (gradelib.grasp_dataset.load_dataset), got {type(specs).__name__}")
     specs = list(specs)
     if not all(hasattr(s, "object_id") and isinstance(getattr(s, "kind", None), str) for s in specs):
         raise ArgumentTypeError("specs must be a list of ObjectSpec (each with object_id and kind)")
@@ -678,7 +678,7 @@ def accuracy(scores, labels, groups=None, threshold: float = 0.5, resamples: int
     s = as_float_array(scores, "scores").ravel()
     check_same_length(scores=s, labels=np.asarray(labels).ravel())
     y = _binary(labels, "labels", len(s))
-    g = np.arange(len(s)) if groups is None else stats._ids(groups, "groups", s.shape)
+    g = np.arange(len(s)) if groups is None else stats._common._ids(groups, "groups", s.shape)
     seed, resamples = as_count(seed, "seed"), as_count(resamples, "resamples", minimum=1)
     correct = (s >= as_probability(threshold, "threshold")) == y
     boot = stats.bootstrap_mean(correct.astype(float), g, resamples, seed)
@@ -698,6 +698,6 @@ def heldout_scores(scores: dict, labels, object_id, resamples: int = 2000, seed:
     values = {name: as_float_array(v, f"scores[{name!r}]").ravel() for name, v in scores.items()}
     out = {}
     for name, v in values.items():
-        ids = stats._ids(object_id, "object_id", v.shape)  # checked here so that the error names object_id, not groups
+        ids = stats._common._ids(object_id, "object_id", v.shape)  # checked here so that the error names object_id, not groups
         out[name] = stats.bootstrap_auc(v, labels, groups=ids, resamples=resamples, seed=seed)
     return out

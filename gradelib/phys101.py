@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .datasets import DATA_ENV, data_dir
+from .shipped_data import DATA_ENV, data_dir
 from .validation import (ArgumentTypeError, as_bool, as_choice, as_count, as_float_array, as_nonnegative, as_positive,
                          as_real_scalar, check_work)
 
@@ -60,7 +60,7 @@ MATERIALS = (
 """The 15 Physics 101 materials (object-name prefixes of the ramp scenario)."""
 
 DEFAULT_DATA = data_dir() / "phys101_synthetic.npz"
-"""The committed synthetic dataset: in :func:`gradelib.datasets.data_dir` (the repository's ``data/``,
+"""The committed synthetic dataset: in :func:`gradelib.shipped_data.data_dir` (the repository's ``data/``,
 or the folder named by ``$GRADELIB_DATA`` for an installed gradelib), resolved at import."""
 
 _PATH = re.compile(r"^phys101/scenarios/ramp/(?P<object>[a-z_]+_\d+)/(?P<angle>\d+)_(?P<surface>\d+)/(?P<trial>\d+)/Camera_1\.mp4$")
@@ -442,7 +442,7 @@ _SAVED_KEYS = ("images", "theta", "accel", "material", "object", "trial", "units
 def load(path=None) -> RampData:
     """Read a dataset written by :func:`save` (default: the committed synthetic data).
 
-    ``path=None`` reads ``phys101_synthetic.npz`` from :func:`gradelib.datasets.data_dir`, looked up
+    ``path=None`` reads ``phys101_synthetic.npz`` from :func:`gradelib.shipped_data.data_dir`, looked up
     at call time (so ``$GRADELIB_DATA`` set after import is honoured).
 
     Raises

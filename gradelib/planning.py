@@ -162,7 +162,7 @@ def _candidate_arguments(count, width, table_z, clearance, seed):
 def lab_mesh(name: str, path=None):
     """The lab report's scanned mesh ``"pawn"`` or ``"nozzle"`` (metres, mesh frame), as shipped.
 
-    Read from ``data/lab/<name>.ply`` (see :mod:`gradelib.datasets`) with ``process=False``, so the
+    Read from ``data/lab/<name>.ply`` (see :mod:`gradelib.shipped_data`) with ``process=False``, so the
     triangles are the lab's own, in its order. The pawn's scan has holes (not watertight); the
     nozzle's, with its duplicate vertices merged in the shipped file, is closed. Taught in lessons
     06, 07 and 11.
@@ -175,7 +175,7 @@ def lab_mesh(name: str, path=None):
     """
     import trimesh
 
-    from .datasets import LAB_OBJECTS, data_file
+    from .shipped_data import LAB_OBJECTS, data_file
 
     if not isinstance(name, str) or name not in LAB_OBJECTS:
         raise ValueError(f"name must be one of {LAB_OBJECTS}, got {name!r}")
@@ -353,21 +353,21 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
     Parameters
     ----------
     mesh : trimesh of the object (mesh frame, metres; :func:`lab_mesh`).
-    lab : dict of :func:`gradelib.datasets.lab_grasps`: ``grasp_vertices`` (G, 2, 3), outward
+    lab : dict of :func:`gradelib.shipped_data.lab_grasps`: ``grasp_vertices`` (G, 2, 3), outward
         ``normals`` (G, 2, 3), ``mu``, ``mass`` (kg), ``min_opening``, ``max_opening`` (m).
     count : surface samples for :func:`sample_jaw_grasps` (opening range = the lab's; with ``table``,
         a table at the mesh's lowest point and ``clearance`` m above it).
     samples : robust force closure's Monte Carlo size, the same for candidates and recorded grasps
-        (recorded grasp ``g`` uses seed ``g`` as :func:`gradelib.metrics.lab_trial_rows` does; every
+        (recorded grasp ``g`` uses seed ``g`` as :func:`gradelib.lab_report.lab_trial_rows` does; every
         candidate uses ``seed``: common random numbers, so a candidate's score does not depend on its
         place in the list).
     gamma : torsional friction length (m); default :data:`gradelib.metrics.PAD_GAMMA`.
     candidates : optional ``(contacts (K, 2, 3), outward_normals (K, 2, 3))`` to score instead of sampling.
     torsion : the soft-finger torsion model of :func:`gradelib.metrics.two_finger_metrics`, default
-        ``"elliptic"`` as in :func:`gradelib.metrics.lab_trial_rows` (``"decoupled"``: the box).
+        ``"elliptic"`` as in :func:`gradelib.lab_report.lab_trial_rows` (``"decoupled"``: the box).
 
     Every grasp is scored by :func:`gradelib.metrics.two_finger_metrics` (the lesson-06 numbers)
-    with the centre of mass of :func:`gradelib.metrics.lab_trial_rows` (the mesh's, or the vertex
+    with the centre of mass of :func:`gradelib.lab_report.lab_trial_rows` (the mesh's, or the vertex
     mean when the scan is not watertight) and the same ``mesh`` for robust closure, less its
     zero-area faces (the pawn scan has two): they have no normal, so a perturbed contact projected
     onto one has no direction; the vertices, and so the closest surface points, are unchanged.
@@ -383,14 +383,14 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
     candidate is (False: the closing jaws would touch another part of the surface first). Taught in
     lesson 07.
     """
-    from .metrics import LAB_METRICS, LOWER_IS_BETTER, PAD_GAMMA, _object_com, two_finger_metrics
+    from .metrics import METRICS, LOWER_IS_BETTER, PAD_GAMMA, _object_com, two_finger_metrics
 
     mesh = _mesh(mesh)
     if not isinstance(lab, dict):
-        raise TypeError(f"lab must be the dict of datasets.lab_grasps, got {type(lab).__name__}")
+        raise TypeError(f"lab must be the dict of shipped_data.lab_grasps, got {type(lab).__name__}")
     for key in ("grasp_vertices", "normals", "mu", "mass", "min_opening", "max_opening"):
         if key not in lab:
-            raise ValueError(f"lab has no entry {key!r} (expected the dict of datasets.lab_grasps)")
+            raise ValueError(f"lab has no entry {key!r} (expected the dict of shipped_data.lab_grasps)")
     samples = as_count(samples, "samples", minimum=1, maximum=10**6)
     count, seed = as_count(count, "count", minimum=1, maximum=10**6), as_count(seed, "seed")
     table, clearance = as_bool(table, "table"), as_nonnegative(clearance, "clearance")
@@ -418,12 +418,12 @@ def lab_grasp_ranks(mesh, lab: dict, count: int = 300, samples: int = 200, gamma
     def score(pairs, normal_pairs, seeds):
         rows = [two_finger_metrics(c, n, mu, gamma, mass, com, mesh=scoring, samples=int(samples), seed=int(s), torsion=torsion)
                 for c, n, s in zip(pairs, normal_pairs, seeds)]
-        return {m: np.array([r[m] for r in rows], float) for m in LAB_METRICS}
+        return {m: np.array([r[m] for r in rows], float) for m in METRICS}
 
     cand = score(contacts, normals, np.full(len(contacts), int(seed)))
     rec = score(np.asarray(lab["grasp_vertices"], float), np.asarray(lab["normals"], float), range(len(lab["grasp_vertices"])))
     percentile, rank = {}, {}
-    for m in LAB_METRICS:
+    for m in METRICS:
         low = m in LOWER_IS_BETTER
         percentile[m] = percentile_among(rec[m], cand[m], lower_is_better=low)
         rank[m] = 1 + _compare(rec[m], cand[m], low, 1e-6)[2].sum(axis=1)

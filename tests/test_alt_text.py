@@ -16,7 +16,7 @@ import re
 import nbformat
 import pytest
 
-from gradelib.course import lessons
+from gradelib.course.build import lessons
 
 #: Lessons whose figures do not carry alt text yet (their texts wait in /work/briefs/alt_pending.json,
 #: keyed by cell id, for when other edits of those lessons are committed). Remove a lesson when done.
@@ -146,7 +146,7 @@ def _lesson(stem):
 
 def test_alt_text_survives_the_nbgrader_student_copy(tmp_path):
     pytest.importorskip("nbgrader")
-    from gradelib import assignments
+    from gradelib.course import assignments
 
     path = _lesson(LESSON)
     source = {c["id"]: alt_of(c) for c in figure_cells(json.loads(path.read_text(encoding="utf8")))}
@@ -157,18 +157,18 @@ def test_alt_text_survives_the_nbgrader_student_copy(tmp_path):
     assert copy == {"a02cord0": source["a02cord0"]}
 
 
-def test_alt_text_survives_the_simple_student_copy():
-    from gradelib.release import student_notebook
+def test_alt_text_survives_the_in_memory_student_copy():
+    from gradelib.course.assignments import student_notebook
 
     path = _lesson(LESSON)
     nb = nbformat.read(path, as_version=4)
-    kept = {c.id: alt_of(c) for c in student_notebook(nb, path.name).cells if alt_of(c)}
+    kept = {c.id: alt_of(c) for c in student_notebook(nb, path.stem[:2], path.name).cells if alt_of(c)}
     assert kept == {"a02cord0": alt_of(next(c for c in nb.cells if c.id == "a02cord0"))}
 
 
 def test_alt_text_survives_a_refresh(tmp_path):
     """``gradelib.course refresh`` is ``execute`` then ``write_notebook``: a figure cell run there keeps its alt text."""
-    from gradelib.course import execute, write_notebook
+    from gradelib.course.build import execute, write_notebook
 
     alt = "A straight line from the origin to the point (1, 2), to check that a refresh keeps the alt text."
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(

@@ -1,4 +1,4 @@
-"""nbgrader round trip on a fresh gradebook (gradelib.assignments): release, four submissions,
+"""nbgrader round trip on a fresh gradebook (gradelib.course.assignments): release, four submissions,
 autograde, export, feedback; scores asserted per exercise.
 
 Lesson 01 is the assignment (two knowledge checks and two coded exercises; it runs in seconds, so
@@ -15,7 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from gradelib import assignments, checks
+from gradelib.course import assignments
+
+from gradelib import checks
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
@@ -82,6 +84,16 @@ def test_student_copy_has_stubs_and_locked_tests(graded):
     assert all(c["metadata"]["nbgrader"]["locked"] and "checksum" in c["metadata"]["nbgrader"] for c in tests)
     written = [c for c in nb["cells"] if c["cell_type"] == "markdown" and c["metadata"].get("nbgrader", {}).get("grade")]
     assert written and all(c["metadata"]["nbgrader"]["solution"] and "YOUR ANSWER HERE" in "".join(c["source"]) for c in written)
+
+
+def test_the_in_memory_copy_is_nbgraders_release_byte_for_byte(graded):
+    """``student_notebook`` (what the execution tests run) is ``generate_assignment``'s copy, not a second release."""
+    import nbformat
+
+    root, _ = graded
+    released = nbformat.read(root / "release" / AID / f"{AID}.ipynb", as_version=4)
+    mine = assignments.student_notebook(nbformat.read(LESSON, as_version=4), AID[:2], LESSON.name)
+    assert nbformat.writes(mine) == nbformat.writes(released)
 
 
 def test_scores_per_exercise(graded):

@@ -208,7 +208,7 @@ def test_rendered_html_page_loads_its_figures(browser, tmp_path):
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     """The course website rendered from the committed notebooks' stored outputs (nothing executed)."""
-    from gradelib.course import build_site
+    from gradelib.course.build import build_site
 
     return build_site(ROOT / "notebooks", tmp_path_factory.mktemp("site") / "html")
 
@@ -313,7 +313,7 @@ def test_site_3d_views_render_offline_and_turn(browser, site):
 
 
 def test_site_offline_navigation_math_search_and_images(browser, site):
-    from gradelib.course import lessons
+    from gradelib.course.build import lessons
 
     stems = [p.stem for p in lessons(ROOT / "notebooks")]
     context, page = _offline_page(browser)

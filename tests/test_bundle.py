@@ -1,4 +1,4 @@
-"""The student bundle (``python -m gradelib.bundle``), installed the way a student installs it.
+"""The student bundle (``python -m gradelib.course.bundle``), installed the way a student installs it.
 
 The bundle is built from a student directory made here for lesson 01 alone (nbgrader's release of
 one small lesson), its wheel installed with ``pip install --no-deps --no-index --target`` (no
@@ -19,22 +19,23 @@ from pathlib import Path
 
 import pytest
 
-from gradelib import assignments, bundle
+from gradelib.course import assignments, bundle
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
-TOOLING = ("assignments.py", "scoring.py", "runner.py", "grade.py", "release.py", "course.py", "bundle.py")
+TOOLING = sorted(["course"] + [f"course.{p.stem}" for p in (ROOT / "gradelib" / "course").glob("*.py") if p.stem != "__init__"])
 
 PROBE = r"""
 import importlib, json, os, sys
 sys.meta_path[:] = [f for f in sys.meta_path if "editable" not in getattr(f, "__module__", "").lower()]
 import numpy as np
 import gradelib
-from gradelib import checks, datasets, geometry, planning, phys101
+from gradelib import checks, shipped_data, geometry, planning, phys101
 
 site = os.path.realpath(sys.argv[1])
 modules = sorted(os.path.relpath(os.path.join(d, f), site)[:-3].replace(os.sep, ".").removesuffix(".__init__")
-                 for d, _, files in os.walk(os.path.join(site, "gradelib")) for f in files if f.endswith(".py"))
+                 for d, _, files in os.walk(os.path.join(site, "gradelib")) for f in files
+                 if f.endswith(".py") and f != "__main__.py")  # a package's command line runs when imported
 for name in modules:
     importlib.import_module(name)
 tooling = []
@@ -53,8 +54,8 @@ def my_wrench(f, p):
 
 mine, reference = checks.check_wrench(my_wrench), checks.check_wrench(geometry.wrench)
 print(json.dumps({
-    "file": os.path.realpath(gradelib.__file__), "data": str(datasets.data_dir()), "modules": len(modules), "tooling": tooling,
-    "nozzle": int(datasets.lab_grasps("nozzle")["results"].sum()), "pawn": len(planning.lab_mesh("pawn").faces),
+    "file": os.path.realpath(gradelib.__file__), "data": str(shipped_data.data_dir()), "modules": len(modules), "tooling": tooling,
+    "nozzle": int(shipped_data.lab_grasps("nozzle")["results"].sum()), "pawn": len(planning.lab_mesh("pawn").faces),
     "phys101": len(phys101.load(phys101.DEFAULT_DATA)),
     "mine": [mine.score, mine.total], "labels": [label for label, _, _ in mine.rows],
     "reference": [reference.score, reference.total], "reference_report": repr(reference),
@@ -91,10 +92,9 @@ def test_bundle_holds_the_lessons_the_wheel_and_a_readme(built):
 def test_wheel_holds_no_tooling_answers_or_hidden_cases(built):
     wheel = next(built.glob("gradelib-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
-    assert "gradelib/checks/lesson01.py" in names and "gradelib/datasets.py" in names
-    left_out = {f"{m}.py" for m in bundle.left_out()}
-    assert {t for t in TOOLING if (ROOT / "gradelib" / t).is_file()} <= left_out  # and whatever imports them (the gradebook tools)
-    assert not [n for n in names if n.rsplit("/", 1)[-1] in left_out and n.count("/") == 1]
+    assert "gradelib/checks/lesson01.py" in names and "gradelib/shipped_data.py" in names
+    assert len(TOOLING) >= 8 and set(TOOLING) <= set(bundle.left_out())  # the whole course package, and whatever imports it
+    assert not [n for n in names if n.startswith("gradelib/course/")]
     assert not [n for n in names if n.split("/")[0] in ("instructor", "notebooks", "tests") or n.endswith(".ipynb")
                 or "starter_answers" in n or "_sealed" in n]
     shipped = sorted(p.relative_to(ROOT / "data").as_posix() for p in (ROOT / "data").rglob("*") if p.is_file())
@@ -114,7 +114,7 @@ def test_wheel_holds_no_tooling_answers_or_hidden_cases(built):
 def test_installed_wheel_works_outside_the_repository_without_gradelib_data(installed, tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("GRADELIB_DATA", "PYTHONPATH")}
     env["PYTHONPATH"] = str(installed)
-    tooling = sorted({t[:-3] for t in TOOLING} | set(bundle.left_out()))
+    tooling = sorted(set(TOOLING) | set(bundle.left_out()))
     done = subprocess.run([sys.executable, "-c", PROBE, str(installed), json.dumps(tooling)], cwd=tmp_path, env=env, capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -136,11 +136,11 @@ def test_problems_names_what_a_student_must_not_get(built, tmp_path):
         for item in src.infolist():
             if item.filename != "gradelib/_data/lab/pawn.ply":
                 dst.writestr(item, src.read(item))
-        dst.writestr("gradelib/course.py", "")
+        dst.writestr("gradelib/course/build.py", "")
         dst.writestr("tests/starter_answers.py", "")
         dst.writestr("gradelib/checks/extra.py", 'Case("wrench/planar-random", "", (), "")')
     found = bundle.problems(doctored, verify=False)
-    assert any("gradelib/course.py" in p for p in found) and any("starter_answers" in p for p in found)
+    assert any("gradelib/course/build.py" in p for p in found) and any("starter_answers" in p for p in found)
     assert any("wrench/planar-random" in p for p in found) and any("data/lab/pawn.ply" in p for p in found)
 
 
@@ -153,6 +153,6 @@ def test_bundle_without_student_copies_says_how_to_make_them(tmp_path):
 def test_a_lesson_importing_course_tooling_stops_the_bundle(tmp_path, monkeypatch):
     """What a lesson imports must be in the wheel: a lesson naming a left-out module is refused, naming both."""
     assert not set(bundle.lesson_modules()) & set(bundle.left_out())
-    monkeypatch.setattr(bundle, "lesson_modules", lambda: {"release": ["00_course_map"], "geometry": ["01_wrenches"]})
-    with pytest.raises(bundle.BundleError, match=r"release.*00_course_map"):
+    monkeypatch.setattr(bundle, "lesson_modules", lambda: {"course.markers": ["00_course_map"], "geometry": ["01_wrenches"]})
+    with pytest.raises(bundle.BundleError, match=r"course.markers.*00_course_map"):
         bundle.stage_package(tmp_path / "stage", "")

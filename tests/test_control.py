@@ -11,20 +11,22 @@ from gradelib.control import (
     HybridController,
     ImpedanceController,
     PIDForceController,
-    RimSlipDetector,
-    SlipDetector,
-    TaxelArray,
     Wall,
-    evaluate_slip_detector,
-    grip_force_controller,
     impedance_steady_state,
     moving_average_lag,
     second_order_metrics,
     simulate_1d,
     simulate_planar,
+    step_metrics,
+)
+from gradelib.slip import (
+    RimSlipDetector,
+    SlipDetector,
+    TaxelArray,
+    evaluate_slip_detector,
+    grip_force_controller,
     slip_benchmark_episodes,
     slip_episode,
-    step_metrics,
 )
 
 DT = 1e-4
@@ -252,7 +254,7 @@ def test_grip_reaction_with_the_rim_detector_prevents_gross_slip():
 # ---------------------------------------------------------------- issue 18: bad input, runaway work
 import time  # noqa: E402
 
-from gradelib import control  # noqa: E402
+from gradelib import control, slip  # noqa: E402
 from gradelib.validation import MAX_STEPS  # noqa: E402
 
 
@@ -345,10 +347,10 @@ def test_step_metrics_closed_form_on_a_sampled_second_order_step():
     (lambda: slip_benchmark_episodes(0), ValueError, "n must be at least 1"),
     (lambda: slip_benchmark_episodes(2, rates=(6.0, 2.0)), ValueError, "rates must be"),
     (lambda: slip_benchmark_episodes(2, peaks=(0.8, 1.2)), ValueError, "peaks must be"),
-    (lambda: control.evaluate_slip_detector(SlipDetector(0.5), {"slipping": []}), ValueError, "episodes has no entry"),
-    (lambda: control.evaluate_slip_detector("detector", {}), TypeError, "detector must be a slip detector"),
-    (lambda: control.grip_force_controller(object()), TypeError, "detector must be a slip detector"),
-    (lambda: control.grip_force_controller(SlipDetector(0.5), margin=0.0), ValueError, "margin must be positive"),
+    (lambda: slip.evaluate_slip_detector(SlipDetector(0.5), {"slipping": []}), ValueError, "episodes has no entry"),
+    (lambda: slip.evaluate_slip_detector("detector", {}), TypeError, "detector must be a slip detector"),
+    (lambda: slip.grip_force_controller(object()), TypeError, "detector must be a slip detector"),
+    (lambda: slip.grip_force_controller(SlipDetector(0.5), margin=0.0), ValueError, "margin must be positive"),
 ])
 def test_constructors_and_helpers_name_the_bad_argument(call, exc, match):
     with pytest.raises(exc, match=match):

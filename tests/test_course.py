@@ -14,7 +14,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from gradelib import course
+from gradelib.course import build as course
 
 ROOT = Path(__file__).resolve().parents[1]
 BIG = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"  # a large lesson (figures): a long write
@@ -23,7 +23,7 @@ SMALL = ROOT / "notebooks" / "00_course_map.ipynb"
 _WRITE_LOOP = f"""
 import sys
 import nbformat
-from gradelib.course import write_notebook
+from gradelib.course.build import write_notebook
 notebooks = [nbformat.read({str(BIG)!r}, as_version=4), nbformat.read({str(SMALL)!r}, as_version=4)]
 i = 0
 while True:

@@ -1,4 +1,4 @@
-"""gradelib.dataset: objects and their exact convex parts, the columns against direct calls, determinism
+"""gradelib.grasp_dataset: objects and their exact convex parts, the columns against direct calls, determinism
 across 1 and 2 Dask workers, resumption after a kill, hash verification, bad arguments, the CLI."""
 
 import json
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gradelib import dataset as ds
+from gradelib import grasp_dataset as ds
 from gradelib import metrics, planning, sim
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -125,7 +125,7 @@ def test_columns_match_direct_calls(reference):
     assert np.array_equal(cols["lift_successes"], cols["lift_outcomes"].sum(axis=1))
     assert np.allclose(cols["lift"], cols["lift_successes"] / TINY["repeats"])
     assert set(np.unique(cols["lift_reasons"])) <= {"lifted", "collision", "missed", "ejected", "dropped", "slipped", "rotated"}
-    assert ds.METRIC_COLUMNS == metrics.LAB_METRICS
+    assert set(metrics.METRICS) <= set(ds.COLUMNS) and not hasattr(ds, "METRIC_COLUMNS")  # one list of metric names
     # object 2 recomputed from its documented seeds with the public sim and metrics calls
     spec = specs[2]
     obj, s = ds.sim_object(spec), ds.object_seed(7, spec.object_id, 1)
@@ -139,7 +139,7 @@ def test_columns_match_direct_calls(reference):
     assert np.array_equal(cols["lift_outcomes"][rows], [[t.success for t in row] for row in trials])
     m = metrics.two_finger_metrics(cand["contacts"][1], cand["normals"][1], 0.5, sim.Gripper().gamma(0.5), obj.mass,
                                    obj.com, mesh=obj.mesh, samples=TINY["robust_samples"], seed=ds.object_seed(s, 1, 2))
-    for name in ds.METRIC_COLUMNS:
+    for name in metrics.METRICS:
         assert cols[name][rows][1] == m[name], name
     parts = ds.load_parts(out, spec.object_id)
     assert all(np.array_equal(v, pv) and np.array_equal(f, pf) for (v, f), (pv, pf) in zip(parts, spec.parts()))
@@ -178,7 +178,7 @@ def test_progress_bar_only_on_stderr_and_only_when_asked(tmp_path, capfd):
 
 # ----------------------------------------------------------------------------- Dask, determinism, resumption
 def _cli(out, *extra):
-    return [sys.executable, "-m", "gradelib.dataset", "build", str(out), "--objects", "6", "--grasps", "2",
+    return [sys.executable, "-m", "gradelib.grasp_dataset", "build", str(out), "--objects", "6", "--grasps", "2",
             "--repeats", "2", "--seed", "7", "--robust-samples", "40", *extra]
 
 
@@ -362,12 +362,12 @@ def test_load_parts_names_unknown_objects(reference):
 def test_docstring_examples():
     import doctest
 
-    result = doctest.testmod(ds, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0 and result.attempted >= 4
+    results = [doctest.testmod(m, optionflags=doctest.NORMALIZE_WHITESPACE) for m in (ds, ds.objects, ds.shard, ds.store, ds.build)]
+    assert sum(r.failed for r in results) == 0 and sum(r.attempted for r in results) >= 4
 
 
 def test_cli_reports_bad_arguments(tmp_path):
-    run = subprocess.run([sys.executable, "-m", "gradelib.dataset", "build", str(tmp_path / "o"), "--objects", "0"],
+    run = subprocess.run([sys.executable, "-m", "gradelib.grasp_dataset", "build", str(tmp_path / "o"), "--objects", "0"],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "objects" in run.stderr and run.stdout == ""
 
@@ -521,7 +521,7 @@ def small(tmp_path_factory):
 
 
 def _small_cli(out, *extra, scheduler="synchronous"):
-    return [sys.executable, "-m", "gradelib.dataset", "build", str(out), *SMALL, "--scheduler", scheduler,
+    return [sys.executable, "-m", "gradelib.grasp_dataset", "build", str(out), *SMALL, "--scheduler", scheduler,
             "--no-progress", *extra]
 
 
@@ -574,7 +574,7 @@ KILLS = {
 @pytest.mark.parametrize("kill_at", list(KILLS) + ["logged:2-dask", "log-write:1-repair"])
 def test_a_build_killed_anywhere_then_rerun_is_byte_identical_to_an_uninterrupted_one(small, cluster, tmp_path, kill_at):
     """A real SIGKILL (the process sends it to itself at a deterministic point, ds.KILL_ENV) of
-    ``python -m gradelib.dataset build``, then a rerun: the same bytes as the uninterrupted build."""
+    ``python -m gradelib.grasp_dataset build``, then a rerun: the same bytes as the uninterrupted build."""
     import shutil
 
     out = tmp_path / "killed"
@@ -697,12 +697,12 @@ def test_a_lost_manifest_with_shards_of_other_parameters_is_refused_without_dele
 
 # ----------------------------------------------------------------------------- software fingerprint (issue 28)
 def _other_software(out, drop=False):
-    """Pretend the dataset in ``out`` was built by other software: gradelib/sim.py and numpy differ."""
+    """Pretend the dataset in ``out`` was built by other software: gradelib/sim/engine.py and numpy differ."""
     m = json.loads((out / "manifest.json").read_text())
     if drop:
         del m["software"]
     else:
-        m["software"]["modules"]["gradelib/sim.py"] = "0" * 64
+        m["software"]["modules"]["gradelib/sim/engine.py"] = "0" * 64
         m["software"]["versions"]["numpy"] = "2.1.0"
         m["software"]["digest"] = "f" * 64
     (out / "manifest.json").write_text(json.dumps(m, indent=1, sort_keys=True) + "\n")
@@ -712,28 +712,31 @@ def test_the_manifest_records_the_software_fingerprint(small):
     m = json.loads((small / "manifest.json").read_text())
     software = m["software"]
     assert set(software) == {"digest", "modules", "data", "versions"}
-    assert set(software["modules"]) == {f"gradelib/{n}.py" for n in ("closure", "dataset", "datasets", "geometry", "metrics",
-                                                                   "planning", "sim", "socp", "stats", "validation")}  # stats: metrics and sim compute their statistics there
-    assert software["modules"]["gradelib/sim.py"] == ds._sha256(ROOT / "gradelib" / "sim.py")
-    assert software["data"]["lab/pawn.ply"] == ds._sha256(ROOT / "data" / "lab" / "pawn.ply")
+    assert set(software["modules"]) == {f"gradelib/{n}.py" for n in (
+        "closure", "geometry", "metrics", "planning", "shipped_data", "socp", "validation",
+        *(f"grasp_dataset/{m}" for m in ("__init__", "build", "objects", "shard", "store")),
+        *(f"sim/{m}" for m in ("__init__", "engine", "scene", "study", "trial")),  # a submodule brings its package's __init__
+        *(f"stats/{m}" for m in ("__init__", "_common", "auc", "intervals", "paired", "ranks")))}  # sim computes its statistics there
+    assert software["modules"]["gradelib/sim/engine.py"] == ds.store._sha256(ROOT / "gradelib" / "sim" / "engine.py")
+    assert software["data"]["lab/pawn.ply"] == ds.store._sha256(ROOT / "data" / "lab" / "pawn.ply")
     assert software["versions"]["numpy"] == np.__version__ and software["versions"]["mujoco"]
     assert {"scipy", "trimesh", "coacd", "python", "zlib"} <= set(software["versions"])
-    assert software == ds._software() and "other_software" not in m
+    assert software == ds.store._software() and "other_software" not in m
     assert all("software" not in r for r in m["done"].values())
 
 
 def test_the_fingerprint_covers_every_gradelib_module_a_shard_imports(tmp_path):
     """Compute shards in a fresh process (a gear: the procedural meshing; the lab nozzle: the scans, their committed
     parts, the lazily imported modules): each gradelib module it imported is fingerprinted."""
-    code = ("import sys, json; from gradelib import dataset as ds\n"
-            "p, _ = ds._parameters(1, 1, 1, 0, 0.5, 10.0, 0.002, 0.05, 0.2, 5, 0.0, 1)\n"
+    code = ("import sys, json; from gradelib import grasp_dataset as ds\n"
+            "p, _ = ds.build._parameters(1, 1, 1, 0, 0.5, 10.0, 0.002, 0.05, 0.2, 5, 0.0, 1)\n"
             "specs = ds.make_objects(2, kinds=('gear', 'lab_nozzle'))\n"
-            "[ds._compute_shard(i, [s], p, 'x') for i, s in enumerate(specs)]\n"
+            "[ds.shard._compute_shard(i, [s], p, 'x') for i, s in enumerate(specs)]\n"
             "print(json.dumps(sorted(m for m in sys.modules if m.startswith('gradelib.'))))")
     run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
-    imported = {m.split(".")[1] for m in json.loads(run.stdout)}
-    assert imported and imported <= set(ds._shard_modules()), imported - set(ds._shard_modules())
+    imported = {m.split(".", 1)[1] for m in json.loads(run.stdout)}
+    assert imported and imported <= set(ds.store._shard_modules()), imported - set(ds.store._shard_modules())
 
 
 def test_resuming_under_another_fingerprint_is_refused_naming_the_changes_or_allowed_and_recorded(small, tmp_path):
@@ -748,16 +751,16 @@ def test_resuming_under_another_fingerprint_is_refused_naming_the_changes_or_all
     with pytest.raises(ds.OtherSoftwareError, match="another software fingerprint") as info:
         ds.build_dataset(out, **build)
     assert isinstance(info.value, ds.OtherParametersError)  # benchmarks/gqcnn.py rebuilds its cache on it
-    assert info.value.changes == ["module gradelib/sim.py changed", f"numpy 2.1.0 -> {np.__version__}"]
-    assert "module gradelib/sim.py changed; numpy 2.1.0 -> " in str(info.value) and "allow_other_fingerprint" in str(info.value)
+    assert info.value.changes == ["module gradelib/sim/engine.py changed", f"numpy 2.1.0 -> {np.__version__}"]
+    assert "module gradelib/sim/engine.py changed; numpy 2.1.0 -> " in str(info.value) and "allow_other_fingerprint" in str(info.value)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written
     summary = ds.build_dataset(out, allow_other_fingerprint=True, **build)
     assert summary["computed"] == ["shard-00001.npz"]
     m = json.loads((out / "manifest.json").read_text())
     (entry,) = m["other_software"]
-    assert entry["digest"] == ds._software()["digest"] == summary["software"] and entry["runs"] == [2]
+    assert entry["digest"] == ds.store._software()["digest"] == summary["software"] and entry["runs"] == [2]
     assert entry["shards"] == ["shard-00001.npz"] and entry["changes"] == info.value.changes
-    assert entry["modules"] == ds._software()["modules"] and m["software"]["digest"] == "f" * 64
+    assert entry["modules"] == ds.store._software()["modules"] and m["software"]["digest"] == "f" * 64
     assert m["done"]["shard-00001.npz"]["software"] == entry["digest"] and "software" not in m["done"]["shard-00000.npz"]
     log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     assert [e["software"] for e in log if e["shard"] == "shard-00001.npz"] == [entry["digest"]]
@@ -781,7 +784,7 @@ def test_a_manifest_written_before_the_fingerprint_gets_a_clear_message(small, t
     ds.load_dataset(out)  # reading needs no fingerprint
     assert ds.build_dataset(out, allow_other_fingerprint=True, **build)["computed"] == []
     m = json.loads((out / "manifest.json").read_text())
-    assert m["software"]["digest"] is None and m["other_software"][0]["digest"] == ds._software()["digest"]
+    assert m["software"]["digest"] is None and m["other_software"][0]["digest"] == ds.store._software()["digest"]
 
 
 def test_the_cli_refuses_another_fingerprint_and_allows_it_with_the_flag(small, tmp_path):
@@ -791,7 +794,7 @@ def test_the_cli_refuses_another_fingerprint_and_allows_it_with_the_flag(small, 
     shutil.copytree(small, out)
     _other_software(out)
     rc, stdout, err = _run(_small_cli(out))
-    assert rc == 2 and stdout == "" and "error: " in err and "module gradelib/sim.py changed" in err
+    assert rc == 2 and stdout == "" and "error: " in err and "module gradelib/sim/engine.py changed" in err
     assert "--allow-other-fingerprint" in err
     rc, stdout, err = _run(_small_cli(out, "--allow-other-fingerprint"))
     assert rc == 0 and "computed 0, kept 3" in stdout, err[-2000:]
@@ -799,7 +802,7 @@ def test_the_cli_refuses_another_fingerprint_and_allows_it_with_the_flag(small, 
 
 def test_dask_workers_of_other_software_are_refused(cluster, tmp_path, monkeypatch):
     """This process fingerprints one more distribution than the workers do: they run 'other software'."""
-    monkeypatch.setattr(ds, "SOFTWARE_DISTRIBUTIONS", ds.SOFTWARE_DISTRIBUTIONS + ("pytest",))
+    monkeypatch.setattr(ds.store, "SOFTWARE_DISTRIBUTIONS", ds.SOFTWARE_DISTRIBUTIONS + ("pytest",))
     with pytest.raises(ds.OtherSoftwareError, match=r"Dask worker tcp://\S+ runs other software than this process "
                                                     r"\(pytest [\d.]+ -> absent\)"):
         ds.build_dataset(tmp_path / "w", objects=1, seed=7, scheduler=cluster, progress=False, **TINY)

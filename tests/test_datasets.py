@@ -1,17 +1,17 @@
 """The shipped data: equal to the reference copies where they exist, found inside the repository,
-and clear errors for missing or malformed files (gradelib.datasets)."""
+and clear errors for missing or malformed files (gradelib.shipped_data)."""
 
 import numpy as np
 import pytest
 
 from conftest import ROOT, SHARED_DATA
-from gradelib import datasets, phys101, planning, sim
+from gradelib import shipped_data, phys101, planning, sim
 
 needs_source = pytest.mark.skipif(not (SHARED_DATA / "pawn.npz").is_file(), reason="reference copies ../shared/data not present")
 
 
 @needs_source
-@pytest.mark.parametrize("name", datasets.LAB_OBJECTS)
+@pytest.mark.parametrize("name", shipped_data.LAB_OBJECTS)
 def test_shipped_meshes_have_the_source_triangles(name):
     """Same triangles in the same order, each vertex within float32 rounding of the source .obj."""
     import trimesh
@@ -24,9 +24,9 @@ def test_shipped_meshes_have_the_source_triangles(name):
 
 
 @needs_source
-@pytest.mark.parametrize("name", datasets.LAB_OBJECTS)
+@pytest.mark.parametrize("name", shipped_data.LAB_OBJECTS)
 def test_shipped_grasps_equal_the_source(name):
-    shipped = datasets.lab_grasps(name)
+    shipped = shipped_data.lab_grasps(name)
     with np.load(SHARED_DATA / f"{name}.npz") as z:
         for key in z.files:
             assert np.array_equal(shipped[key], z[key]), key
@@ -41,50 +41,50 @@ def test_shipped_log_equals_the_source():
 
 def test_shipped_data_is_complete_without_the_source():
     """A fresh clone alone: 10 grasps x 5 lifts, 1,801 ramp lines, both meshes."""
-    results = np.concatenate([datasets.lab_grasps(n)["results"] for n in datasets.LAB_OBJECTS])
+    results = np.concatenate([shipped_data.lab_grasps(n)["results"] for n in shipped_data.LAB_OBJECTS])
     assert results.shape == (10, 5) and int(results.sum()) == 27  # counted from the source arrays
-    assert np.allclose(np.linalg.norm(datasets.lab_grasps("pawn")["normals"], axis=-1), 1, atol=1e-6)
-    assert len(phys101.read_accelerations_log(datasets.data_file("phys101_ramp_accelerations.log"))) == 1801
+    assert np.allclose(np.linalg.norm(shipped_data.lab_grasps("pawn")["normals"], axis=-1), 1, atol=1e-6)
+    assert len(phys101.read_accelerations_log(shipped_data.data_file("phys101_ramp_accelerations.log"))) == 1801
     assert len(planning.lab_mesh("pawn").faces) == 12240
 
 
 def test_every_default_data_path_resolves_inside_the_repository():
     root = ROOT.resolve()
-    paths = [phys101.DEFAULT_DATA, sim.PARTS_FILE, datasets.data_dir()]
-    paths += [datasets.data_file(f"lab/{n}{ext}") for n in datasets.LAB_OBJECTS for ext in (".ply", "_grasps.npz")]
-    paths.append(datasets.data_file("phys101_ramp_accelerations.log"))
+    paths = [phys101.DEFAULT_DATA, sim.PARTS_FILE, shipped_data.data_dir()]
+    paths += [shipped_data.data_file(f"lab/{n}{ext}") for n in shipped_data.LAB_OBJECTS for ext in (".ply", "_grasps.npz")]
+    paths.append(shipped_data.data_file("phys101_ramp_accelerations.log"))
     for p in paths:
         assert p.resolve().is_relative_to(root / "data"), p
 
 
 def test_missing_and_malformed_files_are_named(tmp_path, monkeypatch):
     with pytest.raises(FileNotFoundError, match="nothing.npz"):
-        datasets.data_file("nothing.npz")
+        shipped_data.data_file("nothing.npz")
     with pytest.raises(ValueError, match="name must be one of"):
-        datasets.lab_grasps("teapot")
+        shipped_data.lab_grasps("teapot")
     bad = tmp_path / "pawn_grasps.npz"
     bad.write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="pawn_grasps.npz"):
-        datasets.lab_grasps("pawn", bad)
+        shipped_data.lab_grasps("pawn", bad)
     np.savez(bad, results=np.zeros((5, 5)))
     with pytest.raises(ValueError, match="grasp_vertices"):
-        datasets.lab_grasps("pawn", bad)
-    monkeypatch.setenv(datasets.DATA_ENV, str(tmp_path))
-    assert datasets.data_dir() == tmp_path.resolve()
-    with pytest.raises(FileNotFoundError, match=datasets.DATA_ENV):
-        datasets.data_file("lab/pawn.ply")
+        shipped_data.lab_grasps("pawn", bad)
+    monkeypatch.setenv(shipped_data.DATA_ENV, str(tmp_path))
+    assert shipped_data.data_dir() == tmp_path.resolve()
+    with pytest.raises(FileNotFoundError, match=shipped_data.DATA_ENV):
+        shipped_data.data_file("lab/pawn.ply")
 
 
 def test_lab_meshes_use_committed_convex_parts():
     """No CoACD run at lesson time: both scans' parts are in data/convex_parts.npz."""
-    for name in datasets.LAB_OBJECTS:
-        parts = sim._committed_parts(planning.lab_mesh(name))
+    for name in shipped_data.LAB_OBJECTS:
+        parts = sim.scene._committed_parts(planning.lab_mesh(name))
         assert parts is not None and len(parts) >= 2, name
 
 
 # ---------------------------------------------------------------- issue 18: malformed files name the file and key
 def _good_arrays():
-    g = datasets.lab_grasps("pawn")
+    g = shipped_data.lab_grasps("pawn")
     return {k: g[k] for k in ("grasp_vertices", "normals", "tip_poses", "results", "mu", "mass")}
 
 
@@ -121,18 +121,18 @@ def test_malformed_grasp_files_raise_value_error_naming_file_and_key(tmp_path, d
     elif damage == "empty":
         path.write_bytes(b"")
     with pytest.raises(ValueError, match=match):
-        datasets.lab_grasps("pawn", path)
+        shipped_data.lab_grasps("pawn", path)
 
 
 def test_grasp_file_round_trip_and_bad_arguments(tmp_path):
     path = tmp_path / "pawn_grasps.npz"
     np.savez(path, **_good_arrays())
-    g = datasets.lab_grasps("pawn", str(path))
-    np.testing.assert_array_equal(g["results"], datasets.lab_grasps("pawn")["results"])
+    g = shipped_data.lab_grasps("pawn", str(path))
+    np.testing.assert_array_equal(g["results"], shipped_data.lab_grasps("pawn")["results"])
     assert g["mu"] == 0.5 and isinstance(g["mu"], float)
     with pytest.raises(TypeError, match="path must be a path"):
-        datasets.lab_grasps("pawn", 123)
+        shipped_data.lab_grasps("pawn", 123)
     with pytest.raises(ValueError, match="name must be one of"):
-        datasets.lab_grasps(None)
+        shipped_data.lab_grasps(None)
     with pytest.raises(TypeError, match="name must be a file name"):
-        datasets.data_file(None)
+        shipped_data.data_file(None)

@@ -17,7 +17,7 @@ from nbclient import NotebookClient, output_widget
 from nbclient.exceptions import CellTimeoutError
 
 from gradelib import widgets
-from gradelib.course import NOTEBOOKS
+from gradelib.course.build import NOTEBOOKS
 
 TIMEOUT = 10  # per widget cell: a stalled cell takes all of it, a clean one well under half on a loaded machine
 SETUP = "import matplotlib.pyplot as plt\n%matplotlib inline\nfrom gradelib.widgets import closure_widget, grasp_force_view, grasp_force_widget"

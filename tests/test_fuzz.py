@@ -406,25 +406,25 @@ CASES = [
     Case("control", "simulate_planar", {"controller": Obj(lambda: _hybrid(), 3), "reference": Obj(lambda: _ref, None),
                                         "T": Num(0.01, 0.03, "positive"), "dt": Num(1e-3, 5e-3, "positive"), "m": POS,
                                         "mu_table": MU, "k_e": Num(0, 1e4, "nonneg"), "p0": Arr((2,), -0.01, 0.01), "seed": Int(0, 5)}),
-    Case("control", "TaxelArray", {"n": Int(2, 8)}),
-    Case("control", "slip_episode", {"pad": Obj(lambda: _pad(), "pad", 5), "mu": POS, "load_rate": Num(0, 5, "nonneg"),
+    Case("slip", "TaxelArray", {"n": Int(2, 8)}),
+    Case("slip", "slip_episode", {"pad": Obj(lambda: _pad(), "pad", 5), "mu": POS, "load_rate": Num(0, 5, "nonneg"),
                                      "N0": POS, "T": Num(0.01, 0.05, "positive"), "dt": Num(1e-3, 5e-3, "positive"),
                                      "noise": Num(0, 0.05, "nonneg"), "seed": Int(0, 9)}),
-    Case("control", "SlipDetector", {"mu_est": POS, "ratio": POS, "frac": Num(0, 1, "prob"), "hold": Int(1, 5)}),
-    Case("control", "SlipDetector", {"mu_est": value(0.5)}, method="detect",
+    Case("slip", "SlipDetector", {"mu_est": POS, "ratio": POS, "frac": Num(0, 1, "prob"), "hold": Int(1, 5)}),
+    Case("slip", "SlipDetector", {"mu_est": value(0.5)}, method="detect",
          call_args={"normal": Arr(("s", "k"), 0, 1), "shear": Arr(("s", "k"), 0, 1)}, sizes={"s": (1, 5), "k": (1, 6)},
          finite=True, shape=("s",)),
-    Case("control", "RimSlipDetector", {"sigma": POS, "dt": POS, "tau_fast": POS, "tau_slow": POS, "threshold": POS,
+    Case("slip", "RimSlipDetector", {"sigma": POS, "dt": POS, "tau_fast": POS, "tau_slow": POS, "threshold": POS,
                                         "slow_threshold": MU, "rim_fraction": POS, "z": MU, "hold": Int(1, 5)}),
-    Case("control", "RimSlipDetector", {"sigma": value(0.05)}, method="detect",
+    Case("slip", "RimSlipDetector", {"sigma": value(0.05)}, method="detect",
          call_args={"normal": Arr(("s", "k"), 0, 1), "shear": Arr(("s", "k"), 0, 1)}, sizes={"s": (1, 5), "k": (1, 6)}, shape=("s",)),
-    Case("control", "slip_benchmark_episodes", {"n": Int(1, 1), "seed": Int(0, 3), "mu": POS, "N0": POS,
+    Case("slip", "slip_benchmark_episodes", {"n": Int(1, 1), "seed": Int(0, 3), "mu": POS, "N0": POS,
                                                 "T": Num(0.01, 0.05, "positive"), "noise": Num(0, 0.05, "nonneg"),
                                                 "quiet": Choice(("ramp", "hold")), "rates": Arr((2,), 1.0, 1.0),
                                                 "peaks": Arr((2,), 0.5, 0.5)}, weight=0.5),
-    Case("control", "evaluate_slip_detector", {"detector": Obj(lambda: _slip_detector(), "detector", None),
+    Case("slip", "evaluate_slip_detector", {"detector": Obj(lambda: _slip_detector(), "detector", None),
                                                "episodes": Obj(lambda: _episodes(), {}, None, {"slipping": []})}, finite=False),
-    Case("control", "grip_force_controller", {"detector": Obj(lambda: _slip_detector(), object(), None), "margin": POS, "N_max": POS}),
+    Case("slip", "grip_force_controller", {"detector": Obj(lambda: _slip_detector(), object(), None), "margin": POS, "N_max": POS}),
     # ------------------------------------------------------------------ servo
     Case("servo", "intrinsics", {"f": Num(1, 1000, "positive"), "cx": Num(0, 500), "cy": Num(0, 500)}, shape=(3, 3)),
     Case("servo", "project", {"P_C": Arr(("n", 3), 0.5, 2.0), "K": Obj(lambda: _K(), np.eye(2), np.zeros((3, 3)), "K")},
@@ -520,8 +520,8 @@ CASES = [
     Case("gqcnn", "split_by_object", {"object_id": Obj(lambda: np.array([0, 0, 1, 1, 2, 2, 3, 3]), None, "ids", np.array([0.5, 1.5])),
                                       "fraction": Num(0.1, 0.5, "prob"), "seed": Int(0, 5)}),
     # ------------------------------------------------------------------ datasets
-    Case("datasets", "data_file", {"name": Obj(lambda: "lab/pawn.ply", None, 3, "", "nothing_here.npz")}, raises=(FileNotFoundError,)),
-    Case("datasets", "lab_grasps", {"name": Choice(("pawn", "nozzle")), "path": Obj(lambda: None, *_bad_files(".npz")[:-1])},
+    Case("shipped_data", "data_file", {"name": Obj(lambda: "lab/pawn.ply", None, 3, "", "nothing_here.npz")}, raises=(FileNotFoundError,)),
+    Case("shipped_data", "lab_grasps", {"name": Choice(("pawn", "nozzle")), "path": Obj(lambda: None, *_bad_files(".npz")[:-1])},
          raises=(FileNotFoundError,), finite=True),
     # ------------------------------------------------------------------ plotting, widgets
     Case("plotting", "new_figure", {"nrows": Int(1, 2), "ncols": Int(1, 2), "width": Num(1, 6, "positive", optional=True), "height": Num(1, 6, "positive", optional=True)},
@@ -581,19 +581,19 @@ def _ref(t):
 
 
 def _pad():
-    from gradelib.control import TaxelArray
+    from gradelib.slip import TaxelArray
 
     return TaxelArray(3)
 
 
 def _slip_detector():
-    from gradelib.control import SlipDetector
+    from gradelib.slip import SlipDetector
 
     return SlipDetector(0.5)
 
 
 def _episodes():
-    from gradelib.control import slip_benchmark_episodes
+    from gradelib.slip import slip_benchmark_episodes
 
     if "episodes" not in _CACHE:
         _CACHE["episodes"] = slip_benchmark_episodes(1, T=0.2)
@@ -625,7 +625,7 @@ def _bearings():
 
 
 def _lab():
-    from gradelib.datasets import lab_grasps
+    from gradelib.shipped_data import lab_grasps
 
     return lab_grasps("pawn")
 
@@ -684,7 +684,7 @@ def _pair3():
 
 
 def _lab_dicts():
-    from gradelib.datasets import lab_grasps
+    from gradelib.shipped_data import lab_grasps
     from gradelib.planning import lab_mesh
 
     return _cached("lab_dicts", lambda: ({"pawn": lab_grasps("pawn")}, {"pawn": lab_mesh("pawn")}))
@@ -799,17 +799,17 @@ CASES += [
                                            "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 20), "seed": Int(0, 5)}, finite=False, weight=0.3),
     Case("metrics", "soft_hold_force", {"mass": POS, "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "offset": Num(-0.05, 0.05),  # signed: either side of the jaw axis
                                         "torsion": Choice(("decoupled", "elliptic"))}, finite=False),  # inf when no force suffices (documented)
-    Case("metrics", "lab_report_qp", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), np.zeros((2, 2)), None), "points": Obj(lambda: _pair3()[0], None, np.full((2, 3), np.inf)),
+    Case("lab_report", "lab_report_qp", {"normals": Obj(lambda: _pair3()[1], np.zeros((2, 3)), np.zeros((2, 2)), None), "points": Obj(lambda: _pair3()[0], None, np.full((2, 3), np.inf)),
                                       "friction_coeffs": Num(0.1, 1, "nonneg", vector_ok=True), "mass": POS, "com": Arr((3,), -0.01, 0.01),
                                       "gamma": Num(0, 0.01, "nonneg", optional=True), "q_sign": Obj(lambda: 1.0, 0.5, np.nan, "1", None, True),
                                       "per_contact": Bool()}, finite=False, weight=0.3),
-    Case("metrics", "lab_trial_rows", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
+    Case("lab_report", "lab_trial_rows", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
                                        "mu": MU, "gamma": Num(0, 0.01, "nonneg"), "mass": POS, "sigma_position": Num(0, 0.005, "nonneg"),
                                        "sigma_mu": Num(0, 0.3, "nonneg"), "samples": Int(1, 3)}, weight=0.0),  # bad input only: a real run takes seconds
-    Case("metrics", "separation_table", {"rows": Obj(lambda: _lab_rows(), None, [], "rows", [{"trials": [1]}]),
+    Case("lab_report", "separation_table", {"rows": Obj(lambda: _lab_rows(), None, [], "rows", [{"trials": [1]}]),
                                          "names": Obj(lambda: ("force_closure", "lever_arm_m"), None, "force_closure", ("no_such_metric",), 3),
                                          "resamples": Int(1, 30), "permutations": Int(1, 30), "seed": Int(0, 5)}, finite=False),
-    Case("metrics", "gamma_sensitivity", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
+    Case("lab_report", "gamma_sensitivity", {"grasps": Obj(lambda: _lab_dicts()[0], *_BAD_DICTS), "meshes": Obj(lambda: _lab_dicts()[1], *_BAD_DICTS),
                                           "gammas": Obj(lambda: [0.001], None, [], [0.0], [-1.0], "g", [np.nan]), "mu": MU, "mass": POS,
                                           "resamples": Int(1, 3), "permutations": Int(1, 3), "seed": Int(0, 5)}, weight=0.0),
     # ------------------------------------------------------------------ bandits
@@ -1119,7 +1119,7 @@ CASES += [
 def _dataset():
     """A finished one-object dataset (a box, 2 grasps, 1 trial each), built once, synchronously (no cluster)."""
     def build():
-        from gradelib.dataset import build_dataset
+        from gradelib.grasp_dataset import build_dataset
 
         out = _tmp() / "dataset"
         build_dataset(out, objects=1, grasps_per_object=2, repeats=1, robust_samples=5, scheduler="synchronous", progress=False)
@@ -1129,7 +1129,7 @@ def _dataset():
 
 
 def _dataset_columns():
-    from gradelib.dataset import load_dataset
+    from gradelib.grasp_dataset import load_dataset
 
     return _cached("dataset_columns", lambda: load_dataset(_dataset()))
 
@@ -1167,7 +1167,7 @@ class _NoCluster:
 
 
 def _object_spec():
-    from gradelib.dataset import make_objects
+    from gradelib.grasp_dataset import make_objects
 
     return _cached("spec", lambda: make_objects(1)[0])
 
@@ -1212,14 +1212,14 @@ _Y8 = np.array([0, 1, 0, 1, 1, 0, 1, 0])
 
 CASES += [
     # ------------------------------------------------------------------ dataset (no cluster ever starts in this file)
-    Case("dataset", "ObjectSpec", {"object_id": Int(0, 5), "kind": Choice(("box", "cylinder", "bar")),
+    Case("grasp_dataset", "ObjectSpec", {"object_id": Int(0, 5), "kind": Choice(("box", "cylinder", "bar")),
                                    "params": Obj(lambda: {}, None, "p", [1, 2]), "seed": Int(0, 5)}),
-    Case("dataset", "make_objects", {"count": Int(1, 3), "seed": Int(0, 5),
+    Case("grasp_dataset", "make_objects", {"count": Int(1, 3), "seed": Int(0, 5),
                                      "kinds": Obj(lambda: ("box", "bar"), None, "box", (), ("box", "box"), ("teapot",), (3,))},
          shape=lambda r, kw: len(r) == kw["count"]),
-    Case("dataset", "object_seed", {"seed": Int(0, 5), "object_id": Int(0, 9), "stream": Int(0, 1)}),
-    Case("dataset", "sim_object", {"spec": Obj(lambda: _object_spec(), None, "box", 3, {"kind": "box"})}, weight=0.3),
-    Case("dataset", "build_dataset", {"out_dir": Obj(lambda: _fresh_dir(), None, 3, True, str(Path(_bad_files(".npz")[0]))),
+    Case("grasp_dataset", "object_seed", {"seed": Int(0, 5), "object_id": Int(0, 9), "stream": Int(0, 1)}),
+    Case("grasp_dataset", "sim_object", {"spec": Obj(lambda: _object_spec(), None, "box", 3, {"kind": "box"})}, weight=0.3),
+    Case("grasp_dataset", "build_dataset", {"out_dir": Obj(lambda: _fresh_dir(), None, 3, True, str(Path(_bad_files(".npz")[0]))),
                                       "objects": Obj(lambda: 1, 0, -1, 1.5, True, None, "1", [], ["box"], np.float64(1.0)),
                                       "grasps_per_object": Int(1, 2), "repeats": Int(1, 2), "seed": Int(0, 3),
                                       "scheduler": Obj(lambda: None, 3, "localhost:8786", b"tcp://x", ["tcp://x"]),
@@ -1229,11 +1229,11 @@ CASES += [
                                       "noise_friction": Num(0, 0.5, "nonneg"), "robust_samples": Int(1, 5), "approach": Num(0, 0.01, "nonneg"),
                                       "shard_size": Int(1, 2)},
          weight=0.0, guard=_NoCluster),  # bad input only; LocalCluster raises ClusterStarted (a defect) if a bad value gets that far
-    Case("dataset", "load_dataset", {"path": Obj(lambda: _dataset(), *_BAD_DIRS, _bad_files(".npz")[0]), "allow_partial": Bool()},
+    Case("grasp_dataset", "load_dataset", {"path": Obj(lambda: _dataset(), *_BAD_DIRS, _bad_files(".npz")[0]), "allow_partial": Bool()},
          shape=lambda r, kw: len(r) == 2 and len(r[0]["object_id"]) == 2),
-    Case("dataset", "load_parts", {"path": Obj(lambda: _dataset(), *_BAD_DIRS), "object_id": Obj(lambda: 0, -1, 1, 0.5, True, None, "0")},
+    Case("grasp_dataset", "load_parts", {"path": Obj(lambda: _dataset(), *_BAD_DIRS), "object_id": Obj(lambda: 0, -1, 1, 0.5, True, None, "0")},
          shape=lambda r, kw: len(r) >= 1),
-    Case("dataset", "dataset_costs", {"path": Obj(lambda: _dataset(), *_BAD_DIRS)}),
+    Case("grasp_dataset", "dataset_costs", {"path": Obj(lambda: _dataset(), *_BAD_DIRS)}),
     # ------------------------------------------------------------------ gqcnn (one untrained 8-pixel net per session)
     Case("gqcnn", "Camera", {"fx": Num(100, 1000, "positive"), "fy": Num(100, 1000, "positive"), "cx": Num(0, 31), "cy": Num(0, 31),
                              "width": Int(2, 32), "height": Int(2, 32),
@@ -1317,14 +1317,14 @@ class _QuickDecompose:
     """Guard of the open-mesh row: CoACD is stopped after 1 s (sim.DECOMPOSE_TIMEOUT), with a cache of its own."""
 
     def __enter__(self):
-        sim = importlib.import_module("gradelib.sim")
+        sim = importlib.import_module("gradelib.sim.scene")
         self.saved = sim.DECOMPOSE_TIMEOUT, os.environ.get("GRADELIB_CACHE")
         sim.DECOMPOSE_TIMEOUT = 1.0
         os.environ["GRADELIB_CACHE"] = str(_tmp() / "open-mesh-cache")
         return self
 
     def __exit__(self, *exc):
-        importlib.import_module("gradelib.sim").DECOMPOSE_TIMEOUT = self.saved[0]
+        importlib.import_module("gradelib.sim.scene").DECOMPOSE_TIMEOUT = self.saved[0]
         if self.saved[1] is None:
             os.environ.pop("GRADELIB_CACHE", None)
         else:
@@ -1440,8 +1440,8 @@ SKIP = {
     "widgets": {"closure_widget": "builds ipywidgets (needs a kernel); its view closure_view is fuzzed",
                 "grasp_force_widget": "builds ipywidgets; grasp_force_view is fuzzed",
                 "physics_view": "needs a trained Keras model", "physics_browser": "needs a trained Keras model"},
-    "datasets": {"data_dir": "no arguments"},
-    "dataset": {"main": "the command line: argparse exits (SystemExit 2, a usage line) on bad argv by design; every option "
+    "shipped_data": {"data_dir": "no arguments"},
+    "grasp_dataset": {"main": "the command line: argparse exits (SystemExit 2, a usage line) on bad argv by design; every option "
                         "goes to build_dataset, fuzzed here; tests/test_dataset.py runs the CLI"},
     "planning": {"course_objects": "no arguments"},
     "views3d": {"View3D": "the container the view functions return (figure JSON and its summary); built only by them",
@@ -1755,17 +1755,17 @@ def _corrupt(out: Path, kind: str) -> str:
 CORRUPTIONS = ["truncated_shard", "truncated_shard_rehashed", "shard_missing_key", "shard_not_npz", "manifest_not_json",
                "manifest_utf16", "manifest_without_shards", "manifest_without_objects",
                "manifest_without_parameters", "manifest_without_fingerprint", "manifest_wrong_types", "log_garbage", "log_utf16"]
-READERS = {"load_dataset": lambda p: importlib.import_module("gradelib.dataset").load_dataset(p),
-           "load_parts": lambda p: importlib.import_module("gradelib.dataset").load_parts(p, 0),
-           "dataset_costs": lambda p: importlib.import_module("gradelib.dataset").dataset_costs(p)}
+READERS = {"load_dataset": lambda p: importlib.import_module("gradelib.grasp_dataset").load_dataset(p),
+           "load_parts": lambda p: importlib.import_module("gradelib.grasp_dataset").load_parts(p, 0),
+           "dataset_costs": lambda p: importlib.import_module("gradelib.grasp_dataset").dataset_costs(p)}
 # (reader, damage) pairs where the damaged part is not read, so accepting it is right (a manifest without "done" is
 # not among the damages: the log restores it, by design)
 NOT_READ = {("dataset_costs", k) for k in CORRUPTIONS if k.startswith(("truncated", "shard"))} | {
     ("load_parts", "shard_missing_key"), ("load_parts", "manifest_without_objects"), ("load_parts", "manifest_without_parameters"),
     ("dataset_costs", "manifest_without_parameters")}
 FILE_PARAMS = [pytest.param(reader, kind, id=f"{reader}-{kind}",
-                            marks=[pytest.mark.xfail(strict=True, reason=KNOWN[("dataset", reader, f"file:{kind}")])]
-                            if ("dataset", reader, f"file:{kind}") in KNOWN else [])
+                            marks=[pytest.mark.xfail(strict=True, reason=KNOWN[("grasp_dataset", reader, f"file:{kind}")])]
+                            if ("grasp_dataset", reader, f"file:{kind}") in KNOWN else [])
                for reader in READERS for kind in CORRUPTIONS]
 
 
@@ -1774,7 +1774,7 @@ def test_dataset_malformed_files(reader, kind, tmp_path):
     """A damaged dataset file gives a ValueError (CorruptShardError is one) naming the file, never another exception."""
     import shutil
 
-    _module_or_skip("dataset")
+    _module_or_skip("grasp_dataset")
     out = tmp_path / "dataset"
     shutil.copytree(_dataset(), out)
     name = _corrupt(out, kind)
@@ -1792,8 +1792,9 @@ def test_dataset_malformed_files(reader, kind, tmp_path):
     pytest.fail(f"{reader} on {kind}: accepted, returned {type(result).__name__}")
 
 
-MODULES = ["geometry", "validation", "closure", "planar", "socp", "metrics", "planning", "control", "servo", "phys101",
-           "physics", "datasets", "sim", "plotting", "widgets", "views3d", "bandits", "dataset", "gqcnn", "stats"]
+MODULES = ["geometry", "validation", "closure", "planar", "socp", "metrics", "lab_report", "planning", "control", "slip", "servo",
+           "phys101", "physics", "shipped_data", "sim", "plotting", "widgets", "views3d", "bandits", "grasp_dataset", "gqcnn",
+           "stats"]
 
 
 @pytest.mark.parametrize("module", MODULES)

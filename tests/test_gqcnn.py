@@ -167,7 +167,7 @@ def test_crop_arguments_are_checked():
 
 
 class _Spec:
-    """Stands in for gradelib.dataset.ObjectSpec: an id and a mesh standing on the table."""
+    """Stands in for gradelib.grasp_dataset.ObjectSpec: an id and a mesh standing on the table."""
 
     def __init__(self, object_id, size):
         self.object_id, self.size = object_id, size

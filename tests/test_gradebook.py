@@ -1,4 +1,4 @@
-"""After autograding (gradelib.gradebook): the export's waiting column, the Canvas CSV, feedback after manual
+"""After autograding (gradelib.course.gradebook): the export's waiting column, the Canvas CSV, feedback after manual
 grading, and nbgrader's formgrader served by JupyterLab, end to end through nbgrader on fresh gradebooks."""
 
 import csv
@@ -17,7 +17,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from gradelib import assignments, gradebook
+from gradelib.course import assignments, gradebook
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"

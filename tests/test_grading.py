@@ -2,8 +2,8 @@
 
 Each test builds a fresh course directory (its own gradebook) for lesson 01 with a 5 s cell limit,
 writes submissions as a student would (the worked lesson with one answer cell replaced), grades them
-with :func:`gradelib.assignments.grade` and asserts the recorded scores. The score comes from
-:mod:`gradelib.scoring`, outside the process that ran the student's code.
+with :func:`gradelib.course.assignments.grade` and asserts the recorded scores. The score comes from
+:mod:`gradelib.course.scoring`, outside the process that ran the student's code.
 """
 
 import csv
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from gradelib import assignments
+from gradelib.course import assignments
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
@@ -172,7 +172,7 @@ def _run(args, **kwargs):
     import subprocess
     import sys
 
-    return subprocess.Popen([sys.executable, "-m", "gradelib.assignments", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
+    return subprocess.Popen([sys.executable, "-m", "gradelib.course.assignments", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, **kwargs)
 
 

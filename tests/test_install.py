@@ -4,7 +4,7 @@ The wheel is built from this checkout with no network (``pip wheel --no-deps --n
 and unpacked into a temporary folder that comes first on ``sys.path``; the course environment
 provides the dependencies. A fresh interpreter, started in another folder, imports that copy and
 must find the data through ``GRADELIB_DATA``, or fail saying how to set it. (This wheel carries no
-data; the student wheel of ``python -m gradelib.bundle``, which does, is tested in ``test_bundle.py``.)
+data; the student wheel of ``python -m gradelib.course.bundle``, which does, is tested in ``test_bundle.py``.)
 """
 
 import os
@@ -20,11 +20,11 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBE = """
 import sys
 sys.path.insert(0, {site!r})
-import gradelib, gradelib.checks, gradelib.datasets as d, gradelib.planning as pl, gradelib.phys101 as ph, gradelib.sim as sim
+import gradelib, gradelib.checks, gradelib.shipped_data as d, gradelib.planning as pl, gradelib.phys101 as ph, gradelib.sim as sim
 assert gradelib.__file__.startswith({site!r}), gradelib.__file__
 if {with_data}:
     print(len(pl.lab_mesh("pawn").faces), int(d.lab_grasps("nozzle")["results"].sum()), len(ph.load(ph.DEFAULT_DATA)))
-    print(sim._committed_parts(pl.lab_mesh("nozzle")) is not None)
+    print(sim.scene._committed_parts(pl.lab_mesh("nozzle")) is not None)
 else:
     try:
         d.data_file("lab/pawn.ply")
@@ -41,7 +41,7 @@ def wheel_site(tmp_path_factory):
     assert done.returncode == 0, done.stderr[-2000:]
     wheel = next(out.glob("gradelib-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
-    assert "gradelib/checks/lesson04.py" in names and "gradelib/datasets.py" in names
+    assert "gradelib/checks/lesson04.py" in names and "gradelib/shipped_data.py" in names
     assert not [n for n in names if n.split("/")[0] in ("instructor", "notebooks", "tests") or "_data/" in n]  # hidden cases, answers
     site = out / "site"
     zipfile.ZipFile(wheel).extractall(site)

@@ -292,7 +292,8 @@ def test_more_edges_can_lower_epsilon_unless_the_pyramids_are_nested():
 
 
 def test_lab_report_qp_as_written_and_corrected():
-    from gradelib.metrics import PAD_GAMMA, REPORT_A0, lab_report_qp
+    from gradelib.metrics import PAD_GAMMA
+    from gradelib.lab_report import REPORT_A0, lab_report_qp
 
     n = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
     p = np.array([[-0.03, 0, 0], [0.03, 0, 0]])
@@ -320,8 +321,9 @@ def test_lab_report_qp_as_written_and_corrected():
 
 
 def test_lab_tables_match_two_finger_metrics_and_benchmark_parameters():
-    from gradelib.datasets import LAB_OBJECTS, lab_grasps
-    from gradelib.metrics import PAD_GAMMA, gamma_sensitivity, lab_trial_rows, separation_table, two_finger_metrics
+    from gradelib.shipped_data import LAB_OBJECTS, lab_grasps
+    from gradelib.metrics import PAD_GAMMA, two_finger_metrics
+    from gradelib.lab_report import gamma_sensitivity, lab_trial_rows, separation_table
     from gradelib.planning import lab_mesh
 
     grasps = {"nozzle": lab_grasps("nozzle")}
@@ -542,7 +544,7 @@ def test_issue18_examples_in_metrics():
 
 def test_separation_table_refuses_empty_rows():
     """The statistics' own refusals are tested in tests/test_stats.py (they moved to gradelib.stats)."""
-    from gradelib.metrics import separation_table
+    from gradelib.lab_report import separation_table
 
     with pytest.raises(ValueError, match="rows must be the non-empty list"):
         separation_table([])
@@ -597,8 +599,8 @@ def test_robust_force_closure_closure_methods_give_the_same_counts():
 
 def test_lab_helpers_name_the_malformed_entry_of_grasps_or_meshes():
     """Issue 18: {'pawn': None} in grasps or meshes, or an empty grasps for gamma_sensitivity, names the argument."""
-    from gradelib.datasets import lab_grasps
-    from gradelib.metrics import gamma_sensitivity, lab_trial_rows
+    from gradelib.shipped_data import lab_grasps
+    from gradelib.lab_report import gamma_sensitivity, lab_trial_rows
     from gradelib.planning import lab_mesh
 
     grasps, meshes = {"pawn": lab_grasps("pawn")}, {"pawn": lab_mesh("pawn")}
@@ -617,7 +619,7 @@ def test_lab_helpers_name_the_malformed_entry_of_grasps_or_meshes():
 
 
 def test_separation_table_names_its_names_argument():
-    from gradelib.metrics import separation_table
+    from gradelib.lab_report import separation_table
 
     rows = [{"trials": [g % 2, 1, int(g > 2)], "lever_arm_m": 0.01 * g, "force_closure": float(g % 2)} for g in range(6)]
     for bad, kind in ((None, TypeError), (3, TypeError), ("force_closure", TypeError), (("no_such_metric",), ValueError), ((), ValueError)):

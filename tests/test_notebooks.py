@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from gradelib.course import lessons, notebook_problems
+from gradelib.course.build import lessons, notebook_problems
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = lessons(ROOT / "notebooks")
@@ -69,7 +69,7 @@ def test_checked_cells_free_of_noise():
 
 
 def test_no_lesson_reads_outside_the_repository():
-    """Lessons use the shipped data/ (gradelib.datasets); no cell names a folder beside the repository."""
+    """Lessons use the shipped data/ (gradelib.shipped_data); no cell names a folder beside the repository."""
     for path in LESSONS:
         for cell in json.loads(path.read_text())["cells"]:
             source = "".join(cell["source"])

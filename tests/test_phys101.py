@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from gradelib.datasets import data_file
+from gradelib.shipped_data import data_file
 from gradelib import phys101
 
 LOG = data_file("phys101_ramp_accelerations.log")
@@ -155,9 +155,9 @@ def test_real_labels_reproduce_the_documented_floors():
 
 
 def test_default_data_comes_from_the_data_folder_and_missing_data_says_how_to_set_it(tmp_path, monkeypatch):
-    from gradelib import datasets
+    from gradelib import shipped_data
 
-    assert phys101.DEFAULT_DATA == datasets.data_dir() / "phys101_synthetic.npz"
+    assert phys101.DEFAULT_DATA == shipped_data.data_dir() / "phys101_synthetic.npz"
     assert phys101.DEFAULT_DATA.is_file()
     with pytest.raises(FileNotFoundError, match="GRADELIB_DATA") as err:
         phys101.load(tmp_path / "none.npz")

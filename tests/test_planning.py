@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gradelib import datasets
+from gradelib import shipped_data
 from gradelib.planning import grasp_frame, rotation_angle
 
 
@@ -35,8 +35,8 @@ def test_rotation_angle():
 
 
 def test_lab_poses_share_origin_and_jaw_axis_with_grasp_frame():
-    for name in datasets.LAB_OBJECTS:
-        z = datasets.lab_grasps(name)
+    for name in shipped_data.LAB_OBJECTS:
+        z = shipped_data.lab_grasps(name)
         for g in range(5):
             c1, c2 = z["grasp_vertices"][g]
             ours, lab = grasp_frame(c1, c2, [0, 0, 0]), z["tip_poses"][g]
@@ -158,7 +158,7 @@ def test_object_sizes_against_the_reports_position_noise():
 
 
 def test_report_noise_makes_the_lab_grasps_indistinguishable():
-    lab, mesh = datasets.lab_grasps("nozzle"), lab_mesh("nozzle")
+    lab, mesh = shipped_data.lab_grasps("nozzle"), lab_mesh("nozzle")
 
     def intervals(sigma):
         return [robust_force_closure(c, n, float(lab["mu"]), sigma_position=sigma, sigma_mu=0.2, samples=100, gamma=PAD_GAMMA,
@@ -325,7 +325,7 @@ def test_jaw_grasps_are_the_ends_of_the_line_whatever_the_winding():
 
 
 def test_lab_grasp_ranks_known_ordering_on_a_box():
-    from gradelib.metrics import LAB_METRICS
+    from gradelib.metrics import METRICS
     from gradelib.planning import lab_grasp_ranks
 
     centred = [[0, -0.015, 0], [0, 0.015, 0]]  # across the 3 cm faces through the centre of mass
@@ -343,38 +343,39 @@ def test_lab_grasp_ranks_known_ordering_on_a_box():
     assert p["force_closure"][2] < p["force_closure"][1]
     assert all(p[m][2] <= p[m][1] for m in ("force_closure", "robust_force_closure"))
     assert r["lab_line_ends"].tolist() == [True, True, True]
-    assert set(p) == set(LAB_METRICS)
+    assert set(p) == set(METRICS)
 
 
 def test_lab_grasp_ranks_self_and_order_invariance():
-    from gradelib.metrics import LAB_METRICS, lab_trial_rows
+    from gradelib.metrics import METRICS
+    from gradelib.lab_report import lab_trial_rows
     from gradelib.planning import lab_grasp_ranks, lab_mesh
 
-    z = datasets.lab_grasps("nozzle")
+    z = shipped_data.lab_grasps("nozzle")
     mesh = lab_mesh("nozzle")
     one = {**z, "grasp_vertices": z["grasp_vertices"][:1], "normals": z["normals"][:1]}
     r = lab_grasp_ranks(mesh, one, samples=100, candidates=(z["grasp_vertices"][:1], z["normals"][:1]), seed=0)
-    for m in LAB_METRICS:  # a grasp against itself: tied, the 50th percentile, rank 1
+    for m in METRICS:  # a grasp against itself: tied, the 50th percentile, rank 1
         assert r["percentile"][m][0] == 50.0 and r["rank"][m][0] == 1, m
     r = lab_grasp_ranks(mesh, z, count=200, samples=50, seed=0)
     perm = np.random.default_rng(1).permutation(len(r["contacts"]))
     q = lab_grasp_ranks(mesh, z, samples=50, candidates=(r["contacts"][perm], r["normals"][perm]), seed=0)
-    for m in LAB_METRICS:
+    for m in METRICS:
         np.testing.assert_array_equal(q["percentile"][m], r["percentile"][m])
         np.testing.assert_array_equal(q["rank"][m], r["rank"][m])
         np.testing.assert_array_equal(q["candidate_metrics"][m], r["candidate_metrics"][m][perm])
     rows = lab_trial_rows({"nozzle": z}, {"nozzle": mesh}, samples=50)  # the lesson-06 numbers
-    for m in LAB_METRICS:
+    for m in METRICS:
         np.testing.assert_allclose(r["lab_metrics"][m], [row[m] for row in rows])
     assert r["table_z"] == pytest.approx(mesh.bounds[0, 2])
     assert np.all(r["contacts"][..., 2] >= r["table_z"] + 0.01)
     widths = np.linalg.norm(r["contacts"][:, 1] - r["contacts"][:, 0], axis=1)
     assert np.all((widths >= 0.03) & (widths <= 0.075))
-    pawn, zp = lab_mesh("pawn"), datasets.lab_grasps("pawn")  # two zero-area faces, left out of the projection
+    pawn, zp = lab_mesh("pawn"), shipped_data.lab_grasps("pawn")  # two zero-area faces, left out of the projection
     rp = lab_grasp_ranks(pawn, zp, samples=50, candidates=(zp["grasp_vertices"], zp["normals"]))
     assert rp["degenerate_faces"] == 2 and r["degenerate_faces"] == 0
     rows = lab_trial_rows({"pawn": zp}, {"pawn": pawn}, samples=50)
-    for m in LAB_METRICS:
+    for m in METRICS:
         np.testing.assert_allclose(rp["lab_metrics"][m], [row[m] for row in rows])
     with pytest.raises(ValueError, match="mu"):
         lab_grasp_ranks(mesh, {k: v for k, v in z.items() if k != "mu"})
@@ -450,10 +451,10 @@ def test_antipodal_pairs_friction_zero_is_exactly_antipodal_only():
 
 def test_lab_grasp_ranks_torsion_model_matches_lab_trial_rows():
     """Issue 27: lab_grasp_ranks scores with lab_trial_rows' soft-finger model (elliptic by default, the box on request)."""
-    from gradelib.metrics import lab_trial_rows
+    from gradelib.lab_report import lab_trial_rows
     from gradelib.planning import lab_grasp_ranks, lab_mesh
 
-    mesh, z = lab_mesh("nozzle"), datasets.lab_grasps("nozzle")
+    mesh, z = lab_mesh("nozzle"), shipped_data.lab_grasps("nozzle")
     for torsion in ("elliptic", "decoupled"):
         r = lab_grasp_ranks(mesh, z, samples=20, candidates=(z["grasp_vertices"], z["normals"]), torsion=torsion)
         rows = lab_trial_rows({"nozzle": z}, {"nozzle": mesh}, samples=20, torsion=torsion)

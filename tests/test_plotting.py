@@ -78,7 +78,7 @@ def test_a_process_killed_while_saving_figures_leaves_whole_figures_and_a_rerun_
 
     from PIL import Image
 
-    from gradelib import course
+    from gradelib.course import build as course
 
     root = Path(__file__).resolve().parents[1]
     env = dict(os.environ, GRADELIB_FIGURE_DIR=str(tmp_path), MPLBACKEND="Agg")

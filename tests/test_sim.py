@@ -68,7 +68,7 @@ def test_fingers_use_the_course_pad_gamma(bar):
     assert sim.Gripper().patch_radius == metrics.PAD_PATCH_RADIUS
     assert sim.Gripper().gamma(0.5) == pytest.approx(metrics.PAD_GAMMA) == pytest.approx(2 / 3 * 0.5 * 0.004)
     for mu, gripper in ((0.5, sim.Gripper()), (0.8, sim.Gripper(tip="pad", patch_radius=0.006))):
-        model, _ = sim._placed(bar, CENTRE, gripper, sim.TUNED, 0.5, mu=mu)
+        model, _ = sim.engine._placed(bar, CENTRE, gripper, sim.TUNED, 0.5, mu=mu)
         for geom in ("left_tip", "right_tip"):
             assert model.geom_friction[model.geom(geom).id][1] == pytest.approx(metrics.pad_gamma(mu, gripper.patch_radius))
 
@@ -114,7 +114,7 @@ def test_fingertip_contacts_are_stiff_and_use_the_finger_friction(bar):
             assert t.success and 0 < t.penetration < 5e-4, (tip, force, t.penetration)
     import mujoco
 
-    model, d = sim._placed(bar, CENTRE, sim.Gripper(), sim.TUNED, 0.3, mu=0.7)
+    model, d = sim.engine._placed(bar, CENTRE, sim.Gripper(), sim.TUNED, 0.3, mu=0.7)
     for _ in range(600):
         d.ctrl[:] = [0.02, -0.02]
         mujoco.mj_step(model, d)
@@ -129,7 +129,7 @@ def test_fingertip_contacts_are_stiff_and_use_the_finger_friction(bar):
 def test_trials_are_deterministic_bit_for_bit(bar):
     noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
     a = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
-    sim._MODELS.clear()  # a freshly compiled model gives the same numbers
+    sim.scene._MODELS.clear()  # a freshly compiled model gives the same numbers
     b = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7)
     assert a == b
     assert sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=8).friction != a.friction
@@ -172,9 +172,9 @@ def test_course_parts_are_committed_and_current():
     objects = course_objects()
     z = np.load(sim.PARTS_FILE)
     for name, mesh in objects.items():
-        assert str(z[f"{name}/digest"]) == sim._mesh_digest(mesh), f"{name}: rerun python -m gradelib.sim"
-    regenerated = sim._decompose(objects["pawn"], 0.05, 0)
-    stored = sim._unpack(z, "pawn/")
+        assert str(z[f"{name}/digest"]) == sim.scene._mesh_digest(mesh), f"{name}: rerun python -m gradelib.sim"
+    regenerated = sim.scene._decompose(objects["pawn"], 0.05, 0)
+    stored = sim.scene._unpack(z, "pawn/")
     assert len(regenerated) == len(stored)
     assert all(np.allclose(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(regenerated, stored))
 
@@ -184,7 +184,7 @@ def test_decomposed_parts_cover_the_volume(name):
     mesh = course_objects()[name]
     parts = sim.sim_object(name).parts
     cover = sim.parts_cover(mesh, parts, samples=8000)
-    hull = sim.parts_cover(mesh, [sim._hull(mesh)], samples=8000)
+    hull = sim.parts_cover(mesh, [sim.scene._hull(mesh)], samples=8000)
     assert len(parts) > 1
     assert cover["covered"] > 0.99 and 0.98 < cover["volume_ratio"] < 1.1
     assert hull["covered"] == 1.0 and hull["volume_ratio"] > cover["volume_ratio"] + 0.05  # the hull invents volume
@@ -194,7 +194,7 @@ def test_convex_parts_are_cached(tmp_path, monkeypatch):
     mesh = course_objects()["nozzle"].copy()
     mesh.apply_scale(1.1)  # not one of the meshes whose parts are committed
     first = sim.convex_parts(mesh, cache_dir=tmp_path)
-    monkeypatch.setattr(sim, "_decompose", lambda *a: pytest.fail("decomposed again instead of reading the cache"))
+    monkeypatch.setattr(sim.scene, "_decompose", lambda *a: pytest.fail("decomposed again instead of reading the cache"))
     second = sim.convex_parts(mesh, cache_dir=tmp_path)
     assert len(list((tmp_path / "convex_parts").glob("*.npz"))) == 1
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(first, second))
@@ -210,7 +210,7 @@ def _open_box():
 def test_decomposing_an_open_mesh_is_bounded_and_says_what_it_does(tmp_path, monkeypatch, capsys):
     """sim_object on an open mesh ran CoACD for 40-70 s (a 10-face box: 66 s) without a word or a bound."""
     monkeypatch.setenv("GRADELIB_CACHE", str(tmp_path))
-    monkeypatch.setattr(sim, "DECOMPOSE_TIMEOUT", 0.5)
+    monkeypatch.setattr(sim.scene, "DECOMPOSE_TIMEOUT", 0.5)
     start = time.perf_counter()
     with pytest.raises(ValueError, match=r"within 0.5 s .* stopped: pass decompose=False to sim_object"):
         sim.sim_object(_open_box(), mass=0.5)
@@ -229,7 +229,7 @@ def test_decomposing_an_open_mesh_is_bounded_and_says_what_it_does(tmp_path, mon
 def test_bounded_decomposition_gives_the_parts_of_the_unbounded_one():
     """CoACD in the child process (stoppable) and in this process: the same parts, bit for bit."""
     mesh = course_objects()["nozzle"]
-    inside, child = sim._decompose(mesh, 0.05, 0), sim._decompose(mesh, 0.05, 0, 60.0)
+    inside, child = sim.scene._decompose(mesh, 0.05, 0), sim.scene._decompose(mesh, 0.05, 0, 60.0)
     assert len(inside) == len(child) > 1
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(inside, child))
 
@@ -320,7 +320,7 @@ def test_grasp_study_rows_and_aucs():
 
     obj = sim.sim_object("cylinder", mass=0.25)
     again = metrics.two_finger_metrics(rows[0]["contacts"], rows[0]["normals"], 0.5, metrics.PAD_GAMMA, 0.25, obj.com,
-                                       mesh=obj.mesh, sigma_position=0.002, sigma_mu=0.2, samples=50, seed=sim._seed(rows[0]["seed"], 0))
+                                       mesh=obj.mesh, sigma_position=0.002, sigma_mu=0.2, samples=50, seed=sim.trial._seed(rows[0]["seed"], 0))
     assert all(again[k] == pytest.approx(rows[0][k]) for k in sim.METRICS)  # the study's metrics use the course's gamma
 
 
@@ -449,17 +449,17 @@ def test_approach_that_sweeps_through_the_object_is_an_approach_collision(bar):
     assert t.reason == "approach_collision" and not t.success
     weight = bar.mass * 9.81
     assert t.push > sim.APPROACH_PUSH or t.turn > sim.APPROACH_TURN or t.approach_force > sim.APPROACH_FORCE * weight, t
-    assert sim.pose_collides(bar, sim._pregrasp(BESIDE, 0.17))
+    assert sim.pose_collides(bar, sim.engine._pregrasp(BESIDE, 0.17))
     assert sim.run_trial(bar, BESIDE, approach=0.17).reason == "approach_collision"
     up = sim.approach_frame([0.17, -0.015, 0.03], [0.17, 0.015, 0.03], approach=(1, 0, 0.2))
-    assert not sim.pose_collides(bar, up) and sim._pregrasp(up, 0.3)[2, 3] + bar.rest_z < -0.01
+    assert not sim.pose_collides(bar, up) and sim.engine._pregrasp(up, 0.3)[2, 3] + bar.rest_z < -0.01
     assert sim.run_trial(bar, up, approach=0.3).reason == "approach_collision"
 
 
 def test_pregrasp_is_backed_off_along_the_approach_axis():
     """The pre-grasp origin is `approach` metres from the grasp origin, opposite the fingers' +z."""
     X = sim.approach_frame([0.01, -0.015, 0.02], [0.01, 0.015, 0.02], approach=(0.3, 0.2, -1.0))
-    P = sim._pregrasp(X, 0.1)
+    P = sim.engine._pregrasp(X, 0.1)
     assert np.allclose(P[:3, :3], X[:3, :3])
     assert np.allclose(P[:3, 3] - X[:3, 3], -0.1 * X[:3, 2]) and np.isclose(np.linalg.norm(P[:3, 3] - X[:3, 3]), 0.1)
     assert (P[:3, 3] - X[:3, 3]) @ np.array([0.3, 0.2, -1.0]) < 0  # backed off against the approach direction
@@ -490,7 +490,7 @@ def test_clear_approaches_keep_the_study_outcomes():
 def test_trials_with_an_approach_are_deterministic(bar):
     noise = sim.TrialNoise(0.002, np.radians(3), 0.2)
     a = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7, approach=0.05, approach_speed=0.2)
-    sim._MODELS.clear()
+    sim.scene._MODELS.clear()
     b = sim.run_trial(bar, CENTRE, friction=0.3, noise=noise, seed=7, approach=0.05, approach_speed=0.2)
     assert a == b and a.push > 0  # every field, the approach's push included, bit for bit
     c, d = sim.run_trial(bar, BESIDE, approach=0.3), sim.run_trial(bar, BESIDE, approach=0.3)
@@ -516,13 +516,13 @@ def test_a_sliding_push_is_not_a_jam_but_a_press_limit_catches_it(bar, monkeypat
     slide it the contacts must push with at least the table's friction, 0.5 m g, and the 10 ms
     average stays below the jam limit of 2 m g (so the force rule alone lets a push through and
     the trial goes on). With a press limit of 0.3 m g the same approach fails at first touch."""
-    monkeypatch.setattr(sim, "APPROACH_PUSH", 1.0)
-    monkeypatch.setattr(sim, "APPROACH_TURN", np.pi)
+    monkeypatch.setattr(sim.engine, "APPROACH_PUSH", 1.0)
+    monkeypatch.setattr(sim.engine, "APPROACH_TURN", np.pi)
     weight = bar.mass * 9.81
     t = sim.run_trial(bar, BESIDE, approach=0.3)
     assert t.reason != "approach_collision" and t.push > 0.1  # shoved 10+ cm
     assert 0.5 * weight < t.approach_force < sim.APPROACH_FORCE * weight, t.approach_force / weight
-    monkeypatch.setattr(sim, "APPROACH_FORCE", 0.3)
+    monkeypatch.setattr(sim.engine, "APPROACH_FORCE", 0.3)
     t = sim.run_trial(bar, BESIDE, approach=0.3)
     assert t.reason == "approach_collision" and t.push < 0.001 and t.approach_force > 0.3 * weight
 
@@ -583,14 +583,14 @@ def test_native_and_reference_stepping_give_the_same_trials(pinned_objects):
 
 
 def test_batches_on_threads_are_the_trials_one_at_a_time(bar):
-    """run_trials steps its trials together on native threads, in chunks of sim._CHUNK per worker
+    """run_trials steps its trials together on native threads, in chunks of sim.engine._CHUNK per worker
     (18 trials: two chunks with two workers): every trial is the one run_trial returns alone, with
     one worker or two, with and without an approach."""
     poses = np.stack([CENTRE, sim.approach_frame([0.05, -0.015, 0], [0.05, 0.015, 0]), BESIDE])
     for approach, repeats in ((0.0, 6), (0.05, 2)):
         one = sim.run_trials(bar, poses, repeats=repeats, noise=NOISE, friction=0.6, workers=1, approach=approach)
         two = sim.run_trials(bar, poses, repeats=repeats, noise=NOISE, friction=0.6, workers=2, approach=approach)
-        alone = [[sim.run_trial(bar, X, noise=NOISE, friction=0.6, seed=sim._seed(0, k, r), approach=approach, method="step")
+        alone = [[sim.run_trial(bar, X, noise=NOISE, friction=0.6, seed=sim.trial._seed(0, k, r), approach=approach, method="step")
                   for r in range(repeats)] for k, X in enumerate(poses)]
         assert one == two == alone
         assert len({t.reason for row in one for t in row}) >= 2 and any(t.success for row in one for t in row)
@@ -601,8 +601,8 @@ def test_controls_are_the_reference_commands(bar):
     by stepping a copy with a wrapped mj_step), for a trial with an approach."""
     import mujoco
 
-    plan = sim._prepare(bar, CENTRE, friction=0.4, approach=0.02)
-    U = sim._controls(plan)
+    plan = sim.engine._prepare(bar, CENTRE, friction=0.4, approach=0.02)
+    U = sim.engine._controls(plan)
     m, d = plan.model, plan.data
     mocap = m.body_mocapid[m.body("target").id]
     seen = []
@@ -614,7 +614,7 @@ def test_controls_are_the_reference_commands(bar):
 
     try:
         mujoco.mj_step = record
-        sim._stepped(sim._prepare(bar, CENTRE, friction=0.4, approach=0.02))
+        sim.engine._stepped(sim.engine._prepare(bar, CENTRE, friction=0.4, approach=0.02))
     finally:
         mujoco.mj_step = real
     assert len(seen) == plan.nstep == len(U) and np.array_equal(np.array(seen), U)
@@ -714,7 +714,7 @@ def test_approach_motion_is_the_running_maxima_bit_for_bit():
             if push > sim.APPROACH_PUSH or turn > sim.APPROACH_TURN:
                 failed = j
                 break
-        assert sim._approach_motion(P, R, p0, R0) == (push, turn, failed), scale
+        assert sim.engine._approach_motion(P, R, p0, R0) == (push, turn, failed), scale
 
 
 # ----------------------------------------------------------------------------- stopping when the outcome is fixed (issue 17)
@@ -760,18 +760,18 @@ def test_out_of_reach_needs_the_energy_and_the_distance(bar):
     import mujoco
 
     for friction, held in ((0.4, True), (0.2, False)):
-        plan = sim._prepare(bar, CENTRE, friction=friction)
-        init, S, _ = sim._native([plan], 1)
+        plan = sim.engine._prepare(bar, CENTRE, friction=friction)
+        init, S, _ = sim.engine._native([plan], 1)
         end_of_lift = S[0][plan.closed + plan.steps["lift"] - 1].copy()
-        assert sim._out_of_reach(plan, end_of_lift) == (not held), friction
-        trail = S[0][plan.closed:, 1 + plan.model.joint("hand").qposadr[0] + 2] - sim._controls(plan)[plan.closed:, 4]
+        assert sim.engine._out_of_reach(plan, end_of_lift) == (not held), friction
+        trail = S[0][plan.closed:, 1 + plan.model.joint("hand").qposadr[0] + 2] - sim.engine._controls(plan)[plan.closed:, 4]
         assert np.abs(trail).max() < sim.DROP_MARGIN / 2  # the welded hand follows its target to well within the margin
     gap = plan.data.xpos[plan.model.body("hand").id][2] - plan.data.xipos[plan.model.body("object").id][2]
     thrown = end_of_lift.copy()
     v = 1 + plan.model.nq + plan.model.joint("object").dofadr[0]
     thrown[v + 2] = np.sqrt(2 * 9.81 * (gap + 0.1))  # enough to rise 10 cm above where the hand now is
-    assert not sim._out_of_reach(plan, thrown)
-    reach, up, down, slack = sim._object_reach(bar)
+    assert not sim.engine._out_of_reach(plan, thrown)
+    reach, up, down, slack = sim.engine._object_reach(bar)
     assert reach == pytest.approx(np.linalg.norm([0.1, 0.015, 0.015])) and slack < 0.004
     assert up.max() == pytest.approx(reach, abs=slack) and np.all(up >= 0.015 - 1e-12)  # the bar's half sizes
     mujoco.mj_resetData(plan.model, plan.data)
@@ -783,7 +783,7 @@ def test_object_reach_grid_bounds_every_orientation(bar):
     depth is within slack of the orientation's own depth (what _out_of_reach relies on)."""
     from scipy.spatial.transform import Rotation
 
-    reach, up, down, slack = sim._object_reach(bar)
+    reach, up, down, slack = sim.engine._object_reach(bar)
     P = np.concatenate([v for v, _ in bar.parts]) - bar.com
     for R in Rotation.random(300, random_state=3).as_matrix():
         u = R.T[:, 2]  # the world's vertical in the object frame
@@ -797,11 +797,11 @@ def test_object_reach_over_the_hull_vertices_is_over_every_vertex():
     """_object_reach's maxima over the convex hull's vertices (the default) against every collision vertex
     (hull=False): the same reach, supports and depths, to the last bits of the products, on the lab nozzle's
     parts (3,058 vertices, 536 of them on the hull) and on the course gear (one prism per tooth)."""
-    from gradelib import dataset
+    from gradelib import grasp_dataset
 
-    for obj in (dataset.sim_object(dataset.make_objects(8)[7]), sim.sim_object("gear", mass=0.25)):
-        (r1, up1, down1, s1), (r0, up0, down0, s0) = sim._object_reach(obj), sim._object_reach(obj, hull=False)
-        assert r1 == r0 and s1 == s0 and up1.shape == up0.shape == (6 * (sim._GRID + 1) ** 2,)
+    for obj in (grasp_dataset.sim_object(grasp_dataset.make_objects(8)[7]), sim.sim_object("gear", mass=0.25)):
+        (r1, up1, down1, s1), (r0, up0, down0, s0) = sim.engine._object_reach(obj), sim.engine._object_reach(obj, hull=False)
+        assert r1 == r0 and s1 == s0 and up1.shape == up0.shape == (6 * (sim.engine._GRID + 1) ** 2,)
         assert np.abs(up1 - up0).max() <= 1e-15 and np.abs(down1 - down0).max() <= 1e-15
 
 

@@ -17,8 +17,10 @@ from gradelib import bandits, gqcnn, metrics, sim, stats
 
 
 def test_docstring_examples():
-    result = doctest.testmod(stats, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0 and result.attempted >= len(stats.__all__)
+    """The package's and every submodule's examples: at least one per public function."""
+    results = [doctest.testmod(m, optionflags=doctest.NORMALIZE_WHITESPACE)
+               for m in (stats, stats.intervals, stats.auc, stats.ranks, stats.paired)]
+    assert sum(r.failed for r in results) == 0 and sum(r.attempted for r in results) >= len(stats.__all__)
 
 
 def test_statistics_live_only_in_stats():
@@ -27,7 +29,7 @@ def test_statistics_live_only_in_stats():
                           (sim, ("rank_agreement", "bootstrap_auc", "permutation_auc", "paired_auc_difference")),
                           (bandits, ("median_interval", "ratio_interval"))):
         assert not [n for n in names if hasattr(module, n)], module.__name__
-        assert all(hasattr(stats, n) for n in names if n != "ratio_interval")
+        assert all(hasattr(stats, n) or hasattr(stats.auc, n) for n in names if n != "ratio_interval")  # helpers: stats.auc
 
 
 @pytest.mark.guarded
@@ -38,7 +40,7 @@ def test_the_lesson_11_guard_reaches_the_stats_functions():
 
     names = framework.FORBIDDEN["check_roc_auc"]
     with framework.forbidding(names):
-        for call in (lambda: stats.roc_auc([0.1, 0.9], [0, 1]), lambda: stats._auc(np.array([0.1, 0.9]), np.array([False, True]), None),
+        for call in (lambda: stats.roc_auc([0.1, 0.9], [0, 1]), lambda: stats.auc._auc(np.array([0.1, 0.9]), np.array([False, True]), None),
                      lambda: stats.bootstrap_auc([0.1, 0.9], [0, 1], resamples=2)):
             with pytest.raises(framework.ReferenceUsedError):
                 call()
@@ -109,13 +111,13 @@ def test_roc_auc_is_mann_whitney_u_and_the_rank_sum_bit_for_bit():
         s = rng.integers(0, 5, n).astype(float) if case % 2 else rng.normal(size=n)
         y = rng.random(n) < rng.uniform(0.1, 0.9)
         a = stats.roc_auc(s, y)
-        assert a == stats._auc(s, y, None) or np.isnan(a) and np.isnan(stats._auc(s, y, None))
+        assert a == stats.auc._auc(s, y, None) or np.isnan(a) and np.isnan(stats.auc._auc(s, y, None))
         if 0 < y.sum() < n:
             assert a == sps.mannwhitneyu(s[y], s[~y]).statistic / (y.sum() * (~y).sum())
             pairs = [(p > q) + 0.5 * (p == q) for p in s[y] for q in s[~y]]
             assert a == pytest.approx(np.mean(pairs), abs=1e-12)
         st = rng.integers(0, 3, n)
-        assert stats.roc_auc(s, y, st) == stats._auc(s, y, st) or np.isnan(stats._auc(s, y, st))
+        assert stats.roc_auc(s, y, st) == stats.auc._auc(s, y, st) or np.isnan(stats.auc._auc(s, y, st))
     assert stats.roc_auc([1, 2, 3], [False, False, True]) == 1.0 and stats.roc_auc([3, 2, 1], [False, False, True]) == 0.0
     assert np.isnan(stats.roc_auc([1, 2], [True, True]))
 
@@ -184,21 +186,21 @@ def test_counts_and_loop_are_equal_on_identical_index_matrices():
         st = rng.integers(0, 3, n) if case % 3 == 0 else None
         ids, inv = np.unique(g, return_inverse=True)
         draws = rng.integers(0, len(ids), (int(rng.integers(1, 40)), len(ids)))
-        counts = stats._aucs_of_draws(s, y, st, inv, len(ids), draws, vectorised=True)
-        loop = stats._aucs_of_draws(s, y, st, inv, len(ids), draws, vectorised=False)
+        counts = stats.auc._aucs_of_draws(s, y, st, inv, len(ids), draws, vectorised=True)
+        loop = stats.auc._aucs_of_draws(s, y, st, inv, len(ids), draws, vectorised=False)
         assert np.array_equal(counts, loop, equal_nan=True), case
     # the loop itself, rebuilt from the draws: resample 0 of seed 0 concatenates the drawn groups
     s, y, g = np.array([0.3, 0.1, 0.1, 0.7, 0.2]), np.array([1, 0, 1, 1, 0], bool), np.array([0, 0, 1, 2, 2])
     draw = np.random.default_rng(0).integers(0, 3, 3)
     pick = np.concatenate([np.flatnonzero(g == i) for i in draw])
-    assert stats._bootstrap_values(s, y, None, g, 1, 0)[0] == pytest.approx(stats.roc_auc(s[pick], y[pick]), abs=0, nan_ok=True)
+    assert stats.auc._bootstrap_values(s, y, None, g, 1, 0)[0] == pytest.approx(stats.roc_auc(s[pick], y[pick]), abs=0, nan_ok=True)
 
 
 def test_chunked_draws_are_the_per_resample_draws():
     """One rng.integers call for a chunk of resamples draws what one call per resample draws, so both methods
     (chunks of about 1e6 copy counts, or one resample at a time) score the same resamples of a seed."""
     for groups, resamples, chunk in ((7, 23, 5), (240, 1700, 833), (1, 4, 3)):
-        a = np.concatenate(list(stats._group_draws(np.random.default_rng(9), groups, resamples, chunk)))
+        a = np.concatenate(list(stats.auc._group_draws(np.random.default_rng(9), groups, resamples, chunk)))
         rng = np.random.default_rng(9)
         b = np.stack([rng.integers(0, groups, groups) for _ in range(resamples)])
         assert np.array_equal(a, b)
@@ -207,14 +209,14 @@ def test_chunked_draws_are_the_per_resample_draws():
         n = int(rng.integers(2, 50))
         s, y = rng.integers(0, 5, n).astype(float), rng.random(n) < 0.5
         g, st = rng.integers(0, int(rng.integers(1, n + 1)), n), (rng.integers(0, 3, n) if case % 3 == 0 else None)
-        assert np.array_equal(stats._bootstrap_values(s, y, st, g, 41, case, True), stats._bootstrap_values(s, y, st, g, 41, case, False),
+        assert np.array_equal(stats.auc._bootstrap_values(s, y, st, g, 41, case, True), stats.auc._bootstrap_values(s, y, st, g, 41, case, False),
                               equal_nan=True)
     # 1,200 samples: 833 resamples per chunk, so 1,700 resamples take three chunks; scored as one resample per draw
     s, y, g = rng.normal(size=1200), rng.random(1200) < 0.4, np.repeat(np.arange(240), 5)
     one_at_a_time = np.random.default_rng(3)
     draws = np.stack([one_at_a_time.integers(0, 240, 240) for _ in range(1700)])
-    assert np.array_equal(stats._bootstrap_values(s, y, None, g, 1700, 3, True),
-                          stats._aucs_of_draws(s, y, None, np.unique(g, return_inverse=True)[1], 240, draws))
+    assert np.array_equal(stats.auc._bootstrap_values(s, y, None, g, 1700, 3, True),
+                          stats.auc._aucs_of_draws(s, y, None, np.unique(g, return_inverse=True)[1], 240, draws))
     ids, st = np.array(list("aabbccddee")), np.array(list("xxxxxyyyyy"))
     sc, lab = np.array([0.1, 0.5, 0.2, 0.2, 0.9, 0.4, 0.3, 0.3, 0.8, 0.6]), np.array([0, 1, 0, 1, 1, 0, 0, 1, 1, 0])
     assert stats.bootstrap_auc(sc, lab, ids, 300, 5, st, method="counts") == stats.bootstrap_auc(sc, lab, ids, 300, 5, st, method="loop")
@@ -234,11 +236,11 @@ def test_bootstrap_auc_against_scipy_bootstrap_over_group_ids(objects):
     the drawn groups, it estimates the same interval: equal within Monte Carlo error (2000 resamples each)."""
     s, y, g, st = _grouped_case(np.random.default_rng(objects), objects=objects)
     ids, inv = np.unique(g, return_inverse=True)
-    members = stats._members(inv, len(ids))
+    members = stats._common._members(inv, len(ids))
 
     def auc_of(drawn):
         pick = np.concatenate([members[int(i)] for i in drawn])
-        return stats._auc(s[pick], y[pick], None if st is None else st[pick])
+        return stats.auc._auc(s[pick], y[pick], None if st is None else st[pick])
 
     ref = sps.bootstrap((np.arange(len(ids)),), auc_of, vectorized=False, n_resamples=2000, method="percentile",
                         rng=np.random.default_rng(5))
@@ -252,7 +254,7 @@ def test_paired_auc_difference_is_the_difference_of_the_same_resamples():
     s, y, g, st = _grouped_case(rng, objects=2)
     other = s + rng.normal(scale=0.8, size=len(s))[g]  # a noisier metric on the same grasps
     d = stats.paired_auc_difference(s, other, y, g, st, resamples=500, seed=4)
-    diff = stats._bootstrap_values(s, y, st, g, 500, 4) - stats._bootstrap_values(other, y, st, g, 500, 4)
+    diff = stats.auc._bootstrap_values(s, y, st, g, 500, 4) - stats.auc._bootstrap_values(other, y, st, g, 500, 4)
     diff = diff[np.isfinite(diff)]
     assert d["ci"] == (np.percentile(diff, 2.5), np.percentile(diff, 97.5)) and d["se"] == np.std(diff)
     assert d["auc"] == stats.roc_auc(s, y, st) and d["difference"] == d["auc"] - d["other_auc"]
@@ -268,14 +270,14 @@ def _brute_force_p(unit_scores, unit_of_sample, y, strata_of_unit):
     units = np.unique(strata_of_unit)
     blocks = [np.flatnonzero(strata_of_unit == k) for k in units]
     st = strata_of_unit[unit_of_sample] if len(units) > 1 else None
-    observed = abs(stats._auc(unit_scores[unit_of_sample], y, st) - 0.5)
+    observed = abs(stats.auc._auc(unit_scores[unit_of_sample], y, st) - 0.5)
     hits = total = 0
     for perms in itertools.product(*(itertools.permutations(b) for b in blocks)):
         u = unit_scores.copy()
         for b, p in zip(blocks, perms):
             u[b] = unit_scores[list(p)]
         total += 1
-        hits += abs(stats._auc(u[unit_of_sample], y, st) - 0.5) >= observed - 1e-12
+        hits += abs(stats.auc._auc(u[unit_of_sample], y, st) - 0.5) >= observed - 1e-12
     return hits / total, total
 
 
@@ -314,7 +316,7 @@ def test_within_strata_permutations_against_scipy_samples():
 
     def statistic(*slots):  # slots[j][k]: the score of grasp slot j on object k
         u = np.array(slots).T
-        return abs(stats._auc(trials(u), y.ravel(), strata) - 0.5)
+        return abs(stats.auc._auc(trials(u), y.ravel(), strata) - 0.5)
 
     ref = sps.permutation_test([unit[:, j] for j in range(grasps)], statistic, permutation_type="samples", vectorized=False,
                                n_resamples=10_000, alternative="greater")
@@ -352,7 +354,7 @@ def test_grasp_separation_batches_against_roc_auc_spearmanr_and_the_exact_permut
     rng = np.random.default_rng(4)
     S = rng.integers(0, 4, (30, 10)).astype(float)
     C = rng.integers(0, 6, (30, 10)).astype(float)
-    auc, rho = stats._batch_auc_spearman(S, C, 5)
+    auc, rho = stats.auc._batch_auc_spearman(S, C, 5)
     for b in range(30):
         labels = np.concatenate([[1] * int(c) + [0] * (5 - int(c)) for c in C[b]])
         assert auc[b] == pytest.approx(stats.roc_auc(np.repeat(S[b], 5), labels), abs=1e-12)
@@ -386,7 +388,7 @@ def test_rank_agreement_against_scipy_and_exact_enumeration():
     rho = sps.spearmanr(real, simulated).statistic
     assert a["spearman"] == pytest.approx(rho, abs=1e-14)
     orderings = np.array(list(itertools.permutations(range(7))))
-    exact = np.mean(np.abs(stats._spearman_rows(real, simulated[orderings])) >= abs(rho) - 1e-12)  # the formula: spearmanr above
+    exact = np.mean(np.abs(stats.ranks._spearman_rows(real, simulated[orderings])) >= abs(rho) - 1e-12)  # the formula: spearmanr above
     assert a["p"] == pytest.approx(exact, abs=0.01) and a["p_family"] == a["p"]  # one variant: no correction
     assert a["ci"][0] < rho < a["ci"][1] <= 1.0 and a["resamples"] > 400
     both = stats.rank_agreement(real, np.stack([simulated, real[::-1]]), resamples=100, permutations=5000)
@@ -405,8 +407,8 @@ def test_bootstrap_spearman_is_the_per_resample_loop():
     rng = np.random.default_rng(4)
     x, y = np.array([0, 0, 0, 0, 0, 0, 0, 1, 2, 3.0]), rng.integers(0, 6, 10).astype(float)  # x often constant in a resample
     picks = rng.integers(0, 10, (500, 10))
-    loop = np.array([stats._spearman_rows(x[p], y[p][None])[0] for p in picks])
-    fast = stats._bootstrap_spearman(x, y, picks)
+    loop = np.array([stats.ranks._spearman_rows(x[p], y[p][None])[0] for p in picks])
+    fast = stats.ranks._bootstrap_spearman(x, y, picks)
     assert np.array_equal(fast, loop, equal_nan=True) and np.isnan(loop).any() and np.isfinite(loop).sum() > 400
     ok = np.flatnonzero(np.isfinite(loop))[:20]
     assert all(fast[i] == pytest.approx(sps.spearmanr(x[picks[i]], y[picks[i]]).statistic, abs=1e-14) for i in ok)
@@ -416,7 +418,7 @@ def test_bootstrap_spearman_is_the_per_resample_loop():
 def _accuracy_loop(correct, g, resamples, seed):
     """gqcnn.accuracy's interval before gradelib.stats: each resample built from its drawn groups."""
     ids, inv = np.unique(g, return_inverse=True)
-    members = stats._members(inv, len(ids))
+    members = stats._common._members(inv, len(ids))
     rng = np.random.default_rng(seed)
     values = [correct[np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])].mean() for _ in range(resamples)]
     return float(np.percentile(values, 2.5)), float(np.percentile(values, 97.5))
@@ -440,7 +442,7 @@ def test_bootstrap_mean_against_scipy_bootstrap_over_group_ids():
     g = np.repeat(np.arange(25), 6)
     v = (rng.random(150) < rng.uniform(0.2, 0.9, 25)[g]).astype(float)
     ids, inv = np.unique(g, return_inverse=True)
-    members = stats._members(inv, len(ids))
+    members = stats._common._members(inv, len(ids))
     ref = sps.bootstrap((np.arange(25),), lambda d: v[np.concatenate([members[int(i)] for i in d])].mean(), vectorized=False,
                         n_resamples=3000, method="percentile", rng=np.random.default_rng(2))
     ours = stats.bootstrap_mean(v, g, 3000, 0)

@@ -25,8 +25,9 @@ import nbformat
 import pytest
 
 from gradelib.checks import QUIZZES
-from gradelib.course import lessons
-from gradelib.release import is_instructor_only, solution_regions, strip_answers, student_notebook
+from gradelib.course.build import lessons
+from gradelib.course.assignments import student_notebook
+from gradelib.course.markers import is_instructor_only, solution_regions, strip_answers
 
 MATH = re.compile(r"\$\$.+?\$\$|\$[^$\n]+?\$", re.S)
 NUMBER = re.compile(r"(?<![\w.])\d+\.\d+(?![\d])|(?<![\w.])\d{2,}(?![\d.])")
@@ -150,7 +151,7 @@ def test_tokens_of_a_region():
 def test_a_leak_is_found_in_markdown_and_in_outputs():
     v4 = nbformat.v4
     instructor = _lesson(v4.new_markdown_cell(REGION), v4.new_code_cell("x = 1"))
-    student = student_notebook(instructor, "02_demo.ipynb")
+    student = student_notebook(instructor, "02", "02_demo.ipynb")
     assert leaks(instructor, student, "02_demo.ipynb") == []
     student.cells[1].outputs = [v4.new_output("stream", text="without finger 2: [1, 3, 4, 5] closure True\n")]
     assert leaks(instructor, student, "02_demo.ipynb") == ["list (1, 3, 4, 5)"]
@@ -162,7 +163,7 @@ def test_a_leak_is_found_in_markdown_and_in_outputs():
 def test_given_tokens_are_not_leaks():
     v4 = nbformat.v4
     instructor = _lesson(v4.new_markdown_cell(REGION), v4.new_code_cell("h, c = 0.5, 0.25"))
-    student = student_notebook(instructor, "02_demo.ipynb")
+    student = student_notebook(instructor, "02", "02_demo.ipynb")
     student.cells[1].outputs = [v4.new_output("stream", text="h = 0.5\n")]
     assert leaks(instructor, student, "02_demo.ipynb") == []  # 0.5 is the lesson's data here
 
@@ -171,7 +172,7 @@ def test_a_smoke_run_number_in_an_output_is_not_a_leak_but_in_prose_it_is():
     v4 = nbformat.v4
     instructor = _lesson(v4.new_markdown_cell(REGION), v4.new_code_cell("print(loss)"))
     instructor.cells[1].outputs = [v4.new_output("stream", text="loss 0.41\n")]
-    student = student_notebook(instructor, "02_demo.ipynb")
+    student = student_notebook(instructor, "02", "02_demo.ipynb")
     student.cells[1].outputs = [v4.new_output("stream", text="loss 0.5\n")]  # 2 epochs in SMOKE mode: by chance
     assert leaks(instructor, student, "02_demo.ipynb") == []
     student.cells.append(v4.new_markdown_cell("Hint: mu is 0.5 here."))
@@ -200,7 +201,7 @@ def _defined_names(source: str) -> set:
 
 def exercises_of(nb, lesson: str) -> set:
     """The exercises of a lesson, as ``answers:`` tags name them: its checks and its written answers' grade ids."""
-    from gradelib.assignments import nbgrader_notebook
+    from gradelib.course.assignments import nbgrader_notebook
 
     checks_called = set(re.findall(r"checks\.(check_\w+)\(", "\n".join(c.source for c in nb.cells if c.cell_type == "code")))
     written = {c.metadata["nbgrader"]["grade_id"] for c in nbgrader_notebook(nb, lesson).cells
@@ -213,7 +214,7 @@ LESSONS = [p for p in lessons() if p.stem != "00_course_map"]
 
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
 def test_a_copy_removes_only_cells_that_answer_a_named_exercise(path):
-    from gradelib.assignments import ANSWERS_TAG, answers_of
+    from gradelib.course.assignments import ANSWERS_TAG, answers_of
 
     nb = nbformat.read(path, as_version=4)
     legacy = [i for i, c in enumerate(nb.cells) if "instructor-only" in c.metadata.get("tags", [])]
@@ -226,13 +227,13 @@ def test_a_copy_removes_only_cells_that_answer_a_named_exercise(path):
 
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.stem)
 def test_no_kept_markdown_names_what_only_a_removed_cell_defines(path):
-    from gradelib.assignments import answers_of
+    from gradelib.course.assignments import answers_of
 
     nb = nbformat.read(path, as_version=4)
     removed = set().union(*[_defined_names(c.source) for c in nb.cells if c.cell_type == "code" and answers_of(c)] or [set()])
     kept = set().union(*[_defined_names(c.source) for c in nb.cells if c.cell_type == "code" and not answers_of(c)] or [set()])
     only_removed = {n for n in removed - kept if len(n) > 2}
-    student = student_notebook(nb, path.name)
+    student = student_notebook(nb, path.stem[:2], path.name)
     named = [(i, n) for i, c in enumerate(student.cells) if c.cell_type == "markdown"
              for n in re.findall(r"`([A-Za-z_][A-Za-z0-9_]*)(?:\(\))?`", c.source) if n in only_removed]
     assert not named, f"markdown of the student copy names what only removed cells define: {named}"

@@ -6,7 +6,7 @@ mistakes and forbidden references; ``framework`` holds the machinery, ``quizzes`
 checks, ``grasps`` the homework's fixed grasps. Each check runs visible cases (their expected values
 may be shown on failure); hidden cases are not in this package: the instructor's grader registers
 them (``instructor/hidden/``, injected into nbgrader's hidden-test regions) and judges them outside
-the student's kernel (:mod:`gradelib.scoring`). A failed case prints a hint; when the answer
+the student's kernel (:mod:`gradelib.course.scoring`). A failed case prints a hint; when the answer
 matches a catalogued classic mistake (:class:`~gradelib.checks.framework.Mistake`), the check names
 it first. A function that still raises ``NotImplementedError`` is
 reported as "not attempted" and the notebook keeps running.

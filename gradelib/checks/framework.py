@@ -87,7 +87,7 @@ class CheckResult:
 
 def _recorded(check):
     """Kept as a marker on the coded exercises' checks (the graded ones); scores are recorded by the
-    grader (:mod:`gradelib.scoring`), never by the check itself."""
+    grader (:mod:`gradelib.course.scoring`), never by the check itself."""
     return check
 
 
@@ -427,7 +427,7 @@ def observing():
     """Record every case a check runs: ``[(title, case id, hidden, status, message, value), ...]``.
 
     Used by the grader's runner process, which sends the returned values to the trusted process
-    that judges them (:mod:`gradelib.scoring`); hidden cases given without a reference are
+    that judges them (:mod:`gradelib.course.scoring`); hidden cases given without a reference are
     recorded with status ``"observed"``.
     """
     log: list = []

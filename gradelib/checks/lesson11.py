@@ -8,8 +8,8 @@ import numpy as np
 
 from .framework import Case, CheckResult, Mistake, _recorded, diagnoses, forbids, run_check
 
-forbids("check_roc_auc", "gradelib.stats.roc_auc", "gradelib.stats.bootstrap_auc", "gradelib.stats._auc",
-        "gradelib.stats._weighted_aucs", "gradelib.stats._resampled_aucs", "gradelib.stats.grasp_separation",
+forbids("check_roc_auc", "gradelib.stats.roc_auc", "gradelib.stats.bootstrap_auc", "gradelib.stats.auc._auc",
+        "gradelib.stats.auc._weighted_aucs", "gradelib.stats.auc._resampled_aucs", "gradelib.stats.grasp_separation",
         "gradelib.sim.metric_aucs", "gradelib.sim.per_object_aucs")
 
 

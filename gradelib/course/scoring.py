@@ -3,7 +3,7 @@
 Course tooling (not a lesson module). A student's answer shares its interpreter with whatever
 runs in its kernel, so a score computed in that kernel can be forged (replace the check, patch
 ``float`` or ``importlib``, print a number). Here the submission's code cells run in a separate
-process, :mod:`gradelib.runner`, and this process (the grader's) only sends it requests and reads
+process, :mod:`gradelib.course.runner`, and this process (the grader's) only sends it requests and reads
 back the values the student's functions returned, encoded as numbers and arrays (never pickles).
 It then judges every value case itself: hidden cases against expected values computed here from
 the instructor's references (they never reach the student's process), visible ones against the
@@ -17,7 +17,7 @@ negative values count as 0, values above the cell's points as the points, each w
 check's table (stdout) and its clamped score as its value, which nbgrader's ``SaveAutoGrades``
 records. With the environment variable ``GRADELIB_PRECOMPUTED`` naming a folder, it copies the
 outputs of a notebook already scored there instead (the parallel grader's second pass, see
-:func:`gradelib.assignments.autograde`).
+:func:`gradelib.course.assignments.autograde`).
 """
 
 from __future__ import annotations
@@ -93,13 +93,13 @@ def hidden_cases(hidden_source: str) -> list:
 
 
 class RunnerProcess:
-    """One submission's :mod:`gradelib.runner` process, with per-request time limits."""
+    """One submission's :mod:`gradelib.course.runner` process, with per-request time limits."""
 
     def __init__(self, cwd: Path, cell_timeout: float = 60.0, env: dict | None = None):
         self.cell_timeout = float(cell_timeout)
         read_fd, write_fd = os.pipe()
         environment = {**os.environ, **RUNNER_ENV, "GRADELIB_FIGURE_DIR": str(Path(cwd) / ".figures"), **(env or {})}
-        self.proc = subprocess.Popen([sys.executable, "-m", "gradelib.runner", str(write_fd)], cwd=str(cwd), env=environment,
+        self.proc = subprocess.Popen([sys.executable, "-m", "gradelib.course.runner", str(write_fd)], cwd=str(cwd), env=environment,
                                      stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                      pass_fds=(write_fd,), start_new_session=True, text=True)
         os.close(write_fd)
@@ -179,11 +179,11 @@ class RunnerProcess:
 
 def judge_check(title: str, reply: dict, hidden: list):
     """A :class:`gradelib.checks.CheckResult` judged here from the runner's ``reply`` to a check request."""
-    from .checks import framework
-    from .checks.framework import FORBIDDEN_MESSAGE, CheckResult
+    from ..checks import framework
+    from ..checks.framework import FORBIDDEN_MESSAGE, CheckResult
     from .runner import Unreadable, decode
 
-    from . import checks
+    from .. import checks
 
     expected_cases = list(checks.ALL_CASES[title]()) + list(hidden)
     result = CheckResult(title, diagnosis=str(reply.get("diagnosis", ""))[:500])

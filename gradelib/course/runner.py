@@ -1,6 +1,6 @@
 """The grader's runner: a fresh process that executes one submission and runs its checks (course tooling).
 
-Started by :mod:`gradelib.scoring` (the trusted side) as ``python -m gradelib.runner FD``; never
+Started by :mod:`gradelib.course.scoring` (the trusted side) as ``python -m gradelib.course.runner FD``; never
 imported by a lesson. It reads requests (JSON lines) on stdin and writes replies on file
 descriptor ``FD``, so nothing the student's code prints can reach the protocol:
 

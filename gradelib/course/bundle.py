@@ -1,14 +1,14 @@
 """The student bundle: the lessons, a gradelib wheel carrying the data, and a README: what a student installs.
 
-``python -m gradelib.bundle [--student-dir build/student] [--out build/student-bundle]`` (run by
+``python -m gradelib.course.bundle [--student-dir build/student] [--out build/student-bundle]`` (run by
 ``make student`` after the student copies) writes:
 
-* ``lessons/``: the student copies of ``build/student/*.ipynb`` (``python -m gradelib.assignments
+* ``lessons/``: the student copies of ``build/student/*.ipynb`` (``python -m gradelib.course.assignments
   release`` makes them; without them the bundle is refused, saying so);
 * ``gradelib-<version>-py3-none-any.whl``: the package built from a staged copy of ``gradelib/``
   that leaves out the course tooling (:data:`TOOLING`: nbgrader release and grading, the trusted
   scorer and its runner, the site build, this module) and carries ``data/`` as package data in
-  ``gradelib/_data/`` (:func:`gradelib.datasets.data_dir` finds it, so no ``GRADELIB_DATA``). It
+  ``gradelib/_data/`` (:func:`gradelib.shipped_data.data_dir` finds it, so no ``GRADELIB_DATA``). It
   never holds ``instructor/`` (hidden cases), ``notebooks/`` (worked answers) or ``tests/``
   (``tests/starter_answers.py``); it still holds the teaching modules' source, which a student may
   read (lesson 00's honour code);
@@ -40,7 +40,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "build"
 STUDENT_DIR = BUILD / "student"
 BUNDLE_DIR = BUILD / "student-bundle"
@@ -48,9 +48,9 @@ BUNDLE_DIR = BUILD / "student-bundle"
 __all__ = ["TOOLING", "BundleError", "left_out", "lesson_modules", "hidden_case_ids", "problems", "stage_package", "build_wheel",
            "bundle"]
 
-TOOLING = ("assignments", "scoring", "runner", "grade", "release", "course", "bundle")
-"""Modules of ``gradelib`` left out of the student wheel, and with them every module that imports one
-(:func:`left_out`: the gradebook tools, say); no lesson may import any of them."""
+TOOLING = ("course",)
+"""Packages of ``gradelib`` left out of the student wheel (``gradelib.course``: building, release, grading, this
+module), and with them every module that imports one (:func:`left_out`); no lesson may import any of them."""
 
 EXTRAS_LEFT_OUT = ("course",)
 """Optional dependencies of the repository's ``pyproject.toml`` the student wheel does not offer."""
@@ -136,7 +136,7 @@ def left_out() -> list[str]:
 @functools.lru_cache(maxsize=8)
 def _left_out(modules: tuple) -> tuple:
     imports = {name: _imports(Path(path), package) for name, package, path, _ in modules}
-    out = {name for name in TOOLING if name in imports}
+    out = {name for name in imports if name.split(".")[0] in TOOLING}
     while True:
         more = {name for name, used in imports.items() if name not in out and used & out}
         if not more:
@@ -217,8 +217,8 @@ def _skipped(path: Path) -> bool:
 def stage_package(stage: Path, readme: str) -> Path:
     """Write the student package's source tree into ``stage`` (a new folder) and return it."""
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    packages = list(config["tool"]["setuptools"]["packages"])
     skipped = left_out()
+    packages = [p for p in config["tool"]["setuptools"]["packages"] if ".".join(p.split(".")[1:]) not in skipped]
     used = lesson_modules()
     needed = {name: used[name] for name in skipped if name in used}
     if needed:
@@ -266,7 +266,7 @@ import gradelib
 assert os.path.realpath(gradelib.__file__).startswith(os.path.realpath({site!r})), gradelib.__file__
 for name in {modules!r}:
     importlib.import_module(name)
-from gradelib import datasets
+from gradelib import shipped_data
 left_out = []
 for name in {tooling!r}:
     try:
@@ -274,14 +274,15 @@ for name in {tooling!r}:
         left_out.append(name)
     except ModuleNotFoundError:
         pass
-print(json.dumps({{"data": str(datasets.data_dir()), "nozzle": int(datasets.lab_grasps("nozzle")["results"].sum()),
+print(json.dumps({{"data": str(shipped_data.data_dir()), "nozzle": int(shipped_data.lab_grasps("nozzle")["results"].sum()),
                    "importable_tooling": left_out}}))
 """
 
 
 def _verify_imports(wheel: Path, names: list) -> list[str]:
     """Import every module of the unpacked wheel outside the repository; what went wrong (empty when nothing)."""
-    modules = sorted(n[:-3].replace("/", ".").removesuffix(".__init__") for n in names if n.endswith(".py"))
+    modules = sorted(n[:-3].replace("/", ".").removesuffix(".__init__") for n in names
+                     if n.endswith(".py") and not n.endswith("/__main__.py"))  # a command line runs when imported
     with tempfile.TemporaryDirectory(prefix="gradelib-bundle-") as tmp:
         site = Path(tmp) / "site"
         with zipfile.ZipFile(wheel) as z:
@@ -310,7 +311,7 @@ def problems(wheel: Path, lessons: list = (), verify: bool = True) -> list[str]:
         parts = name.split("/")
         if parts[0] in ("instructor", "notebooks", "tests") or name.endswith(".ipynb") or "starter_answers" in name:
             out.append(f"the wheel holds {name}")
-        if parts[0] == "gradelib" and name.endswith(".py") and ".".join(parts[1:])[:-3] in skipped:
+        if parts[0] == "gradelib" and name.endswith(".py") and ".".join(parts[1:])[:-3].removesuffix(".__init__") in skipped:
             out.append(f"the wheel holds the course tooling module {name}")
     for path in (ROOT / "data").rglob("*"):
         if path.is_file() and not _skipped(path.relative_to(ROOT / "data")):
@@ -333,7 +334,7 @@ def bundle(student_dir: Path = STUDENT_DIR, out: Path = BUNDLE_DIR, verify: bool
     copies = sorted(student_dir.glob("[0-9][0-9]_*.ipynb")) if student_dir.is_dir() else []
     if not copies:
         raise BundleError(f"no student copies in {student_dir}: make them first with `make student` "
-                          f"(python -m gradelib.assignments release [LESSONS])")
+                          f"(python -m gradelib.course.assignments release [LESSONS])")
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     wheel_name = f"gradelib-{project['version']}-py3-none-any.whl"
     readme = README.format(wheel=wheel_name, python=project.get("requires-python", "3"), extras=", ".join(_extras(project)))
@@ -362,7 +363,7 @@ def bundle(student_dir: Path = STUDENT_DIR, out: Path = BUNDLE_DIR, verify: bool
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m gradelib.bundle", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m gradelib.course.bundle", description=__doc__.splitlines()[0])
     parser.add_argument("--student-dir", default=str(STUDENT_DIR), help="the student copies (default: build/student)")
     parser.add_argument("--out", default=str(BUNDLE_DIR), help="the bundle folder (default: build/student-bundle)")
     parser.add_argument("--no-verify", action="store_true", help="skip importing the wheel's modules outside the repository")
@@ -370,7 +371,7 @@ def main(argv=None) -> int:
     try:
         out = bundle(Path(args.student_dir), Path(args.out), verify=not args.no_verify)
     except BundleError as exc:
-        print(f"gradelib.bundle: {exc}", file=sys.stderr)
+        print(f"gradelib.course.bundle: {exc}", file=sys.stderr)
         return 1
     wheel = next(out.glob("gradelib-*.whl"))
     lessons = len(list((out / "lessons").glob("*.ipynb")))

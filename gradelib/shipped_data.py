@@ -4,7 +4,7 @@ Every file the course reads is inside the repository's ``data/`` folder (see ``d
 for provenance), or in the folder named by the environment variable ``GRADELIB_DATA`` when it is
 set (an installed ``gradelib``, e.g. on a JupyterHub image, points it at a copy of ``data/``), or,
 when neither is there, in the installed package's own ``gradelib/_data/`` (the student wheel of
-``python -m gradelib.bundle`` carries a copy of ``data/`` there, so it needs no variable).
+``python -m gradelib.course.bundle`` carries a copy of ``data/`` there, so it needs no variable).
 Nothing here reads outside that folder, and nothing downloads.
 
 The lab data (Berkeley EECS 206B grasping lab, redistributed for teaching with attribution):

@@ -1,19 +1,19 @@
 """After autograding: exports with what still waits for a human, a Canvas gradebook CSV, feedback that shows manual scores.
 
 Course tooling (not a lesson module), on the nbgrader course directory that
-:mod:`gradelib.assignments` writes and grades (``build/nbgrader/``). Everything here reads and writes
+:mod:`gradelib.course.assignments` writes and grades (``build/nbgrader/``). Everything here reads and writes
 nbgrader's own gradebook (``gradebook.db``) through nbgrader's API; nothing is kept elsewhere.
 
-``python -m gradelib.gradebook export [--roster ROSTER] [--out FILE]``
+``python -m gradelib.course.gradebook export [--roster ROSTER] [--out FILE]``
     nbgrader's export (``grades.csv``: one row per student and assignment) plus the column
     ``waiting_for_manual_grade`` (:func:`export`).
-``python -m gradelib.gradebook canvas --roster ROSTER [--canvas-id 02=123456 ...] [--out FILE]``
+``python -m gradelib.course.gradebook canvas --roster ROSTER [--canvas-id 02=123456 ...] [--out FILE]``
     a CSV that Canvas's gradebook imports (Grades > Import; :func:`canvas_csv`).
-``python -m gradelib.gradebook feedback [LESSON ...]``
+``python -m gradelib.course.gradebook feedback [LESSON ...]``
     after manual grading: late penalties recomputed from the current scores, feedback HTML
     regenerated so it shows the manual scores, and ``grades.csv`` exported again
     (:func:`regenerate_feedback`).
-``python -m gradelib.gradebook formgrader [--port PORT]``
+``python -m gradelib.course.gradebook formgrader [--port PORT]``
     JupyterLab with nbgrader's formgrader, started in the course directory (:func:`formgrader_command`).
 
 The roster (``--roster``) is a CSV with a header and one row per student: ``student_id`` (the nbgrader
@@ -31,7 +31,7 @@ nbgrader's install, ``jupyter server extension list`` shows it) with a JupyterLa
 (``@jupyter/nbgrader:formgrader``). Start JupyterLab *in the course directory* (the extension reads
 ``nbgrader_config.py`` from the working directory, and the course directory must lie inside the
 server's root), then open *Nbgrader > Formgrader* in JupyterLab's menu, or ``/formgrader`` on the
-server: ``cd build/nbgrader && ../../.venv/bin/jupyter lab`` (what ``python -m gradelib.gradebook
+server: ``cd build/nbgrader && ../../.venv/bin/jupyter lab`` (what ``python -m gradelib.course.gradebook
 formgrader`` runs). Its JSON API, ``/formgrader/api/assignments`` and the rest, is what
 ``tests/test_gradebook.py`` queries.
 """
@@ -352,7 +352,7 @@ def reassess_late_penalties(root: Path = COURSE_DIR, assignments=None) -> dict:
     nbgrader computes a notebook's late penalty once, at autograde time, from the score it had
     then: a written answer graded by hand later raises the score but not the penalty. This applies
     the course's late-submission plugin (``AssignLatePenalties.plugin_class`` of
-    ``nbgrader_config.py``: :class:`gradelib.assignments.PercentPerDayLate`) again, exactly as
+    ``nbgrader_config.py``: :class:`gradelib.course.assignments.PercentPerDayLate`) again, exactly as
     nbgrader's ``AssignLatePenalties`` does (the penalty clamped to ``[0, score]``). Returns
     ``{(student, assignment): penalty}`` for the late submissions.
     """
@@ -387,7 +387,7 @@ def reassess_late_penalties(root: Path = COURSE_DIR, assignments=None) -> dict:
 def regenerate_feedback(root: Path = COURSE_DIR, assignments=None) -> list[Path]:
     """After manual grading: feedback HTML that shows the manual scores, and the export again.
 
-    nbgrader writes feedback when asked (:func:`gradelib.assignments.grade` asks right after
+    nbgrader writes feedback when asked (:func:`gradelib.course.assignments.grade` asks right after
     autograding, when every written answer still shows 0) and never updates it. This recomputes the
     late penalties from the current scores (:func:`reassess_late_penalties`), runs nbgrader's
     ``generate_feedback --force`` for each assignment (its feedback reads the scores, manual ones
@@ -447,7 +447,7 @@ def _canvas_ids(values) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m gradelib.gradebook", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m gradelib.course.gradebook", description=__doc__.splitlines()[0])
     parser.add_argument("--root", default=str(COURSE_DIR), help="the nbgrader course directory (default: build/nbgrader)")
     sub = parser.add_subparsers(dest="command", required=True)
     ex = sub.add_parser("export", help="nbgrader's export plus waiting_for_manual_grade")
