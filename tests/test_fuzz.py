@@ -19,7 +19,9 @@ reported defects) are tried first, every run.
 
 Adding a function is one row. ``test_every_public_name_is_fuzzed_or_skipped`` (strict) fails when a module's
 ``__all__`` gains a callable that is neither a row nor listed in ``SKIP`` with its reason (exception classes and
-constants are exempt: nothing to call). ``test_dataset_malformed_files`` damages a copy of a tiny dataset (built once,
+constants are exempt: nothing to call). The hand-written refusals at the end (the calls users reported, one per
+public ``sim`` callable, moved here from the sim tests: one bad-input suite) name the argument too.
+``test_dataset_malformed_files`` damages a copy of a tiny dataset (built once,
 synchronously) in ``tmp_path`` (truncated shards, missing keys, UTF-16, manifests without keys or of the wrong
 types, damaged logs): each reader must raise a ``ValueError`` naming the damaged file.
 
@@ -1442,7 +1444,7 @@ SKIP = {
                 "physics_view": "needs a trained Keras model", "physics_browser": "needs a trained Keras model"},
     "shipped_data": {"data_dir": "no arguments"},
     "grasp_dataset": {"main": "the command line: argparse exits (SystemExit 2, a usage line) on bad argv by design; every option "
-                        "goes to build_dataset, fuzzed here; tests/test_dataset.py runs the CLI"},
+                        "goes to build_dataset, fuzzed here; tests/grasp_dataset/test_grasp_dataset.py runs the CLI"},
     "planning": {"course_objects": "no arguments"},
     "views3d": {"View3D": "the container the view functions return (figure JSON and its summary); built only by them",
                 "plotly_js_path": "no arguments"},
@@ -1839,3 +1841,146 @@ def test_zz_count_inputs():
                    f"over {len(CASES)} rows\n")
     print(out.read_text())
     assert COUNT["inputs"] > 0 or os.environ.get("PYTEST_XDIST_WORKER")
+
+
+# ============================================================================ hand-written refusals (issue 18, from the sim tests)
+# The calls a user reported, and one per public sim callable: each error names the argument, before any simulation
+# runs. One bad-input suite: the table above draws the mistakes, these are the ones people made.
+import trimesh  # noqa: E402
+
+from gradelib import sim, stats  # noqa: E402
+
+CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, jaws across its width
+
+
+@pytest.fixture(scope="module")
+def bar():
+    return sim.bar()
+
+
+def test_invalid_meshes_and_poses_give_clear_errors(bar):
+    open_box = trimesh.creation.box((0.1, 0.1, 0.1))
+    open_box.faces = open_box.faces[:-2]
+    with pytest.raises(ValueError, match="obj must be watertight"):
+        sim.sim_object(open_box)
+    with pytest.raises(ValueError, match="mesh must be a trimesh"):
+        sim.convex_parts("pawn.obj")
+    with pytest.raises(ValueError, match="course object name"):
+        sim.sim_object("teapot")
+    with pytest.raises(ValueError, match="obj must be a trimesh"):
+        sim.sim_object(42)
+    with pytest.raises(ValueError, match="mass must be positive"):
+        sim.sim_object("pawn", mass=-1)
+    with pytest.raises(ValueError, match="grasp_pose must be a 4x4"):
+        sim.run_trial(bar, np.eye(3))
+    skew = CENTRE.copy()
+    skew[:3, :3] *= 2
+    with pytest.raises(ValueError, match="grasp_pose must be a rigid transform"):
+        sim.run_trial(bar, skew)
+    with pytest.raises(ValueError, match="grasp_pose must be finite"):
+        sim.run_trial(bar, np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match="friction must be non-negative"):
+        sim.run_trial(bar, CENTRE, friction=-0.1)
+    with pytest.raises(ValueError, match="grip_force must be positive"):
+        sim.run_trial(bar, CENTRE, grip_force=0.0)
+    with pytest.raises(ValueError, match="noise.position"):
+        sim.TrialNoise(position=-1)
+    with pytest.raises(ValueError, match="tip must be"):
+        sim.Gripper(tip="suction")
+    with pytest.raises(ValueError, match="patch_radius must be positive"):
+        sim.Gripper(patch_radius=-1.0)
+    with pytest.raises(ValueError, match="impratio must be positive"):
+        sim.Settings(impratio=-1.0)
+    with pytest.raises(TypeError, match="noslip_iterations must be an integer"):
+        sim.Settings(noslip_iterations=2.5)
+    with pytest.raises(TypeError, match="friction must be numeric"):
+        sim.run_trial(bar, CENTRE, friction="0.5")
+    with pytest.raises(ValueError, match="noise must be a TrialNoise"):
+        sim.run_trial(bar, CENTRE, noise=0.1)
+    with pytest.raises(ValueError, match="cone must be"):
+        sim.Settings(cone="round")
+    with pytest.raises(ValueError, match="approach must not be parallel"):
+        sim.approach_frame([0, 0, 0], [0, 0, 0.01])
+    with pytest.raises(ValueError, match="tol must be positive"):
+        sim.friction_threshold(bar, CENTRE, tol=0.0)
+    with pytest.raises(ValueError, match=r"grasp_poses must have shape \(K, 4, 4\)"):
+        sim.run_trials(bar, CENTRE)
+
+
+def test_bad_approach_arguments_give_clear_errors(bar):
+    for value in (-0.1, np.nan, np.inf, "0.1", True, None):
+        with pytest.raises(ValueError, match="^approach must be"):
+            sim.run_trial(bar, CENTRE, approach=value)
+    for value in (0.0, -0.1, np.inf, np.nan, "fast", False):
+        with pytest.raises(ValueError, match="^approach_speed must be"):
+            sim.run_trial(bar, CENTRE, approach=0.1, approach_speed=value)
+    with pytest.raises(ValueError, match="at most 100000 steps"):
+        sim.run_trial(bar, CENTRE, approach=1.0, approach_speed=0.001)  # 500,000 steps of 2 ms
+    with pytest.raises(ValueError, match="approach must be"):
+        sim.lab_trials(repeats=1, approach=-1.0)
+
+
+# ----------------------------------------------------------------------------- bad input (issue 18)
+def test_issue_18_examples_give_clear_errors(bar):
+    import time
+
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="timestep"):
+        sim.run_trial(bar, CENTRE, settings=sim.Settings(timestep=1e-9))  # 3e9 steps: refused before it starts
+    for tol in (0, 1e-30, -1.0, np.nan, True):
+        with pytest.raises(ValueError, match="tol"):
+            sim.friction_threshold(bar, CENTRE, tol=tol)
+    assert time.perf_counter() - start < 5
+    with pytest.raises(ValueError, match="size"):
+        sim.bar(size=(0.2, 0, 0.03))
+    with pytest.raises(ValueError, match="table_friction"):
+        sim.run_trial(bar, CENTRE, table_friction=-1)
+    with pytest.raises(TypeError, match="tip_radius"):
+        sim.Gripper(tip_radius=True)
+    g = sim.Gripper(max_opening=np.float32(0.085), tip_radius=np.float64(0.005))
+    assert type(g.max_opening) is float and g.max_opening == pytest.approx(0.085)
+    assert sim.build_scene(bar, gripper=g).nbody == 6
+
+
+BAD_CALLS = [
+    (lambda b: sim.Settings(timestep=0.0), "timestep"), (lambda b: sim.Settings(condim=5), "condim"),
+    (lambda b: sim.Settings(multiccd=1), "multiccd"), (lambda b: sim.Settings(integrator="rk4"), "integrator"),
+    (lambda b: sim.Gripper(max_opening=5.0), "max_opening"), (lambda b: sim.Gripper(tip=None), "tip"),
+    (lambda b: sim.TrialNoise(rotation=np.nan), "rotation"), (lambda b: sim.TrialNoise(friction="big"), "friction"),
+    (lambda b: sim.SimObject("x", b.mesh, (), 1.0, np.zeros(3), np.eye(3), 0.0), "parts"),
+    (lambda b: sim.SimObject("x", "bar", b.parts, 1.0, np.zeros(3), np.eye(3), 0.0), "mesh"),
+    (lambda b: sim.SimObject("x", b.mesh, b.parts, 1.0, np.zeros(3), -np.eye(3), 0.0), "inertia"),
+    (lambda b: sim.Gripper().gamma(np.nan), "friction"), (lambda b: sim.Trial(False, "missed", np.nan, 0, 0, 0, 0.5), "slip"),
+    (lambda b: sim.Trial(False, "missed", 0, 0, 0, 2.5, 0.5), "contacts"), (lambda b: sim.grasp_study([3]), "objects"),
+    (lambda b: sim.lab_trials(objects=("teapot",)), "objects"), (lambda b: sim.convex_parts(b.mesh, cache_dir=3), "cache_dir"),
+    (lambda b: sim.Trial(True, "dropped", 0, 0, 0, 0, 0.5), "success"), (lambda b: sim.Trial(False, "oops", 0, 0, 0, 0, 0.5), "reason"),
+    (lambda b: sim.convex_parts(b.mesh, threshold=0), "threshold"), (lambda b: sim.parts_cover(b.mesh, []), "parts"),
+    (lambda b: sim.parts_cover(b.mesh, b.parts, samples=-1), "samples"), (lambda b: sim.sim_object("pawn", decompose="no"), "decompose"),
+    (lambda b: sim.sim_object("pawn", mass=np.inf), "mass"), (lambda b: sim.bar(mass=0), "mass"),
+    (lambda b: sim.approach_frame([0, 0, 0], [0, 0.01, 0], approach=(0, 0, 0)), "approach"),
+    (lambda b: sim.build_scene(b, table_friction=-0.5), "table_friction"), (lambda b: sim.build_scene(b, gripper="pad"), "gripper"),
+    (lambda b: sim.pose_collides(b, CENTRE, settings=None), "settings"), (lambda b: sim.run_trial(b, CENTRE, seed=-1), "seed"),
+    (lambda b: sim.run_trial(b, CENTRE, lift=5.0), "lift"), (lambda b: sim.run_trial(b, CENTRE, method="turbo"), "method"),
+    (lambda b: sim.run_trial(b, CENTRE, slip_limit=np.nan), "slip_limit"), (lambda b: sim.run_trials(b, [CENTRE], repeats=0), "repeats"),
+    (lambda b: sim.run_trials(b, [CENTRE], workers=0), "workers"), (lambda b: sim.contact_offsets(b, CENTRE), "grasp_poses"),
+    (lambda b: sim.friction_threshold(b, CENTRE, hi=-1.0), "hi"), (lambda b: sim.candidate_grasps(b, count=0), "count"),
+    (lambda b: sim.candidate_grasps(b, width=(0.05, 0.01)), "width"), (lambda b: sim.grasp_study("pawn"), "objects"),
+    (lambda b: sim.grasp_study(["box"], noise=None), "noise"), (lambda b: sim.rerun([{"object": "box"}]), "rows"),
+    (lambda b: sim.lab_trials(repeats=1.5), "repeats"), (lambda b: sim.lab_trials(objects="pawn"), "objects"),
+    (lambda b: sim.metric_aucs([], ["force_closure"]), "rows"),
+    (lambda b: sim.metric_aucs([{"object": "a", "outcomes": [True]}], ["teapot"]), "names"),
+    (lambda b: sim.per_object_aucs([{"object": "a", "outcomes": [True], "force_closure": 1.0}], ["force_closure"], resamples=0), "resamples"),
+    (lambda b: stats.rank_agreement([1, 2, 3], [1, 2, 3], seed=-2), "seed"),
+    (lambda b: sim.rerun([{"object": "box", "grasp": 0, "seed": 0, "pose": CENTRE}], method="quick"), "method"),
+    (lambda b: sim.grasp_study(["box"], method=None), "method"), (lambda b: sim.lab_trials(method=1), "method"),
+]
+
+
+@pytest.mark.parametrize("call, name", BAD_CALLS, ids=[f"{i}-{n}" for i, (_, n) in enumerate(BAD_CALLS)])
+def test_every_public_callable_names_the_bad_argument(bar, call, name):
+    """Each class and function in sim.__all__ checks its arguments at the boundary: a ValueError or
+    TypeError whose message names the argument the caller passed, before any simulation runs."""
+    with pytest.raises((ValueError, TypeError)) as info:
+        call(bar)
+    assert name in str(info.value), str(info.value)
+

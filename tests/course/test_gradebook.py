@@ -19,7 +19,7 @@ import pytest
 
 from gradelib.course import assignments, gradebook
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
 AID = LESSON.stem
 

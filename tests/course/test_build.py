@@ -16,7 +16,7 @@ import pytest
 
 from gradelib.course import build as course
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BIG = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"  # a large lesson (figures): a long write
 SMALL = ROOT / "notebooks" / "00_course_map.ipynb"
 

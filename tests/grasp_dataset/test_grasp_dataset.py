@@ -16,7 +16,7 @@ import pytest
 from gradelib import grasp_dataset as ds
 from gradelib import metrics, planning, sim
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TINY = dict(grasps_per_object=2, repeats=2, robust_samples=40)  # seconds per object
 
 

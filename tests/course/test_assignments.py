@@ -19,7 +19,7 @@ from gradelib.course import assignments
 
 from gradelib import checks
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
 AID = LESSON.stem
 WRENCH = "01-check_wrench"

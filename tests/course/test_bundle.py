@@ -21,7 +21,7 @@ import pytest
 
 from gradelib.course import assignments, bundle
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
 TOOLING = sorted(["course"] + [f"course.{p.stem}" for p in (ROOT / "gradelib" / "course").glob("*.py") if p.stem != "__init__"])
 

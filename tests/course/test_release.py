@@ -104,7 +104,7 @@ def test_student_notebook_runs_with_every_check_not_attempted(path, tmp_path, mo
     # the course's client (gradelib.widgets.notebook_client): nbclient's own once slept 600 s through lesson 04's
     # widget cell's reply (issue 28); widget cells fail after 120 s, other cells after 600 s
     nb = execute(path, timeout=600, nb=nb)
-    # the same run proves that no written answer leaked (helpers in tests/test_student_copies.py)
+    # the same run proves that no written answer leaked (helpers in tests/course/test_student_copies.py)
     assert_no_written_answer(nbformat.read(path, as_version=4), nb, path.name)
     check_outputs = []
     for cell in nb.cells:

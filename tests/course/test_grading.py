@@ -15,7 +15,7 @@ import pytest
 
 from gradelib.course import assignments
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LESSON = ROOT / "notebooks" / "01_wrenches_and_friction_cones.ipynb"
 AID = LESSON.stem
 WRENCH, CONES = "01-check_wrench", "01-check_cone_edges"

@@ -5,7 +5,7 @@ Two properties of every lesson's student copy:
 * **no written answer leaks**: tokens derived automatically from each written-answer region of
   the instructor copy (its numbers, integer set lists such as ``{1, 2, 3, 4}``, LaTeX formulas,
   runs of seven words of its sentences, long distinctive words) appear nowhere in the executed student copy, sources and
-  outputs. ``tests/test_release.py`` executes the student copies once and calls
+  outputs. ``tests/course/test_release.py`` executes the student copies once and calls
   :func:`assert_no_written_answer` on them; the helpers are tested here on small notebooks.
 * **a copy removes only what answers an exercise** (issue 26): a removed cell carries the tag
   ``answers:<exercise>`` naming a check or a written answer of the lesson, and no markdown cell of
