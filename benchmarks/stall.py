@@ -1,7 +1,7 @@
 """Issue 28: widget cells whose execute_reply a headless nbclient client sleeps through.
 
 Baseline: nbclient's own ``NotebookClient`` (what ``jupyter nbconvert --execute`` uses, and what the
-course build and ``tests/test_release.py`` used before issue 28). Compared with the course's client,
+course build and ``tests/course/test_release.py`` used before issue 28). Compared with the course's client,
 ``gradelib.widgets.notebook_client`` (what ``gradelib.course.build.execute`` uses now).
 
 Micro loops (one kernel each, many cells, a short per-cell timeout ``T``; a cell "stalls" when it
@@ -16,7 +16,7 @@ returns only at its timeout, which nbclient does without an error when the reply
 
 Then the experiment of the issue: student copies (``gradelib.course.assignments.student_notebook``, nbgrader's copy in memory) of lessons
 04 and 03 (100 runs each) and 05 (20 runs) executed end to end with the course's client under
-``GRADELIB_SMOKE=1 GRADELIB_FAST=1`` (as ``tests/test_release.py``), one fresh kernel per run: wall
+``GRADELIB_SMOKE=1 GRADELIB_FAST=1`` (as ``tests/course/test_release.py``), one fresh kernel per run: wall
 time per run (with the 1-minute load average after it), each cell's time against that cell's median over
 the runs, the widget cell's time, and the runs over twice the median. The lessons' runs are
 interleaved, so that they share the machine's load drift.

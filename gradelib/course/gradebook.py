@@ -33,7 +33,7 @@ nbgrader's install, ``jupyter server extension list`` shows it) with a JupyterLa
 server's root), then open *Nbgrader > Formgrader* in JupyterLab's menu, or ``/formgrader`` on the
 server: ``cd build/nbgrader && ../../.venv/bin/jupyter lab`` (what ``python -m gradelib.course.gradebook
 formgrader`` runs). Its JSON API, ``/formgrader/api/assignments`` and the rest, is what
-``tests/test_gradebook.py`` queries.
+``tests/course/test_gradebook.py`` queries.
 """
 
 from __future__ import annotations

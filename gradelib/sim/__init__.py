@@ -52,7 +52,7 @@ trials on several threads, the GIL released), then reads the stored states at th
 checks need: after MuJoCo step ``k`` the reference reads positions, contacts and sensors computed
 from the state before that step, which the read-back recomputes from the stored state ``k - 1``.
 ``method="step"`` keeps the reference: one ``mj_step`` per step from Python with the checks in the
-loops. Both give the same :class:`Trial` bit for bit (``tests/test_sim.py``, which also pins the
+loops. Both give the same :class:`Trial` bit for bit (``tests/sim/test_engine.py``, which also pins the
 implementation before the native path); an approach on which the gripper touches anything (a
 contact sensor counts them) is handed to the reference, whose force rule needs every step's
 contact forces. The physics is the same either way, and it is most of a trial's time
@@ -75,7 +75,7 @@ in the grip during the 2.2 s of lift and hold):
   strictly between ``m g / 2F`` = 0.2453 at rest and ``m (g + a) / 2F`` = 0.2538 at the lift's peak
   acceleration: in that band the bar slips in the grip during the lift, and a trial tolerates
   2 cm of slip. With ``slip_limit=0.001`` the threshold is 0.2538, the lifting value (lesson 11,
-  ``tests/test_sim.py``).
+  ``tests/sim/``).
 * With MuJoCo's defaults the bar is held at the right friction (0.27 against 0.254 by hand) but
   **creeps** 8-12 mm in the grip, and at friction 1.5-2 it is even dropped: success is not
   monotone in friction. With all tuned settings it moves less than 0.01 mm.

@@ -305,14 +305,14 @@ METHODS = ("rollout", "step", "fast")
 """How :func:`run_trial` steps MuJoCo: ``"rollout"`` (default) computes the whole trial's
 controls up front and steps it natively with ``mujoco.rollout`` (many trials on several threads);
 ``"step"`` is the reference, one ``mj_step`` call per step from Python with the checks in the loop.
-Both give the same :class:`Trial`, bit for bit (``tests/test_sim.py``). ``"fast"`` (the default of
+Both give the same :class:`Trial`, bit for bit (``tests/sim/``). ``"fast"`` (the default of
 the study functions :func:`grasp_study`, :func:`rerun` and :func:`lab_trials`) steps natively too,
 each trial in the calling worker thread, and stops it once its outcome is fixed: after the squeeze
 when it is "missed" or "ejected" (as the reference does), and during the lift or hold when the
 dropped object is out of the gripper's reach for good (:func:`_out_of_reach`, an energy bound).
 Every state it computes is the reference's, bit for bit, so every trial has the reference's
 success and outcome kind, and every trial but those stopped as "dropped" is the reference's
-:class:`Trial` field for field (``tests/test_sim.py``; all 500 of the study's trials, with and
+:class:`Trial` field for field (``tests/sim/``; all 500 of the study's trials, with and
 without the approach, in ``benchmarks/sim.py``)."""
 
 
@@ -703,7 +703,7 @@ def _object_reach(obj: SimObject, hull: bool = True):
     ``hull`` (default): the maxima are taken over the vertices of the points' convex hull only, a
     subset of the points: a linear function (a support) and a convex one (the distance) are largest
     over a polytope at one of its vertices, so the values are the same (up to the last bit of the
-    products; ``tests/test_sim.py`` compares with ``hull=False``, every vertex). The lab pawn's parts
+    products; ``tests/sim/`` compares with ``hull=False``, every vertex). The lab pawn's parts
     have 10,842 vertices, 3,138 of them on the hull."""
     if (obj.key, hull) not in _REACH:
         P = np.concatenate([v for v, _ in obj.parts]) - obj.com
@@ -742,7 +742,7 @@ def _out_of_reach(plan: _Plan, state) -> bool:
     the geom, lowered by the fingers' whole travel along the jaw axis times the axis' vertical
     component. If the object's highest reachable point stays :data:`DROP_MARGIN` below that
     (1 cm: the welded hand trails its rising target by a few millimetres at most, so it never
-    sinks more than that below where it is, ``tests/test_sim.py`` checks the trail stays under half
+    sinks more than that below where it is, ``tests/sim/`` checks the trail stays under half
     the margin; the contacts' elastic energy is far smaller), the first future gripper contact could not happen, so there is
     none: at the end of the hold neither tip touches the object and :func:`_held` reports
     "dropped" whatever happens in between, the outcome the whole trial gives.

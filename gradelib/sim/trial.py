@@ -53,7 +53,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     (they depend on time only: the closing ramp, the approach and the lift profile) and steps the
     whole trial natively with ``mujoco.rollout``, then reads the states at the moments the checks
     need; ``"step"`` is the reference that steps from Python and checks inside the loops. The two
-    give the same :class:`Trial`, bit for bit (``tests/test_sim.py``); an approach on which the
+    give the same :class:`Trial`, bit for bit (``tests/sim/``); an approach on which the
     gripper touches anything is decided by the reference. ``"fast"`` steps the same states but
     stops a trial as soon as its outcome is fixed (:data:`METHODS`): the same success and reason.
     :func:`run_trials` runs many trials on several threads.
@@ -162,7 +162,7 @@ def record_trial(obj, grasp_pose, every: int = 25, **kwargs):
 
     Recording only reads MuJoCo's data after each step, so the :class:`Trial` is the one
     :func:`run_trial` returns for the same arguments, bit for bit, with either method
-    (``tests/test_sim.py``). ``kwargs`` are :func:`run_trial`'s (``approach`` refused: the playback
+    (``tests/sim/``). ``kwargs`` are :func:`run_trial`'s (``approach`` refused: the playback
     starts at the grasp pose). Returns ``(trial, recording)``; ``recording`` is None when the trial
     ends before any step (a "collision": the open gripper overlaps at the grasp pose).
 

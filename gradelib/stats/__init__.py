@@ -4,7 +4,7 @@ Every interval, test and rank statistic a lesson prints comes from here (``lab_r
 ``bandits``, ``gqcnn`` and ``slip`` call these functions). The package: ``intervals`` (Wilson, bootstrap
 means and medians), ``auc`` (ROC AUCs, their bootstraps and permutation tests, grasp separation), ``ranks``
 (rank agreement) and ``paired`` (paired comparisons, censoring); every name below is ``gradelib.stats.<name>``. Each function names the ``scipy.stats`` method it is, or the one it is tested against where
-the course keeps a faster path that gives the same numbers (``tests/test_stats.py``):
+the course keeps a faster path that gives the same numbers (``tests/stats/``):
 
 =============================  ==================================================  ===========
 function                       scipy.stats                                         lessons

@@ -142,7 +142,7 @@ def _weighted_aucs(s: np.ndarray, y: np.ndarray, counts: np.ndarray) -> np.ndarr
     negatives ``Q``), the Mann-Whitney count is ``U = sum_v P_v (Q_{<v} + Q_v / 2)``: every pair
     of a positive above a negative counts 1, a tie 1/2. Every term is a multiple of 1/2, so the sums
     are exact in floating point in any order (as the rank sum is), and each value equals
-    :func:`_auc` of the resampled arrays bit for bit (``tests/test_stats.py``).
+    :func:`_auc` of the resampled arrays bit for bit (``tests/stats/``).
     """
     order = np.argsort(s, kind="stable")
     ss, ys = s[order], y[order]
