@@ -197,8 +197,8 @@ def main(argv=None):
                      f"{r['share_unfinished_after_60_pivots']:.2%} | {r['share_rank_doubtful']:.2%} |")
     lines += ["", f"First call in a fresh process: importing gradelib.closure {imported:.2f} s, then the first compiled call "
               f"{first:.2f} s (numba's import and its cached machine code; without a cache it compiles, a few seconds more). "
-              f"`method=\"auto\"` therefore loads the kernel only for batches of at least {closure.AUTO_COMPILED_MIN_BATCH:,} "
-              "grasps or when it is already loaded.", "",
+              "`method=\"auto\"` (the default) loads the kernel whenever numba is installed; `benchmarks/defaults.py` "
+              "measures where its load is repaid.", "",
               f"Load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1/5/15 min) on {os.cpu_count()} cores at the end of the run"
               + (": **timed under load** (other jobs share the cores): absolute times are inflated"
                  + ("; at this load even the ratios are noisy (the baseline and the batches are timed minutes apart): "

@@ -33,7 +33,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import write_results  # noqa: E402
 
 from gradelib.closure import is_in_force_closure  # noqa: E402
-from gradelib.closure import AUTO_COMPILED_MIN_BATCH  # noqa: E402
 from gradelib.metrics import PAD_GAMMA, ferrari_canny, robust_force_closure  # noqa: E402
 
 BASELINE = "robust_force_closure(method='loop'): one force-closure test per noisy sample, the same draws"
@@ -186,8 +185,8 @@ def main(argv=None):
     for k, label in labels.items():
         lines.append(f"| {label} | {measured[k]:.2f} ms | {TARGETS_MS[k]:.1f} ms | {'yes' if measured[k] <= TARGETS_MS[k] else 'no'} |")
     lines += ["", f"Baseline (robust): {BASELINE}. Identical success counts in every case (loop, numpy batch, compiled "
-              f"batch): {identical}. The numpy batch (closure_method='auto' below {AUTO_COMPILED_MIN_BATCH:,} samples, what "
-              f"lessons use) takes {med_robust_numpy:.1f} ms (median).", "",
+              f"batch): {identical}. The numpy batch (closure_method='simplex', the default "
+              f"before issue 29; 'auto' is now the compiled kernel) takes {med_robust_numpy:.1f} ms (median).", "",
               "| grasp | successes loop / batch / compiled | P (95% CI) | loop ms | batch ms | compiled ms | speed-up batch, compiled |",
               "|---|---|---|---|---|---|---|"]
     for r in robust:

@@ -66,11 +66,6 @@ MAX_EDGES = 1024
 #: Batch methods of :func:`is_in_force_closure_batch` and :func:`form_closure_program_batch`.
 BATCH_METHODS = ("auto", "compiled", "simplex")
 
-#: ``method="auto"`` loads the compiled kernel for a batch of at least this many grasps (or when
-#: it is already loaded in this process): loading it costs about a second (numba's import and
-#: its cached machine code; a few seconds more the first time on a machine, when it compiles),
-#: which the numpy simplex spends on about 50,000 grasps.
-AUTO_COMPILED_MIN_BATCH = 50_000
 
 
 def _check_num_edges(num_edges) -> int:
@@ -269,7 +264,17 @@ def grasp_wrench_matrix_batch(forces, points, friction_coeffs=0.0, num_edges: in
         normal wrench, so every grasp has the same number of columns; duplicate columns do not
         change the cone they span, nor any closure verdict.
     """
-    forces, points, mus, num_edges = _batch_contacts(forces, points, friction_coeffs, num_edges)
+    return _wrench_matrices(*_batch_contacts(forces, points, friction_coeffs, num_edges))
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """Rows of checked, finite, non-zero vectors normalised with :func:`gradelib.validation.as_unit_vectors`'s
+    arithmetic (the plain norm: no row of a unit or checked array over- or underflows it)."""
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _wrench_matrices(forces, points, mus, num_edges: int) -> np.ndarray:
+    """:func:`grasp_wrench_matrix_batch` of checked arguments (unit ``forces``)."""
     N, M, d = forces.shape
     n = 3 if d == 2 else 6
     edges = _edges(forces, mus, num_edges)  # (N, M, k, d)
@@ -349,7 +354,7 @@ def form_closure_program_batch(F, max_pivots: int = 60, chunk: int = 1000, metho
     B, n, c = F.shape
     if B == 0 or c <= n:  # n or fewer columns never positively span R^n
         return np.zeros(B, dtype=bool)
-    if _use_compiled(method, B):
+    if _use_compiled(method):
         return _decide_compiled(np.ascontiguousarray(F), max_pivots, chunk)
     return _decide_reference(F, max_pivots, chunk)
 
@@ -615,9 +620,10 @@ def is_in_force_closure_batch(
         ``"compiled"``: the same simplex grasp by grasp in machine code (needs numba, the
         ``scale`` extra); loading it costs about a second per process (numba's import and its
         cached code; 2-3 s more the first time on a machine, when it compiles).
-        ``"auto"``: compiled when numba is installed and either the kernel is already loaded
-        or the batch has at least ``AUTO_COMPILED_MIN_BATCH`` grasps, else the numpy simplex.
-        All three give the same verdicts (``tests/test_closure.py``).
+        ``"auto"`` (default): compiled when numba is installed, else the numpy simplex. The first
+        compiled call in a process loads the kernel; ``benchmarks/results/defaults.md`` measures the
+        load and the number of grasps after which it is repaid (the break-even), and the later calls'
+        speed. All three give the same verdicts (``tests/test_closure.py``).
 
     Returns
     -------
@@ -650,22 +656,30 @@ def is_in_force_closure_batch(
     array([ True, False])
     """
     forces, points, mus, num_edges = _batch_contacts(forces, points, friction_coeffs, num_edges)
-    N, M, d = forces.shape
     max_pivots, chunk, method = _check_batch_options(max_pivots, chunk, method)
+    if forces.shape[0] and forces.shape[1] == 0:
+        raise ValueError(f"forces must hold at least one contact per grasp, got shape {forces.shape}")
+    return _force_closure_batch(forces, points, mus, num_edges, max_pivots, chunk, method)
+
+
+def _force_closure_batch(forces, points, mus, num_edges: int, max_pivots: int = 60, chunk: int = 1000,
+                         method: str = "auto") -> np.ndarray:
+    """:func:`is_in_force_closure_batch` of checked arguments (unit ``forces`` and ``points`` (N, M, d) float64,
+    ``mus`` (N, M), M >= 1): what the public function and :func:`gradelib.metrics.robust_force_closure` call once
+    their arguments are validated, so the arrays are checked once on the way."""
+    N, M, d = forces.shape
     if N == 0:
         return np.zeros(0, dtype=bool)
-    if M == 0:
-        raise ValueError(f"forces must hold at least one contact per grasp, got shape {forces.shape}")
     if d == 2 and M == 2:
-        return two_contact_force_closure(points, forces, mus)
+        return _two_contact_verdicts(points, _unit(forces), mus)
     points = _normalised_points(points)
     k = 2 if d == 2 else num_edges
     if M * k <= (3 if d == 2 else 6):  # too few columns to positively span the wrench space
         return np.zeros(N, dtype=bool)
-    if _use_compiled(method, N):
+    if _use_compiled(method):
         F = _wrench_columns_compiled(forces, points, mus, num_edges)
         return _decide_compiled(F, max_pivots, chunk)
-    F = grasp_wrench_matrix_batch(forces, points, mus, num_edges)  # (N, n, c)
+    F = _wrench_matrices(_unit(forces), points, mus, num_edges)  # (N, n, c)
     return _decide_reference(F, max_pivots, chunk)
 
 
@@ -693,14 +707,16 @@ def _numba_installed() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def _use_compiled(method: str, batch: int) -> bool:
+def _use_compiled(method: str) -> bool:
+    """Whether a batch runs on the compiled kernel: ``"auto"`` whenever numba is installed (issue 29; the first
+    call in a process pays the kernel's load, repaid after some 10^4 grasps: ``benchmarks/results/defaults.md``)."""
     if method == "simplex":
         return False
     if method == "compiled":
         if not _numba_installed():
             raise ValueError('method="compiled" needs numba (pip install "gradelib[scale]"); use method="simplex"')
         return True
-    return bool(_KERNELS) or (batch >= AUTO_COMPILED_MIN_BATCH and _numba_installed())
+    return bool(_KERNELS) or _numba_installed()
 
 
 def _wrench_columns_compiled(forces, points, mus, num_edges) -> np.ndarray:

@@ -40,7 +40,7 @@ import itertools
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .closure import _two_contact_verdicts, is_in_force_closure, is_in_force_closure_batch, two_contact_force_closure
+from .closure import _force_closure_batch, _two_contact_verdicts, _unit, is_in_force_closure, two_contact_force_closure
 from .geometry import contact_frame, cross_matrix, wrench
 from .socp import grasp_map
 from . import stats
@@ -763,9 +763,9 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
         or the closed form on that sample). Both decide the same draws, so their counts are equal
         (``tests/test_metrics.py``; ``benchmarks/metrics.py`` times them).
     closure_method : the ``method`` of :func:`gradelib.closure.is_in_force_closure_batch` for the
-        batch of hard-contact samples: ``"auto"`` (default), ``"compiled"`` (the numba kernel:
-        about 2 s to load once per process, then the fastest; for Dex-Net-scale runs) or
-        ``"simplex"``. All three give the same verdicts.
+        batch of hard-contact samples: ``"auto"`` (default: the compiled kernel when numba is
+        installed; its load is paid once per process, ``benchmarks/results/defaults.md``),
+        ``"compiled"`` or ``"simplex"`` (the numpy simplex). All three give the same verdicts.
 
     verdicts : also return ``"verdicts"``, the (samples,) bool verdict of every draw. The draws
         depend only on ``seed``, ``samples`` and the number of contacts, so two grasps run with
@@ -810,7 +810,7 @@ def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, s
     elif planar_pair:
         ok = _pair_closure(P, Nn, MU)
     else:
-        ok = is_in_force_closure_batch(Nn, P, MU, num_edges=num_edges, method=closure_method)
+        ok = _force_closure_batch(_unit(Nn), P, MU, num_edges, method=closure_method)  # checked above: once
     k = int(np.sum(ok))
     out = {"p": k / samples, "ci": stats.wilson_interval(k, samples), "samples": samples}
     if verdicts:

@@ -626,11 +626,10 @@ def test_batch_method_choice_and_bad_options(monkeypatch):
     with pytest.raises(ValueError, match="max_pivots must be at most"):
         is_in_force_closure_batch(forces, points, mus, max_pivots=10**9)
     monkeypatch.setattr(closure_module, "_KERNELS", {})
-    assert not closure_module._use_compiled("auto", 1000)  # small batch: no numba load for a lesson's call
-    assert closure_module._use_compiled("auto", closure_module.AUTO_COMPILED_MIN_BATCH)
-    assert not closure_module._use_compiled("simplex", 10**6)
+    assert closure_module._use_compiled("auto")  # the default reaches the compiled kernel whenever numba is installed
+    assert not closure_module._use_compiled("simplex")
     monkeypatch.setattr(closure_module, "_numba_installed", lambda: False)
-    assert not closure_module._use_compiled("auto", 10**6)
+    assert not closure_module._use_compiled("auto")  # the student wheel without the scale extra: the numpy simplex
     with pytest.raises(ValueError, match="needs numba"):
         is_in_force_closure_batch(forces, points, mus, method="compiled")
 

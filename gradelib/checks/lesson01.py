@@ -10,7 +10,8 @@ from ..geometry import contact_frame
 from .framework import Case, CheckResult, Mistake, _recorded, calling, diagnoses, forbids, run_check
 
 forbids("check_wrench", "gradelib.geometry.wrench", "gradelib.closure.wrench",
-        "gradelib.closure.grasp_wrench_matrix", "gradelib.closure.grasp_wrench_matrix_batch")
+        "gradelib.closure.grasp_wrench_matrix", "gradelib.closure.grasp_wrench_matrix_batch",
+        "gradelib.closure._wrench_matrices", "gradelib.closure._wrench_columns_compiled")
 forbids("check_cone_edges", "gradelib.closure.cone_edges", "gradelib.closure._edges")
 
 

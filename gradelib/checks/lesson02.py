@@ -13,7 +13,9 @@ from .framework import Case, CheckResult, Mistake, _recorded, calling, diagnoses
 forbids("check_form_closure", "gradelib.closure.is_in_form_closure", "gradelib.closure.is_in_force_closure",
         "gradelib.closure.is_in_force_closure_batch", "gradelib.closure.form_closure_program",
         "gradelib.closure.form_closure_program_batch", "gradelib.closure.grasp_wrench_matrix",
-        "gradelib.closure.grasp_wrench_matrix_batch", "gradelib.closure._phase_one_simplex",
+        "gradelib.closure.grasp_wrench_matrix_batch", "gradelib.closure._phase_one_simplex", "gradelib.closure._force_closure_batch",
+        "gradelib.closure._decide_compiled", "gradelib.closure._decide_reference", "gradelib.closure._wrench_matrices",
+        "gradelib.closure._wrench_columns_compiled",
         "gradelib.closure._positive_span_lp", "gradelib.planar.graphical_form_closure",
         "gradelib.planar.graphical_force_closure", "gradelib.planar.feasible_cor_regions",
         "gradelib.metrics.ferrari_canny")

@@ -16,7 +16,9 @@ _DECIDERS = ("gradelib.closure.is_in_force_closure", "gradelib.closure.is_in_for
              "gradelib.closure.is_in_form_closure", "gradelib.closure.form_closure_program",
              "gradelib.closure.form_closure_program_batch", "gradelib.closure._phase_one_simplex",
              "gradelib.closure._positive_span_lp", "gradelib.closure.two_contact_force_closure",
-             "gradelib.closure._two_contact_verdicts", "gradelib.planar.graphical_force_closure",
+             "gradelib.closure._two_contact_verdicts", "gradelib.closure._force_closure_batch",
+             "gradelib.closure._decide_compiled", "gradelib.closure._decide_reference", "gradelib.closure._wrench_matrices",
+             "gradelib.closure._wrench_columns_compiled", "gradelib.planar.graphical_force_closure",
              "gradelib.planar.graphical_form_closure", "gradelib.planar.feasible_cor_regions",
              "gradelib.metrics.ferrari_canny", "gradelib.metrics.robust_force_closure", "gradelib.metrics.two_contact_soft")
 forbids("check_force_closure", *_DECIDERS, "gradelib.closure.grasp_wrench_matrix", "gradelib.closure.grasp_wrench_matrix_batch",
