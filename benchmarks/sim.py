@@ -95,7 +95,7 @@ def phase_times(rows, approach):
             copies.append((time.perf_counter() - start) / 20)
         obj = objects[r["object"]]
         start = time.perf_counter()
-        plan = sim.engine._prepare(obj, r["pose"], approach=approach)
+        plan = sim.engine._prepare(obj, r["pose"], sim.TrialSettings(approach=approach))
         placed = time.perf_counter() - start
         if isinstance(plan, sim.Trial):
             continue
@@ -114,7 +114,7 @@ def phase_times(rows, approach):
         trial = sim.engine._stepped(plan, mark)
         ref["read back"]["wall"] += time.perf_counter() - clock["t"]
         start = time.perf_counter()
-        plan = sim.engine._prepare(obj, r["pose"], approach=approach)
+        plan = sim.engine._prepare(obj, r["pose"], sim.TrialSettings(approach=approach))
         native["placement"] += time.perf_counter() - start
         start = time.perf_counter()
         sim.engine._controls(plan)
@@ -237,7 +237,8 @@ def ablation(mus=ABLATION_MUS, fields=("cone", "impratio", "condim", "multiccd",
         variants[f"tuned + default {field}"] = dataclasses.replace(T, **{field: getattr(D, field)})
     out = {}
     for label, settings in variants.items():
-        trials = sim.engine._run_jobs(bar, [(centre, dict(friction=mu, settings=settings)) for mu in mus], WORKERS, "rollout")
+        trials = sim.engine._run_jobs(bar, [(centre, sim.TrialSettings(friction=mu, settings=settings), None, 0) for mu in mus], WORKERS,
+                                      "rollout")
         lifted = [t.success for t in trials]
         out[label] = {"lowest_lifting_mu": next((mu for mu, ok in zip(mus, lifted) if ok), None),
                       "drops_above_it": sum(1 for i, ok in enumerate(lifted) if not ok and any(lifted[:i])),

@@ -13,7 +13,6 @@ import os
 import sys
 import time
 from contextlib import contextmanager
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -224,11 +223,11 @@ def build_dataset(out_dir, objects=8, grasps_per_object: int = DEFAULTS["grasps_
                                        "differ); use another out_dir, or the same parameters to resume")
     else:
         from .. import __version__
-        from ..sim import TUNED, Gripper
+        from ..sim import TrialSettings
 
         manifest = {"format": FORMAT, "format_version": FORMAT_VERSION, "gradelib_version": __version__,
                     "fingerprint": fingerprint, "software": software, "parameters": p, "columns": COLUMNS,
-                    "gripper": asdict(Gripper()), "settings": asdict(TUNED),
+                    "trial": TrialSettings(friction=p["friction"], grip_force=p["grip_force"], approach=p["approach"]).record(),
                     "objects": [s.to_dict() for s in specs],
                     "shards": [{"file": _shard_name(i), "objects": ids} for i, ids in enumerate(plan)], "done": {},
                     "runs": 0}

@@ -16,6 +16,7 @@ import zipfile
 import numpy as np
 
 from ..metrics import METRICS
+from ..sim.engine import STUDY_NOISE
 from .objects import FORMAT, ObjectSpec, object_seed, sim_object
 
 
@@ -39,8 +40,8 @@ COLUMNS = {
 }
 """Column name -> shape, dtype and meaning (G grasps in all)."""
 
-DEFAULTS = {"grasps_per_object": 20, "repeats": 5, "friction": 0.5, "grip_force": 10.0, "noise_position": 0.002,
-            "noise_rotation": float(np.radians(3.0)), "noise_friction": 0.2, "robust_samples": 500, "approach": 0.0,
+DEFAULTS = {"grasps_per_object": 20, "repeats": 5, "friction": 0.5, "grip_force": 10.0, "noise_position": STUDY_NOISE.position,
+            "noise_rotation": STUDY_NOISE.rotation, "noise_friction": STUDY_NOISE.friction, "robust_samples": 500, "approach": 0.0,
             "shard_size": 1}
 """Default build parameters: lesson 11's study (friction 0.5, 10 N, noise 2 mm / 3 degrees / 20%, 500
 Monte Carlo samples; no approach phase) and one object per shard."""
@@ -85,8 +86,9 @@ def _object_columns(spec: ObjectSpec, p: dict):
         # stepping, not method="fast": that stores the same columns (success and reason per trial), but on one
         # thread its early stops save about 4% of the steps (benchmarks/results/sim.md) and its stop rule builds a
         # reach table per object; measured 0.95x with the table cached, before the table became 25x cheaper
-        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, friction=p["friction"],
-                                grip_force=p["grip_force"], gripper=gripper, approach=p["approach"], workers=1)
+        trials = sim.run_trials(obj, X, repeats=R, noise=noise, seed=s, workers=1,
+                                trial=sim.TrialSettings(friction=p["friction"], grip_force=p["grip_force"], gripper=gripper,
+                                                        approach=p["approach"]))  # what the manifest records
         cpu["sims"] = time.process_time() - t
         axis = C[:, 1] - C[:, 0]
         width = np.linalg.norm(axis, axis=1)

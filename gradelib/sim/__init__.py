@@ -113,8 +113,9 @@ from . import engine  # noqa: F401
 from . import trial  # noqa: F401
 from . import study  # noqa: F401
 from .scene import DATA, DECOMPOSE_TIMEOUT, Gripper, MUJOCO_DEFAULTS, PARTS_FILE, Settings, SimObject, TUNED, approach_frame, bar, build_scene, convex_parts, parts_cover, sim_object, write_course_parts  # noqa: F401
-from .engine import APPROACH_FORCE, APPROACH_PUSH, APPROACH_SPEED, APPROACH_TURN, APPROACH_WINDOW, COLLISION, COLLISION_OPTIONS, DROP_CHECK, DROP_MARGIN, MAX_APPROACH_STEPS, METHODS, REASONS, Trial, TrialNoise, pose_collides  # noqa: F401
+from .engine import APPROACH_FORCE, APPROACH_PUSH, APPROACH_SPEED, APPROACH_TURN, APPROACH_WINDOW, COLLISION, COLLISION_OPTIONS, DROP_CHECK, DROP_MARGIN, MAX_APPROACH_STEPS, METHODS, REASONS, ROTATION_LIMIT, SLIP_LIMIT, STUDY_NOISE, Trial, TrialNoise, TrialSettings, pose_collides  # noqa: F401
 from .trial import MAX_BISECTIONS, Recording, contact_offsets, friction_threshold, record_trial, run_trial, run_trials  # noqa: F401
 from .study import METRICS, OBJECT_BASELINE, candidate_grasps, grasp_study, lab_trials, metric_aucs, per_object_aucs, rerun  # noqa: F401
 
-__all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "Trial", "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides", "run_trial", "APPROACH_SPEED", "APPROACH_PUSH", "APPROACH_TURN", "APPROACH_FORCE", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "per_object_aucs", "METRICS", "OBJECT_BASELINE", "COLLISION", "COLLISION_OPTIONS", "Recording", "record_trial"]
+__all__ = ["Settings", "TUNED", "MUJOCO_DEFAULTS", "Gripper", "SimObject", "TrialNoise", "TrialSettings", "Trial", "convex_parts", "parts_cover", "sim_object", "bar", "approach_frame", "build_scene", "pose_collides", "run_trial", "APPROACH_SPEED", "APPROACH_PUSH", "APPROACH_TURN", "APPROACH_FORCE", "contact_offsets", "friction_threshold", "run_trials", "candidate_grasps", "grasp_study", "rerun", "lab_trials", "metric_aucs", "per_object_aucs", "METRICS", "OBJECT_BASELINE", "COLLISION", "COLLISION_OPTIONS", "Recording", "record_trial",
+           "SLIP_LIMIT", "ROTATION_LIMIT", "STUDY_NOISE"]

@@ -103,6 +103,80 @@ APPROACH_FORCE = 2.0
 """Largest total gripper-object normal force during the approach, in multiples of the object's weight."""
 MAX_APPROACH_STEPS = 100_000
 """Bound on the approach's simulation steps (``approach / approach_speed / timestep``): 200 s at 2 ms."""
+SLIP_LIMIT = 0.02
+"""Largest slip (m) of the object in the fingers, and shortfall of its rise, that still counts as lifted: 2 cm."""
+ROTATION_LIMIT = float(np.radians(15.0))
+"""Largest turn (rad) of the object in the grasp that still counts as lifted: 15 degrees."""
+STUDY_NOISE = TrialNoise(0.002, float(np.radians(3.0)), 0.2)
+"""The noise of the course's studies (lessons 11 and 12, the grasp dataset): 2 mm and 3 degrees of pose error, 20% of
+friction. The default of :func:`gradelib.sim.grasp_study`, :func:`gradelib.sim.rerun` and :func:`gradelib.sim.lab_trials`."""
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """The settings of a grasp-and-lift trial, with the course's defaults, checked once when made.
+
+    ``friction`` (finger-object coefficient) and ``grip_force`` (N per finger), the ``gripper`` and the solver
+    ``settings``, ``table_friction``, ``lift`` (m), the lifted test's ``slip_limit`` (m, :data:`SLIP_LIMIT`) and
+    ``rotation_limit`` (rad, :data:`ROTATION_LIMIT`), and the approach: ``approach`` (m back along the grasp frame's
+    ``-z``, 0: none) at ``approach_speed`` (m/s). Every trial function takes these as keyword arguments and makes one
+    of these (:func:`gradelib.sim.run_trial` documents what each does); studies make one for all their trials, and
+    the engine trusts it. :meth:`record` is what the grasp dataset's manifest stores. Taught in lesson 11.
+
+    >>> TrialSettings(friction=0.4).grip_force, TrialSettings().slip_limit
+    (10.0, 0.02)
+    """
+
+    friction: float = 0.5
+    grip_force: float = 10.0
+    gripper: Gripper = Gripper()
+    settings: Settings = TUNED
+    table_friction: float = 0.5
+    lift: float = 0.10
+    slip_limit: float = SLIP_LIMIT
+    rotation_limit: float = ROTATION_LIMIT
+    approach: float = 0.0
+    approach_speed: float = APPROACH_SPEED
+
+    def __post_init__(self):
+        put = object.__setattr__  # frozen: store the checked floats
+        put(self, "table_friction", _check_scene_args(self.gripper, self.settings, self.table_friction))
+        put(self, "friction", as_nonnegative(self.friction, "friction"))
+        put(self, "grip_force", as_positive(self.grip_force, "grip_force"))
+        put(self, "lift", as_positive(self.lift, "lift", maximum=1.0))
+        put(self, "slip_limit", as_nonnegative(self.slip_limit, "slip_limit"))
+        put(self, "rotation_limit", as_nonnegative(self.rotation_limit, "rotation_limit", maximum=np.pi))
+        approach, speed, _ = _check_approach(self.approach, self.approach_speed, self.settings.timestep)
+        put(self, "approach", approach)
+        put(self, "approach_speed", speed)
+
+    @property
+    def approach_steps(self) -> int:
+        """Simulation steps of the approach (0 without one)."""
+        return _check_approach(self.approach, self.approach_speed, self.settings.timestep)[2]
+
+    def record(self) -> dict:
+        """Every setting as JSON-ready values (the gripper's and the solver's as dicts)."""
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def _trial_settings(trial, settings: dict) -> TrialSettings:
+    """The one :class:`TrialSettings` of a call: ``trial`` (or the defaults) with the keyword ``settings`` applied."""
+    from dataclasses import replace
+
+    if trial is None:
+        return TrialSettings(**settings)
+    if not isinstance(trial, TrialSettings):
+        raise ArgumentTypeError(f"trial must be a sim.TrialSettings or None, got {type(trial).__name__}")
+    return replace(trial, **settings) if settings else trial
+
+
+def _check_noise_seed(noise, seed) -> int:
+    if noise is not None and not isinstance(noise, TrialNoise):
+        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    return as_count(seed, "seed")
 
 
 def _pose_of(d, body):
@@ -110,19 +184,6 @@ def _pose_of(d, body):
     X[:3, :3] = d.xmat[body].reshape(3, 3)
     X[:3, 3] = d.xpos[body]
     return X
-
-
-def _check_trial_args(friction, grip_force, lift, noise, seed=0, gripper=Gripper(), settings=TUNED, table_friction=0.5,
-                      slip_limit=0.02, rotation_limit=0.0):
-    """The checked trial arguments (floats, numpy scalars accepted; bools, strings and None refused)."""
-    if noise is not None and not isinstance(noise, TrialNoise):
-        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
-    table_friction = _check_scene_args(gripper, settings, table_friction)
-    return {"friction": as_nonnegative(friction, "friction"), "grip_force": as_positive(grip_force, "grip_force"),
-            "lift": as_positive(lift, "lift", maximum=1.0), "seed": as_count(seed, "seed"),
-            "table_friction": table_friction,
-            "slip_limit": as_nonnegative(slip_limit, "slip_limit"),
-            "rotation_limit": as_nonnegative(rotation_limit, "rotation_limit", maximum=np.pi)}
 
 
 def _check_approach(approach, approach_speed, timestep):
@@ -295,7 +356,7 @@ def _approach(model, d, X_OG, obj, approach, speed, steps, settle):
 def pose_collides(obj, grasp_pose, gripper: Gripper = Gripper(), settings: Settings = TUNED,
                   table_friction: float = 0.5) -> bool:
     """Would the open gripper at ``grasp_pose`` (``X_OG``) overlap the standing object or the table?"""
-    _check_trial_args(0.5, 1.0, 0.1, None, gripper=gripper, settings=settings, table_friction=table_friction)
+    table_friction = _check_scene_args(gripper, settings, table_friction)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     return _gripper_overlaps(*_placed(obj, _check_pose(grasp_pose), gripper, settings, float(table_friction)))
@@ -331,7 +392,7 @@ class _Plan:
     approach_steps: int
     open_q: float
     overshoot: float
-    job: tuple  # (grasp_pose, keyword arguments) to run the trial again with method="step"
+    job: tuple  # (grasp_pose, TrialSettings, noise, seed) to run the trial again with method="step"
 
     @property
     def gripper_geoms(self) -> list:
@@ -355,18 +416,16 @@ class _Plan:
         return self.closed + self.steps["lift"] + self.steps["hold"]
 
 
-def _prepare(obj, grasp_pose, friction=0.5, grip_force=10.0, noise=None, seed=0, gripper=Gripper(), settings=TUNED,
-             table_friction=0.5, lift=0.10, slip_limit=0.02, rotation_limit=np.radians(15.0), approach=0.0,
-             approach_speed=APPROACH_SPEED):
-    """Check the arguments, draw the trial's noise and place the open gripper: a :class:`Trial` if it
-    ends there ("collision", or "approach_collision" at the pre-grasp pose), else a :class:`_Plan`."""
-    job = (grasp_pose, dict(friction=friction, grip_force=grip_force, noise=noise, seed=seed, gripper=gripper,
-                            settings=settings, table_friction=table_friction, lift=lift, slip_limit=slip_limit,
-                            rotation_limit=rotation_limit, approach=approach, approach_speed=approach_speed))
-    args = _check_trial_args(friction, grip_force, lift, noise, seed, gripper, settings, table_friction, slip_limit,
-                             rotation_limit)
-    approach, approach_speed, approach_steps = _check_approach(approach, approach_speed, settings.timestep)
-    args.update(approach=approach, approach_speed=approach_speed)
+def _prepare(obj, grasp_pose, trial: TrialSettings, noise=None, seed=0):
+    """Draw the trial's noise and place the open gripper: a :class:`Trial` if it ends there ("collision", or
+    "approach_collision" at the pre-grasp pose), else a :class:`_Plan`. ``trial`` is checked (a :class:`TrialSettings`)."""
+    job = (grasp_pose, trial, noise, seed)
+    seed = _check_noise_seed(noise, seed)
+    gripper, settings, approach = trial.gripper, trial.settings, trial.approach
+    approach_steps = trial.approach_steps
+    args = {"friction": trial.friction, "grip_force": trial.grip_force, "lift": trial.lift, "seed": seed,
+            "table_friction": trial.table_friction, "slip_limit": trial.slip_limit, "rotation_limit": trial.rotation_limit,
+            "approach": approach, "approach_speed": trial.approach_speed}
     X_OG, mu = _perturbed(_check_pose(grasp_pose), args["friction"], noise or TrialNoise(), args["seed"])
     dt = settings.timestep
     steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
@@ -809,7 +868,7 @@ def _fast(plan: _Plan):
 
 def _redo(obj, job) -> Trial:
     """A trial run again with the reference stepping (the native path left it to the reference)."""
-    plan = _prepare(obj, job[0], **job[1])
+    plan = _prepare(obj, *job)
     return plan if isinstance(plan, Trial) else _stepped(plan)
 
 
@@ -818,7 +877,7 @@ _CHUNK = 8
 
 
 def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
-    """:class:`Trial` of each ``(grasp_pose, keyword arguments)`` job on one object, in order.
+    """:class:`Trial` of each ``(grasp_pose, TrialSettings, noise, seed)`` job on one object, in order.
 
     The native path is a pipeline: while one chunk of trials steps in native threads (no GIL),
     this thread places the next chunk's trials and reads back the previous chunk's outcomes, so
@@ -830,7 +889,7 @@ def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     if method == "step":
-        return [t if isinstance(t, Trial) else _stepped(t) for t in (_prepare(obj, X, **kw) for X, kw in jobs)]
+        return [t if isinstance(t, Trial) else _stepped(t) for t in (_prepare(obj, *job) for job in jobs)]
     if method == "fast":
         return _run_fast(obj, jobs, workers)
     out, buffers, pending = [None] * len(jobs), {}, []
@@ -850,8 +909,8 @@ def _run_jobs(obj, jobs, workers=None, method: str = "rollout") -> list:
             while len(pending) > 1:  # one chunk in flight while this thread finishes the one before
                 finish_oldest()
 
-        for i, (X, kw) in enumerate(jobs):
-            out[i] = plan = _prepare(obj, X, **kw)
+        for i, job in enumerate(jobs):
+            out[i] = plan = _prepare(obj, *job)
             if isinstance(plan, _Plan):
                 key = (plan.gripper, plan.model.opt.timestep, plan.nstep)
                 buffers.setdefault(key, []).append(i)
@@ -877,8 +936,8 @@ def _run_fast(obj, jobs, workers) -> list:
         out[i] = t if t is not None else _redo(obj, out[i].job)
 
     with ThreadPoolExecutor(workers) as pool:
-        for i, (X, kw) in enumerate(jobs):
-            out[i] = plan = _prepare(obj, X, **kw)
+        for i, job in enumerate(jobs):
+            out[i] = plan = _prepare(obj, *job)
             if isinstance(plan, _Plan):
                 running.append((i, pool.submit(_fast, plan)))
                 if len(running) > 4 * workers:  # a bounded queue: placed trials hold a model and data each

@@ -14,8 +14,8 @@ import numpy as np
 from .. import stats
 from ..metrics import LOWER_IS_BETTER, METRICS as ALL_METRICS
 from ..validation import ArgumentTypeError, as_bool, as_choice, as_count, as_positive, as_shape
-from .scene import Gripper, Settings, SimObject, TUNED, approach_frame, sim_object, write_course_parts
-from .engine import APPROACH_SPEED, COLLISION, COLLISION_OPTIONS, METHODS, TrialNoise, _check_approach, _check_trial_args, _run_jobs, pose_collides
+from .scene import Gripper, Settings, SimObject, TUNED, _check_scene_args, approach_frame, sim_object, write_course_parts
+from .engine import APPROACH_SPEED, COLLISION, COLLISION_OPTIONS, METHODS, STUDY_NOISE, TrialNoise, TrialSettings, _run_jobs, pose_collides
 from .trial import _seed, run_trials
 
 
@@ -44,7 +44,7 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
     approach = as_shape(approach, "approach", (3,))
     if not np.linalg.norm(approach) > 0:
         raise ValueError("approach must be a nonzero 3-vector")
-    _check_trial_args(0.5, 1.0, 0.1, None, gripper=gripper, settings=settings)
+    _check_scene_args(gripper, settings, 0.5)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
     mesh = obj.mesh
@@ -65,7 +65,7 @@ def candidate_grasps(obj, count: int = 20, seed: int = 0, width=(0.005, 0.075), 
             "poses": np.array(poses).reshape(-1, 4, 4), "sampled": len(C)}
 
 
-def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2),
+def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = STUDY_NOISE,
                 friction: float = 0.5, grip_force: float = 10.0, mass: float = 0.25, seed: int = 0,
                 gripper: Gripper = Gripper(), settings: Settings = TUNED, decompose: bool = True,
                 metrics: bool = True, samples: int = 500, method: str = "fast") -> list:
@@ -96,8 +96,8 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
     method = as_choice(method, "method", METHODS)
     if not isinstance(noise, TrialNoise):
         raise ArgumentTypeError(f"noise must be a TrialNoise (the metrics use its sizes), got {type(noise).__name__}")
-    args = _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper, settings)
-    friction, grip_force, mass = args["friction"], args["grip_force"], as_positive(mass, "mass")
+    trial = TrialSettings(friction=friction, grip_force=grip_force, gripper=gripper, settings=settings)  # once, for every trial
+    friction, mass = trial.friction, as_positive(mass, "mass")
     gamma = gripper.gamma(friction)  # the fingers' own torsional length: metrics.PAD_GAMMA at friction 0.5
     rows = []
     with ThreadPoolExecutor(1) as background:  # the trials step natively (no GIL) while the metrics are computed here
@@ -105,8 +105,7 @@ def grasp_study(objects, count: int = 20, repeats: int = 5, noise: TrialNoise = 
             s = _seed(seed, i)
             obj = sim_object(name, mass=mass, decompose=decompose)
             cand = candidate_grasps(obj, count, seed=s % 2**31, gripper=gripper, settings=settings)
-            running = background.submit(run_trials, obj, cand["poses"], repeats=repeats, noise=noise, seed=s,
-                                        friction=friction, grip_force=grip_force, gripper=gripper, settings=settings,
+            running = background.submit(run_trials, obj, cand["poses"], repeats=repeats, noise=noise, seed=s, trial=trial,
                                         method=method)
             scores = [two_finger_metrics(cand["contacts"][k], cand["normals"][k], friction, gamma, obj.mass, obj.com,
                                          mesh=obj.mesh, sigma_position=noise.position, sigma_mu=noise.friction,
@@ -151,7 +150,7 @@ def _check_rows(rows, keys, name="rows") -> list:
     return rows
 
 
-def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
+def rerun(rows, repeats: int = 5, noise: TrialNoise = STUDY_NOISE, friction: float = 0.5,
           grip_force: float = 10.0, mass: float = 0.25, decompose: bool = True,
           gripper: Gripper = Gripper(), settings: Settings = TUNED, approach: float = 0.0,
           approach_speed: float = APPROACH_SPEED, reasons: bool = False, workers=None, method: str = "fast"):
@@ -168,16 +167,17 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radia
     method = as_choice(method, "method", METHODS)
     repeats = as_count(repeats, "repeats", 1, 1000)
     mass, decompose, reasons = as_positive(mass, "mass"), as_bool(decompose, "decompose"), as_bool(reasons, "reasons")
+    if noise is not None and not isinstance(noise, TrialNoise):
+        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    trial = TrialSettings(friction=friction, grip_force=grip_force, gripper=gripper, settings=settings, approach=approach,
+                          approach_speed=approach_speed)  # once, for every trial
     out = np.zeros(len(rows), int)
     why = [None] * len(rows)
     for name in dict.fromkeys(r["object"] for r in rows):
         obj = sim_object(name, mass=mass, decompose=decompose)
         idx = [i for i, r in enumerate(rows) if r["object"] == name]
         # run_trials seeds trial (k, r) from (seed, k, r): keep each grasp's own k
-        jobs = [(rows[i]["pose"], dict(friction=friction, grip_force=grip_force, noise=noise,
-                                       seed=_seed(rows[i]["seed"], rows[i]["grasp"], r), gripper=gripper, settings=settings,
-                                       approach=approach, approach_speed=approach_speed))
-                for i in idx for r in range(repeats)]
+        jobs = [(rows[i]["pose"], trial, noise, _seed(rows[i]["seed"], rows[i]["grasp"], r)) for i in idx for r in range(repeats)]
         trials = _run_jobs(obj, jobs, workers, method)
         for j, i in enumerate(idx):
             mine = trials[j * repeats:(j + 1) * repeats]
@@ -204,7 +204,7 @@ def _recorded_trials(path) -> dict:
     return data
 
 
-def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.002, np.radians(3), 0.2), friction: float = 0.5,
+def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = STUDY_NOISE, friction: float = 0.5,
                grip_force: float = 10.0, mass: float = 0.25, seed: int = 0, objects=("pawn", "nozzle"),
                gripper: Gripper = Gripper(), approach: float = 0.0, approach_speed: float = APPROACH_SPEED,
                method: str = "fast") -> list:
@@ -227,8 +227,10 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
     from ..planning import lab_mesh, load_mesh
 
     repeats, seed, mass = as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed"), as_positive(mass, "mass")
-    _check_trial_args(friction, grip_force, 0.1, noise, seed, gripper)
-    _check_approach(approach, approach_speed, TUNED.timestep)
+    if noise is not None and not isinstance(noise, TrialNoise):
+        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    trial = TrialSettings(friction=friction, grip_force=grip_force, gripper=gripper, approach=approach,
+                          approach_speed=approach_speed)  # once, for every trial
     method = as_choice(method, "method", METHODS)
     objects = _check_objects(objects)
     if not all(isinstance(o, str) for o in objects):
@@ -257,9 +259,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = TrialNoise(0.0
             X = X.copy()
             X[:3, :3] = U @ Vt
             poses.append(X)
-        trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, friction=friction,
-                            grip_force=grip_force, gripper=gripper, approach=approach, approach_speed=approach_speed,
-                            method=method)
+        trials = run_trials(obj, np.array(poses), repeats=repeats, noise=noise, seed=seed, trial=trial, method=method)
         for k, row in enumerate(trials):
             real = results[k].astype(bool)
             rows.append({"object": name, "grasp": k, "real": int(real.sum()), "real_trials": int(real.size),

@@ -6,20 +6,23 @@ Taught in lesson ``11_simulated_grasp_trials``. Each call validates its argument
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..validation import as_count, as_float_array, as_positive
-from .scene import Gripper, Settings, SimObject, TUNED, sim_object
-from .engine import APPROACH_SPEED, Trial, TrialNoise, _prepare, _run_jobs, _stepped
+from .scene import SimObject, sim_object
+from .engine import Trial, TrialNoise, TrialSettings, _prepare, _run_jobs, _stepped, _trial_settings
 
 
-def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, noise: TrialNoise | None = None,
-              seed: int = 0, gripper: Gripper = Gripper(), settings: Settings = TUNED, table_friction: float = 0.5,
-              lift: float = 0.10, slip_limit: float = 0.02, rotation_limit: float = np.radians(15.0),
-              approach: float = 0.0, approach_speed: float = APPROACH_SPEED, method: str = "rollout") -> Trial:
+def run_trial(obj, grasp_pose, noise: TrialNoise | None = None, seed: int = 0, method: str = "rollout",
+              trial: TrialSettings | None = None, **settings) -> Trial:
     """Grasp ``obj`` at ``grasp_pose`` (``X_OG``, object frame), lift it by ``lift`` and hold it 1 s.
+
+    The trial's settings are one :class:`TrialSettings`: ``trial`` (default: the course's defaults) with any of its
+    fields given as keyword arguments (``friction=0.4``, ``grip_force``, ``gripper``, ``settings``,
+    ``table_friction``, ``lift``, ``slip_limit``, ``rotation_limit``, ``approach``, ``approach_speed``), checked
+    once. ``noise`` (a :class:`TrialNoise`, default none) is drawn from ``seed``.
 
     The object stands on the table (its frame ``rest_z`` above it). The open gripper is placed at
     the (noisy) grasp pose, closes at ``gripper.close_speed`` until each finger presses with
@@ -65,11 +68,7 @@ def run_trial(obj, grasp_pose, friction: float = 0.5, grip_force: float = 10.0, 
     >>> run_trial(b, approach_frame([0, -0.015, 0], [0, 0.015, 0]), friction=0.4).reason
     'lifted'
     """
-    return _run_jobs(obj, [(grasp_pose, dict(friction=friction, grip_force=grip_force, noise=noise, seed=seed,
-                                              gripper=gripper, settings=settings, table_friction=table_friction,
-                                              lift=lift, slip_limit=slip_limit, rotation_limit=rotation_limit,
-                                              approach=approach, approach_speed=approach_speed))],
-                     workers=1, method=method)[0]
+    return _run_jobs(obj, [(grasp_pose, _trial_settings(trial, settings), noise, seed)], workers=1, method=method)[0]
 
 
 def contact_offsets(obj, grasp_poses, workers=None, **kwargs) -> np.ndarray:
@@ -85,8 +84,9 @@ def contact_offsets(obj, grasp_poses, workers=None, **kwargs) -> np.ndarray:
     poses = _check_poses(grasp_poses)
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    method = kwargs.pop("method", "rollout")
-    trials = _run_jobs(obj, [(X, kwargs) for X in poses], workers, method)
+    method, noise, seed = kwargs.pop("method", "rollout"), kwargs.pop("noise", None), kwargs.pop("seed", 0)
+    trial = _trial_settings(kwargs.pop("trial", None), kwargs)
+    trials = _run_jobs(obj, [(X, trial, noise, seed) for X in poses], workers, method)
     return np.array([trimesh.proximity.closest_point(obj.mesh, np.array(t.points))[1].max() if t.points else np.nan
                      for t in trials])
 
@@ -112,17 +112,20 @@ def friction_threshold(obj, grasp_pose, hi: float = 3.0, tol: float = 0.0005, **
                          f"(at most {MAX_BISECTIONS} bisection trials), got {tol:g}")
     if "friction" in kwargs:
         raise TypeError("friction_threshold chooses the friction itself: do not pass friction")
-    if not _lifts(obj, grasp_pose, hi, kwargs):
+    method, noise, seed = kwargs.pop("method", "rollout"), kwargs.pop("noise", None), kwargs.pop("seed", 0)
+    trial = _trial_settings(kwargs.pop("trial", None), kwargs)  # checked once for every bisection trial
+
+    def lifts(friction) -> bool:
+        job = (grasp_pose, replace(trial, friction=friction), noise, seed)
+        return _run_jobs(obj, [job], workers=1, method=method)[0].success
+
+    if not lifts(hi):
         return None
     lo = 0.0
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if _lifts(obj, grasp_pose, mid, kwargs) else (mid, hi)
+        lo, hi = (lo, mid) if lifts(mid) else (mid, hi)
     return hi
-
-
-def _lifts(obj, grasp_pose, friction, kwargs) -> bool:
-    return run_trial(obj, grasp_pose, friction=friction, **kwargs).success
 
 
 def _seed(*keys: int) -> int:
@@ -176,7 +179,10 @@ def record_trial(obj, grasp_pose, every: int = 25, **kwargs):
         raise ValueError("record_trial steps the reference path: method must be 'step' or 'rollout' (same trial)")
     if kwargs.get("approach", 0.0):
         raise ValueError(f"record_trial records trials without an approach (approach=0), got approach={kwargs['approach']!r}")
-    plan = _prepare(obj, grasp_pose, **kwargs)
+    noise, seed = kwargs.pop("noise", None), kwargs.pop("seed", 0)
+    if not isinstance(obj, SimObject):
+        obj = sim_object(obj)
+    plan = _prepare(obj, grasp_pose, _trial_settings(kwargs.pop("trial", None), kwargs), noise, seed)
     if isinstance(plan, Trial):
         return plan, None
     model = plan.model
@@ -215,7 +221,7 @@ def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = No
     """``repeats`` noisy trials of each grasp pose (K, 4, 4): a list of K lists of :class:`Trial`.
 
     Trial ``(k, r)`` uses the seed ``(seed, k, r)``, so adding grasps or repeats leaves the others
-    unchanged. Keyword arguments go to :func:`run_trial`. ``workers`` (default: the CPUs this
+    unchanged. Keyword arguments (``trial`` and :class:`TrialSettings`'s fields) are :func:`run_trial`'s. ``workers`` (default: the CPUs this
     process may use) native threads step the trials together (``mujoco.rollout``); every trial is
     the same, bit for bit, with any number of workers and with ``method="step"``, the reference.
     ``method="fast"`` (:data:`METHODS`) gives the same success and outcome kind per trial and stops
@@ -231,7 +237,8 @@ def run_trials(obj, grasp_poses, repeats: int = 5, noise: TrialNoise | None = No
     seed = as_count(seed, "seed")
     if not isinstance(obj, SimObject):
         obj = sim_object(obj)
-    jobs = [(X, dict(kwargs, noise=noise, seed=_seed(seed, k, r))) for k, X in enumerate(poses) for r in range(repeats)]
+    trial = _trial_settings(kwargs.pop("trial", None), kwargs)  # one TrialSettings, checked once, for every trial
+    jobs = [(X, trial, noise, _seed(seed, k, r)) for k, X in enumerate(poses) for r in range(repeats)]
     trials = _run_jobs(obj, jobs, workers, method)
     return [trials[k * repeats:(k + 1) * repeats] for k in range(len(poses))]
 

@@ -118,7 +118,7 @@ def test_controls_are_the_reference_commands(bar):
     by stepping a copy with a wrapped mj_step), for a trial with an approach."""
     import mujoco
 
-    plan = sim.engine._prepare(bar, CENTRE, friction=0.4, approach=0.02)
+    plan = sim.engine._prepare(bar, CENTRE, sim.TrialSettings(friction=0.4, approach=0.02))
     U = sim.engine._controls(plan)
     m, d = plan.model, plan.data
     mocap = m.body_mocapid[m.body("target").id]
@@ -131,7 +131,7 @@ def test_controls_are_the_reference_commands(bar):
 
     try:
         mujoco.mj_step = record
-        sim.engine._stepped(sim.engine._prepare(bar, CENTRE, friction=0.4, approach=0.02))
+        sim.engine._stepped(sim.engine._prepare(bar, CENTRE, sim.TrialSettings(friction=0.4, approach=0.02)))
     finally:
         mujoco.mj_step = real
     assert len(seen) == plan.nstep == len(U) and np.array_equal(np.array(seen), U)
@@ -188,7 +188,7 @@ def test_out_of_reach_needs_the_energy_and_the_distance(bar):
     import mujoco
 
     for friction, held in ((0.4, True), (0.2, False)):
-        plan = sim.engine._prepare(bar, CENTRE, friction=friction)
+        plan = sim.engine._prepare(bar, CENTRE, sim.TrialSettings(friction=friction))
         init, S, _ = sim.engine._native([plan], 1)
         end_of_lift = S[0][plan.closed + plan.steps["lift"] - 1].copy()
         assert sim.engine._out_of_reach(plan, end_of_lift) == (not held), friction
