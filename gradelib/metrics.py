@@ -145,9 +145,9 @@ def hertz_contact_radius(force, curvature_radius, youngs_modulus, poisson_ratio:
     return np.cbrt(3.0 * F * R / (4.0 * e_star))
 
 
-def _contacts(forces, points, friction_coeffs, names=("forces", "points", "friction_coeffs")):
+def _contacts(normals, points, friction_coeffs, names=("normals", "points", "friction_coeffs")):
     """Validated (M, d) unit normals, (M, d) points and (M,) friction; ``names`` are the caller's."""
-    normals = as_unit_vectors(forces, names[0], ndim=2)
+    normals = as_unit_vectors(normals, names[0], ndim=2)
     points = as_vectors(points, names[1], ndim=2)
     if normals.shape[0] == 0:
         raise ValueError(f"{names[0]} must hold at least one contact, got shape {normals.shape}")
@@ -157,7 +157,7 @@ def _contacts(forces, points, friction_coeffs, names=("forces", "points", "frict
     return normals, points, mus
 
 
-def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None,
+def edge_wrenches(normals, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None,
                   torsion: str = "decoupled"):
     """Edge wrenches of unit normal force, torques divided by ``torque_scale``: (M, k, n).
 
@@ -176,7 +176,7 @@ def edge_wrenches(forces, points, friction_coeffs, num_edges: int = 8, torque_sc
 
     Taught in lesson 06 (``torsion`` in section 4).
     """
-    normals, points, mus = _contacts(forces, points, friction_coeffs)
+    normals, points, mus = _contacts(normals, points, friction_coeffs)
     num_edges = as_count(num_edges, "num_edges", minimum=3, maximum=MAX_EDGES)
     torsion = as_choice(torsion, "torsion", ("decoupled", "elliptic"))
     d = normals.shape[1]
@@ -216,13 +216,13 @@ def _epsilon(points: np.ndarray, dim: int) -> float:
     return float(max(0.0, offsets.min()))
 
 
-def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None, gamma=None,
+def ferrari_canny(normals, points, friction_coeffs, norm: str = "L1", num_edges: int = 8, torque_scale=None, gamma=None,
                   method: str = "facets", torsion: str = "decoupled") -> float:
     """Ferrari-Canny epsilon in the L1 or L-infinity norm (see the module docstring).
 
     Parameters
     ----------
-    forces : (M, d) inward contact normals (any positive length), d = 2 or 3.
+    normals : (M, d) inward contact normals (any positive length), d = 2 or 3.
     points : (M, d) contact points, object frame, metres.
     friction_coeffs : float or (M,), non-negative.
     norm : ``"L1"`` (the hull of the union of the edge wrenches) or ``"Linf"`` (their Minkowski sum).
@@ -279,7 +279,7 @@ def ferrari_canny(forces, points, friction_coeffs, norm: str = "L1", num_edges: 
     """
     norm = as_choice(norm, "norm", ("L1", "Linf"))
     method = as_choice(method, "method", ("facets", "hull"))
-    W = edge_wrenches(forces, points, friction_coeffs, num_edges, torque_scale, gamma, torsion)
+    W = edge_wrenches(normals, points, friction_coeffs, num_edges, torque_scale, gamma, torsion)
     M, k, n = W.shape
     if norm == "L1":
         if M * k > L1_MAX_POINTS:

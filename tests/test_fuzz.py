@@ -504,7 +504,7 @@ CASES = [
     Case("socp", "is_admissible", {"forces": Arr((2, 2)), "normals": Obj(lambda: np.array([[1.0, 0.0], [-1.0, 0.0]]), np.zeros((2, 2))),
                                    "points": Arr((2, 2)), "friction_coeffs": MUS, "wrench_ext": Arr((3,)), "tol": Num(1e-9, 1e-3, "positive")}),
     Case("socp", "unit_wrenches", {"dim": Obj(lambda: 3, 4, 2.5, True, "3", None)}),
-    Case("metrics", "ferrari_canny", {"forces": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2)),
+    Case("metrics", "ferrari_canny", {"normals": Obj(lambda: _unit_square()[1], np.zeros((4, 2)), None), "points": Arr((4, 2)),
                                       "friction_coeffs": MU, "norm": Choice(("L1", "Linf")), "num_edges": Int(3, 8),
                                       "torque_scale": Num(0.5, 2, "positive", optional=True)}, weight=0.5),
     Case("metrics", "pad_gamma", {"mu": MU, "radius": Num(0, 0.01, "nonneg"), "pressure": Choice(("uniform", "hertz"))}),
@@ -777,9 +777,9 @@ CASES += [
                                               "points": Obj(lambda: _two_finger()[1], np.zeros((3, 2)), None, np.full((2, 2), np.nan)),
                                               "friction_coeffs": Num(0.2, 1.0, "nonneg", vector_ok=True)}, weight=0.0),  # 6 SOCPs per call
     # ------------------------------------------------------------------ metrics
-    Case("metrics", "edge_wrenches", {"forces": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
+    Case("metrics", "edge_wrenches", {"normals": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
                                       "torque_scale": Num(0.5, 2, "positive", optional=True), "gamma": Num(0, 0.01, "nonneg", optional=True)},
-         {"n": (1, 4)}, shape=lambda r, kw: r.ndim == 3 and r.shape[0] == kw["forces"].shape[0] and r.shape[2] == 6),
+         {"n": (1, 4)}, shape=lambda r, kw: r.ndim == 3 and r.shape[0] == kw["normals"].shape[0] and r.shape[2] == 6),
     Case("metrics", "grasp_matrix_measures", {"normals": N3, "points": Arr(("n", 3), 0.2, 1.0),  # off the origin: torque_scale=None needs a length
                                               "torque_scale": Num(0.5, 2, "positive", optional=True)}, {"n": (1, 4)},
          shape=lambda r, kw: {"min_singular_value", "ellipsoid_volume", "isotropy", "singular_values"} <= set(r) and np.shape(r["singular_values"]) == (6,)),
