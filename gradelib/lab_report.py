@@ -8,23 +8,12 @@ lesson ``07_grasp_planning_on_meshes``. The metrics come from :mod:`gradelib.met
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from . import stats
-from .metrics import (
-    LOWER_IS_BETTER,
-    METRICS,
-    PAD_GAMMA,
-    _contacts,
-    _object_com,
-    _pair_frame,
-    ferrari_canny,
-    gravity_resistance,
-    soft_finger_basis,
-    two_finger_metrics,
-)
-from .validation import ArgumentTypeError, as_choice, as_bool, as_float_array, as_nonnegative, as_positive, as_real_scalar, as_shape, as_vectors
+from .metrics import (LOWER_IS_BETTER, METRICS, PAD_GAMMA, _held_contacts, _object_com, _pair_frame, ferrari_canny, gravity_resistance,
+                      soft_finger_basis, two_finger_metrics)
+from .validation import ArgumentTypeError, as_choice, as_bool, as_float_array, as_nonnegative, as_positive, as_real_scalar, as_shape
 
 
 __all__ = ["lab_report_qp", "REPORT_A0", "REPORT_A0_ROW5_PRINTED", "lab_trial_rows", "separation_table", "gamma_sensitivity"]
@@ -73,11 +62,7 @@ def lab_report_qp(normals, points, friction_coeffs, mass: float, com, gamma=None
     """
     import cvxpy as cp
 
-    normals, points, mus = _contacts(normals, points, friction_coeffs, ("normals", "points", "friction_coeffs"))
-    if normals.shape[1] != 3:
-        raise ValueError(f"normals must be 3-D for the report's QP, got shape {normals.shape}")
-    mass = as_positive(mass, "mass")
-    com = as_vectors(com, "com", dims=(3,), ndim=1)
+    normals, points, mus, mass, com = _held_contacts(normals, points, friction_coeffs, mass, com, "the report's QP")
     q_sign = as_real_scalar(q_sign, "q_sign")
     if q_sign not in (-1.0, 1.0):
         raise ValueError(f"q_sign must be -1 (as written) or +1 (corrected), got {q_sign!r}")

@@ -157,6 +157,14 @@ def _contacts(normals, points, friction_coeffs, names=("normals", "points", "fri
     return normals, points, mus
 
 
+def _held_contacts(normals, points, friction_coeffs, mass, com, what: str):
+    """Checked 3-D contacts (:func:`_contacts`), mass (kg) and centre of mass (3,) of a grasp holding its weight."""
+    normals, points, mus = _contacts(normals, points, friction_coeffs)
+    if normals.shape[1] != 3:
+        raise ValueError(f"normals must be 3-D for {what}, got shape {normals.shape}")
+    return normals, points, mus, as_positive(mass, "mass"), as_vectors(com, "com", dims=(3,), ndim=1)
+
+
 def edge_wrenches(normals, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None,
                   torsion: str = "decoupled"):
     """Edge wrenches of unit normal force, torques divided by ``torque_scale``: (M, k, n).
@@ -592,11 +600,7 @@ def gravity_resistance(normals, points, friction_coeffs, mass: float, com, gamma
     """
     import cvxpy as cp
 
-    normals, points, mus = _contacts(normals, points, friction_coeffs, ("normals", "points", "friction_coeffs"))
-    if normals.shape[1] != 3:
-        raise ValueError(f"normals must be 3-D for gravity resistance, got shape {normals.shape}")
-    mass = as_positive(mass, "mass")
-    com = as_vectors(com, "com", dims=(3,), ndim=1)
+    normals, points, mus, mass, com = _held_contacts(normals, points, friction_coeffs, mass, com, "gravity resistance")
     gamma = as_nonnegative(gamma, "gamma")
     soft = as_bool(soft, "soft")
     torsion = as_choice(torsion, "torsion", ("decoupled", "elliptic"))
