@@ -1,7 +1,7 @@
 """Does the GQ-CNN generalise to object KINDS it never saw, or only to new objects of known kinds?
 
 ``benchmarks/gqcnn.py`` holds out whole objects (``gqcnn.split_by_object``); but the dataset's
-objects (``dataset.make_objects``) cycle through six procedural kinds with randomised dimensions,
+objects (``grasp_dataset.make_objects``) cycle through six procedural kinds with randomised dimensions,
 so every held-out object is a rescaled copy of kinds the network trained on. Here, on one dataset
 (smaller than ``gqcnn.py``'s, so that it fits beside the other work on this machine):
 

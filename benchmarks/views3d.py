@@ -9,7 +9,7 @@ and 100 candidates for lesson 07, a 3,000-point cloud for 08, a 61-frame lift fo
 * size: the view's figure JSON and its HTML (what a notebook stores: both, in two mime types);
 * render (full run only): seconds from opening each site page to every view on it drawn (WebGL
   canvas present), in headless Chromium with software rendering, pages built by
-  ``gradelib.course.build_site`` from the committed notebooks into a temporary folder.
+  ``gradelib.course.build.build_site`` from the committed notebooks into a temporary folder.
 
     python benchmarks/views3d.py            # about 3 minutes on a loaded 2-core machine
     python benchmarks/views3d.py --smoke    # seconds: one repeat, no site, no browser

@@ -6,14 +6,14 @@ Each module is one concept and says in its docstring which lesson teaches it.
 module                 concept                                      lesson
 =====================  ===========================================  =========
 ``validation``         argument checks, named errors, work bounds    all
-``shipped_data``       where the shipped data lives; lab grasps      06-11
+``shipped_data``       where the shipped data lives; lab grasps      05-11
 ``geometry``           cross matrix, wrench, contact frames          01
 ``closure``            cone edges, form/force closure LPs            01-03
 ``planar``             graphical planar method (CoR regions)         02-03
 ``socp``               grasp map, SOCP grasp-force optimisation      04
 ``phys101``            ramp data: real layout, synthetic scenes      05
 ``physics``            physics net and baseline (TensorFlow, lazy)   05
-``stats``              intervals, AUCs, bootstraps, paired tests     06-12
+``stats``              intervals, AUCs, bootstraps, paired tests     05-12
 ``metrics``            Ferrari-Canny, grasp matrix, gravity, robust  06
 ``lab_report``         the lab report's QP, its real lifts scored    06-07
 ``planning``           objects, mesh and point-cloud candidates      07-08

@@ -391,7 +391,7 @@ def wrench_columns_view(G, names=None) -> View3D:
 
 # ----------------------------------------------------------------------------------------------- lessons 03 and 06
 
-def wrench_space_view(forces, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None) -> View3D:
+def wrench_space_view(normals, points, friction_coeffs, num_edges: int = 8, torque_scale=None, gamma=None) -> View3D:
     """The grasp wrench space (L1): the hull of the primitive wrenches and the Ferrari-Canny ball.
 
     Taught in lessons 03 and 06. The primitive wrenches are :func:`gradelib.metrics.edge_wrenches`
@@ -405,7 +405,7 @@ def wrench_space_view(forces, points, friction_coeffs, num_edges: int = 8, torqu
 
     Parameters
     ----------
-    forces, points, friction_coeffs, num_edges, torque_scale, gamma
+    normals, points, friction_coeffs, num_edges, torque_scale, gamma
         As for :func:`gradelib.metrics.ferrari_canny`: (M, d) inward normals and points (object frame,
         metres), d = 2 or 3.
 
@@ -417,9 +417,9 @@ def wrench_space_view(forces, points, friction_coeffs, num_edges: int = 8, torqu
     """
     from .metrics import edge_wrenches, ferrari_canny
 
-    W = edge_wrenches(forces, points, friction_coeffs, num_edges=num_edges, torque_scale=torque_scale, gamma=gamma)
+    W = edge_wrenches(normals, points, friction_coeffs, num_edges=num_edges, torque_scale=torque_scale, gamma=gamma)
     W = np.unique(np.round(W.reshape(-1, W.shape[-1]), 12), axis=0)  # a frictionless contact repeats its normal
-    eps = float(ferrari_canny(forces, points, friction_coeffs, norm="L1", num_edges=num_edges,
+    eps = float(ferrari_canny(normals, points, friction_coeffs, norm="L1", num_edges=num_edges,
                               torque_scale=torque_scale, gamma=gamma))
     dim = W.shape[1]
     if dim == 3:

@@ -59,7 +59,7 @@ def failed_with(result, case_label, hint_fragment):
 # would reorder the work by the number of tests in each file and start the long notebooks last.
 SLOW_FIRST = ["05_learning_intuitive_physics.ipynb", "11_simulated_grasp_trials.ipynb", "test_release.py", "test_benchmarks.py",
               "test_browser.py", "12_robust_grasp_planning_at_scale.ipynb", "test_physics.py", "test_fuzz.py", "test_engine.py", "test_trial.py",
-              "test_assignments.py", "test_grade.py", "test_dataset.py", "test_closure.py", "test_planar.py", "test_gqcnn.py",
+              "test_assignments.py", "test_grading.py", "test_grasp_dataset.py", "test_student_copies.py", "test_closure.py", "test_planar.py", "test_gqcnn.py",
               "07_grasp_planning_on_meshes.ipynb", "06_grasp_quality_metrics.ipynb"]
 
 # Tests that are each as long as a whole file (one student copy executed per lesson, one benchmark script's smoke run): each is its own

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["geometry", "closure", "planar", "socp", "validation", "course.markers", "course.build", "shipped_data", "course.assignments", "course.scoring", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim.engine", "sim.trial", "bandits", "checks.quizzes"]  # dataset, gqcnn: their own test files run their doctests
+MODULES = ["geometry", "closure", "planar", "socp", "validation", "course.markers", "course.build", "shipped_data", "course.assignments", "course.scoring", "control", "servo", "phys101", "metrics", "widgets", "planning", "sim.engine", "sim.trial", "bandits", "checks.quizzes"]  # grasp_dataset, gqcnn, stats, course.gradebook: their own test files run their doctests
 
 
 @pytest.mark.parametrize("name", MODULES)

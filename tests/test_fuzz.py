@@ -26,7 +26,7 @@ synchronously) in ``tmp_path`` (truncated shards, missing keys, UTF-16, manifest
 types, damaged logs): each reader must raise a ``ValueError`` naming the damaged file.
 
 Expensive calls (training, bisections, studies, dataset builds) are rows with ``weight=0``: bad input only, so a
-refusal costs microseconds and only an accepted bad value does real work. ``dataset.build_dataset`` runs with
+refusal costs microseconds and only an accepted bad value does real work. ``grasp_dataset.build_dataset`` runs with
 ``dask.distributed.LocalCluster`` patched to raise (``guard=_NoCluster``): a bad value that is not refused before
 a cluster would start is reported as ``ClusterStarted``. TensorFlow is imported before the clock of the first
 physics/gqcnn call starts; models are tiny and untrained (one per session).
@@ -536,7 +536,7 @@ CASES = [
     Case("views3d", "friction_cone_view", {"mu": Num(0.05, 5, "positive"), "edges": Obj(lambda: (3, 4, 8), (2,), (), (4, 4), ("x",), None)},
          weight=0.2),
     Case("views3d", "wrench_columns_view", {"G": Arr((6, "k"), -1, 1)}, {"k": (1, 6)}, weight=0.2),
-    Case("views3d", "wrench_space_view", {"forces": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
+    Case("views3d", "wrench_space_view", {"normals": N3, "points": P3, "friction_coeffs": MU, "num_edges": Int(3, 8),
                                           "torque_scale": Num(0.5, 2, "positive", optional=True)}, {"n": (1, 4)}, weight=0.2),
     Case("views3d", "decimate", {"vertices": Obj(lambda: _box_mesh().vertices, np.zeros((2, 2)), [[np.nan, 0, 0]] * 8, None),
                                  "faces": Obj(lambda: _box_mesh().faces, np.zeros((0, 3), int), [[0, 1, 99]], [[0.0, 1.0, 2.0]], None),
@@ -1982,7 +1982,8 @@ BAD_CALLS = [
 
 @pytest.mark.parametrize("call, name", BAD_CALLS, ids=[f"{i}-{n}" for i, (_, n) in enumerate(BAD_CALLS)])
 def test_every_public_callable_names_the_bad_argument(bar, call, name):
-    """Each class and function in sim.__all__ checks its arguments at the boundary: a ValueError or
+    """Each call users made wrong, at least one per sim function the lessons call (the table above covers every name of
+    sim.__all__), checks its arguments at the boundary: a ValueError or
     TypeError whose message names the argument the caller passed, before any simulation runs."""
     with pytest.raises((ValueError, TypeError)) as info:
         call(bar)

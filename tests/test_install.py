@@ -4,7 +4,7 @@ The wheel is built from this checkout with no network (``pip wheel --no-deps --n
 and unpacked into a temporary folder that comes first on ``sys.path``; the course environment
 provides the dependencies. A fresh interpreter, started in another folder, imports that copy and
 must find the data through ``GRADELIB_DATA``, or fail saying how to set it. (This wheel carries no
-data; the student wheel of ``python -m gradelib.course.bundle``, which does, is tested in ``test_bundle.py``.)
+data; the student wheel of ``python -m gradelib.course.bundle``, which does, is tested in ``tests/course/test_bundle.py``.)
 """
 
 import os

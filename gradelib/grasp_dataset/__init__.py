@@ -55,9 +55,9 @@ refuses a damaged dataset, naming the files. Run one build per ``out_dir`` at a 
 concurrent builds of one directory are not locked against each other).
 
 Software fingerprint: the manifest's ``software`` holds the sha256 of the source of every gradelib
-module a shard's computation imports (``dataset``, ``sim``, ``metrics``, ``planning``,
-``closure``, ``geometry``, ``socp``, ``datasets``, ``validation``: found from the imports, so a
-new one counts), of the data files it reads (the lab scans and their convex parts), the versions
+module a shard's computation imports (``grasp_dataset``, ``sim``, ``stats``, ``metrics``, ``planning``,
+``closure``, ``geometry``, ``socp``, ``shipped_data``, ``validation``, with their submodules and each package's
+``__init__``: found from the imports, so a new one counts), of the data files it reads (the lab scans and their convex parts), the versions
 of numpy, scipy, MuJoCo, trimesh, CoACD, shapely and mapbox_earcut, Python's, zlib's and the
 machine's architecture, and a ``digest`` of all of it. Resuming under another fingerprint raises
 :class:`OtherSoftwareError` naming what changed, unless ``allow_other_fingerprint=True``

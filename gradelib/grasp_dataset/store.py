@@ -38,7 +38,7 @@ class OtherSoftwareError(OtherParametersError):
     gradelib modules that compute shards, the data files they read, the numerical libraries' versions;
     the manifest's ``software``), or one whose manifest predates the fingerprint.
 
-    ``changes`` lists what differs, e.g. ``["module gradelib/sim.py changed", "numpy 2.1.0 -> 2.2.0"]``.
+    ``changes`` lists what differs, e.g. ``["module gradelib/sim/engine.py changed", "numpy 2.1.0 -> 2.2.0"]``.
     ``allow_other_fingerprint=True`` resumes anyway and records the mix in the manifest."""
 
     def __init__(self, message: str, changes=()):
@@ -452,7 +452,7 @@ def _shard_modules() -> list:
 def _software() -> dict:
     """The software fingerprint of a build: ``{"digest", "modules", "data", "versions"}``: the sha256 of
     each gradelib module a shard's computation imports (:func:`_shard_modules`, their source files'
-    bytes, as ``"gradelib/sim.py"``), of each data file it reads (:data:`SOFTWARE_DATA`, None when
+    bytes, as ``"gradelib/sim/engine.py"``), of each data file it reads (:data:`SOFTWARE_DATA`, None when
     absent), the versions of :data:`SOFTWARE_DISTRIBUTIONS` (None when not installed), Python's, the
     zlib that compresses the shards and the machine's architecture; ``digest`` hashes all of it."""
     from importlib import metadata

@@ -60,7 +60,7 @@ contact forces. The physics is the same either way, and it is most of a trial's 
 steps the same states in chunks (a chunk starts from the stored state and the previous step's warm
 start, so the states stay the reference's bit for bit) and stops a trial once its outcome is fixed:
 after the squeeze for "missed" and "ejected" (where the reference stops too), and during the lift
-and hold once a dropped object is out of the gripper's reach for good (:func:`_out_of_reach`).
+and hold once a dropped object is out of the gripper's reach for good (:func:`gradelib.sim.engine._out_of_reach`).
 Changing the physics instead (the object meeting the table through the convex hull of its parts,
 MuJoCo's sleeping islands) changes some of the study's outcome kinds (``benchmarks/results/sim.md``,
 the levers table): near their margins the trials are chaotic, so only shortcuts that keep every

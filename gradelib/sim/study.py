@@ -14,7 +14,7 @@ import numpy as np
 from .. import stats
 from ..metrics import LOWER_IS_BETTER, METRICS as ALL_METRICS
 from ..validation import ArgumentTypeError, as_bool, as_choice, as_count, as_positive, as_shape
-from .scene import Gripper, Settings, SimObject, TUNED, _check_scene_args, approach_frame, sim_object, write_course_parts
+from .scene import Gripper, Settings, SimObject, TUNED, _check_scene_args, approach_frame, sim_object
 from .engine import APPROACH_SPEED, COLLISION, COLLISION_OPTIONS, METHODS, STUDY_NOISE, TrialNoise, TrialSettings, _run_jobs, pose_collides
 from .trial import _seed, run_trials
 
@@ -377,7 +377,3 @@ def per_object_aucs(rows, names=METRICS, resamples: int = 1000, seed: int = 0, c
                 out[name][o]["vs_reference"] = stats.paired_auc_difference(scores, _scores(mine, reference)[groups], labels, groups,
                                                                      resamples=resamples, seed=seed)
     return out
-
-
-if __name__ == "__main__":
-    print(f"written: {write_course_parts()}")

@@ -1,6 +1,6 @@
 """The course's statistics, in one place, on ``scipy.stats``.
 
-Every interval, test and rank statistic a lesson prints comes from here (``lab_report``, ``sim``,
+Every interval, test and rank statistic a lesson prints comes from here (``metrics``, ``lab_report``, ``sim``,
 ``bandits``, ``gqcnn`` and ``slip`` call these functions). The package: ``intervals`` (Wilson, bootstrap
 means and medians), ``auc`` (ROC AUCs, their bootstraps and permutation tests, grasp separation), ``ranks``
 (rank agreement) and ``paired`` (paired comparisons, censoring); every name below is ``gradelib.stats.<name>``. Each function names the ``scipy.stats`` method it is, or the one it is tested against where
