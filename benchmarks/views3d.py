@@ -50,8 +50,8 @@ def _inputs():
     return {
         "friction_cone_view (01)": dict(mu=0.5, edges=range(3, 13), shown=4),
         "wrench_columns_view (01)": dict(G=grasp_wrench_matrix([[0, 0, 1.0], [0, 0, -1.0]], [[0, 0, -0.05], [0, 0, 0.05]], 0.5, 4)),
-        "wrench_space_view, planar (03)": dict(zip(("forces", "points"), square_grasp(0.5, 0.25)), friction_coeffs=[0.6, 0, 0]),
-        "wrench_space_view, spatial (06)": dict(forces=-ring / 0.04, points=ring, friction_coeffs=0.5, num_edges=8, torque_scale=0.04),
+        "wrench_space_view, planar (03)": dict(zip(("normals", "points"), square_grasp(0.5, 0.25)), friction_coeffs=[0.6, 0, 0]),
+        "wrench_space_view, spatial (06)": dict(normals=-ring / 0.04, points=ring, friction_coeffs=0.5, num_edges=8, torque_scale=0.04),
         "mesh_grasps_view (07)": dict(mesh=pawn, contacts=rng.uniform(-0.03, 0.03, (100, 2, 3)), scores=rng.uniform(size=100),
                                       lab_contacts=rng.uniform(-0.03, 0.03, (5, 2, 3)), lab_lifts=[5, 0, 4, 1, 4]),
         "point_cloud_view (08)": dict(cloud=cloud, normals=-cloud / np.linalg.norm(cloud, axis=1, keepdims=True),
