@@ -679,7 +679,8 @@ def _force_closure_batch(forces, points, mus, num_edges: int, max_pivots: int = 
     if _use_compiled(method):
         F = _wrench_columns_compiled(forces, points, mus, num_edges)
         return _decide_compiled(F, max_pivots, chunk)
-    F = _wrench_matrices(_unit(forces), points, mus, num_edges)  # (N, n, c)
+    F = _wrench_matrices(_unit(forces), points, mus, num_edges)  # (N, n, c); normalised again, as the public
+    # grasp_wrench_matrix_batch did on this path before issue 29: the reference's matrices to the last bit
     return _decide_reference(F, max_pivots, chunk)
 
 

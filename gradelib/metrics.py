@@ -733,7 +733,7 @@ def _pair_closure(points: np.ndarray, normals: np.ndarray, mus: np.ndarray) -> n
     """:func:`gradelib.closure.two_contact_force_closure` on checked (S, 2, d) samples: its own
     arithmetic (``closure._two_contact_verdicts``, the normals normalised first), without checking
     the S samples' arrays again. Equal to it on every sample (``tests/test_metrics.py``)."""
-    return _two_contact_verdicts(points, normals / np.linalg.norm(normals, axis=-1, keepdims=True), mus)
+    return _two_contact_verdicts(points, _unit(normals), mus)
 
 
 def robust_force_closure(points, normals, friction_coeffs, sigma_position=0.0, sigma_normal=0.0, sigma_mu=0.0,

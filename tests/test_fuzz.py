@@ -1859,7 +1859,7 @@ CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, 
 
 @pytest.fixture(scope="module")
 def bar():
-    return sim.bar()
+    return _bar()  # the table's cached bar
 
 
 def test_invalid_meshes_and_poses_give_clear_errors(bar):

@@ -46,21 +46,21 @@ def _marker(line: str) -> str | None:
     """``BEGIN``, ``END`` or ``None`` for one line of a markdown cell (plain or HTML-comment form)."""
     stripped = line.strip()
     match = _COMMENT.match(stripped)
-    stripped = match.group(1) if match else stripped
+    return _plain_marker(match.group(1) if match else stripped)
+
+
+def _plain_marker(line: str) -> str | None:
+    """``BEGIN``, ``END`` or ``None`` for one line of a code cell (nbgrader's plain form only)."""
+    stripped = line.strip()
     return stripped if stripped in (BEGIN, END) else None
 
 
-def solution_regions(source: str, where: str = "cell") -> list[str]:
-    r"""The texts of the written-answer regions of a markdown cell's source (markers excluded).
-
-    Examples
-    --------
-    >>> solution_regions("Why?\n<!-- ### BEGIN SOLUTION -->\nBecause.\n<!-- ### END SOLUTION -->\n")
-    ['Because.\n']
-    """
+def _regions(source: str, where: str, marker_of) -> list[str]:
+    """The regions between paired marker lines (``marker_of(line)``: BEGIN, END or None); :class:`ReleaseError`
+    naming ``where`` and the line for a nested or unpaired marker."""
     regions, current = [], None
     for number, line in enumerate(source.splitlines(keepends=True), start=1):
-        marker = _marker(line)
+        marker = marker_of(line)
         if marker == BEGIN:
             if current is not None:
                 raise ReleaseError(f"{where}, line {number}: '{BEGIN}' inside an open solution region")
@@ -75,6 +75,17 @@ def solution_regions(source: str, where: str = "cell") -> list[str]:
     if current is not None:
         raise ReleaseError(f"{where}: '{BEGIN}' without '{END}'")
     return regions
+
+
+def solution_regions(source: str, where: str = "cell") -> list[str]:
+    r"""The texts of the written-answer regions of a markdown cell's source (markers excluded).
+
+    Examples
+    --------
+    >>> solution_regions("Why?\n<!-- ### BEGIN SOLUTION -->\nBecause.\n<!-- ### END SOLUTION -->\n")
+    ['Because.\n']
+    """
+    return _regions(source, where, _marker)
 
 
 def strip_answers(source: str, where: str = "cell") -> str:
@@ -134,20 +145,7 @@ def check_code_markers(source: str, where: str = "cell") -> bool:
     >>> check_code_markers("x = 1")
     False
     """
-    inside, found = False, False
-    for number, line in enumerate(source.splitlines(), start=1):
-        stripped = line.strip()
-        if stripped == BEGIN:
-            if inside:
-                raise ReleaseError(f"{where}, line {number}: '{BEGIN}' inside an open solution region")
-            inside = found = True
-        elif stripped == END:
-            if not inside:
-                raise ReleaseError(f"{where}, line {number}: '{END}' without '{BEGIN}'")
-            inside = False
-    if inside:
-        raise ReleaseError(f"{where}: '{BEGIN}' without '{END}'")
-    return found
+    return bool(_regions(source, where, _plain_marker))  # in code only nbgrader's plain form is a marker
 
 
 def check_raw_cell(source: str, where: str = "cell") -> None:

@@ -153,7 +153,7 @@ class TrialSettings:
     @property
     def approach_steps(self) -> int:
         """Simulation steps of the approach (0 without one)."""
-        return _check_approach(self.approach, self.approach_speed, self.settings.timestep)[2]
+        return _approach_steps(self.approach, self.approach_speed, self.settings.timestep)  # checked when made
 
     def record(self) -> dict:
         """Every setting as JSON-ready values (the gripper's and the solver's as dicts)."""
@@ -173,10 +173,10 @@ def _trial_settings(trial, settings: dict) -> TrialSettings:
     return replace(trial, **settings) if settings else trial
 
 
-def _check_noise_seed(noise, seed) -> int:
+def _check_noise(noise) -> None:
+    """``noise`` must be a :class:`TrialNoise` or None (no noise)."""
     if noise is not None and not isinstance(noise, TrialNoise):
         raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
-    return as_count(seed, "seed")
 
 
 def _pose_of(d, body):
@@ -186,11 +186,15 @@ def _pose_of(d, body):
     return X
 
 
+def _approach_steps(approach, approach_speed, timestep) -> int:
+    return int(np.ceil(float(approach) / float(approach_speed) / timestep)) if approach > 0 else 0
+
+
 def _check_approach(approach, approach_speed, timestep):
     """Checked approach distance (m, 0 = none) and speed (m/s); the step count must stay bounded."""
     approach = as_nonnegative(approach, "approach")
     approach_speed = as_positive(approach_speed, "approach_speed")
-    steps = int(np.ceil(float(approach) / float(approach_speed) / timestep)) if approach > 0 else 0
+    steps = _approach_steps(approach, approach_speed, timestep)
     if steps > MAX_APPROACH_STEPS:
         raise ValueError(f"approach / approach_speed must take at most {MAX_APPROACH_STEPS} steps of {timestep} s, "
                          f"got {steps} ({approach!r} m at {approach_speed!r} m/s)")
@@ -387,7 +391,7 @@ class _Plan:
     model: object
     data: object
     gripper: Gripper
-    args: dict
+    trial: TrialSettings
     steps: dict
     approach_steps: int
     open_q: float
@@ -420,28 +424,26 @@ def _prepare(obj, grasp_pose, trial: TrialSettings, noise=None, seed=0):
     """Draw the trial's noise and place the open gripper: a :class:`Trial` if it ends there ("collision", or
     "approach_collision" at the pre-grasp pose), else a :class:`_Plan`. ``trial`` is checked (a :class:`TrialSettings`)."""
     job = (grasp_pose, trial, noise, seed)
-    seed = _check_noise_seed(noise, seed)
+    _check_noise(noise)
+    seed = as_count(seed, "seed")
     gripper, settings, approach = trial.gripper, trial.settings, trial.approach
     approach_steps = trial.approach_steps
-    args = {"friction": trial.friction, "grip_force": trial.grip_force, "lift": trial.lift, "seed": seed,
-            "table_friction": trial.table_friction, "slip_limit": trial.slip_limit, "rotation_limit": trial.rotation_limit,
-            "approach": approach, "approach_speed": trial.approach_speed}
-    X_OG, mu = _perturbed(_check_pose(grasp_pose), args["friction"], noise or TrialNoise(), args["seed"])
+    X_OG, mu = _perturbed(_check_pose(grasp_pose), trial.friction, noise or TrialNoise(), seed)
     dt = settings.timestep
     steps = {k: int(round(v / dt)) for k, v in _PHASES.items()}
     open_q = gripper.max_opening / 2 + gripper.half_thickness
     steps["close"] = int(round((open_q / gripper.close_speed + 0.05) / dt))
     check_work(sum(steps.values()) + (approach_steps + steps["settle"] if approach_steps else 0),
                "the trial's duration / settings.timestep")
-    model, d = _placed(obj, X_OG, gripper, settings, args["table_friction"], mu, args["grip_force"])
+    model, d = _placed(obj, X_OG, gripper, settings, trial.table_friction, mu, trial.grip_force)
     if _gripper_overlaps(model, d):
         return Trial(False, "collision", 0.0, 0.0, 0.0, 0, mu)
     if approach_steps:
-        model, d = _placed(obj, _pregrasp(X_OG, approach), gripper, settings, args["table_friction"], mu, args["grip_force"])
+        model, d = _placed(obj, _pregrasp(X_OG, approach), gripper, settings, trial.table_friction, mu, trial.grip_force)
         if _gripper_overlaps(model, d):
             return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time))
     overshoot = 0.03 + 2 * gripper.half_thickness  # commanded past the centre: the servo saturates at grip_force
-    return _Plan(obj, X_OG, mu, model, d, gripper, args, steps, approach_steps, open_q, overshoot, job)
+    return _Plan(obj, X_OG, mu, model, d, gripper, trial, steps, approach_steps, open_q, overshoot, job)
 
 
 def _stepped(plan: _Plan, mark=None, on_step=None) -> Trial:
@@ -462,11 +464,11 @@ def _stepped(plan: _Plan, mark=None, on_step=None) -> Trial:
         mj_step = mujoco.mj_step
 
     model, d, gripper, steps, mu = plan.model, plan.data, plan.gripper, plan.steps, plan.mu
-    lift, obj, open_q, overshoot = plan.args["lift"], plan.obj, plan.open_q, plan.overshoot
+    lift, obj, open_q, overshoot = plan.trial.lift, plan.obj, plan.open_q, plan.overshoot
     dt = model.opt.timestep
     push = turn = approach_force = 0.0
     if plan.approach_steps:
-        clear, push, turn, approach_force = _approach(model, d, plan.X_OG, obj, plan.args["approach"], plan.args["approach_speed"],
+        clear, push, turn, approach_force = _approach(model, d, plan.X_OG, obj, plan.trial.approach, plan.trial.approach_speed,
                                                       plan.approach_steps, steps["settle"])
         if not clear:
             return Trial(False, "approach_collision", 0.0, 0.0, 0.0, 0, mu, seconds=float(d.time), push=push, turn=turn,
@@ -524,9 +526,9 @@ def _gripped(plan, d, per_tip, points, depth, push, turn, approach_force, touche
 
 def _held(plan, d, grip, seconds) -> Trial:
     """The outcome at the end of the hold, from the data ``d`` after the last step."""
-    model, args = plan.model, plan.args
+    model, trial = plan.model, plan.trial
     obj_body, hand = model.body("object").id, model.body("hand").id
-    lift = args["lift"]
+    lift = trial.lift
     X_GO1 = np.linalg.inv(_pose_of(d, hand)) @ _pose_of(d, obj_body)
     X_GO0 = grip["X_GO0"]
     slip = float(np.linalg.norm(X_GO1[:3, 3] - X_GO0[:3, 3]))
@@ -535,9 +537,9 @@ def _held(plan, d, grip, seconds) -> Trial:
     per_tip, end_points, _ = _tip_contacts(model, d)
     if min(per_tip.values()) == 0 or rise < lift / 2:
         reason = "dropped"
-    elif rotation > args["rotation_limit"]:
+    elif rotation > trial.rotation_limit:
         reason = "rotated"
-    elif slip > args["slip_limit"] or rise < lift - args["slip_limit"]:
+    elif slip > trial.slip_limit or rise < lift - trial.slip_limit:
         reason = "slipped"
     else:
         reason = "lifted"
@@ -576,7 +578,7 @@ def _controls(plan: _Plan) -> np.ndarray:
     k += n
     s = np.minimum(1.0, np.arange(1, steps["lift"] + steps["hold"] + 1) / steps["lift"])
     U[k:, 0:2] = U[k - 1, 0:2]
-    U[k:, 2:5] = pos + np.stack([np.zeros_like(s), np.zeros_like(s), plan.args["lift"] * 0.5 * (1 - np.cos(np.pi * s))], axis=1)
+    U[k:, 2:5] = pos + np.stack([np.zeros_like(s), np.zeros_like(s), plan.trial.lift * 0.5 * (1 - np.cos(np.pi * s))], axis=1)
     return U
 
 

@@ -15,7 +15,7 @@ from .. import stats
 from ..metrics import LOWER_IS_BETTER, METRICS as ALL_METRICS
 from ..validation import ArgumentTypeError, as_bool, as_choice, as_count, as_positive, as_shape
 from .scene import Gripper, Settings, SimObject, TUNED, _check_scene_args, approach_frame, sim_object
-from .engine import APPROACH_SPEED, COLLISION, COLLISION_OPTIONS, METHODS, STUDY_NOISE, TrialNoise, TrialSettings, _run_jobs, pose_collides
+from .engine import APPROACH_SPEED, COLLISION, COLLISION_OPTIONS, METHODS, STUDY_NOISE, TrialNoise, TrialSettings, _check_noise, _run_jobs, pose_collides
 from .trial import _seed, run_trials
 
 
@@ -167,8 +167,7 @@ def rerun(rows, repeats: int = 5, noise: TrialNoise = STUDY_NOISE, friction: flo
     method = as_choice(method, "method", METHODS)
     repeats = as_count(repeats, "repeats", 1, 1000)
     mass, decompose, reasons = as_positive(mass, "mass"), as_bool(decompose, "decompose"), as_bool(reasons, "reasons")
-    if noise is not None and not isinstance(noise, TrialNoise):
-        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    _check_noise(noise)
     trial = TrialSettings(friction=friction, grip_force=grip_force, gripper=gripper, settings=settings, approach=approach,
                           approach_speed=approach_speed)  # once, for every trial
     out = np.zeros(len(rows), int)
@@ -227,8 +226,7 @@ def lab_trials(folder=None, repeats: int = 5, noise: TrialNoise = STUDY_NOISE, f
     from ..planning import lab_mesh, load_mesh
 
     repeats, seed, mass = as_count(repeats, "repeats", 1, 1000), as_count(seed, "seed"), as_positive(mass, "mass")
-    if noise is not None and not isinstance(noise, TrialNoise):
-        raise ArgumentTypeError(f"noise must be a TrialNoise (position m, rotation rad, friction) or None, got {noise!r:.60}")
+    _check_noise(noise)
     trial = TrialSettings(friction=friction, grip_force=grip_force, gripper=gripper, approach=approach,
                           approach_speed=approach_speed)  # once, for every trial
     method = as_choice(method, "method", METHODS)

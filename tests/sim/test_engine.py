@@ -9,11 +9,6 @@ from gradelib import sim
 CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, jaws across its width
 
 
-@pytest.fixture(scope="module")
-def bar():
-    return sim.bar()
-
-
 # ----------------------------------------------------------------------------- the approach (issue 15)
 BESIDE = sim.approach_frame([0.17, -0.015, 0], [0.17, 0.015, 0], approach=(1, 0, 0))  # open jaws 7 cm past the bar's end, reaching along +x
 
