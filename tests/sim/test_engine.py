@@ -10,6 +10,11 @@ CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, 
 
 
 # ----------------------------------------------------------------------------- the approach (issue 15)
+@pytest.fixture(scope="module")
+def bar():
+    return sim.bar()
+
+
 BESIDE = sim.approach_frame([0.17, -0.015, 0], [0.17, 0.015, 0], approach=(1, 0, 0))  # open jaws 7 cm past the bar's end, reaching along +x
 
 

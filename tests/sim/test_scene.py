@@ -11,6 +11,11 @@ from gradelib.planning import course_objects
 CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, jaws across its width
 
 
+@pytest.fixture(scope="module")
+def bar():
+    return sim.bar()
+
+
 def test_mujoco_defaults_are_mujocos_own():
     import mujoco
 

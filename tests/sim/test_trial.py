@@ -9,6 +9,11 @@ from gradelib import sim
 CENTRE = sim.approach_frame([0, -0.015, 0], [0, 0.015, 0])  # the bar's middle, jaws across its width
 
 
+@pytest.fixture(scope="module")
+def bar():
+    return sim.bar()
+
+
 def threshold(obj, pose, settings=sim.TUNED, hi=3.0, tol=0.005, **kwargs):
     return sim.friction_threshold(obj, pose, hi=hi, tol=tol, settings=settings, **kwargs)
 
